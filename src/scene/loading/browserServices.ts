@@ -1,0 +1,72 @@
+import type { LoadingManager, WebGLRenderer } from 'three';
+import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { KTX2Loader } from 'three/addons/loaders/KTX2Loader.js';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
+// The decoders ship with three and are served from our own origin (no CDN): Vite emits them as assets.
+import basisJsUrl from 'three/examples/jsm/libs/basis/basis_transcoder.js?url';
+import basisWasmUrl from 'three/examples/jsm/libs/basis/basis_transcoder.wasm?url';
+import dracoWasmUrl from 'three/examples/jsm/libs/draco/draco_decoder.wasm?url';
+import dracoJsUrl from 'three/examples/jsm/libs/draco/draco_wasm_wrapper.js?url';
+import { LoadingManager as Manager } from 'three';
+import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
+import type { SurfaceJobMesh, SurfaceJobResult } from '../../workers/surfaceJob';
+import { WorkerClient } from '../../workers/WorkerClient';
+import type { Bounds3 } from '../../core/model/inspectMesh';
+import type { ModelLoaderServices } from './loadModel';
+import type { MeshPayload } from './meshPayload';
+
+const DECODER_URLS: Record<string, string> = {
+  'draco_wasm_wrapper.js': dracoJsUrl,
+  'draco_decoder.wasm': dracoWasmUrl,
+  'basis_transcoder.js': basisJsUrl,
+  'basis_transcoder.wasm': basisWasmUrl,
+};
+
+/** DRACOLoader and KTX2Loader ask for fixed file names under a path; map them to the emitted assets. */
+function decoderManager(): LoadingManager {
+  const manager = new Manager();
+  manager.setURLModifier((url) => DECODER_URLS[url.slice(url.lastIndexOf('/') + 1)] ?? url);
+  return manager;
+}
+
+/** The app's loader services: Draco/KTX2/meshopt decoders, and the parse, surface and generator workers. */
+export function createBrowserServices(renderer: WebGLRenderer): ModelLoaderServices & { dispose(): void } {
+  const draco = new DRACOLoader(decoderManager()).setDecoderPath('/decoders/');
+  const ktx2 = new KTX2Loader(decoderManager()).setTranscoderPath('/decoders/').detectSupport(renderer);
+  const parse = new WorkerClient<{ format: 'obj' | 'ply'; bytes: ArrayBuffer }, { meshes: MeshPayload[]; mtllib: string[] }>(
+    'Parse worker',
+    () => new Worker(new URL('../../workers/parse.worker.ts', import.meta.url), { type: 'module' }),
+  );
+  const surface = new WorkerClient<SurfaceJobMesh[], { meshes: SurfaceJobResult[]; bounds: Bounds3 | null }>(
+    'Surface worker',
+    () => new Worker(new URL('../../workers/surface.worker.ts', import.meta.url), { type: 'module' }),
+  );
+  const generator = new WorkerClient<RockSlabOptions, GeneratedMesh>(
+    'Rock generator',
+    () => new Worker(new URL('../../workers/rockSlab.worker.ts', import.meta.url), { type: 'module' }),
+  );
+  return {
+    createGLTFLoader(manager: LoadingManager) {
+      return new GLTFLoader(manager).setDRACOLoader(draco).setKTX2Loader(ktx2).setMeshoptDecoder(MeshoptDecoder);
+    },
+    parseMeshFile: (format, bytes) => parse.run({ format, bytes }, [bytes]),
+    prepareSurfaces(meshes, onProgress) {
+      const transfer = new Set<ArrayBuffer>();
+      for (const m of meshes) {
+        transfer.add(m.positions.buffer as ArrayBuffer);
+        if (m.index) transfer.add(m.index.buffer as ArrayBuffer);
+      }
+      return surface.run(meshes, [...transfer], onProgress);
+    },
+    generateRockSlab: (options) => generator.run(options),
+    dispose() {
+      draco.dispose();
+      ktx2.dispose();
+      parse.dispose();
+      surface.dispose();
+      generator.dispose();
+    },
+  };
+}
+

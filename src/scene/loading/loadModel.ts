@@ -1,0 +1,498 @@
+import {
+  BufferAttribute,
+  type BufferGeometry,
+  DataTexture,
+  DoubleSide,
+  Group,
+  LinearMipmapLinearFilter,
+  LoadingManager,
+  type Material,
+  Matrix4,
+  Mesh,
+  MeshStandardMaterial,
+  type Object3D,
+  RepeatWrapping,
+  SRGBColorSpace,
+} from 'three';
+import { MeshBVH } from 'three-mesh-bvh';
+import type { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { MTLLoader } from 'three/addons/loaders/MTLLoader.js';
+import { type Bounds3, boundsDiagonal, type MeshInspection } from '../../core/model/inspectMesh';
+import { detectModelFormat, extensionOf, isModelFile, type ModelFormat } from '../../core/model/modelFormat';
+import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
+import type { SurfaceJobMesh, SurfaceJobResult } from '../../workers/surfaceJob';
+import { geometryFromPayload, type MeshPayload } from './meshPayload';
+import { diagnoseObj } from './parseMeshFile';
+
+/** Where a model comes from. Companion files (MTL, textures, .bin) are matched by file name. */
+export type ModelSource =
+  | { kind: 'files'; files: File[] }
+  | { kind: 'url'; url: string }
+  | { kind: 'generated'; id: 'rock-slab'; options?: RockSlabOptions }
+  | { kind: 'bytes'; name: string; bytes: ArrayBuffer; companions?: Map<string, Blob> };
+
+/** A model accepted into the app: every mesh has a BVH and model-space bounds are known. */
+export interface LoadedModel {
+  name: string;
+  /** The file name or URL the user gave, for messages. */
+  sourceLabel: string;
+  format: ModelFormat | 'generated';
+  /** Model space = this group's space = the file's own coordinates and units. */
+  root: Group;
+  meshes: Mesh[];
+  triangleCount: number;
+  vertexCount: number;
+  degenerateTriangleCount: number;
+  bounds: Bounds3;
+  /** Metres when the format says so (glTF, the generated rock); null when the file does not say. */
+  units: 'm' | null;
+  warnings: string[];
+}
+
+/** A load that failed. `message` names the file and the problem, ready for the UI. */
+export class ModelLoadError extends Error {
+  constructor(
+    readonly sourceLabel: string,
+    problem: string,
+  ) {
+    super(`${sourceLabel}: ${problem}`);
+    this.name = 'ModelLoadError';
+  }
+}
+
+export type LoadStage = 'download' | 'parse' | 'surface';
+export type LoadProgress = (stage: LoadStage, fraction: number) => void;
+
+/** The thread-hopping parts of loading, injected so Node tests run them inline and the app in workers. */
+export interface ModelLoaderServices {
+  createGLTFLoader(manager: LoadingManager): GLTFLoader;
+  parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer): Promise<{ meshes: MeshPayload[]; mtllib: string[] }>;
+  prepareSurfaces(
+    meshes: SurfaceJobMesh[],
+    onProgress: (fraction: number) => void,
+  ): Promise<{ meshes: SurfaceJobResult[]; bounds: Bounds3 | null }>;
+  generateRockSlab(options: RockSlabOptions): Promise<GeneratedMesh>;
+  fetch?: typeof fetch;
+}
+
+/** Browsers cap one ArrayBuffer at about 2 GiB; refuse earlier with a message instead of crashing. */
+export const MAX_FILE_BYTES = 1.5 * 1024 ** 3;
+/** Beyond this the BVH and GPU buffers exceed what a HoloLens 2 or a typical tab can hold. */
+export const MAX_TRIANGLES = 30_000_000;
+
+export async function loadModel(
+  source: ModelSource,
+  services: ModelLoaderServices,
+  onProgress: LoadProgress = () => {},
+): Promise<LoadedModel> {
+  if (source.kind === 'generated') return loadGenerated(source.options ?? {}, services, onProgress);
+  const input = await readSource(source, services, onProgress);
+  try {
+    return await loadBytes(input, services, onProgress);
+  } finally {
+    input.dispose();
+  }
+}
+
+interface ResolvedInput {
+  label: string;
+  name: string;
+  bytes: ArrayBuffer;
+  /** Base path for relative resources of URL loads ('' for files). */
+  resourcePath: string;
+  /** Maps a resource URI to a fetchable URL (blob URLs for companion files). */
+  resolveResource(uri: string): string;
+  dispose(): void;
+}
+
+async function readSource(
+  source: Exclude<ModelSource, { kind: 'generated' }>,
+  services: ModelLoaderServices,
+  onProgress: LoadProgress,
+): Promise<ResolvedInput> {
+  if (source.kind === 'url') return fetchSource(source.url, services.fetch ?? fetch, onProgress);
+  const companions = new Map<string, Blob>();
+  let main: { name: string; bytes: ArrayBuffer };
+  if (source.kind === 'bytes') {
+    main = { name: source.name, bytes: source.bytes };
+    for (const [k, v] of source.companions ?? []) companions.set(baseName(k), v);
+  } else {
+    const file = pickMainFile(source.files);
+    if (file.size > MAX_FILE_BYTES) {
+      throw new ModelLoadError(file.name, `the file is ${formatBytes(file.size)}, more than the ${formatBytes(MAX_FILE_BYTES)} a browser tab can load`);
+    }
+    for (const f of source.files) if (f !== file) companions.set(baseName(f.name), f);
+    onProgress('download', 0);
+    main = { name: file.name, bytes: await file.arrayBuffer() };
+    onProgress('download', 1);
+  }
+  const urls = new Map<string, string>();
+  return {
+    label: main.name,
+    name: main.name,
+    bytes: main.bytes,
+    resourcePath: '',
+    resolveResource(uri: string) {
+      const key = baseName(uri);
+      const blob = companions.get(key);
+      if (!blob) return uri;
+      let url = urls.get(key);
+      if (!url) {
+        url = URL.createObjectURL(blob);
+        urls.set(key, url);
+      }
+      return url;
+    },
+    dispose() {
+      for (const url of urls.values()) URL.revokeObjectURL(url);
+    },
+  };
+}
+
+function pickMainFile(files: File[]): File {
+  if (files.length === 0) throw new ModelLoadError('(no file)', 'no file was given');
+  const models = files.filter((f) => isModelFile(f.name));
+  if (models.length > 0) return models[0];
+  if (files.length === 1) return files[0];
+  throw new ModelLoadError(files.map((f) => f.name).join(', '), 'none of these files is a model (.glb, .gltf, .obj or .ply)');
+}
+
+async function fetchSource(url: string, fetchImpl: typeof fetch, onProgress: LoadProgress): Promise<ResolvedInput> {
+  onProgress('download', 0);
+  let response: Response;
+  try {
+    response = await fetchImpl(url);
+  } catch (error) {
+    throw new ModelLoadError(
+      url,
+      `could not be downloaded: the server is unreachable or does not allow cross-origin requests (CORS) (${errorText(error)})`,
+    );
+  }
+  if (!response.ok) {
+    throw new ModelLoadError(url, `the server answered HTTP ${response.status}${response.statusText ? ` ${response.statusText}` : ''}`);
+  }
+  const total = Number(response.headers.get('content-length')) || 0;
+  if (total > MAX_FILE_BYTES) {
+    throw new ModelLoadError(url, `the file is ${formatBytes(total)}, more than the ${formatBytes(MAX_FILE_BYTES)} a browser tab can load`);
+  }
+  const bytes = await readBody(url, response, total, onProgress);
+  onProgress('download', 1);
+  const base = new URL(url, globalThis.location?.href ?? 'http://localhost/');
+  const name = decodeURIComponent(base.pathname.split('/').pop() || url);
+  return {
+    label: url,
+    name,
+    bytes,
+    resourcePath: base.href.slice(0, base.href.lastIndexOf('/') + 1),
+    resolveResource: (uri) => uri,
+    dispose() {},
+  };
+}
+
+async function readBody(url: string, response: Response, total: number, onProgress: LoadProgress): Promise<ArrayBuffer> {
+  if (!response.body) return response.arrayBuffer();
+  const reader = response.body.getReader();
+  const chunks: Uint8Array[] = [];
+  let received = 0;
+  try {
+    for (;;) {
+      const { done, value } = await reader.read();
+      if (done) break;
+      chunks.push(value);
+      received += value.length;
+      if (received > MAX_FILE_BYTES) throw new ModelLoadError(url, `the download exceeds ${formatBytes(MAX_FILE_BYTES)}`);
+      if (total > 0) onProgress('download', Math.min(1, received / total));
+    }
+  } catch (error) {
+    if (error instanceof ModelLoadError) throw error;
+    throw new ModelLoadError(url, `the download broke off after ${formatBytes(received)} (${errorText(error)})`);
+  }
+  const bytes = new Uint8Array(received);
+  let offset = 0;
+  for (const c of chunks) {
+    bytes.set(c, offset);
+    offset += c.length;
+  }
+  return bytes.buffer;
+}
+
+async function loadBytes(input: ResolvedInput, services: ModelLoaderServices, onProgress: LoadProgress): Promise<LoadedModel> {
+  const format = detectModelFormat(input.name, new Uint8Array(input.bytes, 0, Math.min(512, input.bytes.byteLength)));
+  if (!format) {
+    const ext = extensionOf(input.name);
+    throw new ModelLoadError(
+      input.label,
+      `unknown format${ext ? ` "${ext}"` : ''}: Draw2Vector reads glTF (.glb, .gltf, with Draco, meshopt or KTX2), OBJ (with MTL) and PLY`,
+    );
+  }
+  if (input.bytes.byteLength === 0) throw new ModelLoadError(input.label, 'the file is empty');
+  onProgress('parse', 0);
+  const warnings: string[] = [];
+  let root: Group;
+  if (format === 'glb' || format === 'gltf') {
+    root = await parseGltf(input, services);
+  } else {
+    root = await parseMeshText(format, input, services, warnings);
+  }
+  onProgress('parse', 1);
+  return acceptModel(root, input.name, input.label, format, format === 'glb' || format === 'gltf' ? 'm' : null, warnings, services, onProgress, (problem) =>
+    format === 'obj' ? (diagnoseObj(input.bytes) ?? problem) : problem,
+  );
+}
+
+async function parseGltf(input: ResolvedInput, services: ModelLoaderServices): Promise<Group> {
+  const manager = new LoadingManager();
+  manager.setURLModifier((url) => input.resolveResource(url));
+  const loader = services.createGLTFLoader(manager);
+  try {
+    const gltf = await loader.parseAsync(input.bytes, input.resourcePath);
+    const root = gltf.scene ?? gltf.scenes[0];
+    if (!root) throw new Error('the file has no scene');
+    const group = new Group();
+    group.name = root.name;
+    group.add(root);
+    return group;
+  } catch (error) {
+    throw new ModelLoadError(input.label, `could not be read as glTF: the file is truncated or corrupt (${errorText(error)})`);
+  }
+}
+
+async function parseMeshText(
+  format: 'obj' | 'ply',
+  input: ResolvedInput,
+  services: ModelLoaderServices,
+  warnings: string[],
+): Promise<Group> {
+  let parsed: { meshes: MeshPayload[]; mtllib: string[] };
+  // The worker takes ownership of the bytes; keep a copy for the OBJ diagnosis on failure.
+  const bytes = input.bytes.slice(0);
+  try {
+    parsed = await services.parseMeshFile(format, bytes);
+  } catch (error) {
+    throw new ModelLoadError(input.label, `could not be read as ${format.toUpperCase()}: the file is truncated or corrupt (${errorText(error)})`);
+  }
+  const materials = format === 'obj' ? await loadObjMaterials(parsed.mtllib, input, warnings) : null;
+  const group = new Group();
+  for (const payload of parsed.meshes) {
+    const geometry = geometryFromPayload(payload);
+    const material = payload.materialNames.length > 1
+      ? payload.materialNames.map((n) => materials?.get(n) ?? defaultMaterial(geometry))
+      : (materials?.get(payload.materialNames[0]) ?? defaultMaterial(geometry));
+    const mesh = new Mesh(geometry, material);
+    mesh.name = payload.name;
+    group.add(mesh);
+  }
+  return group;
+}
+
+async function loadObjMaterials(libraries: string[], input: ResolvedInput, warnings: string[]): Promise<Map<string, Material> | null> {
+  if (libraries.length === 0) return null;
+  const out = new Map<string, Material>();
+  const manager = new LoadingManager();
+  manager.setURLModifier((url) => input.resolveResource(url));
+  for (const lib of libraries) {
+    const url = input.resolveResource(input.resourcePath + lib);
+    const isCompanion = url.startsWith('blob:');
+    if (!isCompanion && !input.resourcePath) {
+      warnings.push(`${input.name} refers to the material library "${lib}", which was not given: add it (and its textures) to the same selection to see the colours.`);
+      continue;
+    }
+    try {
+      const loader = new MTLLoader(manager);
+      const creator = await loader.loadAsync(url);
+      creator.setManager(manager);
+      creator.preload();
+      for (const name of Object.keys(creator.materialsInfo)) {
+        const m = creator.create(name);
+        m.side = DoubleSide;
+        out.set(name, m);
+      }
+    } catch (error) {
+      warnings.push(`${input.name}: the material library "${lib}" could not be read (${errorText(error)}); default colours are used.`);
+    }
+  }
+  return out;
+}
+
+function defaultMaterial(geometry: BufferGeometry): Material {
+  const hasColors = Boolean(geometry.getAttribute('color'));
+  return new MeshStandardMaterial({
+    color: hasColors ? 0xffffff : 0xb8b0a4,
+    vertexColors: hasColors,
+    roughness: 0.85,
+    metalness: 0,
+    side: DoubleSide,
+  });
+}
+
+async function loadGenerated(options: RockSlabOptions, services: ModelLoaderServices, onProgress: LoadProgress): Promise<LoadedModel> {
+  onProgress('parse', 0);
+  const g = await services.generateRockSlab(options);
+  const geometry = geometryFromPayload({
+    name: g.name,
+    positions: g.positions,
+    normals: g.normals,
+    uvs: g.uvs,
+    colors: null,
+    colorSize: 3,
+    index: g.index,
+    groups: [],
+    materialNames: [],
+  });
+  const material = new MeshStandardMaterial({ roughness: 0.92, metalness: 0 });
+  if (g.texture) {
+    const texture = new DataTexture(g.texture.data, g.texture.width, g.texture.height);
+    texture.colorSpace = SRGBColorSpace;
+    texture.wrapS = texture.wrapT = RepeatWrapping;
+    texture.generateMipmaps = true;
+    texture.minFilter = LinearMipmapLinearFilter;
+    texture.anisotropy = 4;
+    texture.needsUpdate = true;
+    material.map = texture;
+  }
+  const mesh = new Mesh(geometry, material);
+  mesh.name = 'rock-slab';
+  const root = new Group();
+  root.name = g.name;
+  root.add(mesh);
+  onProgress('parse', 1);
+  return acceptModel(root, g.name, 'rock-slab (generated)', 'generated', 'm', [], services, onProgress, (p) => p);
+}
+
+/**
+ * Checks every mesh and builds its BVH in the surface worker, then turns the results into a
+ * LoadedModel, or throws a ModelLoadError that says what is wrong with the file.
+ */
+async function acceptModel(
+  root: Group,
+  name: string,
+  label: string,
+  format: LoadedModel['format'],
+  units: LoadedModel['units'],
+  warnings: string[],
+  services: ModelLoaderServices,
+  onProgress: LoadProgress,
+  explain: (problem: string) => string,
+): Promise<LoadedModel> {
+  root.updateMatrixWorld(true);
+  const meshes: Mesh[] = [];
+  root.traverse((o: Object3D) => {
+    if ((o as Mesh).isMesh && (o as Mesh).geometry.getAttribute('position')) meshes.push(o as Mesh);
+  });
+  if (meshes.length === 0) throw new ModelLoadError(label, 'the file holds no triangle meshes to draw on (only points, lines or nothing)');
+
+  const rootInverse = new Matrix4().copy(root.matrixWorld).invert();
+  let vertexTotal = 0;
+  let triangleEstimate = 0;
+  const jobs: SurfaceJobMesh[] = meshes.map((mesh) => {
+    const geometry = mesh.geometry;
+    const position = geometry.getAttribute('position');
+    vertexTotal += position.count;
+    triangleEstimate += (geometry.index ? geometry.index.count : position.count) / 3;
+    return {
+      positions: positionsCopy(geometry),
+      index: geometry.index ? indexCopy(geometry.index.array) : null,
+      groups: geometry.groups.map((g) => ({ start: g.start, count: g.count, materialIndex: g.materialIndex ?? 0 })),
+      matrix: new Matrix4().multiplyMatrices(rootInverse, mesh.matrixWorld).toArray(),
+    };
+  });
+  if (triangleEstimate > MAX_TRIANGLES) {
+    throw new ModelLoadError(label, `the model has ${Math.round(triangleEstimate).toLocaleString('en-US')} triangles; at most ${MAX_TRIANGLES.toLocaleString('en-US')} can be loaded (decimate it first)`);
+  }
+
+  onProgress('surface', 0);
+  const prepared = await services.prepareSurfaces(jobs, (f) => onProgress('surface', f));
+
+  const accepted: Mesh[] = [];
+  let triangleCount = 0;
+  let degenerate = 0;
+  let emptyMeshes = 0;
+  for (let i = 0; i < meshes.length; i++) {
+    const result = prepared.meshes[i];
+    const problem = describeProblem(result.inspection, meshes[i], meshes.length);
+    if (problem) throw new ModelLoadError(label, explain(problem));
+    if (!result.bvh) {
+      emptyMeshes++;
+      meshes[i].removeFromParent();
+      continue;
+    }
+    const geometry = meshes[i].geometry;
+    if (!geometry.index && result.bvh.index) geometry.setIndex(new BufferAttribute(result.bvh.index, 1));
+    geometry.boundsTree = MeshBVH.deserialize(result.bvh, geometry, { setIndex: true });
+    if (!geometry.getAttribute('normal')) geometry.computeVertexNormals();
+    geometry.computeBoundingBox();
+    geometry.computeBoundingSphere();
+    triangleCount += result.inspection.triangleCount;
+    degenerate += result.inspection.degenerateTriangleCount;
+    accepted.push(meshes[i]);
+  }
+  if (accepted.length === 0 || !prepared.bounds) {
+    throw new ModelLoadError(label, `the file holds no usable triangles (${vertexTotal.toLocaleString('en-US')} vertices, 0 faces)`);
+  }
+  if (emptyMeshes > 0) warnings.push(`${name}: ${emptyMeshes} mesh(es) without triangles were skipped.`);
+  if (degenerate > 0) {
+    warnings.push(`${name}: ${degenerate.toLocaleString('en-US')} degenerate (zero-area) triangles; the model is loaded, and those triangles cannot be drawn on.`);
+  }
+  if (boundsDiagonal(prepared.bounds) === 0) throw new ModelLoadError(label, 'all vertices sit at one point: the model has no extent');
+  return {
+    name,
+    sourceLabel: label,
+    format,
+    root,
+    meshes: accepted,
+    triangleCount,
+    vertexCount: vertexTotal,
+    degenerateTriangleCount: degenerate,
+    bounds: prepared.bounds,
+    units,
+    warnings,
+  };
+}
+
+function describeProblem(i: MeshInspection, mesh: Mesh, meshCount: number): string | null {
+  const where = meshCount > 1 ? ` in mesh "${mesh.name || mesh.uuid.slice(0, 8)}"` : '';
+  if (i.nonFiniteVertexCount > 0) {
+    return `${i.nonFiniteVertexCount.toLocaleString('en-US')} vertices${where} have non-finite (NaN or infinite) coordinates (the first is vertex ${i.firstNonFiniteVertex})`;
+  }
+  if (i.outOfRangeIndexCount > 0) {
+    return `${i.outOfRangeIndexCount.toLocaleString('en-US')} triangle indices${where} are out of range (the first bad triangle is ${i.firstOutOfRangeTriangle}; the mesh has ${i.vertexCount} vertices)`;
+  }
+  return null;
+}
+
+/** A plain Float32 xyz copy, whatever the attribute's storage (interleaved, quantized, normalized). */
+function positionsCopy(geometry: BufferGeometry): Float32Array {
+  const a = geometry.getAttribute('position');
+  if (a instanceof BufferAttribute && a.array instanceof Float32Array && a.itemSize === 3 && !a.normalized) {
+    return a.array.slice(0, a.count * 3);
+  }
+  const out = new Float32Array(a.count * 3);
+  for (let i = 0; i < a.count; i++) {
+    out[3 * i] = a.getX(i);
+    out[3 * i + 1] = a.getY(i);
+    out[3 * i + 2] = a.getZ(i);
+  }
+  return out;
+}
+
+function indexCopy(array: ArrayLike<number>): Uint32Array | Uint16Array {
+  return array instanceof Uint16Array ? array.slice() : Uint32Array.from(array);
+}
+
+function baseName(uri: string): string {
+  const clean = uri.split(/[?#]/)[0].replace(/\\/g, '/');
+  return decodeURIComponent(clean.slice(clean.lastIndexOf('/') + 1)).toLowerCase();
+}
+
+function errorText(error: unknown): string {
+  if (error instanceof Error) return error.message;
+  if (error && typeof error === 'object' && 'message' in error) return String((error as { message: unknown }).message);
+  return String(error);
+}
+
+export function formatBytes(n: number): string {
+  if (n >= 1024 ** 3) return `${(n / 1024 ** 3).toFixed(2)} GiB`;
+  if (n >= 1024 ** 2) return `${(n / 1024 ** 2).toFixed(1)} MiB`;
+  if (n >= 1024) return `${(n / 1024).toFixed(1)} KiB`;
+  return `${n} B`;
+}

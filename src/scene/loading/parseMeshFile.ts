@@ -1,0 +1,61 @@
+import { Mesh, type Object3D } from 'three';
+import { OBJLoader } from 'three/addons/loaders/OBJLoader.js';
+import { PLYLoader } from 'three/addons/loaders/PLYLoader.js';
+import { type MeshPayload, payloadFromGeometry } from './meshPayload';
+
+/**
+ * Parses an OBJ or PLY file into mesh payloads with three.js's own loaders. Runs in the parse
+ * worker (or inline in Node tests); it needs no DOM. Lines and points in OBJ files are skipped:
+ * only triangles can be drawn on.
+ */
+export function parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer): { meshes: MeshPayload[]; mtllib: string[] } {
+  if (format === 'ply') {
+    const geometry = new PLYLoader().parse(bytes);
+    // Normals are computed here, in the worker, so big scans cost the main thread nothing.
+    if (!geometry.getAttribute('normal') && geometry.index) geometry.computeVertexNormals();
+    const payload = payloadFromGeometry('PLY mesh', geometry);
+    // A PLY without faces is a point cloud, not a triangle soup: give it an empty index so the
+    // surface check reports "no usable triangles".
+    if (!payload.index) payload.index = new Uint32Array(0);
+    return { meshes: [payload], mtllib: [] };
+  }
+  const text = new TextDecoder().decode(bytes);
+  const group = new OBJLoader().parse(text);
+  const meshes: MeshPayload[] = [];
+  group.traverse((o: Object3D) => {
+    if (!(o instanceof Mesh)) return;
+    const materials = Array.isArray(o.material) ? o.material : [o.material];
+    if (!o.geometry.getAttribute('normal')) o.geometry.computeVertexNormals();
+    meshes.push(payloadFromGeometry(o.name || `OBJ mesh ${meshes.length + 1}`, o.geometry, materials.map((m) => m.name)));
+  });
+  return { meshes, mtllib: (group as unknown as { materialLibraries?: string[] }).materialLibraries ?? [] };
+}
+
+/**
+ * Finds the first line of an OBJ file that explains non-finite positions after parsing: a vertex
+ * with NaN/Infinity coordinates, or a face that refers to a vertex the file does not have
+ * (three's OBJLoader turns those into NaN). Only called when something is already wrong.
+ */
+export function diagnoseObj(bytes: ArrayBuffer): string | null {
+  const lines = new TextDecoder().decode(bytes).split(/\r?\n/);
+  let vertexCount = 0;
+  for (let i = 0; i < lines.length; i++) {
+    const line = lines[i].trim();
+    if (line.startsWith('v ')) {
+      vertexCount++;
+      const coords = line.slice(2).trim().split(/\s+/).slice(0, 3).map(Number);
+      if (coords.length < 3 || coords.some((c) => !Number.isFinite(c))) {
+        return `line ${i + 1}: vertex ${vertexCount} has a non-finite coordinate ("${line.slice(0, 60)}")`;
+      }
+    } else if (line.startsWith('f ')) {
+      for (const corner of line.slice(2).trim().split(/\s+/)) {
+        const ref = Number.parseInt(corner.split('/')[0], 10);
+        const resolved = ref < 0 ? vertexCount + ref + 1 : ref;
+        if (!Number.isFinite(resolved) || resolved < 1 || resolved > vertexCount) {
+          return `line ${i + 1}: face refers to vertex ${ref}, but only ${vertexCount} vertices are defined before it (index out of range)`;
+        }
+      }
+    }
+  }
+  return null;
+}

@@ -1,0 +1,45 @@
+/**
+ * The one message protocol between the app and its workers: a request carries a job id; the
+ * worker answers with throttled progress, then exactly one `done` or `error` for that id.
+ */
+export type WorkerReply<Result> =
+  | { jobId: number; kind: 'progress'; fraction: number }
+  | { jobId: number; kind: 'done'; result: Result }
+  | { jobId: number; kind: 'error'; message: string };
+
+export interface WorkerRequest<Request> {
+  jobId: number;
+  request: Request;
+}
+
+interface WorkerScope {
+  onmessage: ((event: MessageEvent) => void) | null;
+  postMessage(message: unknown, transfer?: Transferable[]): void;
+}
+
+/**
+ * Worker side: runs `handle` for each request and posts its result with the buffers it names
+ * transferred. Progress is throttled to one message per 30 ms.
+ */
+export function serveJobs<Request, Result>(
+  scope: WorkerScope,
+  handle: (request: Request, progress: (fraction: number) => void) => { result: Result; transfer: Transferable[] },
+): void {
+  scope.onmessage = (event: MessageEvent<WorkerRequest<Request>>) => {
+    const { jobId, request } = event.data;
+    let last = 0;
+    const progress = (fraction: number) => {
+      const now = performance.now();
+      if (now - last < 30) return;
+      last = now;
+      scope.postMessage({ jobId, kind: 'progress', fraction } satisfies WorkerReply<Result>);
+    };
+    try {
+      const { result, transfer } = handle(request, progress);
+      scope.postMessage({ jobId, kind: 'done', result } satisfies WorkerReply<Result>, transfer);
+    } catch (error) {
+      const message = error instanceof Error ? error.message : String(error);
+      scope.postMessage({ jobId, kind: 'error', message } satisfies WorkerReply<Result>);
+    }
+  };
+}

@@ -1,0 +1,15 @@
+import basicSsl from '@vitejs/plugin-basic-ssl';
+import { defineConfig } from 'vitest/config';
+
+// `npm run start:https` (mode "https") serves over TLS with a self-signed certificate on the LAN,
+// because HoloLens 2 Edge offers WebXR only to secure origins.
+export default defineConfig(({ mode }) => ({
+  plugins: mode === 'https' ? [basicSsl()] : [],
+  server: { port: 5173, strictPort: true, host: mode === 'https' ? '0.0.0.0' : '127.0.0.1' },
+  preview: { port: 4173, strictPort: true, host: '127.0.0.1' },
+  // three-mesh-bvh's worker entry uses `new URL(..., import.meta.url)`, which the dev pre-bundler once broke.
+  optimizeDeps: { exclude: ['three-mesh-bvh'] },
+  worker: { format: 'es' },
+  build: { target: 'es2022', sourcemap: true, chunkSizeWarningLimit: 1500 },
+  test: { environment: 'node', include: ['tests/**/*.test.ts'], setupFiles: ['tests/setup/nodeGlobals.ts'], testTimeout: 60_000 },
+}));
