@@ -11,5 +11,10 @@ export default defineConfig(({ mode }) => ({
   optimizeDeps: { exclude: ['three-mesh-bvh'] },
   worker: { format: 'es' },
   build: { target: 'es2022', sourcemap: true, chunkSizeWarningLimit: 1500 },
-  test: { environment: 'node', include: ['tests/**/*.test.ts'], setupFiles: ['tests/setup/nodeGlobals.ts'], testTimeout: 60_000 },
+  test: {
+    environment: 'node',
+    include: ['tests/**/*.test.ts'],
+    setupFiles: ['tests/setup/nodeGlobals.ts'],
+    testTimeout: 60_000,
+  },
 }));

@@ -2,12 +2,28 @@
 
 /** A unit cube as 8 corners and 12 triangles, CCW from outside. */
 export const CUBE_CORNERS: [number, number, number][] = [
-  [0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0],
-  [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1],
+  [0, 0, 0],
+  [1, 0, 0],
+  [1, 1, 0],
+  [0, 1, 0],
+  [0, 0, 1],
+  [1, 0, 1],
+  [1, 1, 1],
+  [0, 1, 1],
 ];
 export const CUBE_TRIANGLES: [number, number, number][] = [
-  [0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4],
-  [2, 3, 7], [2, 7, 6], [1, 2, 6], [1, 6, 5], [0, 4, 7], [0, 7, 3],
+  [0, 2, 1],
+  [0, 3, 2],
+  [4, 5, 6],
+  [4, 6, 7],
+  [0, 1, 5],
+  [0, 5, 4],
+  [2, 3, 7],
+  [2, 7, 6],
+  [1, 2, 6],
+  [1, 6, 5],
+  [0, 4, 7],
+  [0, 7, 3],
 ];
 
 export function cubeObj(options: { mtllib?: string; scale?: number; extraLines?: string[] } = {}): string {
@@ -23,10 +39,19 @@ export function cubeObj(options: { mtllib?: string; scale?: number; extraLines?:
   return `${lines.join('\n')}\n`;
 }
 
-export function cubePlyAscii(options: { colors?: boolean; faces?: [number, number, number][]; corners?: (number | string)[][] } = {}): string {
+export function cubePlyAscii(
+  options: { colors?: boolean; faces?: [number, number, number][]; corners?: (number | string)[][] } = {},
+): string {
   const corners = options.corners ?? CUBE_CORNERS;
   const faces = options.faces ?? CUBE_TRIANGLES;
-  const header = ['ply', 'format ascii 1.0', `element vertex ${corners.length}`, 'property float x', 'property float y', 'property float z'];
+  const header = [
+    'ply',
+    'format ascii 1.0',
+    `element vertex ${corners.length}`,
+    'property float x',
+    'property float y',
+    'property float z',
+  ];
   if (options.colors) header.push('property uchar red', 'property uchar green', 'property uchar blue');
   header.push(`element face ${faces.length}`, 'property list uchar int vertex_indices', 'end_header');
   const body = corners.map((c, i) => (options.colors ? `${c.join(' ')} ${(i * 30) % 256} 128 64` : c.join(' ')));
@@ -35,10 +60,19 @@ export function cubePlyAscii(options: { colors?: boolean; faces?: [number, numbe
 
 export function cubePlyBinary(): ArrayBuffer {
   const header = [
-    'ply', 'format binary_little_endian 1.0', `element vertex ${CUBE_CORNERS.length}`,
-    'property float x', 'property float y', 'property float z',
-    'property uchar red', 'property uchar green', 'property uchar blue',
-    `element face ${CUBE_TRIANGLES.length}`, 'property list uchar int vertex_indices', 'end_header', '',
+    'ply',
+    'format binary_little_endian 1.0',
+    `element vertex ${CUBE_CORNERS.length}`,
+    'property float x',
+    'property float y',
+    'property float z',
+    'property uchar red',
+    'property uchar green',
+    'property uchar blue',
+    `element face ${CUBE_TRIANGLES.length}`,
+    'property list uchar int vertex_indices',
+    'end_header',
+    '',
   ].join('\n');
   const headerBytes = new TextEncoder().encode(header);
   const size = headerBytes.length + CUBE_CORNERS.length * 15 + CUBE_TRIANGLES.length * 13;

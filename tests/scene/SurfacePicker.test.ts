@@ -1,18 +1,21 @@
 import { DoubleSide, type Mesh, Ray, Raycaster, Vector3 } from 'three';
 import { describe, expect, it } from 'vitest';
 import { createRandom } from '../../src/core/math/random';
+import { generateRockSlab } from '../../src/core/model/rockSlab';
 import { loadModel } from '../../src/scene/loading/loadModel';
 import { SurfaceHit, SurfacePicker } from '../../src/scene/picking/SurfacePicker';
 import { buildGlb } from '../helpers/glb';
 import { nodeServices } from '../helpers/nodeServices';
-import { generateRockSlab } from '../../src/core/model/rockSlab';
 
 /** Seeded rays from a shell around the model towards random points inside its box. */
 function randomRays(seed: number, count: number, center: Vector3, radius: number): Ray[] {
   const random = createRandom(seed);
   const rays: Ray[] = [];
   for (let i = 0; i < count; i++) {
-    const origin = new Vector3(random() - 0.5, random() - 0.5, random() - 0.5).normalize().multiplyScalar(radius * 2).add(center);
+    const origin = new Vector3(random() - 0.5, random() - 0.5, random() - 0.5)
+      .normalize()
+      .multiplyScalar(radius * 2)
+      .add(center);
     const target = new Vector3(random() - 0.5, random() - 0.5, random() - 0.5).multiplyScalar(radius).add(center);
     rays.push(new Ray(origin, target.sub(origin).normalize()));
   }
@@ -27,7 +30,10 @@ function bruteForce(meshes: Mesh[], ray: Ray) {
 
 describe('SurfacePicker', () => {
   it.each([11, 12, 13])('matches a brute-force Raycaster on a generated rock (seed %i)', async (seed) => {
-    const model = await loadModel({ kind: 'generated', id: 'rock-slab', options: { cellSizeM: 0.04, textureSize: 0, seed } }, nodeServices());
+    const model = await loadModel(
+      { kind: 'generated', id: 'rock-slab', options: { cellSizeM: 0.04, textureSize: 0, seed } },
+      nodeServices(),
+    );
     for (const m of model.meshes) (m.material as { side: number }).side = DoubleSide;
     const picker = new SurfacePicker(model.meshes, model.root);
     const hit = new SurfaceHit();
@@ -77,7 +83,10 @@ describe('SurfacePicker', () => {
   });
 
   it('misses cleanly when the ray passes the model', async () => {
-    const model = await loadModel({ kind: 'generated', id: 'rock-slab', options: { cellSizeM: 0.1, textureSize: 0 } }, nodeServices());
+    const model = await loadModel(
+      { kind: 'generated', id: 'rock-slab', options: { cellSizeM: 0.1, textureSize: 0 } },
+      nodeServices(),
+    );
     const picker = new SurfacePicker(model.meshes, model.root);
     const hit = new SurfaceHit();
     expect(picker.pick(new Ray(new Vector3(0, 5, 5), new Vector3(0, 0, 1)), hit)).toBe(false);

@@ -2,8 +2,8 @@ import { Color, type Mesh, type MeshPhongMaterial, SRGBColorSpace } from 'three'
 import { describe, expect, it } from 'vitest';
 import { boundsSize } from '../../src/core/model/inspectMesh';
 import { type LoadedModel, loadModel, ModelLoadError, type ModelSource } from '../../src/scene/loading/loadModel';
+import { bytesOf, CUBE_CORNERS, cubeArrays, cubeObj, cubePlyAscii, cubePlyBinary } from '../helpers/fixtures';
 import { buildGlb, buildGltf } from '../helpers/glb';
-import { bytesOf, cubeArrays, cubeObj, cubePlyAscii, cubePlyBinary } from '../helpers/fixtures';
 import { nodeServices } from '../helpers/nodeServices';
 
 const load = (source: ModelSource, fetchImpl?: typeof fetch) => loadModel(source, nodeServices(fetchImpl));
@@ -46,7 +46,9 @@ describe('loadModel: each format', () => {
     const { positions, index } = cubeArrays();
     const { json, bin } = buildGltf([{ positions, index }]);
     (json.buffers as { uri?: string }[])[0].uri = 'cube.bin';
-    const model = await load(bytes('cube.gltf', JSON.stringify(json), new Map([['cube.bin', new Blob([bin as Uint8Array<ArrayBuffer>])]])));
+    const model = await load(
+      bytes('cube.gltf', JSON.stringify(json), new Map([['cube.bin', new Blob([bin as Uint8Array<ArrayBuffer>])]])),
+    );
     expectUnitCube(model);
     expect(model.format).toBe('gltf');
   });
@@ -60,7 +62,9 @@ describe('loadModel: each format', () => {
 
   it('reads OBJ with its MTL companion and applies the material colour', async () => {
     const mtl = 'newmtl rock\nKd 0.8 0.2 0.1\n';
-    const model = await load(bytes('cube.obj', cubeObj({ mtllib: 'cube.mtl' }), new Map([['cube.mtl', new Blob([mtl])]])));
+    const model = await load(
+      bytes('cube.obj', cubeObj({ mtllib: 'cube.mtl' }), new Map([['cube.mtl', new Blob([mtl])]])),
+    );
     expectUnitCube(model);
     const material = model.meshes[0].material as MeshPhongMaterial;
     // MTL colours are sRGB.
@@ -107,7 +111,17 @@ describe('loadModel: each format', () => {
 
   it('loads degenerate triangles with a warning instead of refusing', async () => {
     const model = await load(
-      bytes('flat.ply', cubePlyAscii({ faces: [[0, 1, 2], [0, 0, 1], [0, 1, 1], [4, 5, 6]] })),
+      bytes(
+        'flat.ply',
+        cubePlyAscii({
+          faces: [
+            [0, 1, 2],
+            [0, 0, 1],
+            [0, 1, 1],
+            [4, 5, 6],
+          ],
+        }),
+      ),
     );
     expect(model.triangleCount).toBe(4);
     expect(model.degenerateTriangleCount).toBe(2);
@@ -120,7 +134,10 @@ describe('loadModel: bad input names the file and the problem', () => {
   it('empty file', () => expectLoadError(bytes('empty.glb', new ArrayBuffer(0)), /empty\.glb: the file is empty/));
   it('truncated GLB', () => {
     const glb = buildGlb([cubeArrays()]);
-    return expectLoadError(bytes('cut.glb', glb.slice(0, glb.byteLength - 60)), /^cut\.glb: could not be read as glTF: the file is truncated or corrupt/);
+    return expectLoadError(
+      bytes('cut.glb', glb.slice(0, glb.byteLength - 60)),
+      /^cut\.glb: could not be read as glTF: the file is truncated or corrupt/,
+    );
   });
   it('corrupt GLB', () => {
     const junk = new Uint8Array(256).map((_, i) => (i * 37) & 255);
@@ -128,33 +145,69 @@ describe('loadModel: bad input names the file and the problem', () => {
   });
   it('truncated binary PLY', () => {
     const ply = cubePlyBinary();
-    return expectLoadError(bytes('cut.ply', ply.slice(0, ply.byteLength - 40)), /^cut\.ply: could not be read as PLY: the file is truncated or corrupt/);
+    return expectLoadError(
+      bytes('cut.ply', ply.slice(0, ply.byteLength - 40)),
+      /^cut\.ply: could not be read as PLY: the file is truncated or corrupt/,
+    );
   });
   it('no usable triangles (a PLY point cloud)', () =>
-    expectLoadError(bytes('cloud.ply', cubePlyAscii({ faces: [] })), /cloud\.ply: the file holds no usable triangles \(8 vertices, 0 faces\)/));
+    expectLoadError(
+      bytes('cloud.ply', cubePlyAscii({ faces: [] })),
+      /cloud\.ply: the file holds no usable triangles \(8 vertices, 0 faces\)/,
+    ));
   it('no triangle meshes at all (OBJ with lines only)', () =>
     expectLoadError(bytes('lines.obj', 'v 0 0 0\nv 1 0 0\nl 1 2\n'), /lines\.obj: the file holds no triangle meshes/));
   it('NaN coordinates in PLY', () => {
-    const corners: (number | string)[][] = cubeArrays().positions.reduce<(number | string)[][]>((a, _, i, p) => (i % 3 ? a : [...a, [p[i], p[i + 1], p[i + 2]]]), []);
+    const corners: (number | string)[][] = CUBE_CORNERS.map((c) => [...c]);
     corners[3] = ['nan', 0, 0];
-    return expectLoadError(bytes('nan.ply', cubePlyAscii({ corners })), /nan\.ply: 1 vertices have non-finite \(NaN or infinite\) coordinates \(the first is vertex 3\)/);
+    return expectLoadError(
+      bytes('nan.ply', cubePlyAscii({ corners })),
+      /nan\.ply: 1 vertices have non-finite \(NaN or infinite\) coordinates \(the first is vertex 3\)/,
+    );
   });
   it('infinite coordinates in OBJ, with the line number', () =>
-    expectLoadError(bytes('inf.obj', cubeObj().replace('v 1 1 0', 'v 1e999 1 0')), /inf\.obj: line 4: vertex 3 has a non-finite coordinate/));
+    expectLoadError(
+      bytes('inf.obj', cubeObj().replace('v 1 1 0', 'v 1e999 1 0')),
+      /inf\.obj: line 4: vertex 3 has a non-finite coordinate/,
+    ));
   it('indices out of range in PLY', () =>
-    expectLoadError(bytes('bad-index.ply', cubePlyAscii({ faces: [[0, 1, 2], [0, 2, 99]] })), /bad-index\.ply: 1 triangle indices are out of range \(the first bad triangle is 1; the mesh has 8 vertices\)/));
+    expectLoadError(
+      bytes(
+        'bad-index.ply',
+        cubePlyAscii({
+          faces: [
+            [0, 1, 2],
+            [0, 2, 99],
+          ],
+        }),
+      ),
+      /bad-index\.ply: 1 triangle indices are out of range \(the first bad triangle is 1; the mesh has 8 vertices\)/,
+    ));
   it('indices out of range in OBJ, with the line number', () =>
-    expectLoadError(bytes('bad-index.obj', cubeObj({ extraLines: ['f 1 2 42'] })), /bad-index\.obj: line 22: face refers to vertex 42.*index out of range/));
+    expectLoadError(
+      bytes('bad-index.obj', cubeObj({ extraLines: ['f 1 2 42'] })),
+      /bad-index\.obj: line 22: face refers to vertex 42.*index out of range/,
+    ));
   it('indices out of range in GLB', () => {
     const { positions, index } = cubeArrays();
     index[5] = 4000;
-    return expectLoadError(bytes('bad-index.glb', buildGlb([{ positions, index }])), /bad-index\.glb: 1 triangle indices are out of range/);
+    return expectLoadError(
+      bytes('bad-index.glb', buildGlb([{ positions, index }])),
+      /bad-index\.glb: 1 triangle indices are out of range/,
+    );
   });
   it('HTTP 404 for a URL', () =>
-    expectLoadError({ kind: 'url', url: 'http://example.test/nope.glb' }, /^http:\/\/example\.test\/nope\.glb: the server answered HTTP 404/, (async () =>
-      new Response('not here', { status: 404, statusText: 'Not Found' })) as typeof fetch));
+    expectLoadError(
+      { kind: 'url', url: 'http://example.test/nope.glb' },
+      /^http:\/\/example\.test\/nope\.glb: the server answered HTTP 404/,
+      (async () => new Response('not here', { status: 404, statusText: 'Not Found' })) as typeof fetch,
+    ));
   it('network or CORS failure for a URL', () =>
-    expectLoadError({ kind: 'url', url: 'http://other.test/rock.glb' }, /rock\.glb: could not be downloaded: .*CORS/, (async () => {
-      throw new TypeError('Failed to fetch');
-    }) as typeof fetch));
+    expectLoadError(
+      { kind: 'url', url: 'http://other.test/rock.glb' },
+      /rock\.glb: could not be downloaded: .*CORS/,
+      (async () => {
+        throw new TypeError('Failed to fetch');
+      }) as typeof fetch,
+    ));
 });

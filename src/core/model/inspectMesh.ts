@@ -28,10 +28,7 @@ export interface MeshInspection {
  * @param positions xyz triples, in the mesh's own coordinates and units.
  * @param index three vertex indices per triangle, or null for a non-indexed triangle soup.
  */
-export function inspectTriangleMesh(
-  positions: ArrayLike<number>,
-  index: ArrayLike<number> | null,
-): MeshInspection {
+export function inspectTriangleMesh(positions: ArrayLike<number>, index: ArrayLike<number> | null): MeshInspection {
   const vertexCount = Math.floor(positions.length / 3);
   const cornerCount = index ? index.length : vertexCount;
   const triangleCount = Math.floor(cornerCount / 3);

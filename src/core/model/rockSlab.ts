@@ -275,9 +275,9 @@ class RockSurface {
   displacement(x: number, y: number, z: number, normalY: number): number {
     const n = this.relief;
     const large = 0.022 * n.fbm(x * 1.3, y * 1.3, z * 1.3, 3);
-    const medium = 0.006 * n.fbm(x * 7 + 5, y * 7, z * 7, 3);
+    const medium = 0.009 * n.fbm(x * 6 + 5, y * 6, z * 6, 4);
     // Ridged noise reads as cracks and flakes in a photogrammetry scan.
-    const ridged = -0.004 * Math.abs(n.sample(x * 18, y * 18 + 9, z * 18));
+    const ridged = -0.006 * Math.abs(n.sample(x * 14, y * 14 + 9, z * 14));
     const sd = this.faultDistance(x, y, z);
     this.lastFaultDistance = sd;
     const groove = -0.007 * Math.exp(-((sd / 0.012) ** 2));
@@ -305,18 +305,21 @@ class RockSurface {
     const g = this.grain;
     const sd = this.lastFaultDistance;
     // Strata: bands in height, gently folded, shifted down on the hanging wall by the throw.
-    const folded = y + 0.05 * Math.sin(x * 1.7 + 0.4) + 0.015 * g.fbm(x * 3, y * 3, z * 3, 2);
+    const folded = y + 0.05 * Math.sin(x * 1.7 + 0.4) + 0.02 * g.fbm(x * 3, y * 3, z * 3, 3);
     const strata = folded + (sd > 0 ? FAULT_THROW_M : 0);
-    const band = strata * 9.5;
+    // Uneven bed thickness: warp the band coordinate with low-frequency noise.
+    const band = strata * 8.5 + 0.6 * g.sample(strata * 3.1, 0.5, 0.25);
     const k = Math.floor(band);
     const f = band - k;
     const c0 = STRATA_COLOURS[mod(k, STRATA_COLOURS.length)];
     const c1 = STRATA_COLOURS[mod(k + 1, STRATA_COLOURS.length)];
-    const mix = smoothstep(0.82, 1, f);
-    const speckle = 0.16 * g.fbm(x * 60, y * 60, z * 60, 2) + 0.08 * g.sample(x * 220, y * 220, z * 220);
+    const mix = smoothstep(0.78, 1, f);
+    const speckle = 0.18 * g.fbm(x * 60, y * 60, z * 60, 2) + 0.1 * g.sample(x * 220, y * 220, z * 220);
+    // Weathering: broad stains, as on a real outcrop.
+    const stain = 0.14 * g.fbm(x * 1.8 + 40, y * 1.8, z * 1.8, 3);
     // Baked shading, as photogrammetry textures have: darker in hollows.
-    const hollow = 1 + 6 * this.lastDisplacement;
-    const shade = clamp((1 + speckle) * clamp(hollow, 0.75, 1.15), 0, 1.3);
+    const hollow = 1 + 9 * this.lastDisplacement;
+    const shade = clamp((1 + speckle + stain) * clamp(hollow, 0.65, 1.2), 0, 1.3);
     const trace = 1 - smoothstep(FAULT_TRACE_HALF_WIDTH_M * 0.6, FAULT_TRACE_HALF_WIDTH_M * 1.4, Math.abs(sd));
     for (let i = 0; i < 3; i++) {
       const rock = (c0[i] * (1 - mix) + c1[i] * mix) * shade;

@@ -1,18 +1,18 @@
 import type { LoadingManager, WebGLRenderer } from 'three';
+import { LoadingManager as Manager } from 'three';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { KTX2Loader } from 'three/addons/loaders/KTX2Loader.js';
-import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 // The decoders ship with three and are served from our own origin (no CDN): Vite emits them as assets.
 import basisJsUrl from 'three/examples/jsm/libs/basis/basis_transcoder.js?url';
 import basisWasmUrl from 'three/examples/jsm/libs/basis/basis_transcoder.wasm?url';
 import dracoWasmUrl from 'three/examples/jsm/libs/draco/draco_decoder.wasm?url';
 import dracoJsUrl from 'three/examples/jsm/libs/draco/draco_wasm_wrapper.js?url';
-import { LoadingManager as Manager } from 'three';
+import type { Bounds3 } from '../../core/model/inspectMesh';
 import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
 import type { SurfaceJobMesh, SurfaceJobResult } from '../../workers/surfaceJob';
 import { WorkerClient } from '../../workers/WorkerClient';
-import type { Bounds3 } from '../../core/model/inspectMesh';
 import type { ModelLoaderServices } from './loadModel';
 import type { MeshPayload } from './meshPayload';
 
@@ -34,10 +34,10 @@ function decoderManager(): LoadingManager {
 export function createBrowserServices(renderer: WebGLRenderer): ModelLoaderServices & { dispose(): void } {
   const draco = new DRACOLoader(decoderManager()).setDecoderPath('/decoders/');
   const ktx2 = new KTX2Loader(decoderManager()).setTranscoderPath('/decoders/').detectSupport(renderer);
-  const parse = new WorkerClient<{ format: 'obj' | 'ply'; bytes: ArrayBuffer }, { meshes: MeshPayload[]; mtllib: string[] }>(
-    'Parse worker',
-    () => new Worker(new URL('../../workers/parse.worker.ts', import.meta.url), { type: 'module' }),
-  );
+  const parse = new WorkerClient<
+    { format: 'obj' | 'ply'; bytes: ArrayBuffer },
+    { meshes: MeshPayload[]; mtllib: string[] }
+  >('Parse worker', () => new Worker(new URL('../../workers/parse.worker.ts', import.meta.url), { type: 'module' }));
   const surface = new WorkerClient<SurfaceJobMesh[], { meshes: SurfaceJobResult[]; bounds: Bounds3 | null }>(
     'Surface worker',
     () => new Worker(new URL('../../workers/surface.worker.ts', import.meta.url), { type: 'module' }),
@@ -69,4 +69,3 @@ export function createBrowserServices(renderer: WebGLRenderer): ModelLoaderServi
     },
   };
 }
-

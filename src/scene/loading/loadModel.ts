@@ -14,9 +14,9 @@ import {
   RepeatWrapping,
   SRGBColorSpace,
 } from 'three';
-import { MeshBVH } from 'three-mesh-bvh';
 import type { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { MTLLoader } from 'three/addons/loaders/MTLLoader.js';
+import { MeshBVH } from 'three-mesh-bvh';
 import { type Bounds3, boundsDiagonal, type MeshInspection } from '../../core/model/inspectMesh';
 import { detectModelFormat, extensionOf, isModelFile, type ModelFormat } from '../../core/model/modelFormat';
 import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
@@ -119,7 +119,10 @@ async function readSource(
   } else {
     const file = pickMainFile(source.files);
     if (file.size > MAX_FILE_BYTES) {
-      throw new ModelLoadError(file.name, `the file is ${formatBytes(file.size)}, more than the ${formatBytes(MAX_FILE_BYTES)} a browser tab can load`);
+      throw new ModelLoadError(
+        file.name,
+        `the file is ${formatBytes(file.size)}, more than the ${formatBytes(MAX_FILE_BYTES)} a browser tab can load`,
+      );
     }
     for (const f of source.files) if (f !== file) companions.set(baseName(f.name), f);
     onProgress('download', 0);
@@ -154,7 +157,10 @@ function pickMainFile(files: File[]): File {
   const models = files.filter((f) => isModelFile(f.name));
   if (models.length > 0) return models[0];
   if (files.length === 1) return files[0];
-  throw new ModelLoadError(files.map((f) => f.name).join(', '), 'none of these files is a model (.glb, .gltf, .obj or .ply)');
+  throw new ModelLoadError(
+    files.map((f) => f.name).join(', '),
+    'none of these files is a model (.glb, .gltf, .obj or .ply)',
+  );
 }
 
 async function fetchSource(url: string, fetchImpl: typeof fetch, onProgress: LoadProgress): Promise<ResolvedInput> {
@@ -169,11 +175,17 @@ async function fetchSource(url: string, fetchImpl: typeof fetch, onProgress: Loa
     );
   }
   if (!response.ok) {
-    throw new ModelLoadError(url, `the server answered HTTP ${response.status}${response.statusText ? ` ${response.statusText}` : ''}`);
+    throw new ModelLoadError(
+      url,
+      `the server answered HTTP ${response.status}${response.statusText ? ` ${response.statusText}` : ''}`,
+    );
   }
   const total = Number(response.headers.get('content-length')) || 0;
   if (total > MAX_FILE_BYTES) {
-    throw new ModelLoadError(url, `the file is ${formatBytes(total)}, more than the ${formatBytes(MAX_FILE_BYTES)} a browser tab can load`);
+    throw new ModelLoadError(
+      url,
+      `the file is ${formatBytes(total)}, more than the ${formatBytes(MAX_FILE_BYTES)} a browser tab can load`,
+    );
   }
   const bytes = await readBody(url, response, total, onProgress);
   onProgress('download', 1);
@@ -189,7 +201,12 @@ async function fetchSource(url: string, fetchImpl: typeof fetch, onProgress: Loa
   };
 }
 
-async function readBody(url: string, response: Response, total: number, onProgress: LoadProgress): Promise<ArrayBuffer> {
+async function readBody(
+  url: string,
+  response: Response,
+  total: number,
+  onProgress: LoadProgress,
+): Promise<ArrayBuffer> {
   if (!response.body) return response.arrayBuffer();
   const reader = response.body.getReader();
   const chunks: Uint8Array[] = [];
@@ -200,7 +217,8 @@ async function readBody(url: string, response: Response, total: number, onProgre
       if (done) break;
       chunks.push(value);
       received += value.length;
-      if (received > MAX_FILE_BYTES) throw new ModelLoadError(url, `the download exceeds ${formatBytes(MAX_FILE_BYTES)}`);
+      if (received > MAX_FILE_BYTES)
+        throw new ModelLoadError(url, `the download exceeds ${formatBytes(MAX_FILE_BYTES)}`);
       if (total > 0) onProgress('download', Math.min(1, received / total));
     }
   } catch (error) {
@@ -216,7 +234,11 @@ async function readBody(url: string, response: Response, total: number, onProgre
   return bytes.buffer;
 }
 
-async function loadBytes(input: ResolvedInput, services: ModelLoaderServices, onProgress: LoadProgress): Promise<LoadedModel> {
+async function loadBytes(
+  input: ResolvedInput,
+  services: ModelLoaderServices,
+  onProgress: LoadProgress,
+): Promise<LoadedModel> {
   const format = detectModelFormat(input.name, new Uint8Array(input.bytes, 0, Math.min(512, input.bytes.byteLength)));
   if (!format) {
     const ext = extensionOf(input.name);
@@ -235,8 +257,16 @@ async function loadBytes(input: ResolvedInput, services: ModelLoaderServices, on
     root = await parseMeshText(format, input, services, warnings);
   }
   onProgress('parse', 1);
-  return acceptModel(root, input.name, input.label, format, format === 'glb' || format === 'gltf' ? 'm' : null, warnings, services, onProgress, (problem) =>
-    format === 'obj' ? (diagnoseObj(input.bytes) ?? problem) : problem,
+  return acceptModel(
+    root,
+    input.name,
+    input.label,
+    format,
+    format === 'glb' || format === 'gltf' ? 'm' : null,
+    warnings,
+    services,
+    onProgress,
+    (problem) => (format === 'obj' ? (diagnoseObj(input.bytes) ?? problem) : problem),
   );
 }
 
@@ -253,7 +283,10 @@ async function parseGltf(input: ResolvedInput, services: ModelLoaderServices): P
     group.add(root);
     return group;
   } catch (error) {
-    throw new ModelLoadError(input.label, `could not be read as glTF: the file is truncated or corrupt (${errorText(error)})`);
+    throw new ModelLoadError(
+      input.label,
+      `could not be read as glTF: the file is truncated or corrupt (${errorText(error)})`,
+    );
   }
 }
 
@@ -269,15 +302,19 @@ async function parseMeshText(
   try {
     parsed = await services.parseMeshFile(format, bytes);
   } catch (error) {
-    throw new ModelLoadError(input.label, `could not be read as ${format.toUpperCase()}: the file is truncated or corrupt (${errorText(error)})`);
+    throw new ModelLoadError(
+      input.label,
+      `could not be read as ${format.toUpperCase()}: the file is truncated or corrupt (${errorText(error)})`,
+    );
   }
   const materials = format === 'obj' ? await loadObjMaterials(parsed.mtllib, input, warnings) : null;
   const group = new Group();
   for (const payload of parsed.meshes) {
     const geometry = geometryFromPayload(payload);
-    const material = payload.materialNames.length > 1
-      ? payload.materialNames.map((n) => materials?.get(n) ?? defaultMaterial(geometry))
-      : (materials?.get(payload.materialNames[0]) ?? defaultMaterial(geometry));
+    const material =
+      payload.materialNames.length > 1
+        ? payload.materialNames.map((n) => materials?.get(n) ?? defaultMaterial(geometry))
+        : (materials?.get(payload.materialNames[0]) ?? defaultMaterial(geometry));
     const mesh = new Mesh(geometry, material);
     mesh.name = payload.name;
     group.add(mesh);
@@ -285,7 +322,11 @@ async function parseMeshText(
   return group;
 }
 
-async function loadObjMaterials(libraries: string[], input: ResolvedInput, warnings: string[]): Promise<Map<string, Material> | null> {
+async function loadObjMaterials(
+  libraries: string[],
+  input: ResolvedInput,
+  warnings: string[],
+): Promise<Map<string, Material> | null> {
   if (libraries.length === 0) return null;
   const out = new Map<string, Material>();
   const manager = new LoadingManager();
@@ -294,7 +335,9 @@ async function loadObjMaterials(libraries: string[], input: ResolvedInput, warni
     const url = input.resolveResource(input.resourcePath + lib);
     const isCompanion = url.startsWith('blob:');
     if (!isCompanion && !input.resourcePath) {
-      warnings.push(`${input.name} refers to the material library "${lib}", which was not given: add it (and its textures) to the same selection to see the colours.`);
+      warnings.push(
+        `${input.name} refers to the material library "${lib}", which was not given: add it (and its textures) to the same selection to see the colours.`,
+      );
       continue;
     }
     try {
@@ -308,7 +351,9 @@ async function loadObjMaterials(libraries: string[], input: ResolvedInput, warni
         out.set(name, m);
       }
     } catch (error) {
-      warnings.push(`${input.name}: the material library "${lib}" could not be read (${errorText(error)}); default colours are used.`);
+      warnings.push(
+        `${input.name}: the material library "${lib}" could not be read (${errorText(error)}); default colours are used.`,
+      );
     }
   }
   return out;
@@ -325,7 +370,11 @@ function defaultMaterial(geometry: BufferGeometry): Material {
   });
 }
 
-async function loadGenerated(options: RockSlabOptions, services: ModelLoaderServices, onProgress: LoadProgress): Promise<LoadedModel> {
+async function loadGenerated(
+  options: RockSlabOptions,
+  services: ModelLoaderServices,
+  onProgress: LoadProgress,
+): Promise<LoadedModel> {
   onProgress('parse', 0);
   const g = await services.generateRockSlab(options);
   const geometry = geometryFromPayload({
@@ -379,7 +428,8 @@ async function acceptModel(
   root.traverse((o: Object3D) => {
     if ((o as Mesh).isMesh && (o as Mesh).geometry.getAttribute('position')) meshes.push(o as Mesh);
   });
-  if (meshes.length === 0) throw new ModelLoadError(label, 'the file holds no triangle meshes to draw on (only points, lines or nothing)');
+  if (meshes.length === 0)
+    throw new ModelLoadError(label, 'the file holds no triangle meshes to draw on (only points, lines or nothing)');
 
   const rootInverse = new Matrix4().copy(root.matrixWorld).invert();
   let vertexTotal = 0;
@@ -397,7 +447,10 @@ async function acceptModel(
     };
   });
   if (triangleEstimate > MAX_TRIANGLES) {
-    throw new ModelLoadError(label, `the model has ${Math.round(triangleEstimate).toLocaleString('en-US')} triangles; at most ${MAX_TRIANGLES.toLocaleString('en-US')} can be loaded (decimate it first)`);
+    throw new ModelLoadError(
+      label,
+      `the model has ${Math.round(triangleEstimate).toLocaleString('en-US')} triangles; at most ${MAX_TRIANGLES.toLocaleString('en-US')} can be loaded (decimate it first)`,
+    );
   }
 
   onProgress('surface', 0);
@@ -427,13 +480,19 @@ async function acceptModel(
     accepted.push(meshes[i]);
   }
   if (accepted.length === 0 || !prepared.bounds) {
-    throw new ModelLoadError(label, `the file holds no usable triangles (${vertexTotal.toLocaleString('en-US')} vertices, 0 faces)`);
+    throw new ModelLoadError(
+      label,
+      `the file holds no usable triangles (${vertexTotal.toLocaleString('en-US')} vertices, 0 faces)`,
+    );
   }
   if (emptyMeshes > 0) warnings.push(`${name}: ${emptyMeshes} mesh(es) without triangles were skipped.`);
   if (degenerate > 0) {
-    warnings.push(`${name}: ${degenerate.toLocaleString('en-US')} degenerate (zero-area) triangles; the model is loaded, and those triangles cannot be drawn on.`);
+    warnings.push(
+      `${name}: ${degenerate.toLocaleString('en-US')} degenerate (zero-area) triangles; the model is loaded, and those triangles cannot be drawn on.`,
+    );
   }
-  if (boundsDiagonal(prepared.bounds) === 0) throw new ModelLoadError(label, 'all vertices sit at one point: the model has no extent');
+  if (boundsDiagonal(prepared.bounds) === 0)
+    throw new ModelLoadError(label, 'all vertices sit at one point: the model has no extent');
   return {
     name,
     sourceLabel: label,

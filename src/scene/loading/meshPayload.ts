@@ -24,7 +24,8 @@ export function payloadFromGeometry(name: string, g: BufferGeometry, materialNam
     const a = g.getAttribute(key);
     if (!a) return null;
     const out = new Float32Array(a.count * a.itemSize);
-    for (let i = 0; i < a.count; i++) for (let k = 0; k < a.itemSize; k++) out[i * a.itemSize + k] = a.getComponent(i, k);
+    for (let i = 0; i < a.count; i++)
+      for (let k = 0; k < a.itemSize; k++) out[i * a.itemSize + k] = a.getComponent(i, k);
     return out;
   };
   const color = g.getAttribute('color');

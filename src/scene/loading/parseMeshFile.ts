@@ -26,7 +26,13 @@ export function parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer): { mesh
     if (!(o instanceof Mesh)) return;
     const materials = Array.isArray(o.material) ? o.material : [o.material];
     if (!o.geometry.getAttribute('normal')) o.geometry.computeVertexNormals();
-    meshes.push(payloadFromGeometry(o.name || `OBJ mesh ${meshes.length + 1}`, o.geometry, materials.map((m) => m.name)));
+    meshes.push(
+      payloadFromGeometry(
+        o.name || `OBJ mesh ${meshes.length + 1}`,
+        o.geometry,
+        materials.map((m) => m.name),
+      ),
+    );
   });
   return { meshes, mtllib: (group as unknown as { materialLibraries?: string[] }).materialLibraries ?? [] };
 }

@@ -1,4 +1,4 @@
-import { Box3, DoubleSide, Matrix3, Matrix4, type Mesh, type Object3D, Ray, Vector2, Vector3 } from 'three';
+import { type Box3, DoubleSide, Matrix3, Matrix4, type Mesh, type Object3D, Ray, Vector2, Vector3 } from 'three';
 import type { MeshBVH } from 'three-mesh-bvh';
 
 /** The first surface point along a ray. Vectors are owned by the hit and reused between picks. */

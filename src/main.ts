@@ -1,0 +1,94 @@
+/**
+ * Composition root: the only module that wires everything together. Order matters only where
+ * noted; everything else is plain construction.
+ */
+import { Ray } from 'three';
+import { boundsDiagonal } from './core/model/inspectMesh';
+import { installQAHandle } from './qa/qaHandle';
+import { CursorView } from './scene/CursorView';
+import { createBrowserServices } from './scene/loading/browserServices';
+import { SurfaceHit } from './scene/picking/SurfacePicker';
+import { Viewer } from './scene/Viewer';
+import { AppShell } from './ui/AppShell';
+import { BUILT_IN_ENTRY, DEFAULT_MODEL_ID, type LibraryEntry, loadLibrary } from './ui/library';
+import { ModelController } from './ui/ModelController';
+
+const VERSION = '0.1.0';
+
+async function start(): Promise<void> {
+  const shell = new AppShell(document.getElementById('app')!);
+  const viewer = new Viewer(shell.canvas);
+  const services = createBrowserServices(viewer.renderer);
+  const models = new ModelController(viewer, shell, services);
+  const cursor = new CursorView();
+  viewer.scene.add(cursor.object);
+  shell.setBanner('Freehand mode');
+
+  // Cursor: the latest pointer position is picked once per rendered frame, not per DOM event.
+  const pointer = { x: 0, y: 0, inside: false };
+  const ray = new Ray();
+  const hit = new SurfaceHit();
+  shell.canvas.addEventListener('pointermove', (e) => {
+    pointer.x = e.clientX;
+    pointer.y = e.clientY;
+    pointer.inside = true;
+    viewer.requestRender();
+  });
+  shell.canvas.addEventListener('pointerleave', () => {
+    pointer.inside = false;
+    viewer.requestRender();
+  });
+  viewer.beforeRender = () => {
+    const isOnSurface = pointer.inside && models.picker?.pick(viewer.rayFromClient(pointer.x, pointer.y, ray), hit);
+    if (isOnSurface) cursor.showAt(hit);
+    else cursor.hide();
+  };
+
+  models.onModelChanged = (model) => {
+    cursor.setRadius(boundsDiagonal(model.bounds) * 0.004);
+    cursor.hide();
+  };
+
+  let library: LibraryEntry[] = [BUILT_IN_ENTRY];
+  const openEntry = (id: string) => {
+    const entry = library.find((e) => e.id === id);
+    if (entry) void models.load(entry.source, entry.id);
+  };
+  shell.onOpenFiles = (files) => void models.load({ kind: 'files', files });
+  shell.onOpenUrl = (url) => void models.load({ kind: 'url', url });
+  shell.onPickLibrary = openEntry;
+  shell.onFrameModel = () => viewer.frameModel();
+  window.addEventListener('keydown', (e) => {
+    if (e.target instanceof HTMLInputElement || e.ctrlKey || e.metaKey || e.altKey) return;
+    if (e.key === 'f' || e.key === 'F') viewer.frameModel();
+  });
+
+  let ready = false;
+  installQAHandle({ version: VERSION, viewer, shell, models, cursor, isReady: () => ready });
+
+  const manifest = await loadLibrary(`${import.meta.env.BASE_URL}library.json`);
+  library = manifest.entries;
+  for (const p of manifest.problems) shell.showMessage('warning', p);
+
+  // ?model=<library id or URL>; a failed ?model= falls back to the default so the app is usable.
+  const requested = new URLSearchParams(location.search).get('model');
+  const requestedEntry = requested ? library.find((e) => e.id === requested) : undefined;
+  shell.setLibrary(library, requestedEntry?.id ?? (requested ? null : DEFAULT_MODEL_ID));
+  let loaded = false;
+  if (requestedEntry) loaded = await models.load(requestedEntry.source, requestedEntry.id);
+  else if (requested) loaded = await models.load({ kind: 'url', url: requested });
+  if (!loaded) {
+    const fallback = library.find((e) => e.id === DEFAULT_MODEL_ID) ?? BUILT_IN_ENTRY;
+    await models.load(fallback.source, fallback.id);
+  }
+  ready = true;
+}
+
+start().catch((error) => {
+  console.error(error);
+  const note = document.createElement('p');
+  note.setAttribute('role', 'alert');
+  note.style.cssText = 'padding:16px;color:#ffb4ab;font:16px system-ui';
+  note.textContent = `Draw2Vector could not start: ${(error as Error).message}. WebGL2 is required.`;
+  document.body.prepend(note);
+});

@@ -1,0 +1,189 @@
+import {
+  ACESFilmicToneMapping,
+  Color,
+  DirectionalLight,
+  Group,
+  HemisphereLight,
+  type Material,
+  type Mesh,
+  PerspectiveCamera,
+  type Ray,
+  Scene,
+  SRGBColorSpace,
+  type Texture,
+  Vector2,
+  Vector3,
+  WebGLRenderer,
+} from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { boundsDiagonal } from '../core/model/inspectMesh';
+import type { LoadedModel } from './loading/loadModel';
+
+const _ndc = new Vector2();
+const _v = new Vector3();
+
+/**
+ * The desktop 3D view: renderer, camera with orbit/pan/zoom (mouse and touch), lights, and the
+ * model under a display pivot that re-centres it. The model's own group keeps the file's
+ * coordinates, so everything recorded in model space stays exactly as the file had it.
+ *
+ * Renders on demand (after input, a load or a change), because idle frames are wasted power on
+ * a headset and very slow under software WebGL.
+ */
+export class Viewer {
+  readonly renderer: WebGLRenderer;
+  readonly scene = new Scene();
+  readonly camera = new PerspectiveCamera(45, 1, 0.01, 100);
+  readonly controls: OrbitControls;
+  /** Parent of the model's root: its transform is the display transform (re-centring, later scale). */
+  readonly modelPivot = new Group();
+  /** Called once per rendered frame, before rendering (cursor updates hook in here). */
+  beforeRender: () => void = () => {};
+
+  private model: LoadedModel | null = null;
+  private needsRender = true;
+  private paused = false;
+  private rendered = 0;
+  private readonly light = new DirectionalLight(0xffffff, 2.2);
+
+  constructor(readonly canvas: HTMLCanvasElement) {
+    this.renderer = new WebGLRenderer({ canvas, antialias: true, powerPreference: 'high-performance' });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer.outputColorSpace = SRGBColorSpace;
+    this.renderer.toneMapping = ACESFilmicToneMapping;
+    this.scene.background = new Color(0x1d2127);
+    this.scene.add(new HemisphereLight(0xf2f4ff, 0x3a3128, 1.1));
+    // A head-light: scans are lit from the viewer's side wherever the user orbits.
+    this.camera.add(this.light);
+    this.light.position.set(-0.6, 0.8, 0.3);
+    this.scene.add(this.camera, this.modelPivot);
+
+    this.controls = new OrbitControls(this.camera, canvas);
+    this.controls.enableDamping = false;
+    this.controls.screenSpacePanning = true;
+    this.controls.addEventListener('change', () => this.requestRender());
+
+    new ResizeObserver(() => this.resize()).observe(canvas);
+    this.resize();
+    this.renderer.setAnimationLoop(() => this.tick());
+  }
+
+  get frameCount(): number {
+    return this.rendered;
+  }
+
+  get currentModel(): LoadedModel | null {
+    return this.model;
+  }
+
+  /** Shows `model` instead of the current one and frames it; the old model's GPU memory is freed. */
+  setModel(model: LoadedModel): void {
+    if (this.model) {
+      this.modelPivot.remove(this.model.root);
+      disposeModel(this.model);
+    }
+    this.model = model;
+    const b = model.bounds;
+    // Re-centre for display: keeps world coordinates small (float32 precision on the GPU).
+    this.modelPivot.position.set(-(b.min[0] + b.max[0]) / 2, -(b.min[1] + b.max[1]) / 2, -(b.min[2] + b.max[2]) / 2);
+    this.modelPivot.add(model.root);
+    this.modelPivot.updateMatrixWorld(true);
+    this.frameModel();
+  }
+
+  /** Points the camera at the whole model from the front, slightly above, fitting its box on screen. */
+  frameModel(): void {
+    if (!this.model) return;
+    const b = this.model.bounds;
+    const radius = Math.max(boundsDiagonal(b) / 2, 1e-9);
+    const view = _v.set(0, 0.3, 1).normalize();
+    const right = new Vector3(1, 0, 0);
+    const up = new Vector3().crossVectors(view, right);
+    const tanV = Math.tan((this.camera.fov * Math.PI) / 360);
+    const tanH = tanV * this.camera.aspect;
+    // Fit the eight corners of the (re-centred) box: the sphere would leave the slab tiny.
+    let distance = 0;
+    const h = [(b.max[0] - b.min[0]) / 2, (b.max[1] - b.min[1]) / 2, (b.max[2] - b.min[2]) / 2];
+    const corner = new Vector3();
+    for (let i = 0; i < 8; i++) {
+      corner.set(i & 1 ? h[0] : -h[0], i & 2 ? h[1] : -h[1], i & 4 ? h[2] : -h[2]);
+      const along = corner.dot(view);
+      distance = Math.max(distance, along + Math.abs(corner.dot(right)) / tanH, along + Math.abs(corner.dot(up)) / tanV);
+    }
+    distance *= 1.08;
+    this.camera.near = radius / 200;
+    this.camera.far = distance + radius * 20;
+    this.camera.position.copy(view).multiplyScalar(distance);
+    this.camera.up.set(0, 1, 0);
+    this.camera.updateProjectionMatrix();
+    this.controls.target.set(0, 0, 0);
+    this.controls.minDistance = radius / 100;
+    this.controls.maxDistance = radius * 20;
+    this.controls.update();
+    this.requestRender();
+  }
+
+  requestRender(): void {
+    this.needsRender = true;
+  }
+
+  /** Pauses rendering (benchmarks measure loading without software-GL frames in the way). */
+  setPaused(paused: boolean): void {
+    this.paused = paused;
+    if (!paused) this.requestRender();
+  }
+
+  /** Renders now, synchronously: pixels can be read back in the same task. */
+  renderNow(): void {
+    this.beforeRender();
+    this.renderer.render(this.scene, this.camera);
+    this.rendered++;
+    this.needsRender = false;
+  }
+
+  /** The world-space ray under a client (CSS pixel) position. */
+  rayFromClient(clientX: number, clientY: number, out: Ray): Ray {
+    const rect = this.canvas.getBoundingClientRect();
+    _ndc.set(((clientX - rect.left) / rect.width) * 2 - 1, -((clientY - rect.top) / rect.height) * 2 + 1);
+    out.origin.setFromMatrixPosition(this.camera.matrixWorld);
+    out.direction.set(_ndc.x, _ndc.y, 0.5).unproject(this.camera).sub(out.origin).normalize();
+    return out;
+  }
+
+  /** Client (CSS pixel) position of a world point, and whether it is in front of the camera and inside the canvas. */
+  clientFromWorld(world: Vector3): { x: number; y: number; inView: boolean } {
+    const rect = this.canvas.getBoundingClientRect();
+    this.camera.updateMatrixWorld();
+    _v.copy(world).project(this.camera);
+    const inView = _v.z > -1 && _v.z < 1 && Math.abs(_v.x) <= 1 && Math.abs(_v.y) <= 1;
+    return { x: rect.left + ((_v.x + 1) / 2) * rect.width, y: rect.top + ((1 - _v.y) / 2) * rect.height, inView };
+  }
+
+  private resize(): void {
+    const w = this.canvas.clientWidth || 1;
+    const h = this.canvas.clientHeight || 1;
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    this.requestRender();
+  }
+
+  private tick(): void {
+    if (this.paused || !this.needsRender) return;
+    this.renderNow();
+  }
+}
+
+function disposeModel(model: LoadedModel): void {
+  model.root.traverse((o) => {
+    const mesh = o as Mesh;
+    if (!mesh.isMesh) return;
+    mesh.geometry.boundsTree = undefined;
+    mesh.geometry.dispose();
+    const materials = (Array.isArray(mesh.material) ? mesh.material : [mesh.material]) as Material[];
+    for (const m of materials) {
+      for (const value of Object.values(m)) if ((value as Texture)?.isTexture) (value as Texture).dispose();
+      m.dispose();
+    }
+  });
+}

@@ -1,0 +1,178 @@
+import './app.css';
+
+export type MessageLevel = 'error' | 'warning' | 'info';
+
+export interface ShellMessage {
+  level: MessageLevel;
+  text: string;
+}
+
+/** How many messages stay on screen; older ones scroll out (the QA handle keeps a longer log). */
+const VISIBLE_MESSAGES = 4;
+
+/**
+ * The desktop page around the 3D view: toolbar, mode banner, progress bar, messages, status
+ * line and drag-and-drop. Plain DOM with stable `data-testid`s; it knows nothing of three.js.
+ */
+export class AppShell {
+  readonly canvas: HTMLCanvasElement;
+  readonly librarySelect: HTMLSelectElement;
+  readonly fileInput: HTMLInputElement;
+  readonly urlInput: HTMLInputElement;
+  readonly log: ShellMessage[] = [];
+
+  private readonly root: HTMLElement;
+  private readonly progress: HTMLElement;
+  private readonly progressBar: HTMLElement;
+  private readonly progressLabel: HTMLElement;
+  private readonly messages: HTMLElement;
+  private readonly status: HTMLElement;
+  private readonly banner: HTMLElement;
+  private readonly dropOverlay: HTMLElement;
+
+  onOpenFiles: (files: File[]) => void = () => {};
+  onOpenUrl: (url: string) => void = () => {};
+  onPickLibrary: (id: string) => void = () => {};
+  onFrameModel: () => void = () => {};
+
+  constructor(host: HTMLElement) {
+    host.innerHTML = `
+      <header class="toolbar">
+        <span class="brand">Draw2Vector</span>
+        <div class="mode-banner" data-testid="mode-banner" aria-live="polite"></div>
+        <label class="field">Model
+          <select data-testid="library-select" aria-label="Model library"></select>
+        </label>
+        <button type="button" data-testid="open-file">Open file…</button>
+        <input type="file" data-testid="file-input" multiple hidden
+          accept=".glb,.gltf,.obj,.ply,.mtl,.bin,.png,.jpg,.jpeg,.webp,.ktx2" />
+        <form class="url-form" data-testid="url-form">
+          <input type="url" data-testid="url-input" placeholder="Model URL (.glb .gltf .obj .ply)" aria-label="Model URL" />
+          <button type="submit" data-testid="url-load">Load URL</button>
+        </form>
+        <button type="button" data-testid="frame-model" title="Frame the whole model (F)">Frame model</button>
+      </header>
+      <main class="viewport">
+        <canvas data-testid="viewport" tabindex="0" aria-label="3D view of the model"></canvas>
+        <div class="drop-overlay" data-testid="drop-overlay" hidden>Drop a model file (with its MTL, textures or .bin) to open it</div>
+        <div class="progress" data-testid="progress" hidden role="progressbar" aria-valuemin="0" aria-valuemax="100">
+          <div class="progress-bar"></div><span class="progress-label"></span>
+        </div>
+        <ul class="messages" data-testid="messages" aria-live="assertive"></ul>
+      </main>
+      <footer class="status" data-testid="status-line"></footer>`;
+    this.root = host;
+    const q = <T extends HTMLElement>(id: string) => host.querySelector(`[data-testid="${id}"]`) as T;
+    this.canvas = q('viewport');
+    this.librarySelect = q('library-select');
+    this.fileInput = q('file-input');
+    this.urlInput = q('url-input');
+    this.progress = q('progress');
+    this.progressBar = this.progress.querySelector('.progress-bar') as HTMLElement;
+    this.progressLabel = this.progress.querySelector('.progress-label') as HTMLElement;
+    this.messages = q('messages');
+    this.status = q('status-line');
+    this.banner = q('mode-banner');
+    this.dropOverlay = q('drop-overlay');
+
+    q<HTMLButtonElement>('open-file').addEventListener('click', () => this.fileInput.click());
+    this.fileInput.addEventListener('change', () => {
+      const files = [...(this.fileInput.files ?? [])];
+      this.fileInput.value = '';
+      if (files.length) this.onOpenFiles(files);
+    });
+    q<HTMLFormElement>('url-form').addEventListener('submit', (e) => {
+      e.preventDefault();
+      const url = this.urlInput.value.trim();
+      if (url) this.onOpenUrl(url);
+    });
+    this.librarySelect.addEventListener('change', () => this.onPickLibrary(this.librarySelect.value));
+    q<HTMLButtonElement>('frame-model').addEventListener('click', () => this.onFrameModel());
+    this.installDragAndDrop();
+  }
+
+  setLibrary(entries: { id: string; name: string }[], selectedId: string | null): void {
+    this.librarySelect.innerHTML = '';
+    for (const e of entries) this.librarySelect.add(new Option(e.name, e.id, false, e.id === selectedId));
+    this.librarySelect.add(new Option('(opened file or URL)', '', false, selectedId === null));
+    this.librarySelect.lastElementChild!.setAttribute('disabled', '');
+    this.selectLibrary(selectedId);
+  }
+
+  selectLibrary(id: string | null): void {
+    this.librarySelect.value = id ?? '';
+  }
+
+  setBanner(text: string): void {
+    this.banner.textContent = text;
+  }
+
+  setStatus(text: string): void {
+    this.status.textContent = text;
+  }
+
+  /** Shows the progress bar at `fraction` (0..1) with a label, or hides it with null. */
+  setProgress(fraction: number | null, label = ''): void {
+    if (fraction === null) {
+      this.progress.hidden = true;
+      return;
+    }
+    const percent = Math.round(Math.min(1, Math.max(0, fraction)) * 100);
+    this.progress.hidden = false;
+    this.progress.setAttribute('aria-valuenow', String(percent));
+    this.progressBar.style.width = `${percent}%`;
+    this.progressLabel.textContent = `${label} ${percent}%`;
+  }
+
+  showMessage(level: MessageLevel, text: string): void {
+    this.log.push({ level, text });
+    const item = document.createElement('li');
+    item.className = `message ${level}`;
+    item.dataset.testid = `message-${level}`;
+    item.setAttribute('role', level === 'error' ? 'alert' : 'status');
+    const body = document.createElement('span');
+    body.textContent = text;
+    const close = document.createElement('button');
+    close.type = 'button';
+    close.textContent = '×';
+    close.title = 'Dismiss';
+    close.setAttribute('aria-label', 'Dismiss message');
+    close.addEventListener('click', () => item.remove());
+    item.append(body, close);
+    this.messages.append(item);
+    while (this.messages.children.length > VISIBLE_MESSAGES) this.messages.firstElementChild!.remove();
+    // Information fades; errors and warnings stay until dismissed.
+    if (level === 'info') setTimeout(() => item.remove(), 6000);
+  }
+
+  clearMessages(): void {
+    this.messages.innerHTML = '';
+  }
+
+  private installDragAndDrop(): void {
+    let depth = 0;
+    const hasFiles = (e: DragEvent) => Boolean(e.dataTransfer?.types.includes('Files'));
+    this.root.addEventListener('dragenter', (e) => {
+      if (!hasFiles(e)) return;
+      e.preventDefault();
+      depth++;
+      this.dropOverlay.hidden = false;
+    });
+    this.root.addEventListener('dragover', (e) => {
+      if (!hasFiles(e)) return;
+      e.preventDefault();
+      e.dataTransfer!.dropEffect = 'copy';
+    });
+    this.root.addEventListener('dragleave', () => {
+      depth = Math.max(0, depth - 1);
+      if (depth === 0) this.dropOverlay.hidden = true;
+    });
+    this.root.addEventListener('drop', (e) => {
+      e.preventDefault();
+      depth = 0;
+      this.dropOverlay.hidden = true;
+      const files = [...(e.dataTransfer?.files ?? [])];
+      if (files.length) this.onOpenFiles(files);
+    });
+  }
+}

@@ -1,0 +1,96 @@
+import { boundsSize } from '../core/model/inspectMesh';
+import {
+  type LoadedModel,
+  type LoadStage,
+  loadModel,
+  ModelLoadError,
+  type ModelLoaderServices,
+  type ModelSource,
+} from '../scene/loading/loadModel';
+import { SurfacePicker } from '../scene/picking/SurfacePicker';
+import type { Viewer } from '../scene/Viewer';
+import type { AppShell } from './AppShell';
+
+/** Share of the progress bar per stage: download, parse, then checks and BVH build. */
+const STAGE_SPAN: Record<LoadStage, [number, number]> = { download: [0, 0.4], parse: [0.4, 0.6], surface: [0.6, 1] };
+const STAGE_LABEL: Record<LoadStage, string> = {
+  download: 'Reading',
+  parse: 'Parsing',
+  surface: 'Checking and building BVH',
+};
+
+/**
+ * Loads models into the viewer. A failed load leaves the current model (and everything drawn on
+ * it) in place and says why; a newer load supersedes one still running.
+ */
+export class ModelController {
+  picker: SurfacePicker | null = null;
+  loading = false;
+  loadCount = 0;
+  /** The library entry shown in the picker; null for a file or URL. */
+  currentLibraryId: string | null = null;
+  private generation = 0;
+  onModelChanged: (model: LoadedModel) => void = () => {};
+
+  constructor(
+    private readonly viewer: Viewer,
+    private readonly shell: AppShell,
+    private readonly services: ModelLoaderServices,
+  ) {}
+
+  get model(): LoadedModel | null {
+    return this.viewer.currentModel;
+  }
+
+  /** Resolves true when `source` became the current model, false when it failed or was superseded. */
+  async load(source: ModelSource, libraryId: string | null = null): Promise<boolean> {
+    const generation = ++this.generation;
+    this.loading = true;
+    this.shell.setProgress(0, 'Starting');
+    try {
+      const model = await loadModel(source, this.services, (stage, fraction) => {
+        if (generation !== this.generation) return;
+        const [a, b] = STAGE_SPAN[stage];
+        this.shell.setProgress(a + (b - a) * fraction, STAGE_LABEL[stage]);
+      });
+      if (generation !== this.generation) return false;
+      this.viewer.setModel(model);
+      this.picker = new SurfacePicker(model.meshes, model.root);
+      this.loadCount++;
+      this.currentLibraryId = libraryId;
+      this.shell.selectLibrary(libraryId);
+      this.shell.setStatus(describeModel(model));
+      for (const w of model.warnings) this.shell.showMessage('warning', w);
+      this.onModelChanged(model);
+      return true;
+    } catch (error) {
+      if (generation !== this.generation) return false;
+      const text =
+        error instanceof ModelLoadError ? error.message : `Loading failed: ${(error as Error)?.message ?? error}`;
+      const kept = this.model ? ` The current model (${this.model.name}) stays open.` : '';
+      this.shell.showMessage('error', text + kept);
+      this.shell.selectLibrary(this.currentLibraryId);
+      console.warn(text);
+      return false;
+    } finally {
+      if (generation === this.generation) {
+        this.loading = false;
+        this.shell.setProgress(null);
+      }
+    }
+  }
+}
+
+export function describeModel(m: LoadedModel): string {
+  const unit = m.units ?? 'units';
+  const size = boundsSize(m.bounds)
+    .map((s) => formatLength(s))
+    .join(' × ');
+  const meshes = `${m.meshes.length.toLocaleString('en-US')} mesh${m.meshes.length === 1 ? '' : 'es'}`;
+  return `${m.name} · ${meshes} · ${m.triangleCount.toLocaleString('en-US')} triangles · ${size} ${unit}`;
+}
+
+/** Four significant digits, whatever the scale (0.15 to 1600 units across the shared scans). */
+function formatLength(x: number): string {
+  return x >= 1000 ? x.toFixed(0) : x.toPrecision(4);
+}
