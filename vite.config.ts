@@ -5,6 +5,8 @@ import { defineConfig } from 'vitest/config';
 // because HoloLens 2 Edge offers WebXR only to secure origins.
 export default defineConfig(({ mode }) => ({
   plugins: mode === 'https' ? [basicSsl()] : [],
+  // No SPA fallback: a wrong model URL must answer 404, not index.html.
+  appType: 'mpa',
   server: { port: 5173, strictPort: true, host: mode === 'https' ? '0.0.0.0' : '127.0.0.1' },
   preview: { port: 4173, strictPort: true, host: '127.0.0.1' },
   // three-mesh-bvh's worker entry uses `new URL(..., import.meta.url)`, which the dev pre-bundler once broke.

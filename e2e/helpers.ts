@@ -48,5 +48,8 @@ export async function waitForLoadError(page: Page, sinceLog: number): Promise<st
     { timeout: 120_000 },
   );
   const state = await qaState(page);
-  return state.messages.slice(sinceLog).filter((m) => m.level === 'error').map((m) => m.text);
+  return state.messages
+    .slice(sinceLog)
+    .filter((m) => m.level === 'error')
+    .map((m) => m.text);
 }

@@ -11,7 +11,9 @@ if (!hasSystemChromium) {
     console.error('e2e: no Chromium at /usr/bin/chromium (or CHROMIUM_PATH); .ci/run installs it with apt.');
     process.exit(1);
   }
-  console.log('e2e: no system Chromium found; installing Playwright\'s Chromium once (npx playwright install chromium).');
+  console.log(
+    "e2e: no system Chromium found; installing Playwright's Chromium once (npx playwright install chromium).",
+  );
   if (run(['playwright', 'install', 'chromium']) !== 0) process.exit(1);
 }
 process.exit(run(['playwright', 'test', ...process.argv.slice(2)]));

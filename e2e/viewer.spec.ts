@@ -24,7 +24,10 @@ test('the default model renders, with status, red cursor and no console errors',
   await page.waitForFunction(() => window.draw2vector!.state().cursor.visible);
   const s = await qaState(page);
   expect(s.cursor.color).toBe('red');
-  const hit = await page.evaluate(([x, y]) => window.draw2vector!.screenToSurface(x, y), [box.x + box.width / 2, box.y + box.height / 2]);
+  const hit = await page.evaluate(
+    ([x, y]) => window.draw2vector!.screenToSurface(x, y),
+    [box.x + box.width / 2, box.y + box.height / 2],
+  );
   expect(hit).not.toBeNull();
   expect(s.cursor.point![0]).toBeCloseTo(hit!.point[0], 4);
   expect(center?.inView).toBe(true);

@@ -1,4 +1,4 @@
-import { Ray, Vector3 } from 'three';
+import { type CompressedTexture, type Mesh, Ray, type Texture, Vector3 } from 'three';
 import { boundsSize } from '../core/model/inspectMesh';
 import type { CursorView } from '../scene/CursorView';
 import { SurfaceHit } from '../scene/picking/SurfacePicker';
@@ -29,6 +29,9 @@ export interface QAModelState {
   bboxSize: [number, number, number];
   units: 'm' | null;
   bvhReady: boolean;
+  /** Textures bound to the model's materials, and how many of them are GPU-compressed (KTX2). */
+  textureCount: number;
+  compressedTextureCount: number;
 }
 
 export interface QAState {
@@ -67,6 +70,17 @@ declare global {
   interface Window {
     draw2vector?: Draw2VectorHandle;
   }
+}
+
+function countTextures(meshes: readonly Mesh[]): { textureCount: number; compressedTextureCount: number } {
+  const textures = new Set<Texture>();
+  for (const mesh of meshes) {
+    for (const material of Array.isArray(mesh.material) ? mesh.material : [mesh.material]) {
+      for (const value of Object.values(material)) if ((value as Texture)?.isTexture) textures.add(value as Texture);
+    }
+  }
+  const compressed = [...textures].filter((t) => (t as CompressedTexture).isCompressedTexture).length;
+  return { textureCount: textures.size, compressedTextureCount: compressed };
 }
 
 export function installQAHandle(deps: {
@@ -120,6 +134,7 @@ export function installQAHandle(deps: {
               bboxSize: boundsSize(m.bounds),
               units: m.units,
               bvhReady: m.meshes.every((mesh) => Boolean(mesh.geometry.boundsTree)),
+              ...countTextures(m.meshes),
             }
           : null,
         mode: 'freehand',

@@ -45,6 +45,8 @@ export class Viewer {
   private paused = false;
   private rendered = 0;
   private readonly light = new DirectionalLight(0xffffff, 2.2);
+  /** True until the user navigates: a resize then re-frames instead of cropping the model. */
+  private isFramed = false;
 
   constructor(readonly canvas: HTMLCanvasElement) {
     this.renderer = new WebGLRenderer({ canvas, antialias: true, powerPreference: 'high-performance' });
@@ -62,6 +64,9 @@ export class Viewer {
     this.controls.enableDamping = false;
     this.controls.screenSpacePanning = true;
     this.controls.addEventListener('change', () => this.requestRender());
+    this.controls.addEventListener('start', () => {
+      this.isFramed = false;
+    });
 
     new ResizeObserver(() => this.resize()).observe(canvas);
     this.resize();
@@ -108,7 +113,11 @@ export class Viewer {
     for (let i = 0; i < 8; i++) {
       corner.set(i & 1 ? h[0] : -h[0], i & 2 ? h[1] : -h[1], i & 4 ? h[2] : -h[2]);
       const along = corner.dot(view);
-      distance = Math.max(distance, along + Math.abs(corner.dot(right)) / tanH, along + Math.abs(corner.dot(up)) / tanV);
+      distance = Math.max(
+        distance,
+        along + Math.abs(corner.dot(right)) / tanH,
+        along + Math.abs(corner.dot(up)) / tanV,
+      );
     }
     distance *= 1.08;
     this.camera.near = radius / 200;
@@ -120,6 +129,7 @@ export class Viewer {
     this.controls.minDistance = radius / 100;
     this.controls.maxDistance = radius * 20;
     this.controls.update();
+    this.isFramed = true;
     this.requestRender();
   }
 
@@ -165,6 +175,7 @@ export class Viewer {
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
+    if (this.isFramed) this.frameModel();
     this.requestRender();
   }
 

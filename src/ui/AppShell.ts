@@ -47,7 +47,7 @@ export class AppShell {
         <input type="file" data-testid="file-input" multiple hidden
           accept=".glb,.gltf,.obj,.ply,.mtl,.bin,.png,.jpg,.jpeg,.webp,.ktx2" />
         <form class="url-form" data-testid="url-form">
-          <input type="url" data-testid="url-input" placeholder="Model URL (.glb .gltf .obj .ply)" aria-label="Model URL" />
+          <input type="text" inputmode="url" spellcheck="false" data-testid="url-input" placeholder="Model URL (.glb .gltf .obj .ply)" aria-label="Model URL" />
           <button type="submit" data-testid="url-load">Load URL</button>
         </form>
         <button type="button" data-testid="frame-model" title="Frame the whole model (F)">Frame model</button>

@@ -10,6 +10,8 @@ export interface FixtureMesh {
   uvs?: Float32Array;
   translation?: [number, number, number];
   name?: string;
+  /** A base-colour texture: PNG/JPEG bytes, or KTX2 (then written with KHR_texture_basisu). */
+  texture?: { mimeType: 'image/png' | 'image/jpeg' | 'image/ktx2'; bytes: Uint8Array };
 }
 
 export function buildGltf(meshes: FixtureMesh[]): { json: Record<string, unknown>; bin: Uint8Array } {
@@ -17,9 +19,9 @@ export function buildGltf(meshes: FixtureMesh[]): { json: Record<string, unknown
   let byteLength = 0;
   const bufferViews: Record<string, unknown>[] = [];
   const accessors: Record<string, unknown>[] = [];
-  const addView = (array: Float32Array | Uint32Array, target: number) => {
+  const addView = (array: Float32Array | Uint32Array | Uint8Array, target?: number) => {
     const bytes = new Uint8Array(array.buffer, array.byteOffset, array.byteLength);
-    bufferViews.push({ buffer: 0, byteOffset: byteLength, byteLength: bytes.length, target });
+    bufferViews.push({ buffer: 0, byteOffset: byteLength, byteLength: bytes.length, ...(target ? { target } : {}) });
     chunks.push(bytes);
     byteLength += bytes.length;
     const pad = (4 - (byteLength % 4)) % 4;
@@ -50,12 +52,26 @@ export function buildGltf(meshes: FixtureMesh[]): { json: Record<string, unknown
     accessors.push(accessor);
     return accessors.length - 1;
   };
+  const images: Record<string, unknown>[] = [];
+  const textures: Record<string, unknown>[] = [];
+  const materials: Record<string, unknown>[] = [];
+  let usesBasisu = false;
   const gltfMeshes = meshes.map((m, i) => {
     const attributes: Record<string, number> = { POSITION: addAccessor(m.positions, 'VEC3', 3, true) };
     if (m.normals) attributes.NORMAL = addAccessor(m.normals, 'VEC3', 3, false);
     if (m.uvs) attributes.TEXCOORD_0 = addAccessor(m.uvs, 'VEC2', 2, false);
     const primitive: Record<string, unknown> = { attributes, mode: 4 };
     if (m.index) primitive.indices = addAccessor(m.index, 'SCALAR', 1, false);
+    if (m.texture) {
+      images.push({ bufferView: addView(m.texture.bytes), mimeType: m.texture.mimeType });
+      const isKtx2 = m.texture.mimeType === 'image/ktx2';
+      usesBasisu ||= isKtx2;
+      textures.push(
+        isKtx2 ? { extensions: { KHR_texture_basisu: { source: images.length - 1 } } } : { source: images.length - 1 },
+      );
+      materials.push({ pbrMetallicRoughness: { baseColorTexture: { index: textures.length - 1 }, metallicFactor: 0 } });
+      primitive.material = materials.length - 1;
+    }
     return { name: m.name ?? `mesh${i}`, primitives: [primitive] };
   });
   const nodes = meshes.map((m, i) => (m.translation ? { mesh: i, translation: m.translation } : { mesh: i }));
@@ -68,6 +84,8 @@ export function buildGltf(meshes: FixtureMesh[]): { json: Record<string, unknown
     accessors,
     bufferViews,
     buffers: [{ byteLength }],
+    ...(images.length ? { images, textures, materials } : {}),
+    ...(usesBasisu ? { extensionsUsed: ['KHR_texture_basisu'], extensionsRequired: ['KHR_texture_basisu'] } : {}),
   };
   const bin = new Uint8Array(byteLength);
   let offset = 0;

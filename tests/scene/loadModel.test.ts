@@ -202,6 +202,13 @@ describe('loadModel: bad input names the file and the problem', () => {
       /^http:\/\/example\.test\/nope\.glb: the server answered HTTP 404/,
       (async () => new Response('not here', { status: 404, statusText: 'Not Found' })) as typeof fetch,
     ));
+  it('a web page instead of a model', () =>
+    expectLoadError(
+      { kind: 'url', url: 'http://example.test/viewer' },
+      /viewer: the server returned a web page \(HTML\), not a model/,
+      (async () =>
+        new Response('<!doctype html>', { status: 200, headers: { 'content-type': 'text/html' } })) as typeof fetch,
+    ));
   it('network or CORS failure for a URL', () =>
     expectLoadError(
       { kind: 'url', url: 'http://other.test/rock.glb' },

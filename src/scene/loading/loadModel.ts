@@ -180,6 +180,9 @@ async function fetchSource(url: string, fetchImpl: typeof fetch, onProgress: Loa
       `the server answered HTTP ${response.status}${response.statusText ? ` ${response.statusText}` : ''}`,
     );
   }
+  if ((response.headers.get('content-type') ?? '').startsWith('text/html')) {
+    throw new ModelLoadError(url, 'the server returned a web page (HTML), not a model: check the address');
+  }
   const total = Number(response.headers.get('content-length')) || 0;
   if (total > MAX_FILE_BYTES) {
     throw new ModelLoadError(

@@ -1,0 +1,49 @@
+/**
+ * The benchmark registry's vocabulary. A bench module exports `entries(options)`: a list of
+ * {@link BenchEntry}; `npm run bench` (tests/bench/run.mjs) runs them in order, prints a table and
+ * writes bench-results/bench.json. To add a benchmark, write a module and list it in registry.ts.
+ */
+export interface BenchOptions {
+  /** `--quick`: smaller inputs and fewer repetitions, for checking that the benches still run. */
+  quick: boolean;
+  /** `--profile`: benches that can say where time goes do one extra, unmeasured, profiled run. */
+  profile: boolean;
+  /** Prints progress below the table rows (stderr, so stdout stays the table). */
+  log(message: string): void;
+}
+
+export interface BenchEntry {
+  /** Unique and stable across runs, so results can be compared over time. */
+  name: string;
+  /** Unit of every sample, e.g. 'ms' or 'µs/ray'. */
+  unit: string;
+  /** Facts about the input (triangle count, ray count, hit rate…); the runner saves them. Filled by `run` too. */
+  meta: Record<string, unknown>;
+  /** One number per repetition; the runner reports their median, min and max. Throw {@link BenchSkip} to skip. */
+  run(): Promise<number[]>;
+}
+
+/** Thrown by an entry that cannot run here (no browser, a build failed…); the runner records the reason. */
+export class BenchSkip extends Error {
+  override name = 'BenchSkip';
+}
+
+/** Memoizes an async computation shared by several entries (a generated mesh, a set of browser runs). */
+export function once<T>(compute: () => Promise<T>): () => Promise<T> {
+  let promise: Promise<T> | null = null;
+  return () => {
+    promise ??= compute();
+    return promise;
+  };
+}
+
+export function median(samples: readonly number[]): number {
+  const sorted = [...samples].sort((a, b) => a - b);
+  const mid = sorted.length >> 1;
+  return sorted.length % 2 ? sorted[mid] : (sorted[mid - 1] + sorted[mid]) / 2;
+}
+
+/** Asks V8 to collect garbage between measurements when Node runs with --expose-gc (run.mjs does). */
+export function collectGarbage(): void {
+  (globalThis as { gc?: () => void }).gc?.();
+}

@@ -1,0 +1,13 @@
+/**
+ * Every bench module, in the order they run. A module exports `entries(options): BenchEntry[]`
+ * (see bench.ts); add new ones here.
+ */
+import type { BenchEntry, BenchOptions } from './bench';
+import * as browserLoad from './browserLoad.bench';
+import * as surface from './surface.bench';
+
+const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [surface, browserLoad];
+
+export function allEntries(options: BenchOptions): BenchEntry[] {
+  return modules.flatMap((m) => m.entries(options));
+}
