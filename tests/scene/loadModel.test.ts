@@ -103,6 +103,27 @@ describe('loadModel: each format', () => {
     expectUnitCube(model);
   });
 
+  it('streams a URL body in chunks, with or without a Content-Length, reporting download progress', async () => {
+    const glb = new Uint8Array(buildGlb([cubeArrays()]));
+    for (const withLength of [true, false]) {
+      const body = new ReadableStream<Uint8Array>({
+        start(controller) {
+          for (let i = 0; i < glb.length; i += 100) controller.enqueue(glb.slice(i, i + 100));
+          controller.close();
+        },
+      });
+      const headers: Record<string, string> = withLength ? { 'content-length': String(glb.length) } : {};
+      const fakeFetch = (async () => new Response(body, { status: 200, headers })) as typeof fetch;
+      const fractions: number[] = [];
+      const model = await loadModel({ kind: 'url', url: 'http://example.test/cube.glb' }, nodeServices(fakeFetch), (stage, f) => {
+        if (stage === 'download') fractions.push(f);
+      });
+      expectUnitCube(model);
+      expect(fractions.at(-1)).toBe(1);
+      if (withLength) expect(fractions.length).toBeGreaterThan(5);
+    }
+  });
+
   it('generates the default rock in metres', async () => {
     const model = await load({ kind: 'generated', id: 'rock-slab', options: { cellSizeM: 0.1, textureSize: 16 } });
     expect(model.units).toBe('m');

@@ -204,37 +204,35 @@ async function fetchSource(url: string, fetchImpl: typeof fetch, onProgress: Loa
   };
 }
 
-async function readBody(
-  url: string,
-  response: Response,
-  total: number,
-  onProgress: LoadProgress,
-): Promise<ArrayBuffer> {
+/**
+ * Streams the body for the progress bar. With a Content-Length, chunks go straight into one
+ * buffer of that size (a second full copy of a big model costs the main thread ~100 ms).
+ */
+async function readBody(url: string, response: Response, total: number, onProgress: LoadProgress): Promise<ArrayBuffer> {
   if (!response.body) return response.arrayBuffer();
   const reader = response.body.getReader();
-  const chunks: Uint8Array[] = [];
+  let bytes = new Uint8Array(total > 0 ? total : 1 << 20);
   let received = 0;
   try {
     for (;;) {
       const { done, value } = await reader.read();
       if (done) break;
-      chunks.push(value);
+      if (received + value.length > MAX_FILE_BYTES) throw new ModelLoadError(url, `the download exceeds ${formatBytes(MAX_FILE_BYTES)}`);
+      if (received + value.length > bytes.length) {
+        // No or wrong Content-Length (compressed transfer): grow geometrically.
+        const grown = new Uint8Array(Math.max(bytes.length * 2, received + value.length));
+        grown.set(bytes.subarray(0, received));
+        bytes = grown;
+      }
+      bytes.set(value, received);
       received += value.length;
-      if (received > MAX_FILE_BYTES)
-        throw new ModelLoadError(url, `the download exceeds ${formatBytes(MAX_FILE_BYTES)}`);
       if (total > 0) onProgress('download', Math.min(1, received / total));
     }
   } catch (error) {
     if (error instanceof ModelLoadError) throw error;
     throw new ModelLoadError(url, `the download broke off after ${formatBytes(received)} (${errorText(error)})`);
   }
-  const bytes = new Uint8Array(received);
-  let offset = 0;
-  for (const c of chunks) {
-    bytes.set(c, offset);
-    offset += c.length;
-  }
-  return bytes.buffer;
+  return received === bytes.length ? bytes.buffer : bytes.buffer.slice(0, received);
 }
 
 async function loadBytes(
@@ -435,6 +433,7 @@ async function acceptModel(
     throw new ModelLoadError(label, 'the file holds no triangle meshes to draw on (only points, lines or nothing)');
 
   const rootInverse = new Matrix4().copy(root.matrixWorld).invert();
+  const exclusive = exclusivelyOwnedBuffers(meshes);
   let vertexTotal = 0;
   let triangleEstimate = 0;
   const jobs: SurfaceJobMesh[] = meshes.map((mesh) => {
@@ -443,8 +442,8 @@ async function acceptModel(
     vertexTotal += position.count;
     triangleEstimate += (geometry.index ? geometry.index.count : position.count) / 3;
     return {
-      positions: positionsCopy(geometry),
-      index: geometry.index ? indexCopy(geometry.index.array) : null,
+      positions: lendOrCopyPositions(geometry, exclusive),
+      index: geometry.index ? lendOrCopyIndex(geometry.index, exclusive) : null,
       groups: geometry.groups.map((g) => ({ start: g.start, count: g.count, materialIndex: g.materialIndex ?? 0 })),
       matrix: new Matrix4().multiplyMatrices(rootInverse, mesh.matrixWorld).toArray(),
     };
@@ -473,6 +472,7 @@ async function acceptModel(
       continue;
     }
     const geometry = meshes[i].geometry;
+    takeBackLentArrays(geometry, result);
     if (!geometry.index && result.bvh.index) geometry.setIndex(new BufferAttribute(result.bvh.index, 1));
     geometry.boundsTree = MeshBVH.deserialize(result.bvh, geometry, { setIndex: true });
     if (!geometry.getAttribute('normal')) geometry.computeVertexNormals();
@@ -522,12 +522,37 @@ function describeProblem(i: MeshInspection, mesh: Mesh, meshCount: number): stri
   return null;
 }
 
-/** A plain Float32 xyz copy, whatever the attribute's storage (interleaved, quantized, normalized). */
-function positionsCopy(geometry: BufferGeometry): Float32Array {
+/**
+ * Arrays of big models are lent to the surface worker (transferred, then handed back) instead of
+ * copied: each copy of a 1M-triangle model costs the main thread tens of milliseconds. Only a
+ * typed array that alone fills its ArrayBuffer can be lent; the model is not on screen meanwhile.
+ */
+function exclusivelyOwnedBuffers(meshes: Mesh[]): Set<ArrayBufferLike> {
+  const uses = new Map<ArrayBufferLike, number>();
+  const count = (array: ArrayLike<number> & { buffer?: ArrayBufferLike }) => {
+    if (array.buffer) uses.set(array.buffer, (uses.get(array.buffer) ?? 0) + 1);
+  };
+  for (const mesh of meshes) {
+    const g = mesh.geometry;
+    for (const a of Object.values(g.attributes)) count((a as BufferAttribute).array ?? (a as unknown as { data: { array: Float32Array } }).data.array);
+    if (g.index) count(g.index.array);
+  }
+  const out = new Set<ArrayBufferLike>();
+  for (const [buffer, n] of uses) if (n === 1 && buffer instanceof ArrayBuffer) out.add(buffer);
+  return out;
+}
+
+function isLendable(array: ArrayLike<number> & ArrayBufferView, exclusive: Set<ArrayBufferLike>): boolean {
+  return exclusive.has(array.buffer) && array.byteOffset === 0 && array.byteLength === array.buffer.byteLength;
+}
+
+/** Float32 xyz positions for the worker: the attribute's own array when it can be lent, else a copy. */
+function lendOrCopyPositions(geometry: BufferGeometry, exclusive: Set<ArrayBufferLike>): Float32Array {
   const a = geometry.getAttribute('position');
   if (a instanceof BufferAttribute && a.array instanceof Float32Array && a.itemSize === 3 && !a.normalized) {
-    return a.array.slice(0, a.count * 3);
+    return isLendable(a.array, exclusive) ? a.array : a.array.slice(0, a.count * 3);
   }
+  // Interleaved, quantized or normalized storage: read through three's accessors.
   const out = new Float32Array(a.count * 3);
   for (let i = 0; i < a.count; i++) {
     out[3 * i] = a.getX(i);
@@ -537,8 +562,20 @@ function positionsCopy(geometry: BufferGeometry): Float32Array {
   return out;
 }
 
-function indexCopy(array: ArrayLike<number>): Uint32Array | Uint16Array {
-  return array instanceof Uint16Array ? array.slice() : Uint32Array.from(array);
+function lendOrCopyIndex(index: BufferAttribute, exclusive: Set<ArrayBufferLike>): Uint32Array | Uint16Array {
+  const array = index.array;
+  if (array instanceof Uint32Array || array instanceof Uint16Array) return isLendable(array, exclusive) ? array : array.slice();
+  return Uint32Array.from(array as ArrayLike<number>);
+}
+
+/** Puts arrays lent to the worker back into the geometry (they come back as new views of the same memory). */
+function takeBackLentArrays(geometry: BufferGeometry, result: SurfaceJobResult): void {
+  const position = geometry.getAttribute('position');
+  if (position instanceof BufferAttribute && position.array.byteLength === 0 && result.positions.length === position.count * 3) {
+    position.array = result.positions;
+  }
+  const index = geometry.index;
+  if (index && index.array.byteLength === 0 && result.bvh?.index) index.array = result.bvh.index;
 }
 
 function baseName(uri: string): string {
