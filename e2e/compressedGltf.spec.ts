@@ -46,13 +46,11 @@ test('a GLB with a KTX2 (Basis) texture loads, transcodes and renders it', async
     imageDecoder: async () => ({ data: rgba, width: w, height: w }),
   });
   const before = await openApp(page);
-  await page
-    .getByTestId('file-input')
-    .setInputFiles({
-      name: 'rock-ktx2.glb',
-      mimeType: 'model/gltf-binary',
-      buffer: Buffer.from(rockGlb({ mimeType: 'image/ktx2', bytes: ktx2 })),
-    });
+  await page.getByTestId('file-input').setInputFiles({
+    name: 'rock-ktx2.glb',
+    mimeType: 'model/gltf-binary',
+    buffer: Buffer.from(rockGlb({ mimeType: 'image/ktx2', bytes: ktx2 })),
+  });
   const s = await waitForLoad(page, before.loadCount);
   expect(s.model?.compressedTextureCount).toBe(1);
   const box = (await page.getByTestId('viewport').boundingBox())!;

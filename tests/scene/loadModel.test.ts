@@ -115,9 +115,13 @@ describe('loadModel: each format', () => {
       const headers: Record<string, string> = withLength ? { 'content-length': String(glb.length) } : {};
       const fakeFetch = (async () => new Response(body, { status: 200, headers })) as typeof fetch;
       const fractions: number[] = [];
-      const model = await loadModel({ kind: 'url', url: 'http://example.test/cube.glb' }, nodeServices(fakeFetch), (stage, f) => {
-        if (stage === 'download') fractions.push(f);
-      });
+      const model = await loadModel(
+        { kind: 'url', url: 'http://example.test/cube.glb' },
+        nodeServices(fakeFetch),
+        (stage, f) => {
+          if (stage === 'download') fractions.push(f);
+        },
+      );
       expectUnitCube(model);
       expect(fractions.at(-1)).toBe(1);
       if (withLength) expect(fractions.length).toBeGreaterThan(5);

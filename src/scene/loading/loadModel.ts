@@ -208,7 +208,12 @@ async function fetchSource(url: string, fetchImpl: typeof fetch, onProgress: Loa
  * Streams the body for the progress bar. With a Content-Length, chunks go straight into one
  * buffer of that size (a second full copy of a big model costs the main thread ~100 ms).
  */
-async function readBody(url: string, response: Response, total: number, onProgress: LoadProgress): Promise<ArrayBuffer> {
+async function readBody(
+  url: string,
+  response: Response,
+  total: number,
+  onProgress: LoadProgress,
+): Promise<ArrayBuffer> {
   if (!response.body) return response.arrayBuffer();
   const reader = response.body.getReader();
   let bytes = new Uint8Array(total > 0 ? total : 1 << 20);
@@ -217,7 +222,8 @@ async function readBody(url: string, response: Response, total: number, onProgre
     for (;;) {
       const { done, value } = await reader.read();
       if (done) break;
-      if (received + value.length > MAX_FILE_BYTES) throw new ModelLoadError(url, `the download exceeds ${formatBytes(MAX_FILE_BYTES)}`);
+      if (received + value.length > MAX_FILE_BYTES)
+        throw new ModelLoadError(url, `the download exceeds ${formatBytes(MAX_FILE_BYTES)}`);
       if (received + value.length > bytes.length) {
         // No or wrong Content-Length (compressed transfer): grow geometrically.
         const grown = new Uint8Array(Math.max(bytes.length * 2, received + value.length));
@@ -534,7 +540,8 @@ function exclusivelyOwnedBuffers(meshes: Mesh[]): Set<ArrayBufferLike> {
   };
   for (const mesh of meshes) {
     const g = mesh.geometry;
-    for (const a of Object.values(g.attributes)) count((a as BufferAttribute).array ?? (a as unknown as { data: { array: Float32Array } }).data.array);
+    for (const a of Object.values(g.attributes))
+      count((a as BufferAttribute).array ?? (a as unknown as { data: { array: Float32Array } }).data.array);
     if (g.index) count(g.index.array);
   }
   const out = new Set<ArrayBufferLike>();
@@ -564,14 +571,19 @@ function lendOrCopyPositions(geometry: BufferGeometry, exclusive: Set<ArrayBuffe
 
 function lendOrCopyIndex(index: BufferAttribute, exclusive: Set<ArrayBufferLike>): Uint32Array | Uint16Array {
   const array = index.array;
-  if (array instanceof Uint32Array || array instanceof Uint16Array) return isLendable(array, exclusive) ? array : array.slice();
+  if (array instanceof Uint32Array || array instanceof Uint16Array)
+    return isLendable(array, exclusive) ? array : array.slice();
   return Uint32Array.from(array as ArrayLike<number>);
 }
 
 /** Puts arrays lent to the worker back into the geometry (they come back as new views of the same memory). */
 function takeBackLentArrays(geometry: BufferGeometry, result: SurfaceJobResult): void {
   const position = geometry.getAttribute('position');
-  if (position instanceof BufferAttribute && position.array.byteLength === 0 && result.positions.length === position.count * 3) {
+  if (
+    position instanceof BufferAttribute &&
+    position.array.byteLength === 0 &&
+    result.positions.length === position.count * 3
+  ) {
     position.array = result.positions;
   }
   const index = geometry.index;
