@@ -4,6 +4,13 @@ import { defineConfig } from '@playwright/test';
 // Debian's Chromium where it exists (CI, our machines); Playwright's own browser elsewhere.
 const executablePath = process.env.CHROMIUM_PATH ?? (existsSync('/usr/bin/chromium') ? '/usr/bin/chromium' : undefined);
 const port = Number(process.env.E2E_PORT ?? 5173);
+// E2E_BASE_URL=https://… tests a deployed build (no local server); E2E_PREVIEW=1 tests the
+// production build served by `vite preview`; by default the dev server.
+const deployed = process.env.E2E_BASE_URL;
+const preview = Boolean(process.env.E2E_PREVIEW);
+const serverCommand = preview
+  ? `vite build --outDir dist-e2e && vite preview --outDir dist-e2e --port ${port} --strictPort --host 127.0.0.1`
+  : `vite --port ${port} --strictPort --host 127.0.0.1`;
 
 export default defineConfig({
   testDir: 'e2e',
@@ -15,7 +22,7 @@ export default defineConfig({
   retries: 0,
   reporter: process.env.CI ? [['list'], ['json', { outputFile: 'test-results/e2e.json' }]] : 'list',
   use: {
-    baseURL: `http://127.0.0.1:${port}`,
+    baseURL: deployed ?? `http://127.0.0.1:${port}`,
     viewport: { width: 900, height: 640 },
     trace: 'retain-on-failure',
     screenshot: 'only-on-failure',
@@ -31,12 +38,14 @@ export default defineConfig({
       ],
     },
   },
-  webServer: {
-    command: `vite --port ${port} --strictPort --host 127.0.0.1`,
-    url: `http://127.0.0.1:${port}`,
-    reuseExistingServer: !process.env.CI,
-    timeout: 90_000,
-    // Vite 8.4 keeps a dev lock; SIGINT lets it release before the next run.
-    gracefulShutdown: { signal: 'SIGINT', timeout: 5_000 },
-  },
+  webServer: deployed
+    ? undefined
+    : {
+        command: serverCommand,
+        url: `http://127.0.0.1:${port}`,
+        reuseExistingServer: !process.env.CI && !preview,
+        timeout: 120_000,
+        // Vite 8.4 keeps a dev lock; SIGINT lets it release before the next run.
+        gracefulShutdown: { signal: 'SIGINT', timeout: 5_000 },
+      },
 });
