@@ -20,6 +20,8 @@ export class AppShell {
   readonly fileInput: HTMLInputElement;
   readonly urlInput: HTMLInputElement;
   readonly log: ShellMessage[] = [];
+  /** Where side panels (drawing tools, layers) mount. */
+  readonly panelHost: HTMLElement;
 
   private readonly root: HTMLElement;
   private readonly progress: HTMLElement;
@@ -52,6 +54,7 @@ export class AppShell {
         </form>
         <button type="button" data-testid="frame-model" title="Frame the whole model (F)">Frame model</button>
       </header>
+      <div class="workspace">
       <main class="viewport">
         <canvas data-testid="viewport" tabindex="0" aria-label="3D view of the model"></canvas>
         <div class="drop-overlay" data-testid="drop-overlay" hidden>Drop a model file (with its MTL, textures or .bin) to open it</div>
@@ -60,6 +63,8 @@ export class AppShell {
         </div>
         <ul class="messages" data-testid="messages" aria-live="assertive"></ul>
       </main>
+      <div class="panel-host"></div>
+      </div>
       <footer class="status" data-testid="status-line"></footer>`;
     this.root = host;
     const q = <T extends HTMLElement>(id: string) => host.querySelector(`[data-testid="${id}"]`) as T;
@@ -74,6 +79,7 @@ export class AppShell {
     this.status = q('status-line');
     this.banner = q('mode-banner');
     this.dropOverlay = q('drop-overlay');
+    this.panelHost = host.querySelector('.panel-host') as HTMLElement;
 
     q<HTMLButtonElement>('open-file').addEventListener('click', () => this.fileInput.click());
     this.fileInput.addEventListener('change', () => {

@@ -1,0 +1,478 @@
+import {
+  Box3,
+  CustomBlending,
+  DoubleSide,
+  LinearFilter,
+  type Material,
+  Matrix4,
+  Mesh,
+  NoBlending,
+  type Object3D,
+  OneFactor,
+  OneMinusSrcAlphaFactor,
+  OrthographicCamera,
+  RGBAFormat,
+  Scene,
+  ShaderMaterial,
+  type Texture,
+  UnsignedByteType,
+  Vector3,
+  Vector4,
+  type WebGLProgramParametersWithUniforms,
+  type WebGLRenderer,
+  WebGLRenderTarget,
+} from 'three';
+import { FullScreenQuad } from 'three/addons/postprocessing/Pass.js';
+import compositeFrag from '../../../shaders/compositeLayer.frag.glsl?raw';
+import dilateFrag from '../../../shaders/dilate.frag.glsl?raw';
+import fullscreenVert from '../../../shaders/fullscreen.vert.glsl?raw';
+import islandMaskFrag from '../../../shaders/islandMask.frag.glsl?raw';
+import stampFrag from '../../../shaders/paintStamp.frag.glsl?raw';
+import uvSpaceVert from '../../../shaders/uvSpace.vert.glsl?raw';
+import { STAMP_FLOATS } from '../../core/paint/strokeStamps';
+
+/** Stamps per draw call: the shader's MAX_STAMPS. */
+export const STAMPS_PER_DRAW = 16;
+/** Floats per stamp: the layout of core/paint/strokeStamps.ts. */
+const STAMP_STRIDE = STAMP_FLOATS;
+const STAMP_RADIUS = 6;
+
+/** Texels per paint layer for the whole model, split between meshes by surface area. */
+export const DEFAULT_TEXEL_BUDGET = 2048 * 2048;
+
+interface MeshSurface {
+  mesh: Mesh;
+  size: number;
+  /** Model → mesh-local, and the local re-centring offset the shaders subtract. */
+  modelToLocal: Matrix4;
+  localCenter: Vector3;
+  /** Local units per model unit (meshes with node scale). */
+  localScale: number;
+  /** Mesh bounds in model space, for culling stamps. */
+  modelBox: Box3;
+  layers: Map<string, WebGLRenderTarget>;
+  mask: WebGLRenderTarget;
+  display: WebGLRenderTarget;
+}
+
+const _a = new Vector3();
+const _b = new Vector3();
+const _n = new Vector3();
+const _box = new Box3();
+
+/**
+ * Texture painting in UV space on the GPU (after S. Shahrabi's technique): every paint layer has
+ * a render target per mesh; brush stamps are drawn by rasterizing the mesh at its UVs and testing
+ * each fragment's surface point against the stamp capsules in 3D. The visible layers are then
+ * composited and dilated across UV seams into one display texture per mesh, which the mesh's
+ * own material blends over its colour: the model's textures are never modified.
+ *
+ * Paint is derived state: the document's strokes are the truth, and {@link clearLayer} plus
+ * replaying strokes rebuilds a layer exactly.
+ */
+export class PaintEngine {
+  readonly surfaces: MeshSurface[] = [];
+  /** The paint surface of each mesh of the model, by mesh index; null for meshes without UVs. */
+  private readonly byMesh: (MeshSurface | null)[] = [];
+  private readonly camera = new OrthographicCamera();
+  private readonly scene = new Scene();
+  private readonly stampMaterial: ShaderMaterial;
+  private readonly maskMaterial: ShaderMaterial;
+  private readonly compositeQuad: FullScreenQuad;
+  private readonly dilateQuad: FullScreenQuad;
+  private readonly proxy: Mesh;
+  private readonly scratch = new Map<number, WebGLRenderTarget>();
+  private readonly patchedMaterials: Material[] = [];
+  private layerOrder: { id: string; visible: boolean }[] = [];
+  /** Surfaces whose display must be recomposited before the next frame. */
+  private readonly dirty = new Set<MeshSurface>();
+  drawCalls = 0;
+
+  constructor(
+    private readonly renderer: WebGLRenderer,
+    meshes: readonly Mesh[],
+    modelRoot: Object3D,
+    texelBudget = DEFAULT_TEXEL_BUDGET,
+  ) {
+    this.scene.matrixWorldAutoUpdate = false;
+    this.stampMaterial = new ShaderMaterial({
+      vertexShader: uvSpaceVert,
+      fragmentShader: stampFrag,
+      uniforms: {
+        localCenter: { value: new Vector3() },
+        stampCount: { value: 0 },
+        stampA: { value: Array.from({ length: STAMPS_PER_DRAW }, () => new Vector4()) },
+        stampB: { value: Array.from({ length: STAMPS_PER_DRAW }, () => new Vector4()) },
+        stampColor: { value: Array.from({ length: STAMPS_PER_DRAW }, () => new Vector4()) },
+        stampNormal: { value: Array.from({ length: STAMPS_PER_DRAW }, () => new Vector3()) },
+      },
+      side: DoubleSide,
+      depthTest: false,
+      depthWrite: false,
+      transparent: true,
+      blending: CustomBlending,
+      blendSrc: OneFactor,
+      blendDst: OneMinusSrcAlphaFactor,
+      blendSrcAlpha: OneFactor,
+      blendDstAlpha: OneMinusSrcAlphaFactor,
+    });
+    this.maskMaterial = new ShaderMaterial({
+      vertexShader: uvSpaceVert,
+      fragmentShader: islandMaskFrag,
+      uniforms: { localCenter: { value: new Vector3() } },
+      side: DoubleSide,
+      depthTest: false,
+      depthWrite: false,
+      blending: NoBlending,
+    });
+    this.compositeQuad = new FullScreenQuad(
+      new ShaderMaterial({
+        vertexShader: fullscreenVert,
+        fragmentShader: compositeFrag,
+        uniforms: { layer: { value: null } },
+        depthTest: false,
+        depthWrite: false,
+        transparent: true,
+        blending: CustomBlending,
+        blendSrc: OneFactor,
+        blendDst: OneMinusSrcAlphaFactor,
+        blendSrcAlpha: OneFactor,
+        blendDstAlpha: OneMinusSrcAlphaFactor,
+      }),
+    );
+    this.dilateQuad = new FullScreenQuad(
+      new ShaderMaterial({
+        vertexShader: fullscreenVert,
+        fragmentShader: dilateFrag,
+        uniforms: { composite: { value: null }, islandMask: { value: null }, texel: { value: [0, 0] } },
+        depthTest: false,
+        depthWrite: false,
+        blending: NoBlending,
+      }),
+    );
+    this.proxy = new Mesh(undefined, this.stampMaterial);
+    this.proxy.frustumCulled = false;
+    this.proxy.matrixAutoUpdate = false;
+    this.scene.add(this.proxy);
+
+    const areas = meshes.map((m) => (m.geometry.getAttribute('uv') ? surfaceArea(m) : 0));
+    const totalArea = areas.reduce((s, a) => s + a, 0) || 1;
+    const maxSize = Math.min(4096, renderer.capabilities.maxTextureSize);
+    modelRoot.updateMatrixWorld(true);
+    meshes.forEach((mesh, i) => {
+      this.byMesh[i] = null;
+      if (!mesh.geometry.getAttribute('uv')) return;
+      const size = clampPow2(Math.sqrt((texelBudget * areas[i]) / totalArea), 64, maxSize);
+      const modelToLocal = new Matrix4().copy(mesh.matrixWorld).invert().multiply(modelRoot.matrixWorld);
+      mesh.geometry.computeBoundingBox();
+      const localBox = mesh.geometry.boundingBox!;
+      const localToModel = new Matrix4().copy(modelToLocal).invert();
+      const surface: MeshSurface = {
+        mesh,
+        size,
+        modelToLocal,
+        localCenter: localBox.getCenter(new Vector3()),
+        localScale: new Vector3().setFromMatrixScale(modelToLocal).x,
+        modelBox: localBox.clone().applyMatrix4(localToModel),
+        layers: new Map(),
+        mask: createTarget(size),
+        display: createTarget(size),
+      };
+      this.surfaces.push(surface);
+      this.byMesh[i] = surface;
+      this.renderIslandMask(surface);
+      this.clearTarget(surface.display);
+      this.patchMaterial(mesh, surface.display.texture);
+    });
+  }
+
+  /** Whether any mesh can be painted (meshes without UVs cannot, yet). */
+  get isPaintable(): boolean {
+    return this.surfaces.length > 0;
+  }
+
+  /** GPU memory of the paint targets, bytes (RGBA8). */
+  get gpuBytes(): number {
+    let texels = 0;
+    for (const s of this.surfaces) texels += s.size * s.size * (2 + s.layers.size);
+    for (const t of this.scratch.values()) texels += t.width * t.height;
+    return texels * 4;
+  }
+
+  /** The layers to composite, bottom first; changes recomposite every mesh. */
+  setLayers(layers: { id: string; visible: boolean }[]): void {
+    this.layerOrder = layers.map((l) => ({ id: l.id, visible: l.visible }));
+    for (const s of this.surfaces) {
+      for (const l of layers) this.layerTarget(s, l.id);
+      for (const [id, target] of s.layers) {
+        if (!layers.some((l) => l.id === id)) {
+          target.dispose();
+          s.layers.delete(id);
+        }
+      }
+      this.dirty.add(s);
+    }
+  }
+
+  /**
+   * Draws stamps (model space, laid out by core/paint/strokeStamps.ts) into a layer, on every mesh
+   * they touch. Allocation-free; display textures update at the next {@link flush}.
+   */
+  stamp(layerId: string, stamps: Float32Array | Float64Array, count: number): void {
+    for (const s of this.surfaces) {
+      let first = -1;
+      let touched = 0;
+      for (let i = 0; i < count; i++) {
+        if (!this.stampTouches(s, stamps, i)) continue;
+        if (first < 0) first = i;
+        touched++;
+      }
+      if (touched === 0) continue;
+      const target = this.layerTarget(s, layerId);
+      this.proxy.geometry = s.mesh.geometry;
+      this.proxy.material = this.stampMaterial;
+      const u = this.stampMaterial.uniforms;
+      (u.localCenter.value as Vector3).copy(s.localCenter);
+      let n = 0;
+      for (let i = first; i < count; i++) {
+        if (!this.stampTouches(s, stamps, i)) continue;
+        this.writeStampUniform(s, stamps, i, n++);
+        if (n === STAMPS_PER_DRAW) {
+          this.drawStamps(target, n);
+          n = 0;
+        }
+      }
+      if (n > 0) this.drawStamps(target, n);
+      this.dirty.add(s);
+    }
+  }
+
+  /** Empties a layer on every mesh. */
+  clearLayer(layerId: string): void {
+    for (const s of this.surfaces) {
+      const t = s.layers.get(layerId);
+      if (t) this.clearTarget(t);
+      this.dirty.add(s);
+    }
+  }
+
+  /** Recomposites the meshes painted since the last call. Call once per frame, before rendering. */
+  flush(): void {
+    if (this.dirty.size === 0) return;
+    const renderer = this.renderer;
+    const previous = renderer.getRenderTarget();
+    const autoClear = renderer.autoClear;
+    renderer.autoClear = false;
+    for (const s of this.dirty) {
+      const temp = this.scratchTarget(s.size);
+      renderer.setRenderTarget(temp);
+      renderer.setClearColor(0x000000, 0);
+      renderer.clear(true, false, false);
+      const cm = this.compositeQuad.material as ShaderMaterial;
+      for (const l of this.layerOrder) {
+        const t = s.layers.get(l.id);
+        if (!l.visible || !t) continue;
+        cm.uniforms.layer.value = t.texture;
+        this.compositeQuad.render(renderer);
+        this.drawCalls++;
+      }
+      const dm = this.dilateQuad.material as ShaderMaterial;
+      dm.uniforms.composite.value = temp.texture;
+      dm.uniforms.islandMask.value = s.mask.texture;
+      dm.uniforms.texel.value = [1 / s.size, 1 / s.size];
+      renderer.setRenderTarget(s.display);
+      this.dilateQuad.render(renderer);
+      this.drawCalls++;
+    }
+    this.dirty.clear();
+    renderer.setRenderTarget(previous);
+    renderer.autoClear = autoClear;
+  }
+
+  /** Reads one texel of a layer (or of the composited display with layerId null) at a UV. RGBA 0..255. */
+  readTexel(meshIndex: number, layerId: string | null, u: number, v: number): [number, number, number, number] | null {
+    const s = this.byMesh[meshIndex];
+    if (!s) return null;
+    const target = layerId === null ? s.display : s.layers.get(layerId);
+    if (!target) return null;
+    this.flush();
+    const x = Math.min(s.size - 1, Math.max(0, Math.floor(u * s.size)));
+    const y = Math.min(s.size - 1, Math.max(0, Math.floor(v * s.size)));
+    const out = new Uint8Array(4);
+    this.renderer.readRenderTargetPixels(target, x, y, 1, 1, out);
+    return [out[0], out[1], out[2], out[3]];
+  }
+
+  /** All texels of one layer on one mesh (RGBA rows from v = 0), with its size. For QA and tests. */
+  readLayer(meshIndex: number, layerId: string): { size: number; pixels: Uint8Array } | null {
+    const s = this.byMesh[meshIndex];
+    const target = s?.layers.get(layerId);
+    if (!s || !target) return null;
+    const pixels = new Uint8Array(s.size * s.size * 4);
+    this.renderer.readRenderTargetPixels(target, 0, 0, s.size, s.size, pixels);
+    return { size: s.size, pixels };
+  }
+
+  /** Texture size of a mesh's paint targets, or 0 when it cannot be painted. */
+  sizeOf(meshIndex: number): number {
+    return this.byMesh[meshIndex]?.size ?? 0;
+  }
+
+  dispose(): void {
+    for (const s of this.surfaces) {
+      for (const t of s.layers.values()) t.dispose();
+      s.mask.dispose();
+      s.display.dispose();
+    }
+    for (const t of this.scratch.values()) t.dispose();
+    for (const m of this.patchedMaterials) {
+      m.onBeforeCompile = () => {};
+      m.needsUpdate = true;
+    }
+    this.stampMaterial.dispose();
+    this.maskMaterial.dispose();
+    this.compositeQuad.dispose();
+    this.dilateQuad.dispose();
+  }
+
+  private stampTouches(s: MeshSurface, stamps: ArrayLike<number>, i: number): boolean {
+    const o = i * STAMP_STRIDE;
+    const r = stamps[o + STAMP_RADIUS];
+    _box.min.set(Math.min(stamps[o], stamps[o + 3]) - r, Math.min(stamps[o + 1], stamps[o + 4]) - r, Math.min(stamps[o + 2], stamps[o + 5]) - r);
+    _box.max.set(Math.max(stamps[o], stamps[o + 3]) + r, Math.max(stamps[o + 1], stamps[o + 4]) + r, Math.max(stamps[o + 2], stamps[o + 5]) + r);
+    return _box.intersectsBox(s.modelBox);
+  }
+
+  private writeStampUniform(s: MeshSurface, stamps: ArrayLike<number>, i: number, slot: number): void {
+    const o = i * STAMP_STRIDE;
+    const u = this.stampMaterial.uniforms;
+    _a.set(stamps[o], stamps[o + 1], stamps[o + 2]).applyMatrix4(s.modelToLocal).sub(s.localCenter);
+    _b.set(stamps[o + 3], stamps[o + 4], stamps[o + 5]).applyMatrix4(s.modelToLocal).sub(s.localCenter);
+    const radius = stamps[o + STAMP_RADIUS] * s.localScale;
+    // A soft edge of a fifth of the radius, but never less than about one texel of paint.
+    (u.stampA.value as Vector4[])[slot].set(_a.x, _a.y, _a.z, radius);
+    (u.stampB.value as Vector4[])[slot].set(_b.x, _b.y, _b.z, radius * 0.2);
+    (u.stampColor.value as Vector4[])[slot].set(stamps[o + 7], stamps[o + 8], stamps[o + 9], stamps[o + 10]);
+    _n.set(stamps[o + 11], stamps[o + 12], stamps[o + 13]).transformDirection(s.modelToLocal);
+    (u.stampNormal.value as Vector3[])[slot].copy(_n);
+  }
+
+  private drawStamps(target: WebGLRenderTarget, count: number): void {
+    this.stampMaterial.uniforms.stampCount.value = count;
+    this.stampMaterial.uniformsNeedUpdate = true;
+    const renderer = this.renderer;
+    const previous = renderer.getRenderTarget();
+    const autoClear = renderer.autoClear;
+    renderer.autoClear = false;
+    renderer.setRenderTarget(target);
+    renderer.render(this.scene, this.camera);
+    this.drawCalls++;
+    renderer.setRenderTarget(previous);
+    renderer.autoClear = autoClear;
+  }
+
+  private layerTarget(s: MeshSurface, layerId: string): WebGLRenderTarget {
+    let t = s.layers.get(layerId);
+    if (!t) {
+      t = createTarget(s.size);
+      this.clearTarget(t);
+      s.layers.set(layerId, t);
+    }
+    return t;
+  }
+
+  private scratchTarget(size: number): WebGLRenderTarget {
+    let t = this.scratch.get(size);
+    if (!t) {
+      t = createTarget(size);
+      this.scratch.set(size, t);
+    }
+    return t;
+  }
+
+  private clearTarget(target: WebGLRenderTarget): void {
+    const renderer = this.renderer;
+    const previous = renderer.getRenderTarget();
+    renderer.setRenderTarget(target);
+    renderer.setClearColor(0x000000, 0);
+    renderer.clear(true, false, false);
+    renderer.setRenderTarget(previous);
+  }
+
+  private renderIslandMask(s: MeshSurface): void {
+    this.clearTarget(s.mask);
+    this.proxy.geometry = s.mesh.geometry;
+    this.proxy.material = this.maskMaterial;
+    (this.maskMaterial.uniforms.localCenter.value as Vector3).copy(s.localCenter);
+    const renderer = this.renderer;
+    const previous = renderer.getRenderTarget();
+    const autoClear = renderer.autoClear;
+    renderer.autoClear = false;
+    renderer.setRenderTarget(s.mask);
+    renderer.render(this.scene, this.camera);
+    renderer.setRenderTarget(previous);
+    renderer.autoClear = autoClear;
+    this.proxy.material = this.stampMaterial;
+  }
+
+  /** Blends the mesh's display texture over its material's colour, through the mesh's own UVs. */
+  private patchMaterial(mesh: Mesh, paint: Texture): void {
+    const materials = Array.isArray(mesh.material) ? mesh.material : [mesh.material];
+    // Each mesh gets its own material copies: shared materials would share one paint texture.
+    const own = materials.map((m) => m.clone());
+    mesh.material = Array.isArray(mesh.material) ? own : own[0];
+    for (const m of own) {
+      m.onBeforeCompile = (shader: WebGLProgramParametersWithUniforms) => {
+        shader.uniforms.paintMap = { value: paint };
+        shader.vertexShader = shader.vertexShader
+          .replace('#include <common>', '#include <common>\nvarying vec2 vPaintUv;')
+          .replace('#include <uv_vertex>', '#include <uv_vertex>\nvPaintUv = uv;');
+        shader.fragmentShader = shader.fragmentShader
+          .replace('#include <common>', '#include <common>\nuniform sampler2D paintMap;\nvarying vec2 vPaintUv;')
+          .replace(
+            '#include <map_fragment>',
+            '#include <map_fragment>\nvec4 paintSample = texture2D(paintMap, vPaintUv);\ndiffuseColor.rgb = diffuseColor.rgb * (1.0 - paintSample.a) + paintSample.rgb;',
+          );
+      };
+      m.customProgramCacheKey = () => 'draw2vector-paint';
+      m.needsUpdate = true;
+      this.patchedMaterials.push(m);
+    }
+  }
+}
+
+function createTarget(size: number): WebGLRenderTarget {
+  return new WebGLRenderTarget(size, size, {
+    format: RGBAFormat,
+    type: UnsignedByteType,
+    minFilter: LinearFilter,
+    magFilter: LinearFilter,
+    generateMipmaps: false,
+    depthBuffer: false,
+    samples: 0,
+  });
+}
+
+function clampPow2(x: number, lo: number, hi: number): number {
+  const p = 2 ** Math.round(Math.log2(Math.max(1, x)));
+  return Math.min(hi, Math.max(lo, p));
+}
+
+function surfaceArea(mesh: Mesh): number {
+  const g = mesh.geometry;
+  const p = g.getAttribute('position');
+  const index = g.index;
+  const n = index ? index.count : p.count;
+  const scale = new Vector3().setFromMatrixScale(mesh.matrixWorld);
+  const s2 = Math.abs(scale.x * scale.y);
+  let area = 0;
+  for (let i = 0; i < n; i += 3) {
+    const a = index ? index.getX(i) : i;
+    const b = index ? index.getX(i + 1) : i + 1;
+    const c = index ? index.getX(i + 2) : i + 2;
+    _a.fromBufferAttribute(p, b).sub(_n.fromBufferAttribute(p, a));
+    _b.fromBufferAttribute(p, c).sub(_n);
+    area += _a.cross(_b).length() / 2;
+  }
+  return area * s2;
+}
