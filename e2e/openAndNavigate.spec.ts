@@ -83,13 +83,29 @@ test('mouse orbit, pan and zoom move the view; "Frame model" brings it back', as
   const point: [number, number, number] = [0.6, 0.9, 0.25];
   const start = await project(page, point);
 
-  // Orbit: left drag.
-  await page.mouse.move(center[0], center[1]);
+  // Orbit: left drag that starts off the model (on the model, a left drag draws).
+  const box = (await page.getByTestId('viewport').boundingBox())!;
+  const background = [box.x + 30, box.y + 30] as const;
+  expect(await page.evaluate(([x, y]) => window.draw2vector!.screenToSurface(x, y), background)).toBeNull();
+  await page.mouse.move(background[0], background[1]);
   await page.mouse.down();
-  await page.mouse.move(center[0] + 120, center[1] + 30, { steps: 6 });
+  await page.mouse.move(background[0] + 120, background[1] + 30, { steps: 6 });
   await page.mouse.up();
   const orbited = await project(page, point);
   expect(Math.hypot(orbited.x - start.x, orbited.y - start.y)).toBeGreaterThan(20);
+  expect((await qaState(page)).strokes).toEqual([]);
+
+  // Alt + left drag orbits over the model too, and draws nothing.
+  await page.getByTestId('frame-model').click();
+  await page.keyboard.down('Alt');
+  await page.mouse.move(center[0], center[1]);
+  await page.mouse.down();
+  await page.mouse.move(center[0] - 100, center[1], { steps: 5 });
+  await page.mouse.up();
+  await page.keyboard.up('Alt');
+  const altOrbited = await project(page, point);
+  expect(Math.abs(altOrbited.x - start.x)).toBeGreaterThan(20);
+  expect((await qaState(page)).strokes).toEqual([]);
 
   // Pan: right drag moves the whole picture, the model centre included.
   await page.getByTestId('frame-model').click();
@@ -129,8 +145,11 @@ test('touch: one finger orbits, two fingers pinch-zoom', async ({ browser }) => 
     cdp.send('Input.dispatchTouchEvent', { type, touchPoints: points.map(([x, y], id) => ({ x, y, id })) });
   const point: [number, number, number] = [0.6, 0.9, 0.25];
   const start = await project(page, point);
-  await touch('touchStart', [center]);
-  for (let i = 1; i <= 6; i++) await touch('touchMove', [[center[0] + i * 20, center[1]]]);
+  // Gestures start off the model: one finger on the model draws.
+  const box = (await page.getByTestId('viewport').boundingBox())!;
+  const top = box.y + 25;
+  await touch('touchStart', [[center[0], top]]);
+  for (let i = 1; i <= 6; i++) await touch('touchMove', [[center[0] + i * 20, top]]);
   await touch('touchEnd', []);
   const orbited = await project(page, point);
   expect(Math.abs(orbited.x - start.x)).toBeGreaterThan(20);
@@ -138,18 +157,20 @@ test('touch: one finger orbits, two fingers pinch-zoom', async ({ browser }) => 
   await page.getByTestId('frame-model').click();
   const spread = async () => (await project(page, [0.8, 0.58, 0.23])).x - (await project(page, [-0.8, 0.58, 0.23])).x;
   const s0 = await spread();
+  const low = box.y + box.height - 40;
   await touch('touchStart', [
-    [center[0] - 30, center[1]],
-    [center[0] + 30, center[1]],
+    [center[0] - 30, low],
+    [center[0] + 30, low],
   ]);
   for (let i = 1; i <= 6; i++)
     await touch('touchMove', [
-      [center[0] - 30 - i * 20, center[1]],
-      [center[0] + 30 + i * 20, center[1]],
+      [center[0] - 30 - i * 20, low],
+      [center[0] + 30 + i * 20, low],
     ]);
   await touch('touchEnd', []);
   expect(await spread()).toBeGreaterThan(s0 * 1.15);
   const s = await qaState(page);
   expect(s.messages.filter((m) => m.level === 'error')).toEqual([]);
+  expect(s.strokes).toEqual([]);
   await context.close();
 });

@@ -4,12 +4,14 @@
  */
 import { Ray } from 'three';
 import { boundsDiagonal } from './core/model/inspectMesh';
+import { attachMouseAdapter } from './input/mouseAdapter';
 import { installQAHandle } from './qa/qaHandle';
 import { CursorView } from './scene/CursorView';
 import { createBrowserServices } from './scene/loading/browserServices';
 import { SurfaceHit } from './scene/picking/SurfacePicker';
 import { Viewer } from './scene/Viewer';
 import { AppShell } from './ui/AppShell';
+import { DrawingController } from './ui/DrawingController';
 import { BUILT_IN_ENTRY, DEFAULT_MODEL_ID, type LibraryEntry, loadLibrary } from './ui/library';
 import { ModelController } from './ui/ModelController';
 
@@ -22,7 +24,6 @@ async function start(): Promise<void> {
   const models = new ModelController(viewer, shell, services);
   const cursor = new CursorView();
   viewer.scene.add(cursor.object);
-  shell.setBanner('Freehand mode');
 
   // Cursor: the latest pointer position is picked once per rendered frame, not per DOM event.
   const pointer = { x: 0, y: 0, inside: false };
@@ -38,13 +39,21 @@ async function start(): Promise<void> {
     pointer.inside = false;
     viewer.requestRender();
   });
+  const drawing = new DrawingController(viewer, shell);
+  attachMouseAdapter(
+    viewer,
+    (sample) => drawing.claim(sample),
+    (sample) => drawing.handlePointer(sample),
+  );
   viewer.beforeRender = () => {
+    drawing.frame();
     const isOnSurface = pointer.inside && models.picker?.pick(viewer.rayFromClient(pointer.x, pointer.y, ray), hit);
     if (isOnSurface) cursor.showAt(hit);
     else cursor.hide();
   };
 
   models.onModelChanged = (model) => {
+    drawing.setModel(model);
     cursor.setRadius(boundsDiagonal(model.bounds) * 0.004);
     cursor.hide();
   };
@@ -64,7 +73,7 @@ async function start(): Promise<void> {
   });
 
   let ready = false;
-  installQAHandle({ version: VERSION, viewer, shell, models, cursor, isReady: () => ready });
+  installQAHandle({ version: VERSION, viewer, shell, models, cursor, drawing, isReady: () => ready });
 
   const manifest = await loadLibrary(`${import.meta.env.BASE_URL}library.json`);
   library = manifest.entries;

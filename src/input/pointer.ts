@@ -1,4 +1,4 @@
-import { Ray, Vector3 } from 'three';
+import { Ray, type Vector3 } from 'three';
 
 /** Every input device becomes this one stream: a ray, a pressed state, pressure and time. */
 export type PointerDevice = 'mouse' | 'pen' | 'touch' | 'xr-controller' | 'xr-hand';

@@ -1,9 +1,12 @@
 import { type CompressedTexture, type Mesh, Ray, type Texture, Vector3 } from 'three';
+import type { StrokeId } from '../core/document/ids';
+import { S, SAMPLE_STRIDE } from '../core/document/samples';
 import { boundsSize } from '../core/model/inspectMesh';
 import type { CursorView } from '../scene/CursorView';
 import { SurfaceHit } from '../scene/picking/SurfacePicker';
 import type { Viewer } from '../scene/Viewer';
 import type { AppShell, ShellMessage } from '../ui/AppShell';
+import type { DrawingController } from '../ui/DrawingController';
 import type { ModelController } from '../ui/ModelController';
 
 /** A surface hit as plain JSON. Points and normals are in model space (the file's coordinates). */
@@ -34,6 +37,30 @@ export interface QAModelState {
   compressedTextureCount: number;
 }
 
+/** One recorded stroke sample as JSON (model space, the file's coordinates). */
+export interface QASample {
+  p: [number, number, number];
+  n: [number, number, number];
+  uv: [number, number] | null;
+  rayOrigin: [number, number, number];
+  rayDir: [number, number, number];
+  t: number;
+  pressure: number;
+  mesh: number;
+  face: number;
+  filled: boolean;
+}
+
+export interface QAStroke {
+  id: string;
+  layerId: string;
+  sampleCount: number;
+  color: [number, number, number];
+  radius: number;
+  projection: string;
+  device: string;
+}
+
 export interface QAState {
   /** True once the first load (default, ?model= or fallback) has finished, successfully or not. */
   ready: boolean;
@@ -42,6 +69,12 @@ export interface QAState {
   loadCount: number;
   model: QAModelState | null;
   mode: 'freehand';
+  brush: { color: [number, number, number]; radius: number; projection: string } | null;
+  layers: { id: string; name: string; visible: boolean; strokeCount: number }[];
+  activeLayerId: string | null;
+  strokes: QAStroke[];
+  /** Paint targets: whether the model can be painted, texels and GPU bytes in use. */
+  paint: { paintable: boolean; gpuBytes: number; sizes: number[] } | null;
   cursor: { visible: boolean; color: string; point: [number, number, number] | null };
   messages: ShellMessage[];
   frameCount: number;
@@ -64,6 +97,15 @@ export interface Draw2VectorHandle {
   coverage(): number;
   /** Stops and resumes rendering (benchmarks measure loading without software-GL frames). */
   setRenderingPaused(paused: boolean): void;
+  /** Every sample of a stroke, or null if it does not exist. */
+  strokeSamples(id: string): QASample[] | null;
+  /**
+   * A texel of the paint at a mesh's UV: of one layer, or (layerId omitted) of the composited,
+   * seam-dilated display texture. RGBA 0..255 (premultiplied), or null when not paintable.
+   */
+  readPaint(meshIndex: number, u: number, v: number, layerId?: string): [number, number, number, number] | null;
+  /** Painted texels (alpha > 0) of one layer on one mesh, and the texture size. */
+  paintedTexels(meshIndex: number, layerId?: string): { count: number; size: number } | null;
 }
 
 declare global {
@@ -89,9 +131,10 @@ export function installQAHandle(deps: {
   shell: AppShell;
   models: ModelController;
   cursor: CursorView;
+  drawing: DrawingController;
   isReady: () => boolean;
 }): Draw2VectorHandle {
-  const { viewer, shell, models, cursor } = deps;
+  const { viewer, shell, models, cursor, drawing } = deps;
   const ray = new Ray();
   const hit = new SurfaceHit();
   const world = new Vector3();
@@ -138,6 +181,36 @@ export function installQAHandle(deps: {
             }
           : null,
         mode: 'freehand',
+        brush: drawing.session
+          ? { color: [...drawing.brush.color], radius: drawing.brush.radius, projection: drawing.brush.projection }
+          : null,
+        layers: drawing.session
+          ? drawing.session.doc.getLayers().map((l) => ({
+              id: l.id,
+              name: l.name,
+              visible: l.visible,
+              strokeCount: drawing.session!.doc.getStrokes(l.id).length,
+            }))
+          : [],
+        activeLayerId: drawing.session?.doc.activeLayerId ?? null,
+        strokes: drawing.session
+          ? drawing.session.doc.getStrokes().map((st) => ({
+              id: st.id,
+              layerId: st.layerId,
+              sampleCount: st.samples.length / SAMPLE_STRIDE,
+              color: [...st.color],
+              radius: st.radius,
+              projection: st.projection,
+              device: st.device,
+            }))
+          : [],
+        paint: drawing.session
+          ? {
+              paintable: drawing.session.paint.isPaintable,
+              gpuBytes: drawing.session.paint.gpuBytes,
+              sizes: drawing.session.model.meshes.map((_, i) => drawing.session!.paint.sizeOf(i)),
+            }
+          : null,
         cursor: {
           visible: cursor.visible,
           color: cursor.mode === 'freehand' ? 'red' : 'green',
@@ -186,6 +259,40 @@ export function installQAHandle(deps: {
     },
     setRenderingPaused(paused) {
       viewer.setPaused(paused);
+    },
+    strokeSamples(id) {
+      const stroke = drawing.session?.doc.getStroke(id as StrokeId);
+      if (!stroke) return null;
+      const a = stroke.samples;
+      const out: QASample[] = [];
+      for (let o = 0; o < a.length; o += SAMPLE_STRIDE) {
+        out.push({
+          p: [a[o + S.px], a[o + S.py], a[o + S.pz]],
+          n: [a[o + S.nx], a[o + S.ny], a[o + S.nz]],
+          uv: Number.isNaN(a[o + S.u]) ? null : [a[o + S.u], a[o + S.v]],
+          rayOrigin: [a[o + S.ox], a[o + S.oy], a[o + S.oz]],
+          rayDir: [a[o + S.dx], a[o + S.dy], a[o + S.dz]],
+          t: a[o + S.t],
+          pressure: a[o + S.pressure],
+          mesh: a[o + S.mesh],
+          face: a[o + S.face],
+          filled: a[o + S.filled] === 1,
+        });
+      }
+      return out;
+    },
+    readPaint(meshIndex, u, v, layerId) {
+      return drawing.session?.paint.readTexel(meshIndex, layerId ?? null, u, v) ?? null;
+    },
+    paintedTexels(meshIndex, layerId) {
+      const session = drawing.session;
+      if (!session) return null;
+      session.paint.flush();
+      const layer = session.paint.readLayer(meshIndex, layerId ?? session.doc.activeLayerId);
+      if (!layer) return null;
+      let count = 0;
+      for (let i = 3; i < layer.pixels.length; i += 4) if (layer.pixels[i] > 0) count++;
+      return { count, size: layer.size };
     },
   };
   window.draw2vector = handle;

@@ -6,6 +6,7 @@ import {
   HemisphereLight,
   type Material,
   type Mesh,
+  MOUSE,
   PerspectiveCamera,
   type Ray,
   Scene,
@@ -63,6 +64,9 @@ export class Viewer {
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.enableDamping = false;
     this.controls.screenSpacePanning = true;
+    // Left drag on the model draws (the drawing tools claim it first); everywhere else, and with
+    // the middle button or Alt+left anywhere, it orbits. Right drag pans, the wheel zooms.
+    this.controls.mouseButtons = { LEFT: MOUSE.ROTATE, MIDDLE: MOUSE.ROTATE, RIGHT: MOUSE.PAN };
     this.controls.addEventListener('change', () => this.requestRender());
     this.controls.addEventListener('start', () => {
       this.isFramed = false;

@@ -100,7 +100,9 @@ export class DrawingPanel {
       const t = Number(this.size.value) / SLIDER_STEPS;
       intents.setRadius(s.radiusMin * (s.radiusMax / s.radiusMin) ** t);
     });
-    this.projection.addEventListener('change', () => intents.setProjection(this.projection.value as 'spraycan' | 'mimicry'));
+    this.projection.addEventListener('change', () =>
+      intents.setProjection(this.projection.value as 'spraycan' | 'mimicry'),
+    );
     q('clear-layer').addEventListener('click', () => intents.clearLayer());
     q('layer-add').addEventListener('click', () => intents.addLayer());
     this.layers.addEventListener('click', (e) => {
@@ -159,7 +161,7 @@ export class DrawingPanel {
       rename.dataset.testid = 'layer-rename';
       const del = document.createElement('button');
       del.type = 'button';
-      del.textContent = '🗑';
+      del.textContent = '✕';
       del.title = 'Delete layer';
       del.dataset.action = 'delete';
       del.dataset.testid = 'layer-delete';

@@ -4,9 +4,10 @@
  */
 import type { BenchEntry, BenchOptions } from './bench';
 import * as browserLoad from './browserLoad.bench';
+import * as projection from './projection.bench';
 import * as surface from './surface.bench';
 
-const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [surface, browserLoad];
+const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [surface, projection, browserLoad];
 
 export function allEntries(options: BenchOptions): BenchEntry[] {
   return modules.flatMap((m) => m.entries(options));

@@ -37,7 +37,9 @@ export function createIdFactory(prefix: string = randomPrefix()): IdFactory {
 
 /** True when `value` is a string id of the given kind (`<kind>:` followed by at least one non-space). */
 export function isIdOfKind<K extends IdKind>(value: unknown, kind: K): value is IdOf<K> {
-  return typeof value === 'string' && value.length > kind.length + 1 && value.startsWith(`${kind}:`) && !/\s/.test(value);
+  return (
+    typeof value === 'string' && value.length > kind.length + 1 && value.startsWith(`${kind}:`) && !/\s/.test(value)
+  );
 }
 
 function randomPrefix(): string {

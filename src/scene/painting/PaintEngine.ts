@@ -1,7 +1,10 @@
 import {
   Box3,
+  BufferAttribute,
+  BufferGeometry,
   CustomBlending,
   DoubleSide,
+  DynamicDrawUsage,
   LinearFilter,
   type Material,
   Matrix4,
@@ -15,6 +18,7 @@ import {
   Scene,
   ShaderMaterial,
   type Texture,
+  type Triangle,
   UnsignedByteType,
   Vector3,
   Vector4,
@@ -23,6 +27,7 @@ import {
   WebGLRenderTarget,
 } from 'three';
 import { FullScreenQuad } from 'three/addons/postprocessing/Pass.js';
+import type { MeshBVH } from 'three-mesh-bvh';
 import compositeFrag from '../../../shaders/compositeLayer.frag.glsl?raw';
 import dilateFrag from '../../../shaders/dilate.frag.glsl?raw';
 import fullscreenVert from '../../../shaders/fullscreen.vert.glsl?raw';
@@ -42,7 +47,18 @@ export const DEFAULT_TEXEL_BUDGET = 2048 * 2048;
 
 interface MeshSurface {
   mesh: Mesh;
+  bvh: MeshBVH;
   size: number;
+  /**
+   * The stamp pass rasterizes only the triangles near the stamps: their indices are written into
+   * this geometry's index (it shares the mesh's attributes), so the GPU cost follows the brush
+   * area, not the mesh size.
+   */
+  nearby: BufferGeometry;
+  nearbyIndex: BufferAttribute;
+  uv: ArrayLike<number>;
+  /** UV rectangle painted since the last flush (u0, v0, u1, v1); composite and dilation stay inside it. */
+  dirty: [number, number, number, number];
   /** Model → mesh-local, and the local re-centring offset the shaders subtract. */
   modelToLocal: Matrix4;
   localCenter: Vector3;
@@ -59,6 +75,7 @@ const _a = new Vector3();
 const _b = new Vector3();
 const _n = new Vector3();
 const _box = new Box3();
+const _localBox = new Box3();
 
 /**
  * Texture painting in UV space on the GPU (after S. Shahrabi's technique): every paint layer has
@@ -86,6 +103,16 @@ export class PaintEngine {
   private layerOrder: { id: string; visible: boolean }[] = [];
   /** Surfaces whose display must be recomposited before the next frame. */
   private readonly dirty = new Set<MeshSurface>();
+  /** The surface and count of the triangle collection in progress (shapecast callbacks read them). */
+  private collecting: MeshSurface | null = null;
+  private collected = 0;
+  private readonly collectCallbacks = {
+    intersectsBounds: (box: Box3) => box.intersectsBox(_localBox),
+    intersectsTriangle: (tri: Triangle, triIndex: number) => {
+      if (_localBox.intersectsTriangle(tri)) this.addNearbyTriangle(triIndex);
+      return false;
+    },
+  };
   drawCalls = 0;
 
   constructor(
@@ -167,9 +194,22 @@ export class PaintEngine {
       mesh.geometry.computeBoundingBox();
       const localBox = mesh.geometry.boundingBox!;
       const localToModel = new Matrix4().copy(modelToLocal).invert();
+      const nearbyIndex = new BufferAttribute(new Uint32Array(3 * 4096), 1);
+      nearbyIndex.setUsage(DynamicDrawUsage);
+      const nearby = new BufferGeometry();
+      for (const name of ['position', 'normal', 'uv']) {
+        const attribute = mesh.geometry.getAttribute(name);
+        if (attribute) nearby.setAttribute(name, attribute);
+      }
+      nearby.setIndex(nearbyIndex);
       const surface: MeshSurface = {
         mesh,
+        bvh: mesh.geometry.boundsTree as MeshBVH,
         size,
+        nearby,
+        nearbyIndex,
+        uv: (mesh.geometry.getAttribute('uv') as BufferAttribute).array,
+        dirty: [1, 1, 0, 0],
         modelToLocal,
         localCenter: localBox.getCenter(new Vector3()),
         localScale: new Vector3().setFromMatrixScale(modelToLocal).x,
@@ -183,6 +223,7 @@ export class PaintEngine {
       this.renderIslandMask(surface);
       this.clearTarget(surface.display);
       this.patchMaterial(mesh, surface.display.texture);
+      surface.nearby.setDrawRange(0, 0);
     });
   }
 
@@ -210,8 +251,16 @@ export class PaintEngine {
           s.layers.delete(id);
         }
       }
-      this.dirty.add(s);
+      this.markAllDirty(s);
     }
+  }
+
+  private markAllDirty(s: MeshSurface): void {
+    s.dirty[0] = 0;
+    s.dirty[1] = 0;
+    s.dirty[2] = 1;
+    s.dirty[3] = 1;
+    this.dirty.add(s);
   }
 
   /**
@@ -228,8 +277,9 @@ export class PaintEngine {
         touched++;
       }
       if (touched === 0) continue;
+      if (!this.collectNearby(s, stamps, first, count)) continue;
       const target = this.layerTarget(s, layerId);
-      this.proxy.geometry = s.mesh.geometry;
+      this.proxy.geometry = s.nearby;
       this.proxy.material = this.stampMaterial;
       const u = this.stampMaterial.uniforms;
       (u.localCenter.value as Vector3).copy(s.localCenter);
@@ -247,12 +297,68 @@ export class PaintEngine {
     }
   }
 
+  /**
+   * Writes the triangles within reach of stamps [first, count) into the surface's nearby index,
+   * and grows its dirty UV rectangle by theirs. False when no triangle is near.
+   */
+  private collectNearby(s: MeshSurface, stamps: ArrayLike<number>, first: number, count: number): boolean {
+    _localBox.makeEmpty();
+    for (let i = first; i < count; i++) {
+      if (!this.stampTouches(s, stamps, i)) continue;
+      const o = i * STAMP_STRIDE;
+      const r = stamps[o + STAMP_RADIUS] * s.localScale;
+      _a.set(stamps[o], stamps[o + 1], stamps[o + 2]).applyMatrix4(s.modelToLocal);
+      _b.set(stamps[o + 3], stamps[o + 4], stamps[o + 5]).applyMatrix4(s.modelToLocal);
+      _box.min.set(Math.min(_a.x, _b.x) - r, Math.min(_a.y, _b.y) - r, Math.min(_a.z, _b.z) - r);
+      _box.max.set(Math.max(_a.x, _b.x) + r, Math.max(_a.y, _b.y) + r, Math.max(_a.z, _b.z) + r);
+      _localBox.union(_box);
+    }
+    this.collecting = s;
+    this.collected = 0;
+    s.bvh.shapecast(this.collectCallbacks);
+    this.collecting = null;
+    if (this.collected === 0) return false;
+    const index = s.nearbyIndex;
+    index.clearUpdateRanges();
+    index.addUpdateRange(0, this.collected * 3);
+    index.needsUpdate = true;
+    s.nearby.setDrawRange(0, this.collected * 3);
+    return true;
+  }
+
+  private addNearbyTriangle(triIndex: number): void {
+    const s = this.collecting!;
+    let attribute = s.nearbyIndex;
+    if ((this.collected + 1) * 3 > attribute.array.length) {
+      const grown = new Uint32Array(attribute.array.length * 2);
+      grown.set(attribute.array as Uint32Array);
+      attribute = new BufferAttribute(grown, 1);
+      attribute.setUsage(DynamicDrawUsage);
+      s.nearbyIndex = attribute;
+      s.nearby.setIndex(attribute);
+    }
+    const source = s.mesh.geometry.index!.array;
+    const target = attribute.array as Uint32Array;
+    const o = this.collected * 3;
+    for (let k = 0; k < 3; k++) {
+      const vertex = source[3 * triIndex + k];
+      target[o + k] = vertex;
+      const u = s.uv[2 * vertex];
+      const v = s.uv[2 * vertex + 1];
+      if (u < s.dirty[0]) s.dirty[0] = u;
+      if (v < s.dirty[1]) s.dirty[1] = v;
+      if (u > s.dirty[2]) s.dirty[2] = u;
+      if (v > s.dirty[3]) s.dirty[3] = v;
+    }
+    this.collected++;
+  }
+
   /** Empties a layer on every mesh. */
   clearLayer(layerId: string): void {
     for (const s of this.surfaces) {
       const t = s.layers.get(layerId);
       if (t) this.clearTarget(t);
-      this.dirty.add(s);
+      this.markAllDirty(s);
     }
   }
 
@@ -265,6 +371,18 @@ export class PaintEngine {
     renderer.autoClear = false;
     for (const s of this.dirty) {
       const temp = this.scratchTarget(s.size);
+      // Only the painted UV rectangle, plus the dilation reach, is recomposited.
+      const x0 = Math.max(0, Math.floor(s.dirty[0] * s.size) - 4);
+      const y0 = Math.max(0, Math.floor(s.dirty[1] * s.size) - 4);
+      const x1 = Math.min(s.size, Math.ceil(s.dirty[2] * s.size) + 4);
+      const y1 = Math.min(s.size, Math.ceil(s.dirty[3] * s.size) + 4);
+      s.dirty[0] = s.dirty[1] = 1;
+      s.dirty[2] = s.dirty[3] = 0;
+      if (x1 <= x0 || y1 <= y0) continue;
+      for (const t of [temp, s.display]) {
+        t.scissor.set(x0, y0, x1 - x0, y1 - y0);
+        t.scissorTest = true;
+      }
       renderer.setRenderTarget(temp);
       renderer.setClearColor(0x000000, 0);
       renderer.clear(true, false, false);
@@ -283,6 +401,8 @@ export class PaintEngine {
       renderer.setRenderTarget(s.display);
       this.dilateQuad.render(renderer);
       this.drawCalls++;
+      temp.scissorTest = false;
+      s.display.scissorTest = false;
     }
     this.dirty.clear();
     renderer.setRenderTarget(previous);
@@ -321,6 +441,7 @@ export class PaintEngine {
   dispose(): void {
     for (const s of this.surfaces) {
       for (const t of s.layers.values()) t.dispose();
+      s.nearby.dispose();
       s.mask.dispose();
       s.display.dispose();
     }
@@ -338,16 +459,28 @@ export class PaintEngine {
   private stampTouches(s: MeshSurface, stamps: ArrayLike<number>, i: number): boolean {
     const o = i * STAMP_STRIDE;
     const r = stamps[o + STAMP_RADIUS];
-    _box.min.set(Math.min(stamps[o], stamps[o + 3]) - r, Math.min(stamps[o + 1], stamps[o + 4]) - r, Math.min(stamps[o + 2], stamps[o + 5]) - r);
-    _box.max.set(Math.max(stamps[o], stamps[o + 3]) + r, Math.max(stamps[o + 1], stamps[o + 4]) + r, Math.max(stamps[o + 2], stamps[o + 5]) + r);
+    _box.min.set(
+      Math.min(stamps[o], stamps[o + 3]) - r,
+      Math.min(stamps[o + 1], stamps[o + 4]) - r,
+      Math.min(stamps[o + 2], stamps[o + 5]) - r,
+    );
+    _box.max.set(
+      Math.max(stamps[o], stamps[o + 3]) + r,
+      Math.max(stamps[o + 1], stamps[o + 4]) + r,
+      Math.max(stamps[o + 2], stamps[o + 5]) + r,
+    );
     return _box.intersectsBox(s.modelBox);
   }
 
   private writeStampUniform(s: MeshSurface, stamps: ArrayLike<number>, i: number, slot: number): void {
     const o = i * STAMP_STRIDE;
     const u = this.stampMaterial.uniforms;
-    _a.set(stamps[o], stamps[o + 1], stamps[o + 2]).applyMatrix4(s.modelToLocal).sub(s.localCenter);
-    _b.set(stamps[o + 3], stamps[o + 4], stamps[o + 5]).applyMatrix4(s.modelToLocal).sub(s.localCenter);
+    _a.set(stamps[o], stamps[o + 1], stamps[o + 2])
+      .applyMatrix4(s.modelToLocal)
+      .sub(s.localCenter);
+    _b.set(stamps[o + 3], stamps[o + 4], stamps[o + 5])
+      .applyMatrix4(s.modelToLocal)
+      .sub(s.localCenter);
     const radius = stamps[o + STAMP_RADIUS] * s.localScale;
     // A soft edge of a fifth of the radius, but never less than about one texel of paint.
     (u.stampA.value as Vector4[])[slot].set(_a.x, _a.y, _a.z, radius);

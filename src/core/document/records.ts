@@ -1,0 +1,219 @@
+/**
+ * The records of a drawing document and their validation. Records are plain, frozen objects: a change
+ * replaces a record, never edits it, so that diffs can hold the before and after states by reference.
+ * All coordinates are in model space: the model file's own coordinates and units.
+ */
+import { type IdKind, isIdOfKind, type LayerId, type StrokeId } from './ids';
+import { S, SAMPLE_STRIDE } from './samples';
+
+/** A drawing layer. Strokes belong to exactly one layer. */
+export interface LayerRecord {
+  readonly typeName: 'layer';
+  readonly id: LayerId;
+  /** Display name; never empty or only spaces. */
+  readonly name: string;
+  /** Hidden layers keep their strokes; views just do not show them. */
+  readonly visible: boolean;
+  /** Display position, bottom (0) to top (layer count − 1). The document keeps these dense: 0..n−1, no gaps. */
+  readonly order: number;
+}
+
+/** sRGB colour, each channel 0..1. */
+export type Rgb = readonly [r: number, g: number, b: number];
+
+/**
+ * How the pointer path was put onto the surface: `spraycan` casts each pointer ray onto the surface
+ * (the desktop mouse); `mimicry` projects a mid-air path onto the surface keeping its shape
+ * (Arora et al., "Mimicry", CHI 2018).
+ */
+export type ProjectionMode = 'spraycan' | 'mimicry';
+export const PROJECTION_MODES: readonly ProjectionMode[] = ['spraycan', 'mimicry'];
+
+/** The device that drew the stroke (the same names as the input adapters' `device`). */
+export type InputDevice = 'mouse' | 'pen' | 'touch' | 'xr-controller' | 'xr-hand';
+export const INPUT_DEVICES: readonly InputDevice[] = ['mouse', 'pen', 'touch', 'xr-controller', 'xr-hand'];
+
+/** A finished freehand stroke: its recorded input samples (geometry is derived from them). */
+export interface StrokeRecord {
+  readonly typeName: 'stroke';
+  readonly id: StrokeId;
+  readonly layerId: LayerId;
+  readonly color: Rgb;
+  /** Brush sphere radius, model units; finite and > 0. */
+  readonly radius: number;
+  readonly projection: ProjectionMode;
+  readonly device: InputDevice;
+  /**
+   * The samples, compact (length = sample count × {@link SAMPLE_STRIDE}, at least one sample), laid out as
+   * in `samples.ts` (field offsets `S`). Typed arrays cannot be frozen: never write into it.
+   */
+  readonly samples: Float64Array;
+  /** When the stroke was made, ms since the Unix epoch. Strokes are listed in (createdAt, id) order. */
+  readonly createdAt: number;
+}
+
+/** Every record type. A new type (curves, issue 4) joins this union and gets a case in each `switch` on `typeName`. */
+export type DocRecord = LayerRecord | StrokeRecord;
+export type DocTypeName = DocRecord['typeName'];
+export const DOC_TYPE_NAMES: readonly DocTypeName[] = ['layer', 'stroke'];
+
+/** The whole document as plain data: layers bottom to top, then strokes in creation order. */
+export interface DocumentSnapshot {
+  readonly records: readonly DocRecord[];
+  /** The layer new strokes go to. Selection-like state: saved with a session, never in a diff. */
+  readonly activeLayerId?: LayerId;
+}
+
+/** Refused input: an invalid op, an inconsistent diff, or a malformed saved document. The message names the field. */
+export class DocumentError extends Error {
+  override name = 'DocumentError';
+}
+
+/** Creation order of strokes: `createdAt`, then id (ids of one session sort in creation order). */
+export function compareStrokes(a: StrokeRecord, b: StrokeRecord): number {
+  return a.createdAt - b.createdAt || (a.id < b.id ? -1 : a.id > b.id ? 1 : 0);
+}
+
+/** Field-by-field equality of two records (samples element-wise, NaN equal to NaN). */
+export function recordsEqual(a: DocRecord, b: DocRecord): boolean {
+  return a === b || valuesEqual(a, b);
+}
+
+function valuesEqual(a: unknown, b: unknown): boolean {
+  if (Object.is(a, b)) return true;
+  if (typeof a !== 'object' || typeof b !== 'object' || a === null || b === null) return false;
+  if (a instanceof Float64Array || b instanceof Float64Array) {
+    if (!(a instanceof Float64Array && b instanceof Float64Array) || a.length !== b.length) return false;
+    for (let i = 0; i < a.length; i++) if (!Object.is(a[i], b[i])) return false;
+    return true;
+  }
+  if (Array.isArray(a) !== Array.isArray(b)) return false;
+  const keysA = Object.keys(a);
+  if (keysA.length !== Object.keys(b).length) return false;
+  const ra = a as Record<string, unknown>;
+  const rb = b as Record<string, unknown>;
+  return keysA.every((k) => Object.hasOwn(rb, k) && valuesEqual(ra[k], rb[k]));
+}
+
+/** Every field of T, of unknown type: what validation receives from callers it cannot trust. */
+export type Untrusted<T> = { readonly [K in keyof T]?: unknown };
+
+/** The names of the sample fields by offset, for messages. */
+const SAMPLE_FIELD_NAMES: string[] = [];
+for (const [name, offset] of Object.entries(S)) SAMPLE_FIELD_NAMES[offset] = name;
+
+/** A short, readable rendering of an offending value for error messages. */
+export function describeValue(value: unknown): string {
+  if (value === undefined) return 'nothing';
+  if (typeof value === 'number' || typeof value === 'boolean' || value === null) return String(value);
+  if (typeof value === 'string') return JSON.stringify(value.length > 40 ? `${value.slice(0, 40)}…` : value);
+  if (ArrayBuffer.isView(value)) return `${value.constructor.name}(${(value as Float64Array).length})`;
+  if (Array.isArray(value)) return `an array of ${value.length}`;
+  return typeof value === 'object' ? 'an object' : typeof value;
+}
+
+function fail(where: string, field: string, problem: string, value: unknown): never {
+  throw new DocumentError(`${where}: ${field} ${problem} (got ${describeValue(value)})`);
+}
+
+/** Throws unless `name` is a usable layer name. */
+export function checkLayerName(name: unknown, where: string): asserts name is string {
+  if (typeof name !== 'string' || name.trim() === '') fail(where, 'name', 'must be a non-empty string', name);
+}
+
+/** Throws a {@link DocumentError} naming the first invalid field of a layer's fields (not `order`). */
+export function checkLayer(layer: Untrusted<LayerRecord>, where: string): void {
+  if (!isIdOfKind(layer.id, 'layer')) fail(where, 'id', 'must be a layer id ("layer:…")', layer.id);
+  checkLayerName(layer.name, where);
+  if (typeof layer.visible !== 'boolean') fail(where, 'visible', 'must be true or false', layer.visible);
+}
+
+/**
+ * Throws a {@link DocumentError} naming the first invalid field of a stroke's fields (not `id`, and not
+ * whether its layer exists): colour channels in 0..1, radius finite and > 0, a known projection and device,
+ * finite createdAt, and compact samples whose fields are all finite, except `u`/`v`, which may be NaN (no UV).
+ */
+export function checkStroke(stroke: Untrusted<StrokeRecord>, where: string): void {
+  const { layerId, color, radius, projection, device, samples, createdAt } = stroke;
+  if (!isIdOfKind(layerId, 'layer')) fail(where, 'layerId', 'must be a layer id ("layer:…")', layerId);
+  if (!Array.isArray(color) || color.length !== 3) fail(where, 'color', 'must be [r, g, b]', color);
+  color.forEach((c: unknown, i) => {
+    if (typeof c !== 'number' || !(c >= 0 && c <= 1)) fail(where, `color[${i}]`, 'must be a number in 0..1', c);
+  });
+  if (typeof radius !== 'number' || !Number.isFinite(radius) || radius <= 0) {
+    fail(where, 'radius', 'must be a finite number > 0 (model units)', radius);
+  }
+  if (!PROJECTION_MODES.includes(projection as ProjectionMode)) {
+    fail(where, 'projection', `must be one of ${PROJECTION_MODES.join(', ')}`, projection);
+  }
+  if (!INPUT_DEVICES.includes(device as InputDevice))
+    fail(where, 'device', `must be one of ${INPUT_DEVICES.join(', ')}`, device);
+  if (typeof createdAt !== 'number' || !Number.isFinite(createdAt))
+    fail(where, 'createdAt', 'must be a finite number (ms)', createdAt);
+  if (!(samples instanceof Float64Array)) fail(where, 'samples', 'must be a Float64Array', samples);
+  if (samples.length === 0) fail(where, 'samples', 'must hold at least one sample', samples);
+  if (samples.length % SAMPLE_STRIDE !== 0) {
+    fail(where, 'samples', `length must be a multiple of SAMPLE_STRIDE (${SAMPLE_STRIDE})`, samples.length);
+  }
+  for (let base = 0; base < samples.length; base += SAMPLE_STRIDE) {
+    for (let f = 0; f < SAMPLE_STRIDE; f++) {
+      const v = samples[base + f];
+      const ok = f === S.u || f === S.v ? !(v === Infinity || v === -Infinity) : Number.isFinite(v);
+      if (!ok) {
+        const may = f === S.u || f === S.v ? 'must be finite or NaN' : 'must be finite';
+        fail(where, `samples[${base / SAMPLE_STRIDE}].${SAMPLE_FIELD_NAMES[f]}`, may, v);
+      }
+    }
+  }
+}
+
+/**
+ * Throws a {@link DocumentError} unless the snapshot is a whole, consistent document: known record types,
+ * valid fields, unique ids of the right kind, at least one layer, layer orders exactly 0..n−1, every stroke
+ * on an existing layer, and `activeLayerId` (if any) naming a layer. Record `i` is named `records[i]`.
+ */
+export function validateSnapshot(snapshot: DocumentSnapshot, where: string): void {
+  if (typeof snapshot !== 'object' || snapshot === null) fail(where, 'document', 'must be an object', snapshot);
+  const records: unknown = snapshot.records;
+  if (!Array.isArray(records)) fail(where, 'records', 'must be an array', records);
+  const kinds = new Map<string, IdKind>();
+  const orders: number[] = [];
+  records.forEach((record: Untrusted<DocRecord> | null, i) => {
+    const at = `${where}: records[${i}]`;
+    if (typeof record !== 'object' || record === null) throw new DocumentError(`${at} must be an object`);
+    const typeName = record.typeName as DocTypeName;
+    if (!DOC_TYPE_NAMES.includes(typeName))
+      fail(at, 'typeName', `must be one of ${DOC_TYPE_NAMES.join(', ')}`, typeName);
+    if (!isIdOfKind(record.id, typeName)) fail(at, 'id', `must be a ${typeName} id ("${typeName}:…")`, record.id);
+    if (kinds.has(record.id)) fail(at, 'id', 'is used by an earlier record', record.id);
+    kinds.set(record.id, typeName);
+    switch (typeName) {
+      case 'layer': {
+        const layer = record as Untrusted<LayerRecord>;
+        checkLayer(layer, at);
+        if (typeof layer.order !== 'number' || !Number.isInteger(layer.order))
+          fail(at, 'order', 'must be an integer', layer.order);
+        orders.push(layer.order);
+        break;
+      }
+      case 'stroke':
+        checkStroke(record as Untrusted<StrokeRecord>, at);
+        break;
+    }
+  });
+  if (orders.length === 0) throw new DocumentError(`${where}: a document needs at least one layer`);
+  const sorted = [...orders].sort((a, b) => a - b);
+  if (sorted.some((order, i) => order !== i)) {
+    throw new DocumentError(
+      `${where}: layer orders must be 0..${orders.length - 1} with no gaps or repeats (got ${sorted.join(', ')})`,
+    );
+  }
+  records.forEach((record: DocRecord, i) => {
+    if (record.typeName === 'stroke' && kinds.get(record.layerId) !== 'layer') {
+      fail(`${where}: records[${i}]`, 'layerId', 'names no layer of this document', record.layerId);
+    }
+  });
+  const active = snapshot.activeLayerId;
+  if (active !== undefined && kinds.get(active) !== 'layer')
+    fail(where, 'activeLayerId', 'names no layer of this document', active);
+}

@@ -1,0 +1,144 @@
+/**
+ * Saving and loading documents as JSON.
+ *
+ * Samples are stored as base64 of their float64 bytes (little-endian), not as arrays of numbers: JSON has no
+ * NaN (a sample's `u`/`v` is NaN on meshes without UVs, and `JSON.stringify` would write `null`), decimal text
+ * would be ~70 % larger, and bytes round-trip bit for bit. The rest stays readable JSON.
+ *
+ * ```json
+ * { "format": "draw2vector-document", "schemaVersion": 1, "activeLayerId": "layer:…",
+ *   "records": [ { "typeName": "layer", "id": "layer:…", "name": "Layer 1", "visible": true, "order": 0 },
+ *                { "typeName": "stroke", "id": "stroke:…", "layerId": "layer:…", "color": [1, 0, 0], "radius": 0.01,
+ *                  "projection": "spraycan", "device": "mouse", "createdAt": 1765000000000, "samples": "AAAA…" } ] }
+ * ```
+ */
+import { base64ToFloat64, float64ToBase64 } from './base64';
+import type { DrawingDocument } from './DrawingDocument';
+import {
+  type DocRecord,
+  type DocTypeName,
+  DocumentError,
+  type DocumentSnapshot,
+  describeValue,
+  type LayerRecord,
+  type StrokeRecord,
+  validateSnapshot,
+} from './records';
+
+/** The value of the `format` field of every saved document. */
+export const DOCUMENT_FORMAT = 'draw2vector-document';
+
+/**
+ * The version of the saved layout (record fields, sample layout `SAMPLE_STRIDE`/`S`). Bump it when either
+ * changes, and add a named migration from the previous version to {@link MIGRATIONS}.
+ */
+export const SCHEMA_VERSION = 1;
+
+type Json = Record<string, unknown>;
+
+/** `MIGRATIONS[i]` upgrades a parsed file from schemaVersion i + 1 to i + 2. */
+const MIGRATIONS: readonly { readonly name: string; readonly up: (file: Json) => Json }[] = [];
+
+/** The JSON text of the document (records in snapshot order, samples in base64). */
+export function serializeDocument(doc: DrawingDocument | DocumentSnapshot): string {
+  const snapshot = 'getSnapshot' in doc ? doc.getSnapshot() : doc;
+  return JSON.stringify({
+    format: DOCUMENT_FORMAT,
+    schemaVersion: SCHEMA_VERSION,
+    activeLayerId: snapshot.activeLayerId,
+    records: snapshot.records.map(encodeRecord),
+  });
+}
+
+/**
+ * Reads a saved document, validating everything (see `validateSnapshot`), and returns its snapshot for
+ * `new DrawingDocument({ snapshot })` or `doc.load(snapshot)`. Throws a {@link DocumentError} whose message
+ * names the problem and its place (`records[3].radius`); never returns a partial document.
+ */
+export function parseDocument(text: string): DocumentSnapshot {
+  const where = 'parseDocument';
+  let file: unknown;
+  try {
+    file = JSON.parse(text);
+  } catch (error) {
+    throw new DocumentError(`${where}: not valid JSON (${(error as Error).message})`);
+  }
+  if (typeof file !== 'object' || file === null || Array.isArray(file)) {
+    throw new DocumentError(`${where}: expected a JSON object (got ${describeValue(file)})`);
+  }
+  let json = file as Json;
+  if (json.format !== DOCUMENT_FORMAT) {
+    throw new DocumentError(
+      `${where}: format must be "${DOCUMENT_FORMAT}" (got ${describeValue(json.format)}): not a Draw2Vector document`,
+    );
+  }
+  const version = json.schemaVersion;
+  if (typeof version !== 'number' || !Number.isInteger(version) || version < 1) {
+    throw new DocumentError(`${where}: schemaVersion must be a positive integer (got ${describeValue(version)})`);
+  }
+  if (version > SCHEMA_VERSION) {
+    throw new DocumentError(
+      `${where}: schemaVersion ${version} was written by a newer Draw2Vector; this version reads up to ${SCHEMA_VERSION}`,
+    );
+  }
+  for (let v = version; v < SCHEMA_VERSION; v++) json = MIGRATIONS[v - 1].up(json);
+  if (!Array.isArray(json.records))
+    throw new DocumentError(`${where}: records must be an array (got ${describeValue(json.records)})`);
+  const records = json.records.map((record: unknown, i) => decodeRecord(record, `${where}: records[${i}]`));
+  const activeLayerId = json.activeLayerId;
+  if (activeLayerId !== undefined && typeof activeLayerId !== 'string') {
+    throw new DocumentError(`${where}: activeLayerId must be a string (got ${describeValue(activeLayerId)})`);
+  }
+  const snapshot = { records, activeLayerId } as DocumentSnapshot;
+  validateSnapshot(snapshot, where);
+  return snapshot;
+}
+
+function encodeRecord(record: DocRecord): Json {
+  switch (record.typeName) {
+    case 'layer':
+      return { ...record };
+    case 'stroke':
+      return { ...record, color: [...record.color], samples: float64ToBase64(record.samples) };
+  }
+}
+
+/**
+ * Turns one JSON record into a frozen record, converting only what JSON cannot hold as-is (samples);
+ * field checks are left to `validateSnapshot`, which names the field.
+ */
+function decodeRecord(value: unknown, at: string): DocRecord {
+  if (typeof value !== 'object' || value === null || Array.isArray(value)) {
+    throw new DocumentError(`${at} must be an object (got ${describeValue(value)})`);
+  }
+  const json = value as Json;
+  switch (json.typeName as DocTypeName) {
+    case 'layer': {
+      const { typeName, id, name, visible, order } = json;
+      return Object.freeze({ typeName, id, name, visible, order }) as LayerRecord;
+    }
+    case 'stroke': {
+      const { typeName, id, layerId, color, radius, projection, device, createdAt } = json;
+      if (typeof json.samples !== 'string') {
+        throw new DocumentError(`${at}: samples must be a base64 string (got ${describeValue(json.samples)})`);
+      }
+      const samples = base64ToFloat64(json.samples);
+      if (samples === undefined) throw new DocumentError(`${at}: samples is not base64 of whole float64 values`);
+      const rgb = Array.isArray(color) ? Object.freeze([...color]) : color;
+      return Object.freeze({
+        typeName,
+        id,
+        layerId,
+        color: rgb,
+        radius,
+        projection,
+        device,
+        samples,
+        createdAt,
+      }) as StrokeRecord;
+    }
+    default:
+      // validateSnapshot reports the unknown typeName with the list of known ones.
+      return Object.freeze({ ...json }) as unknown as DocRecord;
+  }
+}

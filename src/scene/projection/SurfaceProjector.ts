@@ -1,0 +1,535 @@
+import {
+  type Box3,
+  type BufferAttribute,
+  type InterleavedBufferAttribute,
+  MathUtils,
+  Matrix3,
+  Matrix4,
+  type Mesh,
+  type Object3D,
+  type Ray,
+  Vector3,
+} from 'three';
+import type { HitPointInfo, MeshBVH } from 'three-mesh-bvh';
+import { type SurfaceHit, SurfacePicker } from '../picking/SurfacePicker';
+
+/**
+ * How a stroke follows the pointer:
+ * - `spraycan`: every sample is the pointer ray's first surface hit.
+ * - `mimicry` (Arora & Singh 2021, "Mid-air drawing of curves on 3D surfaces in virtual reality"):
+ *   the first sample is the ray hit; each next sample is the surface point closest to the previous
+ *   sample moved by the pen tip's motion, so the stroke reproduces the pen's motion on the surface.
+ */
+export type ProjectionMethod = 'spraycan' | 'mimicry';
+
+export interface SurfaceProjectorOptions {
+  /**
+   * Mimicry only: the largest allowed distance, in world units, between the predicted point
+   * r_i = q_{i−1} + Δp_i and the surface. Beyond it {@link SurfaceProjector.continueStroke} returns
+   * false (the caller pauses the stroke). It also bounds the sample-to-sample jump beyond the pen's
+   * own motion: |q_i − q_{i−1}| ≤ |Δp_i| + maxJump. @default Infinity
+   */
+  maxJump?: number;
+}
+
+type Attribute = BufferAttribute | InterleavedBufferAttribute;
+
+/**
+ * Direct reads of a vertex attribute (plain or interleaved, normalized or not). The hot path reads
+ * the typed array itself: BufferAttribute.getX & co. are shared by every attribute type, so V8 does
+ * not inline them there and boxes each number they return (an allocation per read).
+ */
+interface AttributeReader {
+  /** The BufferAttribute or InterleavedBuffer whose `array` holds the data (read per call). */
+  source: { array: ArrayLike<number> };
+  stride: number;
+  offset: number;
+  /** Multiplier of normalized integer data (1 otherwise), and whether it is signed (clamped to −1). */
+  scale: number;
+  signed: boolean;
+}
+
+function attributeReader(attribute: Attribute | undefined): AttributeReader | null {
+  if (!attribute) return null;
+  const interleaved = (attribute as InterleavedBufferAttribute).isInterleavedBufferAttribute === true;
+  const source = interleaved ? (attribute as InterleavedBufferAttribute).data : (attribute as BufferAttribute);
+  const array = source.array as ArrayLike<number>;
+  const normalized = attribute.normalized && !(array instanceof Float32Array || array instanceof Float64Array);
+  return {
+    source: source as { array: ArrayLike<number> },
+    stride: interleaved ? (attribute as InterleavedBufferAttribute).data.stride : attribute.itemSize,
+    offset: interleaved ? (attribute as InterleavedBufferAttribute).offset : 0,
+    scale: normalized ? MathUtils.denormalize(1, array as Int16Array) : 1,
+    signed: normalized && (array instanceof Int8Array || array instanceof Int16Array || array instanceof Int32Array),
+  };
+}
+
+/** Reads `width` components of vertices i0, i1, i2 into `out` (vertex-major). */
+function gather(r: AttributeReader, i0: number, i1: number, i2: number, width: number, out: Float64Array): void {
+  const array = r.source.array;
+  for (let v = 0; v < 3; v++) {
+    const base = (v === 0 ? i0 : v === 1 ? i1 : i2) * r.stride + r.offset;
+    for (let c = 0; c < width; c++) {
+      let x = array[base + c];
+      if (r.scale !== 1) {
+        x *= r.scale;
+        if (r.signed && x < -1) x = -1;
+      }
+      out[v * width + c] = x;
+    }
+  }
+}
+
+interface ProjectTarget {
+  mesh: Mesh;
+  bvh: MeshBVH;
+  localBox: Box3;
+  position: AttributeReader;
+  uv: AttributeReader | null;
+  /** Vertex normals, only used as the fallback normal of a degenerate triangle. */
+  normal: AttributeReader | null;
+  localToWorld: Matrix4;
+  worldToLocal: Matrix4;
+  localToModel: Matrix4;
+  normalToWorld: Matrix3;
+  normalToModel: Matrix3;
+  /** Largest factor by which worldToLocal lengthens a vector: world distance → local distance bound. */
+  worldToLocalStretch: number;
+}
+
+// Scratch, shared by every projector (single-threaded; no method re-enters another).
+const _local = new Vector3();
+const _world = new Vector3();
+const _bestLocal = new Vector3();
+const _bestWorld = new Vector3();
+const _n = new Vector3();
+const _tri = new Float64Array(9);
+const _triUV = new Float64Array(6);
+const _info: HitPointInfo = { point: new Vector3(), distance: 0, faceIndex: 0 };
+
+/**
+ * Per-frame projection of a pointer onto the model surface, for freehand drawing. Holds one
+ * stroke's state ({@link beginStroke} → {@link continueStroke}… → {@link endStroke}); use one
+ * projector per simultaneous stroke (e.g. per hand in XR).
+ *
+ * Nothing here allocates per call: all scratch objects are preallocated, the per-mesh matrices
+ * are computed in the constructor and in {@link updateTransforms} (call it after the model moves),
+ * and vertex data is read from the typed arrays directly. three-mesh-bvh 0.9 itself allocates per
+ * query, short-lived garbage that grows with the nodes and triangles it visits (typed-array views
+ * per traversal, closures per node, a boxed number per vertex coordinate read through
+ * BufferAttribute.getX, and raycastFirst's result): about 1–3 KB per query on a scan.
+ *
+ * Closest-point queries run in each mesh's local frame and compare distances in world space; with
+ * a non-uniform scale in a mesh's transform the local closest point is only an approximation of
+ * the world one (scans are placed with rigid or uniformly scaled transforms).
+ *
+ * Results are {@link SurfaceHit}s: BVH-ordered face index, world and model points, the unit
+ * geometric face normal turned towards the pointer, barycentric UV (`hasUV` false without a `uv`
+ * attribute) and `distance`: from the ray origin for ray hits, from the query point for
+ * closest-point results (for mimicry |r_i − q_i|).
+ */
+export class SurfaceProjector {
+  /** The first-hit picker used by `spraycan` and the first point of every stroke. */
+  readonly picker: SurfacePicker;
+  /** See {@link SurfaceProjectorOptions.maxJump}; may be changed between frames. */
+  maxJump: number;
+
+  private readonly targets: ProjectTarget[];
+  private readonly modelInverse = new Matrix4();
+  private searchLimit = Infinity;
+
+  // Stroke state.
+  private active = false;
+  private strokeMethod: ProjectionMethod = 'spraycan';
+  private usesPenTip = false;
+  /** Mouse mimicry: distance of the stroke's first hit along its ray, the virtual pen tip's depth. */
+  private depth = 0;
+  private readonly prevPen = new Vector3();
+  private readonly prevSurface = new Vector3();
+  private readonly pen = new Vector3();
+  private readonly predicted = new Vector3();
+
+  constructor(
+    meshes: readonly Mesh[],
+    private readonly modelRoot: Object3D,
+    options: SurfaceProjectorOptions = {},
+  ) {
+    this.maxJump = options.maxJump ?? Infinity;
+    this.picker = new SurfacePicker(meshes, modelRoot);
+    this.targets = meshes.map((mesh) => {
+      const geometry = mesh.geometry;
+      const bvh = geometry.boundsTree as MeshBVH | undefined;
+      if (!bvh) throw new Error(`SurfaceProjector: mesh "${mesh.name}" has no boundsTree.`);
+      if (!geometry.boundingBox) geometry.computeBoundingBox();
+      return {
+        mesh,
+        bvh,
+        localBox: geometry.boundingBox!.clone(),
+        position: attributeReader(geometry.getAttribute('position') as Attribute)!,
+        uv: attributeReader(geometry.getAttribute('uv') as Attribute | undefined),
+        normal: attributeReader(geometry.getAttribute('normal') as Attribute | undefined),
+        localToWorld: new Matrix4(),
+        worldToLocal: new Matrix4(),
+        localToModel: new Matrix4(),
+        normalToWorld: new Matrix3(),
+        normalToModel: new Matrix3(),
+        worldToLocalStretch: 1,
+      };
+    });
+    this.updateTransforms();
+  }
+
+  get meshCount(): number {
+    return this.targets.length;
+  }
+
+  /** True between a successful {@link beginStroke} and {@link endStroke}. */
+  get strokeActive(): boolean {
+    return this.active;
+  }
+
+  get method(): ProjectionMethod {
+    return this.strokeMethod;
+  }
+
+  /**
+   * The pen tip of the last accepted mimicry sample, world space (for the mouse, the virtual pen
+   * tip). Read-only; overwritten by the next call.
+   */
+  get penTipWorld(): Readonly<Vector3> {
+    return this.prevPen;
+  }
+
+  /** Re-reads the model's and meshes' world matrices; call after the model (or the display pivot) moves. */
+  updateTransforms(): void {
+    this.picker.updateTransforms(); // also updates the model root's world matrices
+    this.modelInverse.copy(this.modelRoot.matrixWorld).invert();
+    for (const t of this.targets) {
+      t.localToWorld.copy(t.mesh.matrixWorld);
+      t.worldToLocal.copy(t.mesh.matrixWorld).invert();
+      t.localToModel.multiplyMatrices(this.modelInverse, t.mesh.matrixWorld);
+      t.normalToWorld.getNormalMatrix(t.mesh.matrixWorld);
+      t.normalToModel.getNormalMatrix(t.localToModel);
+      t.worldToLocalStretch = maxStretch(t.worldToLocal);
+    }
+  }
+
+  /** Converts a world ray to model space (origin, unit direction) for recording. */
+  rayToModel(rayWorld: Ray, originOut: Vector3, directionOut: Vector3): void {
+    originOut.copy(rayWorld.origin).applyMatrix4(this.modelInverse);
+    directionOut.copy(rayWorld.direction).transformDirection(this.modelInverse);
+  }
+
+  /**
+   * Spraycan: the ray's first surface hit, normal facing the ray ({@link SurfacePicker.pick}).
+   * False when the ray misses or is not finite (NaN, Infinity, zero direction).
+   */
+  pick(rayWorld: Ray, out: SurfaceHit): boolean {
+    if (!validRay(rayWorld)) return false;
+    return this.picker.pick(rayWorld, out);
+  }
+
+  /**
+   * The surface point closest to `pointWorld` over every mesh, within `maxDistance` (world units).
+   * The normal is the face's geometric (winding) normal, not yet turned: see {@link faceToward}.
+   * `distance` = world distance from `pointWorld`. False when nothing is that close or the input
+   * is not finite.
+   */
+  closestPoint(pointWorld: Vector3, out: SurfaceHit, maxDistance = Infinity): boolean {
+    this.searchLimit = maxDistance;
+    return this.closestWithinLimit(pointWorld, out);
+  }
+
+  /**
+   * {@link closestPoint} within `searchLimit`. The limit travels in a field, not an argument: V8
+   * boxes a fractional number passed to a call it does not inline, an allocation per call.
+   */
+  private closestWithinLimit(pointWorld: Vector3, out: SurfaceHit): boolean {
+    const maxDistance = this.searchLimit;
+    if (!finite3(pointWorld) || !(maxDistance >= 0)) return false;
+    let best = maxDistance;
+    let bestMesh = -1;
+    let bestFace = -1;
+    for (let i = 0; i < this.targets.length; i++) {
+      const t = this.targets[i];
+      _local.copy(pointWorld).applyMatrix4(t.worldToLocal);
+      const localMax = best > 0 ? best * t.worldToLocalStretch : 0;
+      // Outside the mesh's box by more than the bound: skip it without entering the BVH.
+      const min = t.localBox.min;
+      const max = t.localBox.max;
+      const bx = Math.max(min.x - _local.x, 0, _local.x - max.x);
+      const by = Math.max(min.y - _local.y, 0, _local.y - max.y);
+      const bz = Math.max(min.z - _local.z, 0, _local.z - max.z);
+      if (bx * bx + by * by + bz * bz > localMax * localMax) continue;
+      const info = t.bvh.closestPointToPoint(_local, _info, 0, localMax);
+      if (!info) continue;
+      _world.copy(info.point).applyMatrix4(t.localToWorld);
+      const dx = _world.x - pointWorld.x;
+      const dy = _world.y - pointWorld.y;
+      const dz = _world.z - pointWorld.z;
+      const distance = Math.sqrt(dx * dx + dy * dy + dz * dz);
+      if (bestMesh >= 0 ? distance >= best : distance > best) continue;
+      best = distance;
+      bestMesh = i;
+      bestFace = info.faceIndex;
+      _bestLocal.copy(info.point);
+      _bestWorld.copy(_world);
+    }
+    if (bestMesh < 0) return false;
+    const t = this.targets[bestMesh];
+    out.meshIndex = bestMesh;
+    out.faceIndex = bestFace;
+    out.distance = best;
+    out.pointWorld.copy(_bestWorld);
+    out.pointModel.copy(_bestLocal).applyMatrix4(t.localToModel);
+    this.fillFace(t, bestFace, _bestLocal, out);
+    return true;
+  }
+
+  /** Turns the hit's normals (world and model together) so that the world normal faces `pointWorld`. */
+  faceToward(hit: SurfaceHit, pointWorld: Vector3): void {
+    const n = hit.normalWorld;
+    const p = hit.pointWorld;
+    if (n.x * (pointWorld.x - p.x) + n.y * (pointWorld.y - p.y) + n.z * (pointWorld.z - p.z) < 0) {
+      hit.normalWorld.negate();
+      hit.normalModel.negate();
+    }
+  }
+
+  /** Turns the hit's normals so that the world normal has a non-negative component along `directionWorld`. */
+  faceAlong(hit: SurfaceHit, directionWorld: Vector3): void {
+    const n = hit.normalWorld;
+    if (n.x * directionWorld.x + n.y * directionWorld.y + n.z * directionWorld.z < 0) {
+      hit.normalWorld.negate();
+      hit.normalModel.negate();
+    }
+  }
+
+  /**
+   * Starts a stroke and fills its first sample by ray (both methods). Returns false, leaving no
+   * stroke active, when the ray misses or an input is not finite.
+   *
+   * - Mouse: pass the pointer ray and no pen tip. Mimicry then uses a *virtual pen tip*
+   *   p_i = ray_i.origin + unit(ray_i.direction) · d0, where d0 is the distance of this first hit
+   *   along the first ray: the point at the stroke's starting depth along the current mouse ray.
+   * - XR: pass the pointing ray and the pen tip (fingertip or controller tip, world space); p_0 is
+   *   that pen tip and every {@link continueStroke} must pass the current one. With a pen tip and
+   *   no ray, mimicry starts at the surface point closest to the pen tip (within `maxJump`).
+   */
+  beginStroke(
+    method: ProjectionMethod,
+    rayWorld: Ray | null,
+    out: SurfaceHit,
+    penTipWorld: Vector3 | null = null,
+  ): boolean {
+    this.active = false;
+    this.strokeMethod = method;
+    if (penTipWorld && !finite3(penTipWorld)) return false;
+    if (rayWorld) {
+      if (!this.pick(rayWorld, out)) return false;
+      this.depth = out.distance;
+    } else if (method === 'mimicry' && penTipWorld) {
+      if (!this.closestPoint(penTipWorld, out, this.maxJump)) return false;
+      this.faceToward(out, penTipWorld);
+      this.depth = 0;
+    } else {
+      return false;
+    }
+    this.usesPenTip = penTipWorld !== null;
+    // For the mouse, the virtual pen tip at the first hit's depth is the hit itself.
+    this.prevPen.copy(penTipWorld ?? out.pointWorld);
+    this.prevSurface.copy(out.pointWorld);
+    this.active = true;
+    return true;
+  }
+
+  /**
+   * The next sample of the active stroke; false when there is none this frame (the caller pauses
+   * the stroke and may keep calling: the stroke stays active).
+   *
+   * - spraycan: the ray's first hit; false when it misses.
+   * - mimicry: r_i = q_{i−1} + (p_i − p_{i−1}), q_i = the surface point closest to r_i; the normal
+   *   faces the ray origin when a ray is given, else the pen tip. False when r_i is farther than
+   *   `maxJump` from the surface; then the previous sample and pen tip are kept, so the pen's offset
+   *   to the stroke is preserved and the stroke resumes when the pen comes back.
+   *
+   * Mouse strokes pass the current ray (the virtual pen tip is derived from it, see
+   * {@link beginStroke}); XR strokes pass the pen tip and optionally a ray. Non-finite inputs → false.
+   */
+  continueStroke(rayWorld: Ray | null, out: SurfaceHit, penTipWorld: Vector3 | null = null): boolean {
+    if (!this.active) return false;
+    if (this.strokeMethod === 'spraycan') return rayWorld !== null && this.pick(rayWorld, out);
+    if (rayWorld && !validRay(rayWorld)) return false;
+    const pen = this.pen;
+    if (this.usesPenTip) {
+      if (!penTipWorld || !finite3(penTipWorld)) return false;
+      pen.copy(penTipWorld);
+    } else {
+      if (!rayWorld) return false;
+      const d = rayWorld.direction;
+      const scale = this.depth / Math.sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+      pen.x = rayWorld.origin.x + d.x * scale;
+      pen.y = rayWorld.origin.y + d.y * scale;
+      pen.z = rayWorld.origin.z + d.z * scale;
+    }
+    const r = this.predicted.subVectors(pen, this.prevPen).add(this.prevSurface);
+    if (!finite3(r)) return false;
+    // q_{i−1} is a surface point |Δp| from r, so the closest one is at most that far: a tight,
+    // exact bound for the BVH search (with a margin for rounding; retried unbounded if it fails).
+    const mx = pen.x - this.prevPen.x;
+    const my = pen.y - this.prevPen.y;
+    const mz = pen.z - this.prevPen.z;
+    const moved = Math.sqrt(mx * mx + my * my + mz * mz);
+    const bound = moved * (1 + 1e-6) + 1e-9 * (1 + Math.abs(r.x) + Math.abs(r.y) + Math.abs(r.z));
+    let found = false;
+    if (bound < this.maxJump) {
+      this.searchLimit = bound;
+      found = this.closestWithinLimit(r, out);
+    }
+    if (!found) {
+      this.searchLimit = this.maxJump;
+      found = this.closestWithinLimit(r, out);
+    }
+    if (!found) return false;
+    this.faceToward(out, rayWorld ? rayWorld.origin : pen);
+    this.prevPen.copy(pen);
+    this.prevSurface.copy(out.pointWorld);
+    return true;
+  }
+
+  /** Ends the stroke; {@link continueStroke} returns false until the next {@link beginStroke}. */
+  endStroke(): void {
+    this.active = false;
+  }
+
+  /** Normal (geometric, unit) and barycentric UV of face `face` at the local point `p`. */
+  private fillFace(t: ProjectTarget, face: number, p: Vector3, out: SurfaceHit): void {
+    const index = t.mesh.geometry.index;
+    let ia = 3 * face;
+    let ib = ia + 1;
+    let ic = ia + 2;
+    if (index) {
+      const indices = index.array;
+      ia = indices[ia];
+      ib = indices[ib];
+      ic = indices[ic];
+    }
+    const v = _tri;
+    gather(t.position, ia, ib, ic, 3, v);
+    const e1x = v[3] - v[0];
+    const e1y = v[4] - v[1];
+    const e1z = v[5] - v[2];
+    const e2x = v[6] - v[0];
+    const e2y = v[7] - v[1];
+    const e2z = v[8] - v[2];
+    const epx = p.x - v[0];
+    const epy = p.y - v[1];
+    const epz = p.z - v[2];
+    const d00 = e1x * e1x + e1y * e1y + e1z * e1z;
+    const d01 = e1x * e2x + e1y * e2y + e1z * e2z;
+    const d11 = e2x * e2x + e2y * e2y + e2z * e2z;
+    const d20 = epx * e1x + epy * e1y + epz * e1z;
+    const d21 = epx * e2x + epy * e2y + epz * e2z;
+    const denom = d00 * d11 - d01 * d01;
+    // sin² of the triangle's angle at a below 1e-20: no usable plane, weights and normal from vertex a.
+    const degenerate = !(denom > 1e-20 * d00 * d11);
+    let wb = 0;
+    let wc = 0;
+    if (degenerate) {
+      _n.set(0, 0, 1);
+      if (t.normal) {
+        gather(t.normal, ia, ia, ia, 3, v);
+        if (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] > 0) {
+          _n.x = v[0];
+          _n.y = v[1];
+          _n.z = v[2];
+        }
+      }
+    } else {
+      wb = (d11 * d20 - d01 * d21) / denom;
+      wc = (d00 * d21 - d01 * d20) / denom;
+      _n.x = e1y * e2z - e1z * e2y;
+      _n.y = e1z * e2x - e1x * e2z;
+      _n.z = e1x * e2y - e1y * e2x;
+    }
+    const wa = 1 - wb - wc;
+    out.normalWorld.copy(_n).applyMatrix3(t.normalToWorld);
+    normalizeInPlace(out.normalWorld);
+    out.normalModel.copy(_n).applyMatrix3(t.normalToModel);
+    normalizeInPlace(out.normalModel);
+    if (t.uv) {
+      const w = _triUV;
+      gather(t.uv, ia, ib, ic, 2, w);
+      out.uv.x = wa * w[0] + wb * w[2] + wc * w[4];
+      out.uv.y = wa * w[1] + wb * w[3] + wc * w[5];
+      out.hasUV = true;
+    } else {
+      out.uv.set(0, 0);
+      out.hasUV = false;
+    }
+  }
+}
+
+/** Scales v to unit length; a zero or non-finite vector becomes (0, 0, 1). */
+function normalizeInPlace(v: Vector3): void {
+  const length = Math.sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+  if (length > 0 && length < Infinity) {
+    v.x /= length;
+    v.y /= length;
+    v.z /= length;
+  } else {
+    v.set(0, 0, 1);
+  }
+}
+
+function finite3(v: Vector3): boolean {
+  return Number.isFinite(v.x) && Number.isFinite(v.y) && Number.isFinite(v.z);
+}
+
+function validRay(ray: Ray): boolean {
+  return finite3(ray.origin) && finite3(ray.direction) && ray.direction.lengthSq() > 0;
+}
+
+/**
+ * The spectral norm (largest singular value) of the matrix's linear 3×3 part, with a small margin
+ * so that it is an upper bound: the most a world distance can grow when mapped to local space.
+ * Largest eigenvalue of the symmetric Gram matrix AᵀA, closed form (trigonometric solution).
+ */
+function maxStretch(m: Matrix4): number {
+  const e = m.elements; // column-major: column j is e[4j..4j+2]
+  const c0x = e[0];
+  const c0y = e[1];
+  const c0z = e[2];
+  const c1x = e[4];
+  const c1y = e[5];
+  const c1z = e[6];
+  const c2x = e[8];
+  const c2y = e[9];
+  const c2z = e[10];
+  const g00 = c0x * c0x + c0y * c0y + c0z * c0z;
+  const g11 = c1x * c1x + c1y * c1y + c1z * c1z;
+  const g22 = c2x * c2x + c2y * c2y + c2z * c2z;
+  const g01 = c0x * c1x + c0y * c1y + c0z * c1z;
+  const g02 = c0x * c2x + c0y * c2y + c0z * c2z;
+  const g12 = c1x * c2x + c1y * c2y + c1z * c2z;
+  const offDiagonal = g01 * g01 + g02 * g02 + g12 * g12;
+  let lambda: number;
+  const q = (g00 + g11 + g22) / 3;
+  if (offDiagonal <= 1e-30 * q * q) {
+    lambda = Math.max(g00, g11, g22);
+  } else {
+    const p = Math.sqrt(((g00 - q) ** 2 + (g11 - q) ** 2 + (g22 - q) ** 2 + 2 * offDiagonal) / 6);
+    const b00 = (g00 - q) / p;
+    const b11 = (g11 - q) / p;
+    const b22 = (g22 - q) / p;
+    const b01 = g01 / p;
+    const b02 = g02 / p;
+    const b12 = g12 / p;
+    const det = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02);
+    const phi = Math.acos(Math.min(1, Math.max(-1, det / 2))) / 3;
+    lambda = q + 2 * p * Math.cos(phi);
+  }
+  const stretch = Math.sqrt(lambda) * (1 + 1e-6);
+  // A degenerate (non-invertible) transform: no pruning rather than wrong pruning.
+  return Number.isFinite(stretch) && stretch > 0 ? stretch : Infinity;
+}

@@ -1,0 +1,182 @@
+import { Vector3 } from 'three';
+import type { DrawingDocument } from '../core/document/DrawingDocument';
+import type { StrokeId } from '../core/document/ids';
+import type { ProjectionMode, Rgb } from '../core/document/records';
+import { SampleBuffer } from '../core/document/samples';
+import { STAMP_FLOATS, writeStrokeStamps } from '../core/paint/strokeStamps';
+import type { PointerSample } from '../input/pointer';
+import type { PaintEngine } from '../scene/painting/PaintEngine';
+import type { PaintSync } from '../scene/painting/PaintSync';
+import { SurfaceHit } from '../scene/picking/SurfacePicker';
+import { fillGap } from '../scene/projection/fillGap';
+import type { SurfaceProjector } from '../scene/projection/SurfaceProjector';
+import { writeSample } from '../scene/projection/writeSample';
+
+export interface BrushSettings {
+  /** sRGB 0..1. */
+  color: Rgb;
+  /** Brush sphere radius, model units. */
+  radius: number;
+  projection: ProjectionMode;
+}
+
+/** Stamps buffered per frame before they go to the GPU (gap filling can add many). */
+const FRAME_STAMPS = 4096;
+
+/**
+ * Freehand drawing: pointer samples → surface points → stroke samples → paint. One stroke per
+ * press; a ray that leaves the model ends the stroke cleanly, and a new one starts where it comes
+ * back while the button is still held. The per-frame path (move → project → gap fill → append →
+ * stamp) allocates nothing; a stroke's sample buffer is allocated once when it starts.
+ *
+ * Paint is drawn live, then the finished stroke is committed to the document in one operation;
+ * a cancelled stroke is repainted away from the document, so it leaves no trace.
+ */
+export class FreehandTool {
+  private samples: SampleBuffer | null = null;
+  private strokeStartMs = 0;
+  private stampedUpTo = 0;
+  private readonly last = new SurfaceHit();
+  private readonly hit = new SurfaceHit();
+  private readonly stamps = new Float32Array(FRAME_STAMPS * STAMP_FLOATS);
+  private style = { color: [0, 0, 0] as Rgb, radius: 0.01 };
+  private method: ProjectionMode = 'spraycan';
+  private device: PointerSample['device'] = 'mouse';
+  private readonly rayOrigin = new Vector3();
+  private readonly rayDir = new Vector3();
+  private pendingTime = 0;
+  private pendingPressure = 0.5;
+  /** Committed strokes, for the QA handle and tests. */
+  lastStrokeId: StrokeId | null = null;
+
+  constructor(
+    private readonly doc: DrawingDocument,
+    private readonly projector: SurfaceProjector,
+    private readonly paint: PaintEngine | null,
+    private readonly paintSync: PaintSync | null,
+    private readonly settings: () => BrushSettings,
+    private readonly requestRender: () => void,
+    private readonly onRefused: (message: string) => void = (m) => console.warn(m),
+  ) {}
+
+  get isDrawing(): boolean {
+    return this.samples !== null;
+  }
+
+  /** On press: whether this gesture draws (the ray hits the model) rather than navigates. */
+  claim(sample: PointerSample): boolean {
+    return this.projector.pick(sample.ray, this.hit);
+  }
+
+  handle(sample: PointerSample): void {
+    switch (sample.phase) {
+      case 'down':
+        this.startStroke(sample);
+        break;
+      case 'move':
+        if (!sample.pressed) return;
+        if (!this.samples) this.startStroke(sample);
+        else this.continueStroke(sample);
+        break;
+      case 'up':
+        this.finishStroke();
+        break;
+      case 'cancel':
+        this.cancelStroke();
+        break;
+    }
+    this.requestRender();
+  }
+
+  /** Sends this frame's new stamps to the GPU; call once per frame before rendering. */
+  frame(): void {
+    const s = this.samples;
+    if (s && this.paint && s.length > this.stampedUpTo) {
+      const layer = this.doc.activeLayerId;
+      while (this.stampedUpTo < s.length) {
+        const to = Math.min(s.length, this.stampedUpTo + FRAME_STAMPS);
+        const n = writeStrokeStamps(s.raw, this.stampedUpTo, to, this.style, this.stamps, 0);
+        this.paint.stamp(layer, this.stamps, n);
+        this.stampedUpTo = to;
+      }
+    }
+    this.paint?.flush();
+  }
+
+  private startStroke(sample: PointerSample): void {
+    const settings = this.settings();
+    if (!this.projector.beginStroke(settings.projection, sample.ray, this.hit, sample.penTip)) return;
+    this.style = { color: settings.color, radius: settings.radius };
+    this.method = settings.projection;
+    this.device = sample.device;
+    this.samples = new SampleBuffer(2048);
+    this.strokeStartMs = sample.timeMs;
+    this.stampedUpTo = 0;
+    this.projector.rayToModel(sample.ray, this.rayOrigin, this.rayDir);
+    writeSample(this.samples, this.hit, this.rayOrigin, this.rayDir, 0, sample.pressure, false);
+    this.last.copy(this.hit);
+  }
+
+  private continueStroke(sample: PointerSample): void {
+    const samples = this.samples!;
+    if (!this.projector.continueStroke(sample.ray, this.hit, sample.penTip)) {
+      // Off the model: end this stroke here; the next hit while pressed starts a new one.
+      this.finishStroke();
+      return;
+    }
+    const t = sample.timeMs - this.strokeStartMs;
+    // Gap filling along the surface keeps fast strokes continuous (the paper: "if the distance
+    // between points is greater than the brush size, connect them along the surface").
+    this.projector.rayToModel(sample.ray, this.rayOrigin, this.rayDir);
+    if (this.last.pointModel.distanceTo(this.hit.pointModel) > this.style.radius) {
+      this.pendingTime = t;
+      this.pendingPressure = sample.pressure;
+      fillGap(this.projector, this.last, this.hit, this.style.radius / 2, this.emitFilled);
+    }
+    writeSample(samples, this.hit, this.rayOrigin, this.rayDir, t, sample.pressure, false);
+    this.last.copy(this.hit);
+  }
+
+  /** Gap points carry the ray and time of the sample that ended the gap. */
+  private readonly emitFilled = (hit: SurfaceHit): void => {
+    if (this.samples)
+      writeSample(this.samples, hit, this.rayOrigin, this.rayDir, this.pendingTime, this.pendingPressure, true);
+  };
+
+  private finishStroke(): void {
+    const samples = this.samples;
+    if (!samples) return;
+    this.frame();
+    this.samples = null;
+    this.projector.endStroke();
+    const id = this.doc.createId('stroke');
+    this.paintSync?.markLivePainted(id);
+    try {
+      this.doc.apply({
+        type: 'addStroke',
+        stroke: {
+          id,
+          layerId: this.doc.activeLayerId,
+          color: this.style.color,
+          radius: this.style.radius,
+          projection: this.method,
+          device: this.device,
+          samples: samples.toArray(),
+        },
+      });
+      this.lastStrokeId = id;
+    } catch (error) {
+      // The document refused the stroke (it never should): take its live paint away again.
+      this.paintSync?.repaintLayer(this.doc.activeLayerId);
+      this.onRefused(`The stroke could not be recorded: ${(error as Error).message}`);
+    }
+  }
+
+  private cancelStroke(): void {
+    if (!this.samples) return;
+    this.samples = null;
+    this.projector.endStroke();
+    // The live paint of the cancelled stroke is not in the document: rebuild the layer without it.
+    this.paintSync?.repaintLayer(this.doc.activeLayerId);
+  }
+}

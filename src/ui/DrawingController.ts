@@ -1,0 +1,169 @@
+import { DrawingDocument } from '../core/document/DrawingDocument';
+import type { LayerId } from '../core/document/ids';
+import type { ProjectionMode, Rgb } from '../core/document/records';
+import { boundsDiagonal } from '../core/model/inspectMesh';
+import type { PointerSample } from '../input/pointer';
+import type { LoadedModel } from '../scene/loading/loadModel';
+import { PaintEngine } from '../scene/painting/PaintEngine';
+import { PaintSync } from '../scene/painting/PaintSync';
+import { SurfaceProjector } from '../scene/projection/SurfaceProjector';
+import type { Viewer } from '../scene/Viewer';
+import { type BrushSettings, FreehandTool } from '../tools/FreehandTool';
+import type { AppShell } from './AppShell';
+import { DrawingPanel, formatBrush, type PanelState } from './DrawingPanel';
+
+/** Default brush radius as a fraction of the model's bounding-box diagonal (≈ 9 mm on the 2.36 m rock). */
+const DEFAULT_RADIUS_FRACTION = 0.004;
+
+/** Everything drawn on one model: its document, GPU paint and freehand tool. */
+interface ModelSession {
+  model: LoadedModel;
+  doc: DrawingDocument;
+  paint: PaintEngine;
+  sync: PaintSync;
+  tool: FreehandTool;
+  radiusRange: [number, number];
+}
+
+/**
+ * Connects the drawing tool, the document, GPU paint and the drawing panel for the current model.
+ * Documents are kept per model source while the page lives, so opening another model and coming
+ * back finds the drawing again (saving to disk arrives with the export issue).
+ */
+export class DrawingController {
+  session: ModelSession | null = null;
+  readonly brush: BrushSettings = { color: [0.95, 0.12, 0.1], radius: 0.01, projection: 'spraycan' };
+  private readonly documents = new Map<string, DrawingDocument>();
+  private readonly panel: DrawingPanel;
+
+  constructor(
+    private readonly viewer: Viewer,
+    private readonly shell: AppShell,
+  ) {
+    this.panel = new DrawingPanel(shell.panelHost, {
+      setColor: (hex) => {
+        this.brush.color = hexToRgb(hex);
+        this.refresh();
+      },
+      setRadius: (r) => {
+        this.brush.radius = r;
+        this.refresh();
+      },
+      setProjection: (p) => {
+        this.brush.projection = p;
+        this.refresh();
+      },
+      clearLayer: () => this.session?.doc.apply({ type: 'clearLayer', layerId: this.session.doc.activeLayerId }),
+      addLayer: () => {
+        const doc = this.session?.doc;
+        if (!doc) return;
+        const id = doc.createId('layer');
+        doc.apply({ type: 'addLayer', name: doc.suggestLayerName(), id });
+        doc.setActiveLayer(id);
+        this.refresh();
+      },
+      selectLayer: (id) => {
+        this.session?.doc.setActiveLayer(id as LayerId);
+        this.refresh();
+      },
+      setLayerVisible: (id, visible) =>
+        this.session?.doc.apply({ type: 'setLayerVisible', id: id as LayerId, visible }),
+      renameLayer: (id, name) => this.session?.doc.apply({ type: 'renameLayer', id: id as LayerId, name }),
+      deleteLayer: (id) => this.session?.doc.apply({ type: 'removeLayer', id: id as LayerId }),
+    });
+  }
+
+  /** Starts drawing on a newly loaded model (the previous model's GPU paint is released). */
+  setModel(model: LoadedModel): void {
+    this.disposeSession();
+    const key = model.sourceLabel;
+    let doc = this.documents.get(key);
+    if (!doc) {
+      doc = new DrawingDocument();
+      this.documents.set(key, doc);
+    }
+    const diagonal = boundsDiagonal(model.bounds);
+    this.brush.radius = diagonal * DEFAULT_RADIUS_FRACTION;
+    const paint = new PaintEngine(this.viewer.renderer, model.meshes, model.root);
+    const sync = new PaintSync(doc, paint);
+    const projector = new SurfaceProjector(model.meshes, model.root);
+    const tool = new FreehandTool(
+      doc,
+      projector,
+      paint,
+      sync,
+      () => this.brush,
+      () => this.viewer.requestRender(),
+      (message) => this.shell.showMessage('error', message),
+    );
+    this.session = { model, doc, paint, sync, tool, radiusRange: [diagonal * 0.0003, diagonal * 0.05] };
+    doc.subscribe(() => {
+      this.refresh();
+      this.viewer.requestRender();
+    });
+    this.refresh();
+  }
+
+  /** Whether a press should draw (it hits the model) instead of orbiting. */
+  claim(sample: PointerSample): boolean {
+    return this.session?.tool.claim(sample) ?? false;
+  }
+
+  handlePointer(sample: PointerSample): void {
+    this.session?.tool.handle(sample);
+  }
+
+  /** Per frame, before rendering: new stamps to the GPU, composites updated. */
+  frame(): void {
+    this.session?.tool.frame();
+  }
+
+  private refresh(): void {
+    const s = this.session;
+    if (!s) return;
+    const units = s.model.units;
+    this.shell.setBanner(
+      `Freehand · brush Ø ${formatBrush(2 * this.brush.radius, units)} · ${projectionLabel(this.brush.projection)}`,
+    );
+    const state: PanelState = {
+      colorHex: rgbToHex(this.brush.color),
+      radius: this.brush.radius,
+      radiusMin: s.radiusRange[0],
+      radiusMax: s.radiusRange[1],
+      units,
+      projection: this.brush.projection,
+      layers: [...s.doc.getLayers()]
+        .reverse()
+        .map((l) => ({ id: l.id, name: l.name, visible: l.visible, strokeCount: s.doc.getStrokes(l.id).length })),
+      activeLayerId: s.doc.activeLayerId,
+      paintable: s.paint.isPaintable,
+    };
+    this.panel.render(state);
+  }
+
+  private disposeSession(): void {
+    if (!this.session) return;
+    this.session.sync.dispose();
+    this.session.paint.dispose();
+    this.session = null;
+  }
+}
+
+function projectionLabel(p: ProjectionMode): string {
+  return p === 'mimicry' ? 'mimicry' : 'spraycan';
+}
+
+function hexToRgb(hex: string): Rgb {
+  const n = Number.parseInt(hex.slice(1), 16);
+  return [((n >> 16) & 255) / 255, ((n >> 8) & 255) / 255, (n & 255) / 255];
+}
+
+function rgbToHex(c: Rgb): string {
+  return `#${c
+    .map((x) =>
+      Math.round(x * 255)
+        .toString(16)
+        .padStart(2, '0'),
+    )
+    .join('')}`;
+}
