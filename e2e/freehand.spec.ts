@@ -60,13 +60,12 @@ async function expectPaintFollowsStroke(
   const samples = (await page.evaluate((id) => window.draw2vector!.strokeSamples(id), strokeId))!;
   const probes = await page.evaluate((points) => {
     const qa = window.draw2vector!;
-    const layer = qa.state().activeLayerId!;
     const out: { point: [number, number, number]; alpha: number }[] = [];
     for (const p of points) {
       for (let dy = -30; dy <= 30; dy++) {
         const hit = qa.screenToSurface(p.x, p.y + dy);
         if (!hit?.uv) continue;
-        out.push({ point: hit.point, alpha: qa.readPaint(hit.meshIndex, hit.uv[0], hit.uv[1], layer)![3] });
+        out.push({ point: hit.point, alpha: qa.readPaint(hit.meshIndex, hit.uv[0], hit.uv[1])![3] });
       }
     }
     return out;
@@ -240,4 +239,103 @@ test('freehand drawing on a textured real scan (Smithsonian USNM 1145291, Draco)
   expect(paint?.alpha).toBeGreaterThan(200);
   await page.screenshot({ path: 'test-results/freehand-smithsonian.png' });
   expect(errors).toEqual([]);
+});
+
+test('strokes cross UV seams without gaps: over the rock edge from the front face to the top', async ({ page }) => {
+  await openApp(page);
+  const a = await screenOf(page, [-0.2, 0.95, 0.24]);
+  const b = await screenOf(page, [0.1, 1.16, -0.05]);
+  await drag(page, a, b, 25);
+  await page.waitForFunction(() => window.draw2vector!.state().strokes.length >= 1);
+  const s = await qaState(page);
+  const samples = (await page.evaluate((id) => window.draw2vector!.strokeSamples(id), s.strokes[0].id))!;
+  // The stroke crossed from the front chart to the top chart: a jump in UV between neighbours.
+  let seamJumps = 0;
+  for (let i = 1; i < samples.length; i++) {
+    const [u0, v0] = samples[i - 1].uv!;
+    const [u1, v1] = samples[i].uv!;
+    if (Math.hypot(u1 - u0, v1 - v0) > 0.05) seamJumps++;
+  }
+  expect(seamJumps).toBeGreaterThanOrEqual(1);
+  // On screen the line is unbroken across the edge: every probe along it that is on the rock is red.
+  for (let i = 1; i < 24; i++) {
+    const x = a.x + ((b.x - a.x) * i) / 24;
+    const y = a.y + ((b.y - a.y) * i) / 24;
+    if (!(await hitAt(page, x, y))) continue;
+    const [r, g, bl] = await page.evaluate(([px, py]) => window.draw2vector!.readPixel(px, py), [x, y]);
+    expect(r, `red at ${i}/24 across the seam`).toBeGreaterThan(g + 60);
+    expect(r).toBeGreaterThan(bl + 60);
+  }
+  await page.screenshot({ path: 'test-results/freehand-seam.png' });
+});
+
+test('a drag that leaves the model ends the stroke there and starts a new one when it returns', async ({ page }) => {
+  await openApp(page);
+  const box = (await page.getByTestId('viewport').boundingBox())!;
+  const a = await screenOf(page, [-0.5, 0.6, 0.24]);
+  const off = { x: box.x + 15, y: a.y };
+  const back = await screenOf(page, [-0.3, 0.5, 0.24]);
+  await page.mouse.move(a.x, a.y);
+  await page.mouse.down();
+  await page.mouse.move(off.x, off.y, { steps: 10 });
+  await page.mouse.move(back.x, back.y, { steps: 10 });
+  await page.mouse.up();
+  await page.waitForFunction(() => window.draw2vector!.state().strokes.length === 2);
+  const s = await qaState(page);
+  for (const st of s.strokes) {
+    const samples = (await page.evaluate((id) => window.draw2vector!.strokeSamples(id), st.id))!;
+    for (const x of samples) for (const v of [...x.p, ...x.n, ...x.rayDir, x.t]) expect(Number.isFinite(v)).toBe(true);
+  }
+});
+
+test('multi-mesh scans paint continuously across tiles (Mars, 220 meshes)', async ({ page }) => {
+  requireSharedModels();
+  const before = await openApp(page);
+  await page
+    .getByTestId('file-input')
+    .setInputFiles(sharedModelPath('mars-landform-terrain/mars_terrain_leaf_tiles_merged.glb'));
+  const s = await waitForLoad(page, before.loadCount);
+  expect(s.paint?.paintable).toBe(true);
+  const box = (await page.getByTestId('viewport').boundingBox())!;
+  // Draw along the widest stretch of terrain through the middle of the view.
+  const y = box.y + box.height / 2;
+  const xs: number[] = [];
+  for (let x = box.x + box.width * 0.2; x < box.x + box.width * 0.8; x += 8) if (await hitAt(page, x, y)) xs.push(x);
+  expect(xs.length).toBeGreaterThan(20);
+  const a = { x: xs[0] + 4, y };
+  const b = { x: xs[xs.length - 1] - 4, y };
+  await drag(page, a, b, 30);
+  await page.waitForFunction(() => window.draw2vector!.state().strokes.length >= 1);
+  await page.screenshot({ path: 'test-results/freehand-mars.png' });
+  const strokes = (await qaState(page)).strokes;
+  const meshes = new Set<number>();
+  let switches = 0;
+  const all: QASample[] = [];
+  for (const st of strokes) {
+    const samples = (await page.evaluate((id) => window.draw2vector!.strokeSamples(id), st.id))!;
+    for (let i = 0; i < samples.length; i++) {
+      meshes.add(samples[i].mesh);
+      if (i > 0 && samples[i].mesh !== samples[i - 1].mesh) {
+        switches++;
+        // Continuous across the tile boundary: no gap between the last sample on one tile and the first on the next.
+        const [p, q] = [samples[i - 1].p, samples[i].p];
+        expect(Math.hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2])).toBeLessThan(st.radius * 0.51);
+      }
+    }
+    all.push(...samples);
+  }
+  expect(meshes.size).toBeGreaterThanOrEqual(3);
+  expect(switches).toBeGreaterThanOrEqual(2);
+  // Wherever the stroke passed, on whichever tile, the paint shows on screen.
+  let checked = 0;
+  for (let i = 1; i < 30; i++) {
+    const x = a.x + ((b.x - a.x) * i) / 30;
+    const hit = await hitAt(page, x, y);
+    if (!hit || distanceToStroke(hit.point, all) > 0.5 * strokes[0].radius) continue;
+    checked++;
+    const [r, g, bl] = await page.evaluate(([px, py]) => window.draw2vector!.readPixel(px, py), [x, y]);
+    expect(r - Math.max(g, bl), `red on screen at ${i}/30 (tile ${hit.meshIndex})`).toBeGreaterThan(60);
+  }
+  expect(checked).toBeGreaterThan(15);
+  await page.screenshot({ path: 'test-results/freehand-mars.png' });
 });

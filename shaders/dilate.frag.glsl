@@ -1,6 +1,8 @@
-// Seam dilation: texels inside a UV island keep the composite; texels just outside take the
-// average of their painted in-island neighbours, so bilinear and mipmapped sampling at island
-// borders never pulls in unpainted background (no gaps, no bleeding across seams).
+// Seam dilation: texels inside a UV island keep the composite; texels just outside (up to two
+// texels) copy their nearest in-island texel, so bilinear and mipmapped sampling at island borders
+// never pulls in unpainted background (no gaps) and paint never spreads inside another island
+// (no bleeding). The nearest texel, not an average: an average with unpainted neighbours would
+// fade the stroke at every seam.
 uniform sampler2D composite;
 uniform sampler2D islandMask;
 uniform vec2 texel;
@@ -10,15 +12,18 @@ void main() {
     gl_FragColor = texture2D(composite, vUv);
     return;
   }
-  vec4 sum = vec4(0.0);
-  float weight = 0.0;
+  vec4 nearest = vec4(0.0);
+  float best = 1e9;
   for (int y = -2; y <= 2; y++) {
     for (int x = -2; x <= 2; x++) {
-      vec2 q = vUv + vec2(float(x), float(y)) * texel;
-      float inside = step(0.5, texture2D(islandMask, q).r);
-      sum += texture2D(composite, q) * inside;
-      weight += inside;
+      vec2 offset = vec2(float(x), float(y));
+      vec2 q = vUv + offset * texel;
+      float d = dot(offset, offset);
+      if (d < best && texture2D(islandMask, q).r > 0.5) {
+        best = d;
+        nearest = texture2D(composite, q);
+      }
     }
   }
-  gl_FragColor = weight > 0.0 ? sum / weight : vec4(0.0);
+  gl_FragColor = nearest;
 }

@@ -7,6 +7,7 @@ import {
   DynamicDrawUsage,
   LinearFilter,
   type Material,
+  Matrix3,
   Matrix4,
   Mesh,
   NoBlending,
@@ -56,13 +57,19 @@ interface MeshSurface {
    */
   nearby: BufferGeometry;
   nearbyIndex: BufferAttribute;
-  uv: ArrayLike<number>;
+  /** The mesh's UVs (read through the attribute: quantized glTF stores them normalized). */
+  uv: BufferAttribute;
   /** UV rectangle painted since the last flush (u0, v0, u1, v1); composite and dilation stay inside it. */
   dirty: [number, number, number, number];
   /** Model → mesh-local, and the local re-centring offset the shaders subtract. */
   modelToLocal: Matrix4;
   localCenter: Vector3;
-  /** Local units per model unit (meshes with node scale). */
+  /** The local centre in model space: stamps are sent relative to it. */
+  modelCenter: Vector3;
+  /** Linear parts of mesh-local → model for points and normals (uniforms of the UV-space passes). */
+  localToModel3: Matrix3;
+  normalToModel3: Matrix3;
+  /** Upper bound of local units per model unit (for the conservative triangle search box). */
   localScale: number;
   /** Mesh bounds in model space, for culling stamps. */
   modelBox: Box3;
@@ -127,6 +134,8 @@ export class PaintEngine {
       fragmentShader: stampFrag,
       uniforms: {
         localCenter: { value: new Vector3() },
+        localToModel: { value: new Matrix3() },
+        normalToModel: { value: new Matrix3() },
         stampCount: { value: 0 },
         stampA: { value: Array.from({ length: STAMPS_PER_DRAW }, () => new Vector4()) },
         stampB: { value: Array.from({ length: STAMPS_PER_DRAW }, () => new Vector4()) },
@@ -146,7 +155,11 @@ export class PaintEngine {
     this.maskMaterial = new ShaderMaterial({
       vertexShader: uvSpaceVert,
       fragmentShader: islandMaskFrag,
-      uniforms: { localCenter: { value: new Vector3() } },
+      uniforms: {
+        localCenter: { value: new Vector3() },
+        localToModel: { value: new Matrix3() },
+        normalToModel: { value: new Matrix3() },
+      },
       side: DoubleSide,
       depthTest: false,
       depthWrite: false,
@@ -194,6 +207,13 @@ export class PaintEngine {
       mesh.geometry.computeBoundingBox();
       const localBox = mesh.geometry.boundingBox!;
       const localToModel = new Matrix4().copy(modelToLocal).invert();
+      const localCenter = localBox.getCenter(new Vector3());
+      const e = modelToLocal.elements;
+      const maxScale = Math.max(
+        Math.hypot(e[0], e[1], e[2]),
+        Math.hypot(e[4], e[5], e[6]),
+        Math.hypot(e[8], e[9], e[10]),
+      );
       const nearbyIndex = new BufferAttribute(new Uint32Array(3 * 4096), 1);
       nearbyIndex.setUsage(DynamicDrawUsage);
       const nearby = new BufferGeometry();
@@ -208,11 +228,14 @@ export class PaintEngine {
         size,
         nearby,
         nearbyIndex,
-        uv: (mesh.geometry.getAttribute('uv') as BufferAttribute).array,
+        uv: mesh.geometry.getAttribute('uv') as BufferAttribute,
         dirty: [1, 1, 0, 0],
         modelToLocal,
-        localCenter: localBox.getCenter(new Vector3()),
-        localScale: new Vector3().setFromMatrixScale(modelToLocal).x,
+        localCenter,
+        modelCenter: localCenter.clone().applyMatrix4(localToModel),
+        localToModel3: new Matrix3().setFromMatrix4(localToModel),
+        normalToModel3: new Matrix3().getNormalMatrix(localToModel),
+        localScale: maxScale,
         modelBox: localBox.clone().applyMatrix4(localToModel),
         layers: new Map(),
         mask: createTarget(size),
@@ -283,6 +306,8 @@ export class PaintEngine {
       this.proxy.material = this.stampMaterial;
       const u = this.stampMaterial.uniforms;
       (u.localCenter.value as Vector3).copy(s.localCenter);
+      (u.localToModel.value as Matrix3).copy(s.localToModel3);
+      (u.normalToModel.value as Matrix3).copy(s.normalToModel3);
       let n = 0;
       for (let i = first; i < count; i++) {
         if (!this.stampTouches(s, stamps, i)) continue;
@@ -343,8 +368,8 @@ export class PaintEngine {
     for (let k = 0; k < 3; k++) {
       const vertex = source[3 * triIndex + k];
       target[o + k] = vertex;
-      const u = s.uv[2 * vertex];
-      const v = s.uv[2 * vertex + 1];
+      const u = s.uv.getX(vertex);
+      const v = s.uv.getY(vertex);
       if (u < s.dirty[0]) s.dirty[0] = u;
       if (v < s.dirty[1]) s.dirty[1] = v;
       if (u > s.dirty[2]) s.dirty[2] = u;
@@ -475,19 +500,19 @@ export class PaintEngine {
   private writeStampUniform(s: MeshSurface, stamps: ArrayLike<number>, i: number, slot: number): void {
     const o = i * STAMP_STRIDE;
     const u = this.stampMaterial.uniforms;
-    _a.set(stamps[o], stamps[o + 1], stamps[o + 2])
-      .applyMatrix4(s.modelToLocal)
-      .sub(s.localCenter);
-    _b.set(stamps[o + 3], stamps[o + 4], stamps[o + 5])
-      .applyMatrix4(s.modelToLocal)
-      .sub(s.localCenter);
-    const radius = stamps[o + STAMP_RADIUS] * s.localScale;
-    // A soft edge of a fifth of the radius, but never less than about one texel of paint.
-    (u.stampA.value as Vector4[])[slot].set(_a.x, _a.y, _a.z, radius);
-    (u.stampB.value as Vector4[])[slot].set(_b.x, _b.y, _b.z, radius * 0.2);
+    // Model space relative to the mesh centre, in doubles here, so float32 on the GPU is exact enough.
+    const c = s.modelCenter;
+    const radius = stamps[o + STAMP_RADIUS];
+    (u.stampA.value as Vector4[])[slot].set(stamps[o] - c.x, stamps[o + 1] - c.y, stamps[o + 2] - c.z, radius);
+    // A soft edge of a fifth of the radius.
+    (u.stampB.value as Vector4[])[slot].set(
+      stamps[o + 3] - c.x,
+      stamps[o + 4] - c.y,
+      stamps[o + 5] - c.z,
+      radius * 0.2,
+    );
     (u.stampColor.value as Vector4[])[slot].set(stamps[o + 7], stamps[o + 8], stamps[o + 9], stamps[o + 10]);
-    _n.set(stamps[o + 11], stamps[o + 12], stamps[o + 13]).transformDirection(s.modelToLocal);
-    (u.stampNormal.value as Vector3[])[slot].copy(_n);
+    (u.stampNormal.value as Vector3[])[slot].set(stamps[o + 11], stamps[o + 12], stamps[o + 13]);
   }
 
   private drawStamps(target: WebGLRenderTarget, count: number): void {
@@ -537,6 +562,7 @@ export class PaintEngine {
     this.proxy.geometry = s.mesh.geometry;
     this.proxy.material = this.maskMaterial;
     (this.maskMaterial.uniforms.localCenter.value as Vector3).copy(s.localCenter);
+    (this.maskMaterial.uniforms.localToModel.value as Matrix3).copy(s.localToModel3);
     const renderer = this.renderer;
     const previous = renderer.getRenderTarget();
     const autoClear = renderer.autoClear;
