@@ -3,7 +3,6 @@
  * noted; everything else is plain construction.
  */
 import { Ray } from 'three';
-import { boundsDiagonal } from './core/model/inspectMesh';
 import { attachMouseAdapter } from './input/mouseAdapter';
 import { installQAHandle } from './qa/qaHandle';
 import { CursorView } from './scene/CursorView';
@@ -47,14 +46,20 @@ async function start(): Promise<void> {
   );
   viewer.beforeRender = () => {
     drawing.frame();
+    const head = drawing.session?.tool.strokeHead;
     const isOnSurface = pointer.inside && models.picker?.pick(viewer.rayFromClient(pointer.x, pointer.y, ray), hit);
-    if (isOnSurface) cursor.showAt(hit);
+    if (head) cursor.showAt(head);
+    else if (isOnSurface) cursor.showAt(hit);
     else cursor.hide();
   };
 
+  // The model root has the display pivot's unit scale, so model units are world units here.
+  drawing.onBrushRadius = (radius) => {
+    cursor.setRadius(radius);
+    viewer.requestRender();
+  };
   models.onModelChanged = (model) => {
     drawing.setModel(model);
-    cursor.setRadius(boundsDiagonal(model.bounds) * 0.004);
     cursor.hide();
   };
 

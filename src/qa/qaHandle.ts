@@ -75,6 +75,8 @@ export interface QAState {
   strokes: QAStroke[];
   /** Paint targets: whether the model can be painted, texels and GPU bytes in use. */
   paint: { paintable: boolean; gpuBytes: number; sizes: number[] } | null;
+  /** CPU cost of the per-frame paint submit while drawing (stamp upload + GPU command encoding). */
+  paintFrames: { frames: number; medianMs: number; p95Ms: number; maxMs: number; meanDrawCalls: number };
   cursor: { visible: boolean; color: string; point: [number, number, number] | null };
   messages: ShellMessage[];
   frameCount: number;
@@ -211,6 +213,7 @@ export function installQAHandle(deps: {
               sizes: drawing.session.model.meshes.map((_, i) => drawing.session!.paint.sizeOf(i)),
             }
           : null,
+        paintFrames: drawing.frameStats.summary(),
         cursor: {
           visible: cursor.visible,
           color: cursor.mode === 'freehand' ? 'red' : 'green',

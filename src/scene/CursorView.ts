@@ -8,9 +8,9 @@ export type CursorMode = keyof typeof CURSOR_COLORS;
 const _up = new Vector3(0, 0, 1);
 
 /**
- * The surface cursor: a small sphere at the hit point and a flat ring lying on the surface, so
- * the hit normal is visible. Sized relative to the model; drawn over the surface (no depth test
- * on the ring) so relief never swallows it.
+ * The surface cursor: a small sphere at the hit point and a flat ring lying on the surface that
+ * outlines the brush (so the hit normal and the brush size are both visible); drawn over the
+ * surface (no depth test on the ring) so relief never swallows it.
  */
 export class CursorView {
   readonly object = new Group();
@@ -25,8 +25,9 @@ export class CursorView {
   private currentMode: CursorMode = 'freehand';
 
   constructor() {
-    const sphere = new Mesh(new SphereGeometry(1, 20, 12), this.sphereMaterial);
-    this.ring = new Mesh(new RingGeometry(1.6, 2.1, 40), this.ringMaterial);
+    // Unit brush radius: the ring outlines the brush footprint, the sphere marks its centre.
+    const sphere = new Mesh(new SphereGeometry(0.3, 20, 12), this.sphereMaterial);
+    this.ring = new Mesh(new RingGeometry(0.9, 1, 48), this.ringMaterial);
     this.ring.renderOrder = 10;
     this.object.add(sphere, this.ring);
     this.object.visible = false;
@@ -47,7 +48,7 @@ export class CursorView {
     this.ringMaterial.color.setHex(CURSOR_COLORS[mode]);
   }
 
-  /** Sphere radius in world units. */
+  /** Brush radius in world units: the ring's outer radius. */
   setRadius(radius: number): void {
     this.object.scale.setScalar(radius);
   }

@@ -63,6 +63,11 @@ export class FreehandTool {
     return this.samples !== null;
   }
 
+  /** The stroke's latest surface point while drawing (the cursor sits there: with mimicry it is not under the ray). */
+  get strokeHead(): SurfaceHit | null {
+    return this.samples ? this.last : null;
+  }
+
   /** On press: whether this gesture draws (the ray hits the model) rather than navigates. */
   claim(sample: PointerSample): boolean {
     return this.projector.pick(sample.ray, this.hit);

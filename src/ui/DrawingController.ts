@@ -32,6 +32,8 @@ interface ModelSession {
  */
 export class DrawingController {
   session: ModelSession | null = null;
+  /** Called with the brush radius (model units) whenever it changes, for the cursor. */
+  onBrushRadius: (radius: number) => void = () => {};
   readonly brush: BrushSettings = { color: [0.95, 0.12, 0.1], radius: 0.01, projection: 'spraycan' };
   private readonly documents = new Map<string, DrawingDocument>();
   private readonly panel: DrawingPanel;
@@ -115,12 +117,23 @@ export class DrawingController {
 
   /** Per frame, before rendering: new stamps to the GPU, composites updated. */
   frame(): void {
-    this.session?.tool.frame();
+    const session = this.session;
+    if (!session) return;
+    const drawing = session.tool.isDrawing;
+    const calls = session.paint.drawCalls;
+    const t0 = performance.now();
+    session.tool.frame();
+    // CPU cost of the paint submit while drawing (the QA handle reports it; benches read it).
+    if (drawing) this.frameStats.record(performance.now() - t0, session.paint.drawCalls - calls);
   }
+
+  /** CPU milliseconds and draw calls of the per-frame paint submit, over the last frames drawn. */
+  readonly frameStats = new FrameStats(600);
 
   private refresh(): void {
     const s = this.session;
     if (!s) return;
+    this.onBrushRadius(this.brush.radius);
     const units = s.model.units;
     this.shell.setBanner(
       `Freehand · brush Ø ${formatBrush(2 * this.brush.radius, units)} · ${projectionLabel(this.brush.projection)}`,
@@ -146,6 +159,37 @@ export class DrawingController {
     this.session.sync.dispose();
     this.session.paint.dispose();
     this.session = null;
+  }
+}
+
+/** A ring of the last N per-frame measurements; allocation-free to record. */
+export class FrameStats {
+  private readonly ms: Float64Array;
+  private readonly calls: Float64Array;
+  private count = 0;
+  constructor(private readonly capacity: number) {
+    this.ms = new Float64Array(capacity);
+    this.calls = new Float64Array(capacity);
+  }
+  record(ms: number, drawCalls: number): void {
+    this.ms[this.count % this.capacity] = ms;
+    this.calls[this.count % this.capacity] = drawCalls;
+    this.count++;
+  }
+  reset(): void {
+    this.count = 0;
+  }
+  summary(): { frames: number; medianMs: number; p95Ms: number; maxMs: number; meanDrawCalls: number } {
+    const n = Math.min(this.count, this.capacity);
+    const ms = [...this.ms.subarray(0, n)].sort((a, b) => a - b);
+    const calls = this.calls.subarray(0, n).reduce((s, x) => s + x, 0);
+    return {
+      frames: this.count,
+      medianMs: n ? ms[n >> 1] : 0,
+      p95Ms: n ? ms[Math.min(n - 1, Math.floor(n * 0.95))] : 0,
+      maxMs: n ? ms[n - 1] : 0,
+      meanDrawCalls: n ? calls / n : 0,
+    };
   }
 }
 
