@@ -46,6 +46,11 @@ const STAMP_RADIUS = 6;
 /** Texels per paint layer for the whole model, split between meshes by surface area. */
 export const DEFAULT_TEXEL_BUDGET = 2048 * 2048;
 
+/** A copy of one layer's paint on every mesh; opaque outside the engine. */
+export interface LayerSnapshot {
+  targets: Map<object, WebGLRenderTarget>;
+}
+
 interface MeshSurface {
   mesh: Mesh;
   bvh: MeshBVH;
@@ -103,6 +108,7 @@ export class PaintEngine {
   private readonly stampMaterial: ShaderMaterial;
   private readonly maskMaterial: ShaderMaterial;
   private readonly compositeQuad: FullScreenQuad;
+  private readonly copyQuad: FullScreenQuad;
   private readonly dilateQuad: FullScreenQuad;
   private readonly proxy: Mesh;
   private readonly scratch = new Map<number, WebGLRenderTarget>();
@@ -178,6 +184,16 @@ export class PaintEngine {
         blendDst: OneMinusSrcAlphaFactor,
         blendSrcAlpha: OneFactor,
         blendDstAlpha: OneMinusSrcAlphaFactor,
+      }),
+    );
+    this.copyQuad = new FullScreenQuad(
+      new ShaderMaterial({
+        vertexShader: fullscreenVert,
+        fragmentShader: compositeFrag,
+        uniforms: { layer: { value: null } },
+        depthTest: false,
+        depthWrite: false,
+        blending: NoBlending,
       }),
     );
     this.dilateQuad = new FullScreenQuad(
@@ -378,6 +394,55 @@ export class PaintEngine {
     this.collected++;
   }
 
+  /**
+   * Copies a layer's paint on every mesh (a checkpoint that repaints can restart from). The copy
+   * costs one layer's worth of GPU memory until {@link disposeSnapshot}.
+   */
+  snapshotLayer(layerId: string): LayerSnapshot {
+    const targets = new Map<MeshSurface, WebGLRenderTarget>();
+    for (const s of this.surfaces) {
+      const source = s.layers.get(layerId);
+      if (!source) continue;
+      const copy = createTarget(s.size);
+      this.copyTexture(source, copy);
+      targets.set(s, copy);
+    }
+    return { targets };
+  }
+
+  /** Replaces a layer's paint with a snapshot of it. */
+  restoreLayer(layerId: string, snapshot: LayerSnapshot): void {
+    for (const s of this.surfaces) {
+      const target = this.layerTarget(s, layerId);
+      const copy = snapshot.targets.get(s);
+      if (copy) this.copyTexture(copy, target);
+      else this.clearTarget(target);
+      this.markAllDirty(s);
+    }
+  }
+
+  disposeSnapshot(snapshot: LayerSnapshot): void {
+    for (const t of snapshot.targets.values()) t.dispose();
+    snapshot.targets.clear();
+  }
+
+  /** GPU bytes a snapshot holds. */
+  snapshotBytes(snapshot: LayerSnapshot): number {
+    let texels = 0;
+    for (const t of snapshot.targets.values()) texels += t.width * t.height;
+    return texels * 4;
+  }
+
+  private copyTexture(from: WebGLRenderTarget, to: WebGLRenderTarget): void {
+    const renderer = this.renderer;
+    const previous = renderer.getRenderTarget();
+    (this.copyQuad.material as ShaderMaterial).uniforms.layer.value = from.texture;
+    renderer.setRenderTarget(to);
+    this.copyQuad.render(renderer);
+    renderer.setRenderTarget(previous);
+    this.drawCalls++;
+  }
+
   /** Empties a layer on every mesh. */
   clearLayer(layerId: string): void {
     for (const s of this.surfaces) {
@@ -478,6 +543,7 @@ export class PaintEngine {
     this.stampMaterial.dispose();
     this.maskMaterial.dispose();
     this.compositeQuad.dispose();
+    this.copyQuad.dispose();
     this.dilateQuad.dispose();
   }
 

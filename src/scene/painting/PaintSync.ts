@@ -4,19 +4,39 @@ import type { LayerId, StrokeId } from '../../core/document/ids';
 import type { StrokeRecord } from '../../core/document/records';
 import { SAMPLE_STRIDE } from '../../core/document/samples';
 import { STAMP_FLOATS, writeStrokeStamps } from '../../core/paint/strokeStamps';
-import type { PaintEngine } from './PaintEngine';
+import type { LayerSnapshot, PaintEngine } from './PaintEngine';
 
 /** Stamps per replay batch (one PaintEngine.stamp call). */
 const REPLAY_BATCH = 512;
+/** A checkpoint of a layer is taken every this many strokes added to it. */
+export const CHECKPOINT_EVERY = 16;
+/** Checkpoints kept per layer (each costs one layer of GPU memory). */
+export const CHECKPOINTS_PER_LAYER = 2;
+
+interface Checkpoint {
+  /** The layer's strokes, in order, that the snapshot holds. */
+  strokeIds: StrokeId[];
+  snapshot: LayerSnapshot;
+}
 
 /**
  * Keeps the GPU paint equal to the document: paint is derived from strokes. Strokes the freehand
  * tool painted live are only recorded; any other change (undo, redo, a loaded session, removed
  * strokes, cleared layers) repaints the layers it touched by replaying their strokes, through
  * the same stamp function the live tool uses, so the result is identical.
+ *
+ * So that a rebuild does not grow with the document, every {@link CHECKPOINT_EVERY} strokes a
+ * layer's paint is copied on the GPU (the last {@link CHECKPOINTS_PER_LAYER} copies are kept): a
+ * rebuild restores the newest checkpoint whose strokes are still the layer's first strokes, in
+ * order, and replays only the strokes after it. Undoing recent strokes therefore replays at most
+ * about CHECKPOINT_EVERY × CHECKPOINTS_PER_LAYER strokes, whatever the size of the document.
  */
 export class PaintSync {
   private readonly livePainted = new Set<StrokeId>();
+  private readonly checkpoints = new Map<LayerId, Checkpoint[]>();
+  private readonly sinceCheckpoint = new Map<LayerId, number>();
+  /** Strokes replayed by the last rebuild (tests and the QA handle read it). */
+  lastReplayCount = 0;
   private readonly replay = new Float32Array(REPLAY_BATCH * STAMP_FLOATS);
   private readonly unsubscribe: () => void;
   repaintCount = 0;
@@ -35,15 +55,65 @@ export class PaintSync {
     this.livePainted.add(id);
   }
 
-  /** Clears a layer on the GPU and replays every stroke of it (the derived-paint rebuild). */
+  /** Rebuilds a layer on the GPU from the document (from its newest valid checkpoint). */
   repaintLayer(layerId: LayerId): void {
-    this.engine.clearLayer(layerId);
-    for (const stroke of this.doc.getStrokes(layerId)) this.paintStroke(stroke);
+    const strokes = this.doc.getStrokes(layerId);
+    const checkpoint = this.newestValidCheckpoint(layerId, strokes);
+    let from = 0;
+    if (checkpoint) {
+      this.engine.restoreLayer(layerId, checkpoint.snapshot);
+      from = checkpoint.strokeIds.length;
+    } else {
+      this.engine.clearLayer(layerId);
+    }
+    for (let i = from; i < strokes.length; i++) this.paintStroke(strokes[i]);
+    this.lastReplayCount = strokes.length - from;
+    this.sinceCheckpoint.set(layerId, strokes.length - from);
     this.repaintCount++;
+  }
+
+  /** GPU bytes held by checkpoints. */
+  get checkpointBytes(): number {
+    let bytes = 0;
+    for (const list of this.checkpoints.values()) for (const c of list) bytes += this.engine.snapshotBytes(c.snapshot);
+    return bytes;
   }
 
   dispose(): void {
     this.unsubscribe();
+    for (const list of this.checkpoints.values()) for (const c of list) this.engine.disposeSnapshot(c.snapshot);
+    this.checkpoints.clear();
+  }
+
+  private newestValidCheckpoint(layerId: LayerId, strokes: readonly StrokeRecord[]): Checkpoint | null {
+    const list = this.checkpoints.get(layerId) ?? [];
+    for (let k = list.length - 1; k >= 0; k--) {
+      const ids = list[k].strokeIds;
+      if (ids.length <= strokes.length && ids.every((id, i) => strokes[i].id === id)) return list[k];
+    }
+    return null;
+  }
+
+  /** Called after a stroke was painted onto the end of its layer. */
+  private strokeAdded(layerId: LayerId): void {
+    const count = (this.sinceCheckpoint.get(layerId) ?? 0) + 1;
+    this.sinceCheckpoint.set(layerId, count);
+    if (count < CHECKPOINT_EVERY) return;
+    this.engine.flush();
+    const list = this.checkpoints.get(layerId) ?? [];
+    list.push({
+      strokeIds: this.doc.getStrokes(layerId).map((s) => s.id),
+      snapshot: this.engine.snapshotLayer(layerId),
+    });
+    while (list.length > CHECKPOINTS_PER_LAYER) this.engine.disposeSnapshot(list.shift()!.snapshot);
+    this.checkpoints.set(layerId, list);
+    this.sinceCheckpoint.set(layerId, 0);
+  }
+
+  private dropCheckpoints(layerId: LayerId): void {
+    for (const c of this.checkpoints.get(layerId) ?? []) this.engine.disposeSnapshot(c.snapshot);
+    this.checkpoints.delete(layerId);
+    this.sinceCheckpoint.delete(layerId);
   }
 
   private paintStroke(stroke: StrokeRecord): void {
@@ -60,9 +130,19 @@ export class PaintSync {
     const repaint = new Set<LayerId>();
     let layersChanged = false;
     for (const r of Object.values(diff.added)) {
-      if (r.typeName === 'layer') layersChanged = true;
-      else if (this.livePainted.delete(r.id)) continue;
-      else this.paintStroke(r);
+      if (r.typeName === 'layer') {
+        layersChanged = true;
+        continue;
+      }
+      // Strokes are appended in creation order; one that sorts before existing ones needs a rebuild.
+      const strokes = this.doc.getStrokes(r.layerId);
+      if (strokes[strokes.length - 1]?.id !== r.id) {
+        this.livePainted.delete(r.id);
+        repaint.add(r.layerId);
+        continue;
+      }
+      if (!this.livePainted.delete(r.id)) this.paintStroke(r);
+      this.strokeAdded(r.layerId);
     }
     for (const [from, to] of Object.values(diff.updated)) {
       if (from.typeName === 'layer') layersChanged = true;
@@ -72,8 +152,10 @@ export class PaintSync {
       }
     }
     for (const r of Object.values(diff.removed)) {
-      if (r.typeName === 'layer') layersChanged = true;
-      else repaint.add(r.layerId);
+      if (r.typeName === 'layer') {
+        layersChanged = true;
+        this.dropCheckpoints(r.id);
+      } else repaint.add(r.layerId);
     }
     if (layersChanged) this.syncLayers();
     for (const id of repaint) if (this.doc.getLayer(id)) this.repaintLayer(id);
