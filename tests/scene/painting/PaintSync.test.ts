@@ -25,12 +25,15 @@ class RecordingEngine {
   }
   setLayers() {}
   flush() {}
+  private readonly snapshots = new WeakMap<LayerSnapshot, number[]>();
   snapshotLayer(layerId: string): LayerSnapshot {
-    return { targets: new Map([[layerId, [...(this.layers.get(layerId) ?? [])] as never]]) };
+    const snapshot: LayerSnapshot = { targets: new Map() };
+    this.snapshots.set(snapshot, [...(this.layers.get(layerId) ?? [])]);
+    return snapshot;
   }
   restoreLayer(layerId: string, snapshot: LayerSnapshot) {
     this.restores++;
-    this.layers.set(layerId, [...(snapshot.targets.get(layerId) as unknown as number[])]);
+    this.layers.set(layerId, [...(this.snapshots.get(snapshot) ?? [])]);
   }
   disposeSnapshot() {}
   snapshotBytes() {
