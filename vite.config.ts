@@ -10,7 +10,7 @@ export default defineConfig(({ mode }) => ({
   server: { port: 5173, strictPort: true, host: mode === 'https' ? '0.0.0.0' : '127.0.0.1' },
   preview: { port: 4173, strictPort: true, host: '127.0.0.1' },
   // three-mesh-bvh's worker entry uses `new URL(..., import.meta.url)`, which the dev pre-bundler once broke.
-  optimizeDeps: { exclude: ['three-mesh-bvh'] },
+  optimizeDeps: { exclude: ['three-mesh-bvh'], include: ['xatlas-web'] },
   worker: { format: 'es' },
   build: { target: 'es2022', sourcemap: true, chunkSizeWarningLimit: 1500 },
   test: {

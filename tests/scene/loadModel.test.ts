@@ -84,7 +84,9 @@ describe('loadModel: each format', () => {
     expect(plain.meshes[0].geometry.getAttribute('color')).toBeUndefined();
     const coloured = await load(bytes('cube.ply', cubePlyAscii({ colors: true })));
     expectUnitCube(coloured);
-    expect(coloured.meshes[0].geometry.getAttribute('color').count).toBe(8);
+    // The cube has no UVs, so it gets an atlas and its vertices split along chart seams.
+    const geometry = coloured.meshes[0].geometry;
+    expect(geometry.getAttribute('color').count).toBe(geometry.getAttribute('position').count);
     expect((coloured.meshes[0] as Mesh).material).toHaveProperty('vertexColors', true);
   });
 

@@ -4,6 +4,7 @@ import {
   DataTexture,
   DoubleSide,
   Group,
+  type InterleavedBufferAttribute,
   LinearMipmapLinearFilter,
   LoadingManager,
   type Material,
@@ -20,7 +21,7 @@ import { MeshBVH } from 'three-mesh-bvh';
 import { type Bounds3, boundsDiagonal, type MeshInspection } from '../../core/model/inspectMesh';
 import { detectModelFormat, extensionOf, isModelFile, type ModelFormat } from '../../core/model/modelFormat';
 import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
-import type { SurfaceJobMesh, SurfaceJobResult } from '../../workers/surfaceJob';
+import type { SurfaceJobMesh, SurfaceJobResult, SurfaceUVAtlas } from '../../workers/surfaceJob';
 import { geometryFromPayload, type MeshPayload } from './meshPayload';
 import { diagnoseObj } from './parseMeshFile';
 
@@ -452,6 +453,7 @@ async function acceptModel(
       index: geometry.index ? lendOrCopyIndex(geometry.index, exclusive) : null,
       groups: geometry.groups.map((g) => ({ start: g.start, count: g.count, materialIndex: g.materialIndex ?? 0 })),
       matrix: new Matrix4().multiplyMatrices(rootInverse, mesh.matrixWorld).toArray(),
+      needsUVs: !geometry.getAttribute('uv'),
     };
   });
   if (triangleEstimate > MAX_TRIANGLES) {
@@ -468,6 +470,10 @@ async function acceptModel(
   let triangleCount = 0;
   let degenerate = 0;
   let emptyMeshes = 0;
+  let atlasCharts = 0;
+  let atlasMeshes = 0;
+  let atlasSkipped: string | null = null;
+  const atlased = new Set<BufferGeometry>();
   for (let i = 0; i < meshes.length; i++) {
     const result = prepared.meshes[i];
     const problem = describeProblem(result.inspection, meshes[i], meshes.length);
@@ -478,8 +484,20 @@ async function acceptModel(
       continue;
     }
     const geometry = meshes[i].geometry;
-    takeBackLentArrays(geometry, result);
-    if (!geometry.index && result.bvh.index) geometry.setIndex(new BufferAttribute(result.bvh.index, 1));
+    if (result.uvAtlas && atlased.has(geometry)) {
+      // A geometry shared by several meshes: the same input gave the same atlas, already applied.
+    } else if (result.uvAtlas) {
+      atlased.add(geometry);
+      const before = geometry.getAttribute('position').count;
+      applyUVAtlas(geometry, result.positions, result.uvAtlas, result.bvh.index!);
+      vertexTotal += geometry.getAttribute('position').count - before;
+      atlasCharts += result.uvAtlas.chartCount;
+      atlasMeshes++;
+    } else {
+      takeBackLentArrays(geometry, result);
+      if (!geometry.index && result.bvh.index) geometry.setIndex(new BufferAttribute(result.bvh.index, 1));
+    }
+    if (result.uvAtlasSkipped) atlasSkipped = result.uvAtlasSkipped;
     geometry.boundsTree = MeshBVH.deserialize(result.bvh, geometry, { setIndex: true });
     if (!geometry.getAttribute('normal')) geometry.computeVertexNormals();
     geometry.computeBoundingBox();
@@ -495,6 +513,17 @@ async function acceptModel(
     );
   }
   if (emptyMeshes > 0) warnings.push(`${name}: ${emptyMeshes} mesh(es) without triangles were skipped.`);
+  if (atlasMeshes > 0) {
+    const where = atlasMeshes > 1 ? ` in ${atlasMeshes} meshes` : '';
+    warnings.push(
+      `${name} has no texture coordinates: generated a UV atlas (${atlasCharts.toLocaleString('en-US')} charts${where}) so it can be painted.`,
+    );
+  }
+  if (atlasSkipped) {
+    warnings.push(
+      `${name} has no texture coordinates and no UV atlas could be made: ${atlasSkipped}. It cannot be painted.`,
+    );
+  }
   if (degenerate > 0) {
     warnings.push(
       `${name}: ${degenerate.toLocaleString('en-US')} degenerate (zero-area) triangles; the model is loaded, and those triangles cannot be drawn on.`,
@@ -574,6 +603,89 @@ function lendOrCopyIndex(index: BufferAttribute, exclusive: Set<ArrayBufferLike>
   if (array instanceof Uint32Array || array instanceof Uint16Array)
     return isLendable(array, exclusive) ? array : array.slice();
   return Uint32Array.from(array as ArrayLike<number>);
+}
+
+/**
+ * Gives a mesh the UV atlas made in the surface worker: the vertices were split along chart
+ * seams, so every vertex attribute is remapped through the atlas's vertex map (new → original),
+ * the worker's positions and the BVH's index (new vertices, BVH order) replace the lent arrays.
+ */
+function applyUVAtlas(
+  geometry: BufferGeometry,
+  positions: Float32Array,
+  atlas: SurfaceUVAtlas,
+  index: Uint32Array | Uint16Array | Int32Array,
+): void {
+  const map = atlas.vertexMap;
+  const originalCount = geometry.getAttribute('position').count;
+  // Normals three would compute on the original mesh, not on split seams (which would show them).
+  const hadNormals = Boolean(geometry.getAttribute('normal'));
+  for (const [name, attribute] of Object.entries(geometry.attributes)) {
+    if (name === 'position') continue;
+    geometry.setAttribute(name, remapAttribute(attribute, map));
+  }
+  const morph = geometry.morphAttributes as Record<string, (BufferAttribute | InterleavedBufferAttribute)[]>;
+  for (const [name, list] of Object.entries(morph)) morph[name] = list.map((a) => remapAttribute(a, map));
+  geometry.setAttribute('position', new BufferAttribute(positions, 3));
+  geometry.setAttribute('uv', new BufferAttribute(atlas.uvs, 2));
+  geometry.setIndex(new BufferAttribute(index, 1));
+  if (!hadNormals) geometry.setAttribute('normal', normalsAcrossSeams(positions, index, map, originalCount));
+}
+
+function remapAttribute(a: BufferAttribute | InterleavedBufferAttribute, map: Uint32Array): BufferAttribute {
+  const size = a.itemSize;
+  if (a instanceof BufferAttribute && !Array.isArray(a.array)) {
+    const source = a.array;
+    const out = new (source.constructor as new (n: number) => typeof source)(map.length * size);
+    for (let v = 0; v < map.length; v++) {
+      const from = map[v] * size;
+      for (let k = 0; k < size; k++) out[v * size + k] = source[from + k];
+    }
+    return new BufferAttribute(out, size, a.normalized);
+  }
+  // Interleaved storage: read through the accessor, which also undoes normalization: plain floats.
+  const out = new Float32Array(map.length * size);
+  for (let v = 0; v < map.length; v++) for (let k = 0; k < size; k++) out[v * size + k] = a.getComponent(map[v], k);
+  return new BufferAttribute(out, size, false);
+}
+
+/** Area-weighted vertex normals summed per original vertex, then shared by all its copies. */
+function normalsAcrossSeams(
+  positions: Float32Array,
+  index: ArrayLike<number>,
+  map: Uint32Array,
+  originalCount: number,
+): BufferAttribute {
+  const sum = new Float32Array(3 * originalCount);
+  for (let c = 0; c + 2 < index.length; c += 3) {
+    const a = 3 * index[c];
+    const b = 3 * index[c + 1];
+    const d = 3 * index[c + 2];
+    const e1x = positions[b] - positions[a];
+    const e1y = positions[b + 1] - positions[a + 1];
+    const e1z = positions[b + 2] - positions[a + 2];
+    const e2x = positions[d] - positions[a];
+    const e2y = positions[d + 1] - positions[a + 1];
+    const e2z = positions[d + 2] - positions[a + 2];
+    const nx = e1y * e2z - e1z * e2y;
+    const ny = e1z * e2x - e1x * e2z;
+    const nz = e1x * e2y - e1y * e2x;
+    for (const corner of [index[c], index[c + 1], index[c + 2]]) {
+      const o = 3 * map[corner];
+      sum[o] += nx;
+      sum[o + 1] += ny;
+      sum[o + 2] += nz;
+    }
+  }
+  const normals = new Float32Array(positions.length);
+  for (let v = 0; v < map.length; v++) {
+    const o = 3 * map[v];
+    const l = Math.hypot(sum[o], sum[o + 1], sum[o + 2]) || 1;
+    normals[3 * v] = sum[o] / l;
+    normals[3 * v + 1] = sum[o + 1] / l;
+    normals[3 * v + 2] = sum[o + 2] / l;
+  }
+  return new BufferAttribute(normals, 3);
 }
 
 /** Puts arrays lent to the worker back into the geometry (they come back as new views of the same memory). */
