@@ -8,24 +8,21 @@
  * for the start-up load, pauses rendering, then types the model URL into the URL field and
  * records every `longtask` entry until the load has finished.
  */
-import { existsSync } from 'node:fs';
-import { mkdir, mkdtemp, rm, writeFile } from 'node:fs/promises';
-import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
-import { type Browser, chromium, type Page } from '@playwright/test';
-import { build, preview } from 'vite';
-import { buildGlb } from '../helpers/glb';
-import { type BenchEntry, type BenchOptions, BenchSkip, median, once } from './bench';
+import type { Browser, Page } from '@playwright/test';
+import { type BenchEntry, type BenchOptions, median, once } from './bench';
+import {
+  type BuiltApp,
+  round1,
+  startCpuProfile,
+  submitModelUrl,
+  waitForLoadAfter,
+  withAppPage,
+  withServedApp,
+  writeRockGlb,
+} from './browserHarness';
 import { type CpuProfile, summarizeProfile } from './cpuProfile';
-import { rockFixture } from './fixtures';
 
 const MODEL_PATH = 'bench/rock-1m.glb';
-const LAUNCH_ARGS = [
-  '--use-angle=swiftshader',
-  '--enable-unsafe-swiftshader',
-  '--disable-background-networking',
-  '--no-first-run',
-];
 
 /** What one load looked like from inside the page (times in ms, relative to the URL form's submit). */
 interface LoadRun {
@@ -73,46 +70,13 @@ async function measureLoads(
   meta: Record<string, unknown>,
   options: BenchOptions,
 ): Promise<LoadRun[]> {
-  const executablePath =
-    process.env.CHROMIUM_PATH ?? (existsSync('/usr/bin/chromium') ? '/usr/bin/chromium' : undefined);
-  if (!executablePath && !existsSync(chromium.executablePath())) {
-    throw new BenchSkip(
-      'no Chromium (set CHROMIUM_PATH, install /usr/bin/chromium or run `npx playwright install chromium`)',
-    );
-  }
-  const root = process.cwd();
-  const outDir = await mkdtemp(join(tmpdir(), 'draw2vector-bench-'));
-  let browser: Browser | null = null;
-  let server: Awaited<ReturnType<typeof preview>> | null = null;
-  try {
-    try {
-      browser = await chromium.launch({ executablePath, args: LAUNCH_ARGS });
-    } catch (error) {
-      throw new BenchSkip(`Chromium did not start: ${(error as Error).message.split('\n')[0]}`);
-    }
-    meta.chromium = browser.version();
-
-    options.log(`vite build → ${outDir}`);
-    try {
-      await build({ root, logLevel: 'error', build: { outDir, emptyOutDir: true } });
-    } catch (error) {
-      throw new BenchSkip(`vite build failed: ${(error as Error).message.split('\n')[0]}`);
-    }
-
-    const fixture = rockFixture(1_000_000, options.log);
-    const rock = await fixture.mesh();
-    const glb = buildGlb([{ positions: rock.positions, index: rock.index, normals: rock.normals, uvs: rock.uvs }]);
-    await mkdir(resolve(outDir, 'bench'), { recursive: true });
-    await writeFile(resolve(outDir, MODEL_PATH), new Uint8Array(glb));
-    meta.triangles = fixture.triangles;
-    meta.glbMiB = Math.round((glb.byteLength / 1024 ** 2) * 10) / 10;
-
-    // The config's preview port (4173) unless it is taken, e.g. by a preview someone else runs.
-    server = await preview({ root, logLevel: 'error', build: { outDir }, preview: { strictPort: false } });
-    const base = server.resolvedUrls?.local[0];
-    if (!base) throw new Error('vite preview did not report its URL');
-    options.log(`serving ${base} (GLB ${meta.glbMiB} MiB at /${MODEL_PATH})`);
-
+  const beforeServe = async (app: BuiltApp) => {
+    const { triangles, glbMiB } = await writeRockGlb(app, MODEL_PATH, 1_000_000, options.log);
+    meta.triangles = triangles;
+    meta.glbMiB = glbMiB;
+    return `GLB ${glbMiB} MiB at /${MODEL_PATH}`;
+  };
+  return withServedApp(options, meta, beforeServe, async ({ browser, base, outDir }) => {
     const runs: LoadRun[] = [];
     for (let i = 0; i < repetitions; i++) {
       const run = await loadOnce(browser, base, null);
@@ -131,47 +95,22 @@ async function measureLoads(
       for (const line of lines) options.log(line);
     }
     return runs;
-  } finally {
-    await browser?.close();
-    await server?.close();
-    await rm(outDir, { recursive: true, force: true });
-  }
+  });
 }
 
 async function loadOnce(browser: Browser, base: string, profiled: { profile?: CpuProfile } | null): Promise<LoadRun> {
-  const context = await browser.newContext({ viewport: { width: 900, height: 640 } });
-  try {
-    const page = await context.newPage();
-    const errors: string[] = [];
-    page.on('pageerror', (e) => errors.push(String(e)));
-    await page.goto(base);
-    await page.waitForFunction(() => window.draw2vector?.state().ready === true, null, { timeout: 180_000 });
+  return withAppPage(browser, base, async (page, errors) => {
     await page.evaluate(() => window.draw2vector!.setRenderingPaused(true));
     await page.waitForTimeout(1_000); // let the start-up frame and its stragglers finish
 
     const before = await page.evaluate(installProbe);
-    const cdp = profiled ? await page.context().newCDPSession(page) : null;
-    if (cdp) {
-      await cdp.send('Profiler.enable');
-      await cdp.send('Profiler.setSamplingInterval', { interval: 250 });
-      await cdp.send('Profiler.start');
-    }
-    await page.fill('[data-testid=url-input]', new URL(MODEL_PATH, base).href);
-    await page.click('[data-testid=url-load]');
-    await page.waitForFunction(
-      (n) => {
-        const s = window.draw2vector!.state();
-        return !s.loading && (s.loadCount > n || s.messages.some((m) => m.level === 'error'));
-      },
-      before,
-      { timeout: 300_000, polling: 250 },
-    );
+    const stopProfile = profiled ? await startCpuProfile(page) : null;
+    await submitModelUrl(page, new URL(MODEL_PATH, base).href);
+    await waitForLoadAfter(page, before, 300_000);
     await page.waitForTimeout(500); // long-task entries are delivered after their task
-    if (cdp) profiled!.profile = (await cdp.send('Profiler.stop')).profile as CpuProfile;
+    if (stopProfile) profiled!.profile = await stopProfile();
     return await readProbe(page, before, errors);
-  } finally {
-    await context.close();
-  }
+  });
 }
 
 /**
@@ -265,8 +204,4 @@ function stageMedians(runs: LoadRun[]): Record<string, number> {
 function describeRun(r: LoadRun): string {
   const tasks = r.longTasks.map((t) => `${Math.round(t.durationMs)} ms @${Math.round(t.startMs)} (${t.stage})`);
   return `wall ${Math.round(r.wallMs)} ms, ${r.longTasks.length} long tasks: ${tasks.join(', ') || 'none'}`;
-}
-
-function round1(x: number): number {
-  return Math.round(x * 10) / 10;
 }

@@ -4,10 +4,11 @@
  */
 import type { BenchEntry, BenchOptions } from './bench';
 import * as browserLoad from './browserLoad.bench';
+import * as paintFrame from './paintFrame.bench';
 import * as projection from './projection.bench';
 import * as surface from './surface.bench';
 
-const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [surface, projection, browserLoad];
+const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [surface, projection, browserLoad, paintFrame];
 
 export function allEntries(options: BenchOptions): BenchEntry[] {
   return modules.flatMap((m) => m.entries(options));
