@@ -213,7 +213,8 @@ export function lowerGpuProcessPriority(): number | null {
   for (const pid of pids) {
     if (!ours(pid)) continue;
     try {
-      if (!readFileSync(`/proc/${pid}/cmdline`, 'utf8').split('\0').includes('--type=gpu-process')) continue;
+      // Chromium rewrites its command line into one string, so look for the flag as text.
+      if (!readFileSync(`/proc/${pid}/cmdline`, 'utf8').includes('--type=gpu-process')) continue;
       for (const tid of readdirSync(`/proc/${pid}/task`)) {
         setPriority(Number(tid), 19);
         changed++;
