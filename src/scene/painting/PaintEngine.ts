@@ -114,6 +114,8 @@ export class PaintEngine {
   private readonly scratch = new Map<number, WebGLRenderTarget>();
   private readonly patchedMaterials: Material[] = [];
   private layerOrder: { id: string; visible: boolean }[] = [];
+  /** Per stamp of the current {@link stamp} call: whether it reaches the mesh being drawn. */
+  private touches = new Uint8Array(4096);
   /** Surfaces whose display must be recomposited before the next frame. */
   private readonly dirty = new Set<MeshSurface>();
   /** The surface and count of the triangle collection in progress (shapecast callbacks read them). */
@@ -307,15 +309,16 @@ export class PaintEngine {
    * they touch. Allocation-free; display textures update at the next {@link flush}.
    */
   stamp(layerId: string, stamps: Float32Array | Float64Array, count: number): void {
+    if (this.touches.length < count) this.touches = new Uint8Array(count * 2);
+    const touches = this.touches;
     for (const s of this.surfaces) {
+      // Which stamps reach this mesh: tested once, then reused by the triangle search and the draw.
       let first = -1;
-      let touched = 0;
       for (let i = 0; i < count; i++) {
-        if (!this.stampTouches(s, stamps, i)) continue;
-        if (first < 0) first = i;
-        touched++;
+        touches[i] = this.stampTouches(s, stamps, i) ? 1 : 0;
+        if (touches[i] && first < 0) first = i;
       }
-      if (touched === 0) continue;
+      if (first < 0) continue;
       if (!this.collectNearby(s, stamps, first, count)) continue;
       const target = this.layerTarget(s, layerId);
       this.proxy.geometry = s.nearby;
@@ -326,7 +329,7 @@ export class PaintEngine {
       (u.normalToModel.value as Matrix3).copy(s.normalToModel3);
       let n = 0;
       for (let i = first; i < count; i++) {
-        if (!this.stampTouches(s, stamps, i)) continue;
+        if (!touches[i]) continue;
         this.writeStampUniform(s, stamps, i, n++);
         if (n === STAMPS_PER_DRAW) {
           this.drawStamps(target, n);
@@ -345,7 +348,7 @@ export class PaintEngine {
   private collectNearby(s: MeshSurface, stamps: ArrayLike<number>, first: number, count: number): boolean {
     _localBox.makeEmpty();
     for (let i = first; i < count; i++) {
-      if (!this.stampTouches(s, stamps, i)) continue;
+      if (!this.touches[i]) continue;
       const o = i * STAMP_STRIDE;
       const r = stamps[o + STAMP_RADIUS] * s.localScale;
       _a.set(stamps[o], stamps[o + 1], stamps[o + 2]).applyMatrix4(s.modelToLocal);
