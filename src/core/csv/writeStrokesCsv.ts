@@ -1,0 +1,151 @@
+import { MINIMAL_COLUMNS } from './minimalRows';
+import { formatNumber } from './numberFormat';
+import {
+  type CsvStroke,
+  OPTIONAL_COLUMNS,
+  type OptionalColumn,
+  POINT_GROUP_NAMES,
+  POINT_GROUPS,
+  type PointGroup,
+} from './strokesCsvFormat';
+
+/** Decimals of unit vectors (normals, ray directions) and texture coordinates: steps of 1e-6. */
+export const UNIT_DECIMALS = 6;
+/** Decimals of t_ms: microseconds. */
+export const TIME_DECIMALS = 3;
+/** Decimals of pressure (0…1). */
+export const PRESSURE_DECIMALS = 4;
+
+export interface WriteStrokesCsvOptions {
+  /**
+   * Decimals of coordinates (x, y, z, ox, oy, oz): `coordinateDecimals(modelDiagonal)`, as the exporter and
+   * the data-size metric use.
+   */
+  decimals: number;
+  /**
+   * Optional columns to write after the minimal ones (always in the format's order, whatever the order
+   * here); groups (nx, ny, nz …) must be complete. Default: none, the minimal format.
+   */
+  columns?: readonly OptionalColumn[];
+}
+
+/**
+ * Writes strokes as a strokes CSV: the header, then per stroke its freehand rows, key rows and curve rows.
+ * The minimal columns come out byte for byte as `minimalRowsBytes` counts them (same order, same
+ * {@link formatNumber}); optional cells a stroke has no data for are left empty. "\n" line endings, a
+ * field is quoted only when it holds a comma, a quote or a line break.
+ *
+ * Throws an Error naming the stroke when a value cannot be written (a non-finite number, a malformed colour),
+ * so that no file is written that `parseStrokesCsv` would refuse.
+ */
+export function writeStrokesCsv(
+  strokes: Iterable<CsvStroke> | ReadonlyMap<string, CsvStroke>,
+  options: WriteStrokesCsvOptions,
+): string {
+  const { decimals } = options;
+  const requested = new Set(options.columns ?? []);
+  for (const c of requested) {
+    if (!(OPTIONAL_COLUMNS as readonly string[]).includes(c)) throw new Error(`writeStrokesCsv: unknown column "${c}"`);
+  }
+  const groups = POINT_GROUP_NAMES.filter((g) => POINT_GROUPS[g].some((c) => requested.has(c)));
+  for (const g of groups) {
+    const absent = POINT_GROUPS[g].filter((c) => !requested.has(c));
+    if (absent.length > 0) {
+      throw new Error(
+        `writeStrokesCsv: columns ${POINT_GROUPS[g].join(', ')} come together (${absent.join(', ')} missing)`,
+      );
+    }
+  }
+  const columns = OPTIONAL_COLUMNS.filter((c) => requested.has(c));
+  const withColor = requested.has('color');
+  const withLayer = requested.has('layer');
+  const withClosed = requested.has('closed');
+
+  const lines: string[] = [[...MINIMAL_COLUMNS, ...columns].join(',')];
+  const list = isMap(strokes) ? strokes.values() : strokes;
+  for (const stroke of list) {
+    if (stroke.id.trim() === '') throw new Error('writeStrokesCsv: a stroke has an empty id');
+    const id = quoteField(stroke.id);
+    if (stroke.color !== null && !/^#[0-9a-fA-F]{6}$/.test(stroke.color)) {
+      throw new Error(`writeStrokesCsv: stroke "${stroke.id}" has the colour "${stroke.color}", not #rrggbb`);
+    }
+    const strokeCells = (closed: string): string => {
+      let s = '';
+      if (withColor) s += `,${stroke.color?.toLowerCase() ?? ''}`;
+      if (withLayer) s += `,${quoteField(stroke.layer ?? '')}`;
+      if (withClosed) s += `,${closed}`;
+      return s;
+    };
+    const number = (value: number, places: number, what: string): string => {
+      if (!Number.isFinite(value)) throw new Error(`writeStrokesCsv: stroke "${stroke.id}": ${what} is ${value}`);
+      return formatNumber(value, places);
+    };
+    const xyz = (points: Float64Array, i: number, what: string): string =>
+      `${number(points[3 * i], decimals, `${what} x`)},${number(points[3 * i + 1], decimals, `${what} y`)},${number(points[3 * i + 2], decimals, `${what} z`)}`;
+    const groupCells = (group: PointGroup, data: Float64Array | null, i: number, what: string): string => {
+      const size = POINT_GROUPS[group].length;
+      if (!data) return ','.repeat(size);
+      let s = '';
+      for (let k = 0; k < size; k++)
+        s += `,${number(data[size * i + k], decimalsOf(group, decimals), `${what} ${POINT_GROUPS[group][k]}`)}`;
+      return s;
+    };
+
+    const f = stroke.freehand;
+    if (f) {
+      const cells = strokeCells('');
+      for (let i = 0, n = f.points.length / 3; i < n; i++) {
+        const what = `freehand point ${i}`;
+        let line = `${id},freehand,,${i},${xyz(f.points, i, what)}`;
+        for (const g of groups) line += groupCells(g, f[g], i, what);
+        lines.push(line + cells);
+      }
+    }
+    const v = stroke.vector;
+    if (v) {
+      const cells = strokeCells(v.closed ? '1' : '0');
+      for (let i = 0, n = v.keys.length / 3; i < n; i++) {
+        const what = `key ${i}`;
+        let line = `${id},vector,key,${i},${xyz(v.keys, i, what)}`;
+        for (const g of groups) line += groupCells(g, g === 'normals' ? v.keyNormals : null, i, what);
+        lines.push(line + cells);
+      }
+      for (let i = 0, n = v.curve.length / 3; i < n; i++) {
+        let line = `${id},vector,curve,${i},${xyz(v.curve, i, `curve point ${i}`)}`;
+        for (const g of groups) line += groupCells(g, null, i, '');
+        lines.push(line + cells);
+      }
+    }
+  }
+  return `${lines.join('\n')}\n`;
+}
+
+/** The optional columns for which `strokes` hold data (so that writing them loses nothing). */
+export function columnsWithData(strokes: Iterable<CsvStroke> | ReadonlyMap<string, CsvStroke>): OptionalColumn[] {
+  const found = new Set<OptionalColumn>();
+  for (const s of isMap(strokes) ? strokes.values() : strokes) {
+    for (const g of POINT_GROUP_NAMES) {
+      if (s.freehand?.[g] || (g === 'normals' && s.vector?.keyNormals)) for (const c of POINT_GROUPS[g]) found.add(c);
+    }
+    if (s.color !== null) found.add('color');
+    if (s.layer !== null) found.add('layer');
+    if (s.vector) found.add('closed');
+  }
+  return OPTIONAL_COLUMNS.filter((c) => found.has(c));
+}
+
+function decimalsOf(group: PointGroup, decimals: number): number {
+  if (group === 'rayOrigins') return decimals;
+  if (group === 't') return TIME_DECIMALS;
+  if (group === 'pressure') return PRESSURE_DECIMALS;
+  return UNIT_DECIMALS;
+}
+
+/** Minimal quoting: only a field holding a comma, a quote or a line break is quoted (quotes doubled). */
+export function quoteField(text: string): string {
+  return /[",\r\n]/.test(text) ? `"${text.replace(/"/g, '""')}"` : text;
+}
+
+function isMap(x: Iterable<CsvStroke> | ReadonlyMap<string, CsvStroke>): x is ReadonlyMap<string, CsvStroke> {
+  return x instanceof Map;
+}

@@ -1,0 +1,82 @@
+/**
+ * Stage (a): join the recorded samples into one polyline of segments. Drops repeated points (a pen at rest
+ * records the same point every frame), keeps for every kept point the index of the sample it came from (for
+ * its ray direction), computes the arc length, and decides whether the stroke outlines an area (ends where
+ * it started), in which case the polyline is closed. Units: model units throughout.
+ */
+export interface JoinedStroke {
+  /** Kept points, xyz stride 3. A closed stroke does not repeat its first point at the end. */
+  points: Float64Array;
+  /** For each kept point, the index of its sample in the input. */
+  sourceIndex: Int32Array;
+  /** Arc length at each kept point from the first, model units; for closed strokes `length` includes the closing segment. */
+  arcLength: Float64Array;
+  length: number;
+  closed: boolean;
+}
+
+/**
+ * @param points xyz stride 3, model units.
+ * @param minSpacing points closer than this to the previous kept point are dropped (model units).
+ * @param closeDistance ends closer than this close the stroke, if it is at least 4× as long (model units).
+ */
+export function joinSamples(points: Float64Array, minSpacing: number, closeDistance: number): JoinedStroke {
+  const n = points.length / 3;
+  const kept = new Float64Array(points.length);
+  const sourceIndex = new Int32Array(n);
+  let count = 0;
+  const minSpacing2 = minSpacing * minSpacing;
+  for (let i = 0; i < n; i++) {
+    const x = points[i * 3];
+    const y = points[i * 3 + 1];
+    const z = points[i * 3 + 2];
+    if (count > 0) {
+      const b = (count - 1) * 3;
+      const dx = x - kept[b];
+      const dy = y - kept[b + 1];
+      const dz = z - kept[b + 2];
+      // The last sample always stays (it is where the user lifted the pen); it replaces a too-close predecessor.
+      if (dx * dx + dy * dy + dz * dz < minSpacing2) {
+        if (i === n - 1 && count > 1) count--;
+        else continue;
+      }
+    }
+    kept[count * 3] = x;
+    kept[count * 3 + 1] = y;
+    kept[count * 3 + 2] = z;
+    sourceIndex[count] = i;
+    count++;
+  }
+  let arc = arcLengths(kept, count, false);
+  let length = arc[count - 1] ?? 0;
+  let closed = false;
+  if (count >= 4) {
+    const gap = distance(kept, 0, count - 1);
+    if (gap <= closeDistance && length >= 4 * closeDistance) {
+      closed = true;
+      // The last point sits on top of the first when the user came back exactly: drop it.
+      if (gap < minSpacing) count--;
+      arc = arcLengths(kept, count, true);
+      length = arc[count];
+    }
+  }
+  return {
+    points: kept.slice(0, count * 3),
+    sourceIndex: sourceIndex.slice(0, count),
+    arcLength: arc.slice(0, count),
+    length,
+    closed,
+  };
+}
+
+function distance(p: Float64Array, a: number, b: number): number {
+  return Math.hypot(p[b * 3] - p[a * 3], p[b * 3 + 1] - p[a * 3 + 1], p[b * 3 + 2] - p[a * 3 + 2]);
+}
+
+/** Arc length at every point; closed strokes get one more entry: the whole loop. */
+function arcLengths(p: Float64Array, count: number, closed: boolean): Float64Array {
+  const arc = new Float64Array(closed ? count + 1 : count);
+  for (let i = 1; i < count; i++) arc[i] = arc[i - 1] + distance(p, i - 1, i);
+  if (closed) arc[count] = arc[count - 1] + distance(p, count - 1, 0);
+  return arc;
+}

@@ -1,0 +1,33 @@
+/**
+ * Inputs and outputs of the vectorizer (`vectorizeStroke.ts`). Plain typed arrays so they cross to and from
+ * the worker as transferables. Everything is in model space (the model file's coordinates and units).
+ */
+
+/** A recorded freehand stroke as the vectorizer needs it. */
+export interface StrokeInput {
+  /** Surface points xyz, stride 3, in drawing order; at least one point. */
+  points: Float64Array;
+  /**
+   * Unit pointer-ray directions xyz per point (stride 3), or null when none were recorded (a CSV without
+   * ray columns): path projection then uses the span's mean surface normal instead.
+   */
+  rayDirections: Float64Array | null;
+  /** Unit surface normals xyz per point (stride 3), or null (then taken from the surface). */
+  normals: Float64Array | null;
+}
+
+/** Key points: the editable control points of a curve, each on the surface. */
+export const KEY_STRIDE = 8;
+/** Field offsets within one key point. */
+export const K = { x: 0, y: 1, z: 2, nx: 3, ny: 4, nz: 5, mesh: 6, face: 7 } as const;
+
+export interface VectorCurve {
+  /** Keys, stride {@link KEY_STRIDE}. A closed curve does not repeat its first key at the end. */
+  keys: Float64Array;
+  /**
+   * The dense on-surface polyline, xyz stride 3, from the first key to the last (closed: back to the
+   * first, which is then repeated as the last point). Every vertex lies on the surface.
+   */
+  curve: Float64Array;
+  closed: boolean;
+}

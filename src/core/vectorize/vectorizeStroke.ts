@@ -1,0 +1,194 @@
+/**
+ * The vectorizer: a recorded freehand stroke → an editable curve on the surface. Stages, each in its own
+ * module with its units documented:
+ *   (a) joinSamples   — samples → one polyline; drop repeats; detect closed outlines
+ *   (b) pathWalk      — merge consecutive segments whose directions agree (the paper's path walking)
+ *   (c) simplify      — error-bounded RDP over the path-walking vertices → initial keys
+ *       fitKeys       — least-squares key positions for the Catmull-Rom curve, split until within tolerance
+ *   (d) smoothing     — Catmull-Rom (centripetal/uniform/chordal, N points per span) or Chaikin, or none
+ *   (e) projectPath   — keys and curve points onto the surface, segments laid along the paper's plane sections
+ * Pure: the surface comes in through {@link SurfaceQuery}. Deterministic for the same input.
+ */
+import { createSurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
+import { sampleCatmullRom } from './catmullRom';
+import { chaikin } from './chaikin';
+import { fitKeys } from './fitKeys';
+import { joinSamples } from './joinSamples';
+import { lowPass } from './lowPass';
+import { CATMULL_ROM_KINDS, DEFAULT_SETTINGS, SMOOTHINGS, type VectorizeSettings } from './options';
+import { pathWalk } from './pathWalk';
+import { projectPath } from './projectPath';
+import { simplify } from './simplify';
+import { K, KEY_STRIDE, type StrokeInput, type VectorCurve } from './types';
+
+/** Kernel width of the tremor filter for key selection, in tolerances. */
+const TREMOR_SIGMA = 1.5;
+
+export class VectorizeError extends Error {
+  override name = 'VectorizeError';
+}
+
+/** Settings merged over the defaults and checked; throws a {@link VectorizeError} naming the bad setting. */
+export function resolveSettings(settings: Partial<VectorizeSettings>): VectorizeSettings {
+  const s = { ...DEFAULT_SETTINGS, ...settings };
+  const positive = (name: keyof VectorizeSettings) => {
+    const v = s[name] as number;
+    if (typeof v !== 'number' || !Number.isFinite(v) || v <= 0)
+      throw new VectorizeError(`vectorize: ${name} must be a number > 0 (got ${String(v)})`);
+  };
+  positive('tolerance');
+  positive('closeDistance');
+  if (!(s.pathWalkAngleDeg >= 0 && s.pathWalkAngleDeg < 180))
+    throw new VectorizeError(`vectorize: pathWalkAngleDeg must be in [0, 180) (got ${s.pathWalkAngleDeg})`);
+  if (!SMOOTHINGS.includes(s.smoothing))
+    throw new VectorizeError(
+      `vectorize: smoothing must be one of ${SMOOTHINGS.join(', ')} (got ${String(s.smoothing)})`,
+    );
+  if (!CATMULL_ROM_KINDS.includes(s.catmullRomKind))
+    throw new VectorizeError(
+      `vectorize: catmullRomKind must be one of ${CATMULL_ROM_KINDS.join(', ')} (got ${String(s.catmullRomKind)})`,
+    );
+  for (const name of ['samplesPerSpan', 'chaikinIterations'] as const) {
+    const v = s[name];
+    if (!Number.isInteger(v) || v < 0 || v > 64)
+      throw new VectorizeError(`vectorize: ${name} must be an integer in 0..64 (got ${String(v)})`);
+  }
+  return s;
+}
+
+/**
+ * @param modelDiagonal the model's bounding-box diagonal D (model units): the settings' lengths are fractions of it.
+ */
+export function vectorizeStroke(
+  input: StrokeInput,
+  surface: SurfaceQuery,
+  settings: Partial<VectorizeSettings>,
+  modelDiagonal: number,
+): VectorCurve {
+  const s = resolveSettings(settings);
+  if (!(modelDiagonal > 0) || !Number.isFinite(modelDiagonal))
+    throw new VectorizeError(`vectorize: the model diagonal must be a number > 0 (got ${modelDiagonal})`);
+  checkInput(input);
+  const tolerance = s.tolerance * modelDiagonal;
+
+  const joined = joinSamples(input.points, 1e-7 * modelDiagonal, s.closeDistance * modelDiagonal);
+  const { closed } = joined;
+  // Key candidates come from the stroke without its tremor (see lowPass); positions are fitted to the samples.
+  const steady = lowPass(joined.points, joined.arcLength, joined.length, closed, TREMOR_SIGMA * tolerance);
+  const walked = pathWalk(steady, closed, (s.pathWalkAngleDeg * Math.PI) / 180, tolerance);
+  const initial = simplify(steady, closed, walked, tolerance);
+
+  // Catmull-Rom passes through its keys, so their positions are fitted; Chaikin and plain polylines keep
+  // the simplified stroke points, as the paper did.
+  const fitted =
+    s.smoothing === 'catmull-rom'
+      ? fitKeys(joined, initial, { kind: s.catmullRomKind, tolerance })
+      : { positions: pickPositions(joined.points, initial), strokeIndex: initial };
+
+  const keyCount = fitted.strokeIndex.length;
+  const keys = new Float64Array(keyCount * KEY_STRIDE);
+  const hit = createSurfacePoint();
+  for (let k = 0; k < keyCount; k++) {
+    const p = fitted.positions;
+    if (!surface.closestPoint(p[k * 3], p[k * 3 + 1], p[k * 3 + 2], Infinity, hit))
+      throw new VectorizeError('vectorize: the surface returned no closest point (empty model?)');
+    const b = k * KEY_STRIDE;
+    keys[b + K.x] = hit.x;
+    keys[b + K.y] = hit.y;
+    keys[b + K.z] = hit.z;
+    keys[b + K.nx] = hit.nx;
+    keys[b + K.ny] = hit.ny;
+    keys[b + K.nz] = hit.nz;
+    keys[b + K.mesh] = hit.mesh;
+    keys[b + K.face] = hit.face;
+  }
+
+  const smoothed = smoothKeys(keys, closed && keyCount >= 3, s);
+  const directionAt = strokeDirections(input, joined.sourceIndex, joined.arcLength, joined.length, smoothed);
+  const path = projectPath(smoothed, surface, directionAt, tolerance);
+  return { keys, curve: path.points, closed: closed && keyCount >= 3 };
+}
+
+/** Stage (d): the smoothed (not yet projected) polyline through the keys. */
+export function smoothKeys(keys: Float64Array, closed: boolean, s: VectorizeSettings): Float64Array {
+  if (s.smoothing === 'catmull-rom')
+    return sampleCatmullRom(keys, KEY_STRIDE, closed, s.catmullRomKind, s.samplesPerSpan);
+  const polygon = pickAll(keys, KEY_STRIDE);
+  if (s.smoothing === 'chaikin') return chaikin(polygon, closed, s.chaikinIterations);
+  if (!closed) return polygon;
+  const loop = new Float64Array(polygon.length + 3);
+  loop.set(polygon);
+  loop.set(polygon.subarray(0, 3), polygon.length);
+  return loop;
+}
+
+function checkInput(input: StrokeInput): void {
+  const { points, rayDirections, normals } = input;
+  if (!(points instanceof Float64Array) || points.length === 0 || points.length % 3 !== 0)
+    throw new VectorizeError('vectorize: the stroke needs at least one point (xyz triples)');
+  for (const [name, array] of [
+    ['points', points],
+    ['rayDirections', rayDirections],
+    ['normals', normals],
+  ] as const) {
+    if (array === null) continue;
+    if (array.length !== points.length)
+      throw new VectorizeError(`vectorize: ${name} has ${array.length / 3} entries for ${points.length / 3} points`);
+    for (let i = 0; i < array.length; i++)
+      if (!Number.isFinite(array[i]))
+        throw new VectorizeError(`vectorize: ${name}[${Math.floor(i / 3)}] is not a finite number (${array[i]})`);
+  }
+}
+
+function pickPositions(points: Float64Array, idx: Int32Array): Float64Array {
+  const out = new Float64Array(idx.length * 3);
+  for (let k = 0; k < idx.length; k++) for (let c = 0; c < 3; c++) out[k * 3 + c] = points[idx[k] * 3 + c];
+  return out;
+}
+
+function pickAll(records: Float64Array, stride: number): Float64Array {
+  const n = records.length / stride;
+  const out = new Float64Array(n * 3);
+  for (let i = 0; i < n; i++) for (let c = 0; c < 3; c++) out[i * 3 + c] = records[i * stride + c];
+  return out;
+}
+
+/**
+ * The recorded ray direction for each smoothed point: the stroke sample at the same fraction of the arc
+ * length (smoothing keeps the order and roughly the proportions of the stroke). None without recorded rays.
+ */
+function strokeDirections(
+  input: StrokeInput,
+  sourceIndex: Int32Array,
+  strokeArc: Float64Array,
+  strokeLength: number,
+  smoothed: Float64Array,
+): (i: number, out: Float64Array) => boolean {
+  const rays = input.rayDirections;
+  if (rays === null) return () => false;
+  const n = smoothed.length / 3;
+  const sample = new Int32Array(n);
+  let total = 0;
+  const arc = new Float64Array(n);
+  for (let i = 1; i < n; i++) {
+    total += Math.hypot(
+      smoothed[i * 3] - smoothed[i * 3 - 3],
+      smoothed[i * 3 + 1] - smoothed[i * 3 - 2],
+      smoothed[i * 3 + 2] - smoothed[i * 3 - 1],
+    );
+    arc[i] = total;
+  }
+  let j = 0;
+  for (let i = 0; i < n; i++) {
+    const target = total > 0 ? (arc[i] / total) * strokeLength : 0;
+    while (j + 1 < strokeArc.length && strokeArc[j + 1] <= target) j++;
+    sample[i] = sourceIndex[j];
+  }
+  return (i, out) => {
+    const b = sample[i] * 3;
+    out[0] = rays[b];
+    out[1] = rays[b + 1];
+    out[2] = rays[b + 2];
+    return true;
+  };
+}
