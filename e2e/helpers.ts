@@ -53,3 +53,16 @@ export async function waitForLoadError(page: Page, sinceLog: number): Promise<st
     .filter((m) => m.level === 'error')
     .map((m) => m.text);
 }
+
+/** Waits until the vectorize worker holds the current model's surface (`state().vectorizer.ready`). */
+export async function waitForVectorizer(page: Page, timeout = 60_000): Promise<void> {
+  await page.waitForFunction(() => window.draw2vector!.state().vectorizer.ready, null, { timeout });
+}
+
+/** Drags the mouse with the button down through client positions, `steps` moves per segment. */
+export async function dragThrough(page: Page, points: { x: number; y: number }[], steps: number): Promise<void> {
+  await page.mouse.move(points[0].x, points[0].y);
+  await page.mouse.down();
+  for (const p of points.slice(1)) await page.mouse.move(p.x, p.y, { steps });
+  await page.mouse.up();
+}

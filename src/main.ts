@@ -13,6 +13,7 @@ import { AppShell } from './ui/AppShell';
 import { DrawingController } from './ui/DrawingController';
 import { BUILT_IN_ENTRY, DEFAULT_MODEL_ID, type LibraryEntry, loadLibrary } from './ui/library';
 import { ModelController } from './ui/ModelController';
+import { VectorizeController } from './ui/VectorizeController';
 
 const VERSION = '0.1.0';
 
@@ -58,8 +59,12 @@ async function start(): Promise<void> {
     cursor.setRadius(radius);
     viewer.requestRender();
   };
+  // Vectorization runs in a worker holding a copy of the model's surface, sent once per load.
+  const vectorizer = new VectorizeController(drawing, shell);
   models.onModelChanged = (model) => {
     drawing.setModel(model);
+    // After the drawing: the vectorizer reads strokes from the new model's document.
+    vectorizer.setModel(model);
     cursor.hide();
   };
 
@@ -78,7 +83,7 @@ async function start(): Promise<void> {
   });
 
   let ready = false;
-  installQAHandle({ version: VERSION, viewer, shell, models, cursor, drawing, isReady: () => ready });
+  installQAHandle({ version: VERSION, viewer, shell, models, cursor, drawing, vectorizer, isReady: () => ready });
 
   const manifest = await loadLibrary(`${import.meta.env.BASE_URL}library.json`);
   library = manifest.entries;

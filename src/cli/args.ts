@@ -47,7 +47,7 @@ export function parseVectorizeArgs(args: string[]): VectorizeArgs {
     const t = numberFlag('vectorize', 'tolerance', tolerance);
     if (!(t > 0 && t < 1)) {
       throw new UsageError(
-        `--tolerance must be a fraction of the diagonal between 0 and 1 (e.g. 0.004), not ${tolerance}`,
+        `--tolerance must be a fraction of the diagonal between 0 and 1 (e.g. 0.003), not ${tolerance}`,
         'vectorize',
       );
     }

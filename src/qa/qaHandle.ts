@@ -2,12 +2,18 @@ import { type CompressedTexture, type Mesh, Ray, type Texture, Vector3 } from 't
 import type { StrokeId } from '../core/document/ids';
 import { S, SAMPLE_STRIDE } from '../core/document/samples';
 import { boundsSize } from '../core/model/inspectMesh';
+import { createSurfacePoint } from '../core/surface/SurfaceQuery';
+import type { VectorizeSettings } from '../core/vectorize/options';
+import { KEY_STRIDE } from '../core/vectorize/types';
 import type { CursorView } from '../scene/CursorView';
+import type { LoadedModel } from '../scene/loading/loadModel';
 import { SurfaceHit } from '../scene/picking/SurfacePicker';
+import { BvhSurfaceQuery } from '../scene/surface/BvhSurfaceQuery';
 import type { Viewer } from '../scene/Viewer';
 import type { AppShell, ShellMessage } from '../ui/AppShell';
 import type { DrawingController } from '../ui/DrawingController';
 import type { ModelController } from '../ui/ModelController';
+import type { VectorizeController } from '../ui/VectorizeController';
 
 /** A surface hit as plain JSON. Points and normals are in model space (the file's coordinates). */
 export interface QAHit {
@@ -61,6 +67,20 @@ export interface QAStroke {
   device: string;
 }
 
+/** A stroke vectorized in the worker, as JSON (model space). */
+export interface QAVectorized {
+  closed: boolean;
+  keyCount: number;
+  /** Vertices of the dense on-surface polyline. */
+  curvePointCount: number;
+  /** Key points, xyz only (stride 3). */
+  keys: number[];
+  /** The dense on-surface polyline, xyz stride 3. */
+  curve: number[];
+  /** Milliseconds the job took in the worker. */
+  workerMs: number;
+}
+
 export interface QAState {
   /** True once the first load (default, ?model= or fallback) has finished, successfully or not. */
   ready: boolean;
@@ -78,6 +98,8 @@ export interface QAState {
   /** CPU cost of the per-frame paint submit while drawing (stamp upload + GPU command encoding). */
   paintFrames: { frames: number; medianMs: number; p95Ms: number; maxMs: number; meanDrawCalls: number };
   cursor: { visible: boolean; color: string; point: [number, number, number] | null };
+  /** `ready` once the vectorize worker holds the current model's surface. */
+  vectorizer: { ready: boolean };
   messages: ShellMessage[];
   frameCount: number;
 }
@@ -108,6 +130,13 @@ export interface Draw2VectorHandle {
   readPaint(meshIndex: number, u: number, v: number, layerId?: string): [number, number, number, number] | null;
   /** Painted texels (alpha > 0) of one layer on one mesh, and the texture size. */
   paintedTexels(meshIndex: number, layerId?: string): { count: number; size: number } | null;
+  /**
+   * Vectorizes a stroke of the current drawing in the worker (the document is not changed). Null when a
+   * newer call for the same stroke superseded this one; rejects with a message naming the stroke.
+   */
+  vectorize(strokeId: string, settings?: Partial<VectorizeSettings>): Promise<QAVectorized | null>;
+  /** Distance (model units) from a model-space point to the surface, on the main thread; null without a model. */
+  surfaceDistance(x: number, y: number, z: number): number | null;
 }
 
 declare global {
@@ -134,9 +163,13 @@ export function installQAHandle(deps: {
   models: ModelController;
   cursor: CursorView;
   drawing: DrawingController;
+  vectorizer: VectorizeController;
   isReady: () => boolean;
 }): Draw2VectorHandle {
-  const { viewer, shell, models, cursor, drawing } = deps;
+  const { viewer, shell, models, cursor, drawing, vectorizer } = deps;
+  // surfaceDistance: one query per model, built on first use (the BVHs exist already).
+  let surfaceOf: { model: LoadedModel; query: BvhSurfaceQuery } | null = null;
+  const closest = createSurfacePoint();
   const ray = new Ray();
   const hit = new SurfaceHit();
   const world = new Vector3();
@@ -219,6 +252,7 @@ export function installQAHandle(deps: {
           color: cursor.mode === 'freehand' ? 'red' : 'green',
           point: cursorPoint ? [cursorPoint.x, cursorPoint.y, cursorPoint.z] : null,
         },
+        vectorizer: { ready: vectorizer.ready },
         messages: shell.log.slice(-20),
         frameCount: viewer.frameCount,
       };
@@ -296,6 +330,30 @@ export function installQAHandle(deps: {
       let count = 0;
       for (let i = 3; i < layer.pixels.length; i += 4) if (layer.pixels[i] > 0) count++;
       return { count, size: layer.size };
+    },
+    async vectorize(strokeId, settings) {
+      const outcome = await vectorizer.vectorizeStrokeTimed(strokeId, settings);
+      if (!outcome) return null;
+      const { keys, curve, closed } = outcome.curve;
+      const keyCount = keys.length / KEY_STRIDE;
+      const xyz: number[] = [];
+      for (let k = 0; k < keyCount; k++)
+        xyz.push(keys[k * KEY_STRIDE], keys[k * KEY_STRIDE + 1], keys[k * KEY_STRIDE + 2]);
+      return {
+        closed,
+        keyCount,
+        curvePointCount: curve.length / 3,
+        keys: xyz,
+        curve: Array.from(curve),
+        workerMs: outcome.workerMilliseconds,
+      };
+    },
+    surfaceDistance(x, y, z) {
+      const m = models.model;
+      if (!m) return null;
+      if (surfaceOf?.model !== m) surfaceOf = { model: m, query: BvhSurfaceQuery.fromModel(m) };
+      if (!surfaceOf.query.closestPoint(x, y, z, Infinity, closest)) return null;
+      return Math.hypot(closest.x - x, closest.y - y, closest.z - z);
     },
   };
   window.draw2vector = handle;

@@ -51,7 +51,11 @@ export class VectorizeClient<SurfacePayload> {
       this.latestJob.delete(strokeKey);
       return { curve: result.curve, workerMilliseconds: result.milliseconds };
     } catch (error) {
+      // A job a newer one (or a new model's surface) replaced is dropped, whatever it failed with: a queued
+      // job of the previous model fails in the worker with "not loaded", which is no news to its caller.
       if (error instanceof Error && error.message === SUPERSEDED) return null;
+      if (this.latestJob.get(strokeKey) !== token) return null;
+      this.latestJob.delete(strokeKey);
       throw error;
     }
   }

@@ -7,8 +7,15 @@ import * as browserLoad from './browserLoad.bench';
 import * as paintFrame from './paintFrame.bench';
 import * as projection from './projection.bench';
 import * as surface from './surface.bench';
+import * as vectorize from './vectorize.bench';
 
-const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [surface, projection, browserLoad, paintFrame];
+const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [
+  surface,
+  projection,
+  vectorize,
+  browserLoad,
+  paintFrame,
+];
 
 export function allEntries(options: BenchOptions): BenchEntry[] {
   return modules.flatMap((m) => m.entries(options));

@@ -10,10 +10,9 @@ import { createRandom, type Random } from '../math/random';
 import type { Bounds3 } from '../model/inspectMesh';
 import { createSurfacePoint, type SurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
 import {
-  HAND_PEAK_SPEED_MAX_M_PER_S,
-  HAND_PEAK_SPEED_MIN_M_PER_S,
+  HAND_MEAN_SPEED_MAX_M_PER_S,
+  HAND_MEAN_SPEED_MIN_M_PER_S,
   HandPerturbation,
-  MINIMUM_JERK_PEAK_RATIO,
   minimumJerkProgress,
   SAMPLE_RATE_HZ,
   STUDY_MODEL_DIAGONAL_M,
@@ -48,6 +47,11 @@ export interface CorpusOptions {
   closedFraction?: number;
   /** Stroke ids are this prefix and the zero-padded index. @default 'sim-' */
   idPrefix?: string;
+  /**
+   * Multiplies the hand's speed: below 1 draws slower, so with more samples (benchmarks use it for
+   * 10,000-point strokes). @default 1
+   */
+  speedScale?: number;
 }
 
 /**
@@ -102,7 +106,7 @@ export function generateStroke(options: CorpusOptions, index: number): Simulated
   for (let attempt = 0; attempt < MAX_STROKE_ATTEMPTS; attempt++) {
     const truthCurve = drawTruth(random, options, closed);
     if (!truthCurve) continue;
-    const stroke = drawByHand(random, options.surface, truthCurve, closed, D);
+    const stroke = drawByHand(random, options.surface, truthCurve, closed, D, options.speedScale ?? 1);
     if (stroke) return { id, closed, ...stroke };
   }
   throw new Error(`generateStroke: could not fit stroke ${index} on the surface`);
@@ -129,14 +133,16 @@ function drawByHand(
   truthCurve: Float64Array,
   closed: boolean,
   D: number,
+  speedScale: number,
 ): Omit<SimulatedStroke, 'id' | 'closed'> | null {
   // Closed: walk the loop back to its first point.
   const path = closed ? appendFirst(truthCurve) : truthCurve;
   const cumulative = cumulativeLengths(path);
   const length = cumulative[cumulative.length - 1];
-  const peakSpeed =
-    (uniform(random, HAND_PEAK_SPEED_MIN_M_PER_S, HAND_PEAK_SPEED_MAX_M_PER_S) * D) / STUDY_MODEL_DIAGONAL_M;
-  const duration = (MINIMUM_JERK_PEAK_RATIO * length) / peakSpeed;
+  const meanSpeed =
+    (speedScale * uniform(random, HAND_MEAN_SPEED_MIN_M_PER_S, HAND_MEAN_SPEED_MAX_M_PER_S) * D) /
+    STUDY_MODEL_DIAGONAL_M;
+  const duration = length / meanSpeed;
   const intervals = Math.max(2, Math.round(duration * SAMPLE_RATE_HZ));
   const n = intervals + 1;
   const hand = new HandPerturbation(random, D);

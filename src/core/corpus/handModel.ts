@@ -12,11 +12,12 @@ export const SAMPLE_RATE_HZ = 60;
 export const STUDY_MODEL_DIAGONAL_M = 2.36;
 
 /**
- * Peak hand speed along the curve (m/s, scaled by D / 2.36 m), drawn uniformly per stroke. The speed
- * profile is minimum jerk, so the mean speed is the peak / 1.875 (0.11–0.32 m/s).
+ * Mean hand speed along the curve (m/s, scaled by D / 2.36 m), drawn uniformly per stroke: the speed the
+ * issue's hand model and its RDP reference figures (≈93% at a 1% tolerance) are stated for. The profile is
+ * minimum jerk (slow–fast–slow), so the peak is 1.875 × the mean (0.375–1.125 m/s).
  */
-export const HAND_PEAK_SPEED_MIN_M_PER_S = 0.2;
-export const HAND_PEAK_SPEED_MAX_M_PER_S = 0.6;
+export const HAND_MEAN_SPEED_MIN_M_PER_S = 0.2;
+export const HAND_MEAN_SPEED_MAX_M_PER_S = 0.6;
 
 /** RMS of the low-frequency drift, as a fraction of D: of the 3D offset vector, split equally over x, y, z. */
 export const DRIFT_RMS_FRACTION = 0.005;

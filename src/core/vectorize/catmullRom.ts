@@ -232,3 +232,23 @@ export function copyPositions(points: Float64Array, stride: number): Float64Arra
   }
   return out;
 }
+
+/**
+ * The curve of {@link sampleCatmullRom} between its output points i and i+1 at fraction t: for laying it onto
+ * the surface more finely where needed.
+ */
+export function catmullRomAt(
+  keys: Float64Array,
+  stride: number,
+  closed: boolean,
+  kind: CatmullRomKind,
+  perSpan: number,
+): (i: number, t: number, out: Float64Array) => void {
+  const count = keys.length / stride;
+  const alpha = catmullRomAlpha(kind);
+  const steps = perSpan + 1;
+  return (i, t, out) => {
+    const s = Math.floor(i / steps);
+    evaluateSpan(keys, stride, count, closed, alpha, s, ((i % steps) + t) / steps, out, 0);
+  };
+}

@@ -33,6 +33,13 @@ export interface FitOptions {
 
 /** Points per span at which the curve is checked against the stroke. */
 const CHECK_STEPS = 8;
+/**
+ * Stroke points may lie this many tolerances from the curve. The curve runs through the middle of the hand's
+ * tremor, so the tremor's peaks stand off it by their amplitude: holding them to the tolerance itself would
+ * spend keys on following the tremor. The curve itself is held to the tolerance (its distance to the stroke
+ * is the deviation the paper measures); open ends are pinned, so nothing is truncated.
+ */
+const REVERSE_FACTOR = 2;
 /** Band width of the normal equations: a sample's four keys are at most 3 apart (offsets −3..3). */
 const BAND = 7;
 
@@ -49,11 +56,13 @@ export function fitKeys(stroke: JoinedStroke, initialKeys: Int32Array, options: 
   let positions = pick(points, keyIdx);
   const maxRounds = options.maxRounds ?? 16;
   let round = 0;
+  let converged = false;
   while (round < maxRounds) {
     round++;
     positions = fitter.solve(keyIdx, positions);
     const splits = fitter.spansToSplit(keyIdx, positions);
-    if (splits.length === 0 || round === maxRounds) break;
+    converged = splits.length === 0;
+    if (converged || round === maxRounds) break;
     // Insert the new keys (at their stroke points) in stroke order, keeping each key's fitted position.
     const next: number[] = [];
     const nextPositions: number[] = [];
@@ -76,6 +85,22 @@ export function fitKeys(stroke: JoinedStroke, initialKeys: Int32Array, options: 
       for (let c = 0; c < 3; c++) positions[to * 3 + c] = nextPositions[from * 3 + c];
     });
   }
+  // Splitting overshoots: some keys only helped a neighbour's span. Drop each key whose removal keeps the
+  // refitted curve within tolerance (one pass, in stroke order; an open stroke's end keys stay).
+  if (converged) {
+    const minKeys = closed ? 3 : 2;
+    for (let k = closed ? 0 : 1; k < keyIdx.length - (closed ? 0 : 1) && keyIdx.length > minKeys; ) {
+      const fewer = keyIdx.filter((_, i) => i !== k);
+      const fewerPositions = new Float64Array(fewer.length * 3);
+      fewerPositions.set(positions.subarray(0, k * 3));
+      fewerPositions.set(positions.subarray((k + 1) * 3), k * 3);
+      const refitted = fitter.solve(fewer, fewerPositions);
+      if (fitter.spansToSplit(fewer, refitted).length === 0) {
+        keyIdx = fewer;
+        positions = refitted;
+      } else k++;
+    }
+  }
   return { positions, strokeIndex: Int32Array.from(keyIdx), rounds: round };
 }
 
@@ -91,6 +116,7 @@ function pick(points: Float64Array, idx: number[]): Float64Array {
 class Fitter {
   private readonly n: number;
   private readonly tol2: number;
+  private readonly reverseTol2: number;
   /** Per stroke point: its span and local parameter in the current round. */
   private readonly span: Int32Array;
   private readonly param: Float64Array;
@@ -106,6 +132,7 @@ class Fitter {
   ) {
     this.n = stroke.points.length / 3;
     this.tol2 = tolerance * tolerance;
+    this.reverseTol2 = (REVERSE_FACTOR * tolerance) ** 2;
     this.span = new Int32Array(this.n + 1);
     this.param = new Float64Array(this.n + 1);
   }
@@ -202,24 +229,24 @@ class Fitter {
       const [first, end] = this.range(keyIdx, s);
       if (end - first < 2) continue; // no stroke point between the keys to put a new key at
       for (let j = 0; j <= CHECK_STEPS; j++) this.evaluate(positions, count, s, j / CHECK_STEPS, j);
-      // Stroke → curve: every stroke point of the span near the curve (catches cut corners and truncation).
+      // Curve → stroke: every checked curve point near the stroke (overshoot between keys, the paper's deviation).
       let worst = -1;
-      let worstD = tol2;
-      const last = !closed && s === spans - 1 ? end : end - 1; // an open stroke's last point closes the last span
-      for (let i = first + 1; i <= last; i++) {
-        const j = i % n;
-        const d = this.pointToDense2(points[j * 3], points[j * 3 + 1], points[j * 3 + 2], this.param[j]);
-        if (d > worstD) {
-          worstD = d;
-          worst = i;
+      for (let j = 0; j <= CHECK_STEPS; j++) {
+        if (this.denseToStroke2(j, first, end) > tol2) {
+          worst = first + Math.round(((end - first) * j) / CHECK_STEPS);
+          break;
         }
       }
-      // Curve → stroke: every checked curve point near the stroke (catches overshoot between keys).
+      // Stroke → curve: every stroke point of the span near the curve (cut corners), within the looser bound.
       if (worst < 0) {
-        for (let j = 0; j <= CHECK_STEPS; j++) {
-          if (this.denseToStroke2(j, first, end) > tol2) {
-            worst = first + Math.round(((end - first) * j) / CHECK_STEPS);
-            break;
+        let worstD = this.reverseTol2;
+        const last = !closed && s === spans - 1 ? end : end - 1; // an open stroke's last point closes the last span
+        for (let i = first + 1; i <= last; i++) {
+          const j = i % n;
+          const d = this.pointToDense2(points[j * 3], points[j * 3 + 1], points[j * 3 + 2], this.param[j]);
+          if (d > worstD) {
+            worstD = d;
+            worst = i;
           }
         }
       }
@@ -260,7 +287,7 @@ class Fitter {
     let best = Infinity;
     for (let j = Math.max(0, around - 1); j <= Math.min(CHECK_STEPS - 1, around + 1); j++)
       best = Math.min(best, segmentDistance2(x, y, z, d, j * 3, d, j * 3 + 3));
-    if (best <= this.tol2) return best;
+    if (best <= this.reverseTol2) return best;
     for (let j = 0; j < CHECK_STEPS; j++) best = Math.min(best, segmentDistance2(x, y, z, d, j * 3, d, j * 3 + 3));
     return best;
   }

@@ -18,18 +18,25 @@ export interface JoinedStroke {
 /**
  * @param points xyz stride 3, model units.
  * @param minSpacing points closer than this to the previous kept point are dropped (model units).
+ * @param binLength consecutive samples within this distance of the first of them are joined into their
+ *   average (model units; 0 keeps every sample). A slow hand records many samples per millimetre: joining
+ *   them keeps the work proportional to the stroke's length, not its duration, and averages out sensor
+ *   noise. The first and the last sample are always kept as they are: where the pen went down and up.
  * @param closeDistance ends closer than this close the stroke, if it is at least 4× as long (model units).
  */
-export function joinSamples(points: Float64Array, minSpacing: number, closeDistance: number): JoinedStroke {
+export function joinSamples(
+  points: Float64Array,
+  minSpacing: number,
+  closeDistance: number,
+  binLength = 0,
+): JoinedStroke {
   const n = points.length / 3;
   const kept = new Float64Array(points.length);
   const sourceIndex = new Int32Array(n);
   let count = 0;
   const minSpacing2 = minSpacing * minSpacing;
-  for (let i = 0; i < n; i++) {
-    const x = points[i * 3];
-    const y = points[i * 3 + 1];
-    const z = points[i * 3 + 2];
+  const bin2 = binLength * binLength;
+  const emit = (x: number, y: number, z: number, source: number, isLast: boolean) => {
     if (count > 0) {
       const b = (count - 1) * 3;
       const dx = x - kept[b];
@@ -37,15 +44,50 @@ export function joinSamples(points: Float64Array, minSpacing: number, closeDista
       const dz = z - kept[b + 2];
       // The last sample always stays (it is where the user lifted the pen); it replaces a too-close predecessor.
       if (dx * dx + dy * dy + dz * dz < minSpacing2) {
-        if (i === n - 1 && count > 1) count--;
-        else continue;
+        if (isLast && count > 1) count--;
+        else return;
       }
     }
     kept[count * 3] = x;
     kept[count * 3 + 1] = y;
     kept[count * 3 + 2] = z;
-    sourceIndex[count] = i;
+    sourceIndex[count] = source;
     count++;
+  };
+  let binFirst = -1;
+  let binSize = 0;
+  let sx = 0;
+  let sy = 0;
+  let sz = 0;
+  const flush = () => {
+    if (binSize > 0) emit(sx / binSize, sy / binSize, sz / binSize, binFirst + (binSize >> 1), false);
+    binSize = 0;
+  };
+  for (let i = 0; i < n; i++) {
+    const x = points[i * 3];
+    const y = points[i * 3 + 1];
+    const z = points[i * 3 + 2];
+    if (i === 0 || i === n - 1) {
+      flush();
+      emit(x, y, z, i, i === n - 1);
+      continue;
+    }
+    if (binSize > 0) {
+      const dx = x - points[binFirst * 3];
+      const dy = y - points[binFirst * 3 + 1];
+      const dz = z - points[binFirst * 3 + 2];
+      if (dx * dx + dy * dy + dz * dz >= bin2) flush();
+    }
+    if (binSize === 0) {
+      binFirst = i;
+      sx = 0;
+      sy = 0;
+      sz = 0;
+    }
+    sx += x;
+    sy += y;
+    sz += z;
+    binSize++;
   }
   let arc = arcLengths(kept, count, false);
   let length = arc[count - 1] ?? 0;

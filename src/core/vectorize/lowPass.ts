@@ -1,7 +1,12 @@
 /**
- * A Gaussian low-pass of a polyline along its arc length, to choose key candidates on the hand's intended
- * path rather than on tremor peaks (8–12 Hz tremor leaves wiggles of a few mm to cm at drawing speeds).
- * Only key *selection* sees the filtered copy; key positions are fitted to the recorded samples.
+ * A low-pass of a polyline along its arc length, to choose key candidates on the hand's intended path
+ * rather than on tremor peaks (8–12 Hz tremor leaves wiggles of a few mm to cm at drawing speeds). Only key
+ * *selection* sees the filtered copy; key positions are fitted to the recorded samples.
+ *
+ * Two passes of a moving average over an arc-length window (a triangular kernel, close to a Gaussian of the
+ * same width), each O(n) with prefix sums, so slow strokes with thousands of samples per window cost no
+ * more than fast ones. Samples are weighted by the arc length they stand for, so pauses (many samples in
+ * one place) do not pull the average.
  *
  * @param sigma the kernel's standard deviation, model units (arc length).
  */
@@ -13,44 +18,53 @@ export function lowPass(
   sigma: number,
 ): Float64Array {
   const n = points.length / 3;
-  const out = new Float64Array(points.length);
-  if (n < 3 || !(sigma > 0)) {
-    out.set(points);
-    return out;
+  if (n < 3 || !(sigma > 0)) return points.slice();
+  // A box of half-width h has variance h²/3; two passes add up: h = σ·√(3/2).
+  const half = sigma * Math.sqrt(1.5);
+  return boxPass(boxPass(points, arcLength, loopLength, closed, half), arcLength, loopLength, closed, half);
+}
+
+/** One moving average with window [s − half, s + half] around each point's arc length s. */
+function boxPass(
+  points: Float64Array,
+  arc: Float64Array,
+  loopLength: number,
+  closed: boolean,
+  half: number,
+): Float64Array {
+  const n = points.length / 3;
+  // Unrolled over three laps for closed loops, so windows wrap around without special cases.
+  const laps = closed ? 3 : 1;
+  const m = n * laps;
+  const at = (i: number) => (closed ? arc[i % n] + (Math.floor(i / n) - 1) * loopLength : arc[i]);
+  // Weight of point i: half the lengths of its two segments.
+  const weight = new Float64Array(m);
+  for (let i = 0; i < m; i++) {
+    const prev = i > 0 ? at(i) - at(i - 1) : 0;
+    const next = i + 1 < m ? at(i + 1) - at(i) : 0;
+    weight[i] = 0.5 * (prev + next) + 1e-300;
   }
-  const reach = 3 * sigma;
-  const inv = 1 / (2 * sigma * sigma);
-  for (let i = 0; i < n; i++) {
-    let x = 0;
-    let y = 0;
-    let z = 0;
-    let total = 0;
-    const add = (j: number, distance: number) => {
-      const w = Math.exp(-distance * distance * inv);
-      x += w * points[j * 3];
-      y += w * points[j * 3 + 1];
-      z += w * points[j * 3 + 2];
-      total += w;
-    };
-    add(i, 0);
-    // Walk both ways until the kernel's reach; closed loops wrap around (at most once).
-    for (let step = 1; step < n; step++) {
-      const j = i + step;
-      if (j >= n && !closed) break;
-      const d = j < n ? arcLength[j] - arcLength[i] : arcLength[j - n] + loopLength - arcLength[i];
-      if (d > reach) break;
-      add(j % n, d);
-    }
-    for (let step = 1; step < n; step++) {
-      const j = i - step;
-      if (j < 0 && !closed) break;
-      const d = j >= 0 ? arcLength[i] - arcLength[j] : arcLength[i] + loopLength - arcLength[j + n];
-      if (d > reach) break;
-      add((j + n) % n, d);
-    }
-    out[i * 3] = x / total;
-    out[i * 3 + 1] = y / total;
-    out[i * 3 + 2] = z / total;
+  const sums = new Float64Array((m + 1) * 4);
+  for (let i = 0; i < m; i++) {
+    const j = (i % n) * 3;
+    const w = weight[i];
+    sums[(i + 1) * 4] = sums[i * 4] + w * points[j];
+    sums[(i + 1) * 4 + 1] = sums[i * 4 + 1] + w * points[j + 1];
+    sums[(i + 1) * 4 + 2] = sums[i * 4 + 2] + w * points[j + 2];
+    sums[(i + 1) * 4 + 3] = sums[i * 4 + 3] + w;
+  }
+  const out = new Float64Array(n * 3);
+  const first = closed ? n : 0;
+  let lo = 0;
+  let hi = 0;
+  for (let i = first; i < first + n; i++) {
+    const s = at(i);
+    while (lo < m && at(lo) < s - half) lo++;
+    if (hi < i) hi = i;
+    while (hi + 1 < m && at(hi + 1) <= s + half) hi++;
+    const o = (i - first) * 3;
+    const total = sums[(hi + 1) * 4 + 3] - sums[lo * 4 + 3];
+    for (let c = 0; c < 3; c++) out[o + c] = (sums[(hi + 1) * 4 + c] - sums[lo * 4 + c]) / total;
   }
   return out;
 }

@@ -10,7 +10,7 @@
  * Pure: the surface comes in through {@link SurfaceQuery}. Deterministic for the same input.
  */
 import { createSurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
-import { sampleCatmullRom } from './catmullRom';
+import { catmullRomAt, sampleCatmullRom } from './catmullRom';
 import { chaikin } from './chaikin';
 import { fitKeys } from './fitKeys';
 import { joinSamples } from './joinSamples';
@@ -21,6 +21,8 @@ import { projectPath } from './projectPath';
 import { simplify } from './simplify';
 import { K, KEY_STRIDE, type StrokeInput, type VectorCurve } from './types';
 
+/** Samples closer than this (in tolerances) are joined into their average before fitting. */
+const BIN_LENGTH = 0.25;
 /** Kernel width of the tremor filter for key selection, in tolerances. */
 const TREMOR_SIGMA = 1.5;
 
@@ -71,7 +73,12 @@ export function vectorizeStroke(
   checkInput(input);
   const tolerance = s.tolerance * modelDiagonal;
 
-  const joined = joinSamples(input.points, 1e-7 * modelDiagonal, s.closeDistance * modelDiagonal);
+  const joined = joinSamples(
+    input.points,
+    1e-7 * modelDiagonal,
+    s.closeDistance * modelDiagonal,
+    BIN_LENGTH * tolerance,
+  );
   const { closed } = joined;
   // Key candidates come from the stroke without its tremor (see lowPass); positions are fitted to the samples.
   const steady = lowPass(joined.points, joined.arcLength, joined.length, closed, TREMOR_SIGMA * tolerance);
@@ -105,7 +112,11 @@ export function vectorizeStroke(
 
   const smoothed = smoothKeys(keys, closed && keyCount >= 3, s);
   const directionAt = strokeDirections(input, joined.sourceIndex, joined.arcLength, joined.length, smoothed);
-  const path = projectPath(smoothed, surface, directionAt, tolerance);
+  const curveAt =
+    s.smoothing === 'catmull-rom' && keyCount >= 2
+      ? catmullRomAt(keys, KEY_STRIDE, closed && keyCount >= 3, s.catmullRomKind, s.samplesPerSpan)
+      : undefined;
+  const path = projectPath(smoothed, surface, directionAt, tolerance, curveAt);
   return { keys, curve: path.points, closed: closed && keyCount >= 3 };
 }
 

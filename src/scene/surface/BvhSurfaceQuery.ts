@@ -62,10 +62,13 @@ export interface SerializedSurfaces {
   meshes: SerializedSurfaceMesh[];
 }
 
+/** sectionPath's first try: the box around a and b grown by this fraction of |b − a|. */
+const TIGHT_SECTION_SLACK = 0.15;
+
 export interface BvhSurfaceQueryOptions {
   /**
    * sectionPath's neighbourhood: the box around a and b grows by this fraction of |b − a| on every side
-   * (plus a small absolute epsilon). @default 0.5
+   * (plus a small absolute epsilon). A tight box (0.15) is tried first. @default 0.5
    */
   sectionSlack?: number;
   /** sectionPath gives up after this many triangle-to-triangle steps in one direction. @default 100000 */
@@ -470,6 +473,22 @@ export class BvhSurfaceQuery implements SurfaceQuery {
    * with the triangles in the neighbourhood that the plane crosses, not with the mesh.
    */
   sectionPath(a: SurfacePoint, b: SurfacePoint, nx: number, ny: number, nz: number, out: number[]): boolean {
+    // Most sections stay close to the chord: try a tight neighbourhood first (fewer triangles to cut), and
+    // the configured one only when the section leaves it.
+    const tight = Math.min(TIGHT_SECTION_SLACK, this.sectionSlack);
+    if (this.sectionWithin(a, b, nx, ny, nz, out, tight)) return true;
+    return this.sectionSlack > tight && this.sectionWithin(a, b, nx, ny, nz, out, this.sectionSlack);
+  }
+
+  private sectionWithin(
+    a: SurfacePoint,
+    b: SurfacePoint,
+    nx: number,
+    ny: number,
+    nz: number,
+    out: number[],
+    slackFraction: number,
+  ): boolean {
     const surfaces = this.surfaces;
     if (!this.validPoint(a) || !this.validPoint(b)) return false;
     if (a.mesh === b.mesh && a.face === b.face) return true;
@@ -496,7 +515,7 @@ export class BvhSurfaceQuery implements SurfaceQuery {
     for (const s of surfaces) if (s.noise > noise) noise = s.noise;
     // Crossing points closer than this are one point (seams, touching meshes, a and b themselves).
     const matchTol = 1e-6 * len + 8 * noise;
-    const slack = this.sectionSlack * len + matchTol;
+    const slack = slackFraction * len + matchTol;
     const minX = Math.min(a.x, b.x) - slack;
     const minY = Math.min(a.y, b.y) - slack;
     const minZ = Math.min(a.z, b.z) - slack;

@@ -10,6 +10,7 @@ import {
 } from '../../../src/core/corpus/generateCorpus';
 import {
   DRIFT_RMS_FRACTION,
+  MINIMUM_JERK_PEAK_RATIO,
   minimumJerkProgress,
   NOISE_SIGMA_FRACTION,
   SAMPLE_RATE_HZ,
@@ -119,10 +120,10 @@ describe('generateCorpus', () => {
     const mid = step(Math.floor(n / 2));
     expect(step(0)).toBeLessThan(0.01 * mid);
     expect(step(n - 2)).toBeLessThan(0.01 * mid);
-    // Peak speed within 0.2–0.6 m/s scaled by D / 2.36 m.
+    // Mean speed within 0.2–0.6 m/s scaled by D / 2.36 m; the peak is 1.875 × the mean (minimum jerk).
     const peak = (mid * SAMPLE_RATE_HZ * 2.36) / planeD;
-    expect(peak).toBeGreaterThan(0.19);
-    expect(peak).toBeLessThan(0.61);
+    expect(peak / MINIMUM_JERK_PEAK_RATIO).toBeGreaterThan(0.19);
+    expect(peak / MINIMUM_JERK_PEAK_RATIO).toBeLessThan(0.61);
   });
 
   it('puts every point on the surface, with surface normals and inward rays', () => {

@@ -95,7 +95,7 @@ describe('simplify (c)', () => {
 
 describe('fitKeys (c)', () => {
   for (const closed of [false, true]) {
-    it(`${closed ? 'closed' : 'open'}: the curve stays within tolerance of the stroke both ways, with few keys`, () => {
+    it(`${closed ? 'closed' : 'open'}: the curve stays within tolerance of the stroke, the stroke within 2× of the curve, with few keys`, () => {
       for (const seed of [4, 5, 6]) {
         const stroke = joinSamples(noisyStroke(seed, 500, closed, 0.004), 1e-9, closed ? 0.2 : 1e-9);
         expect(stroke.closed).toBe(closed);
@@ -123,7 +123,7 @@ describe('fitKeys (c)', () => {
             );
         evaluateSpan(fitted.positions, 3, count, closed, 0.5, spans - 1, 1, dense, spans * 16 * 3);
         // Checked at 8 points per span inside the fitter; at 16 the bound may be exceeded by a hair.
-        for (let i = 0; i < n; i++) expect(distanceToPolyline(stroke.points, i, dense)).toBeLessThan(tolerance * 1.05);
+        for (let i = 0; i < n; i++) expect(distanceToPolyline(stroke.points, i, dense)).toBeLessThan(2 * tolerance * 1.05);
         for (let i = 0; i < dense.length / 3; i++)
           expect(distanceToPolyline(dense, i, stroke.points, closed)).toBeLessThan(tolerance * 1.05);
       }
@@ -134,8 +134,8 @@ describe('fitKeys (c)', () => {
     const noise = 0.01;
     const raw = noisyStroke(7, 2000, false, noise);
     const stroke = joinSamples(raw, 1e-9, 1e-9);
-    // Well above the noise, as the default tolerance is above hand tremor.
-    const tolerance = 4 * noise;
+    // Above the noise, as the default tolerance is above hand tremor.
+    const tolerance = 2 * noise;
     const initial = simplify(stroke.points, false, pathWalk(stroke.points, false, 0.2, tolerance), tolerance);
     const fitted = fitKeys(stroke, initial, { kind: 'centripetal', tolerance });
     const count = fitted.strokeIndex.length;
@@ -150,6 +150,6 @@ describe('fitKeys (c)', () => {
       }
     let rawError = 0;
     for (let i = 0; i < 2000; i++) rawError += truthError(raw[i * 3], raw[i * 3 + 1]);
-    expect(curveError / samples).toBeLessThan((rawError / 2000) * 0.5);
+    expect(curveError / samples).toBeLessThan((rawError / 2000) * 0.75);
   });
 });

@@ -1,0 +1,151 @@
+import type { StrokeId } from '../core/document/ids';
+import { SAMPLE_STRIDE } from '../core/document/samples';
+import { boundsDiagonal } from '../core/model/inspectMesh';
+import type { VectorizeSettings } from '../core/vectorize/options';
+import { strokeInputFromSamples } from '../core/vectorize/strokeInput';
+import type { VectorCurve } from '../core/vectorize/types';
+import { resolveSettings } from '../core/vectorize/vectorizeStroke';
+import type { LoadedModel } from '../scene/loading/loadModel';
+import { type SerializedSurfaces, serializeSurfaces, surfaceEntriesOf } from '../scene/surface/BvhSurfaceQuery';
+import { VectorizeClient, type VectorizeOutcome } from '../workers/VectorizeClient';
+import type { AppShell } from './AppShell';
+import type { DrawingController } from './DrawingController';
+
+/** The model whose surface the worker holds (or is receiving). */
+interface SurfaceState {
+  model: LoadedModel;
+  /** Unique per load: reloading the same file makes a new key (its BVH is a new one). */
+  key: string;
+  diagonal: number;
+  /** The worker acknowledged this surface. */
+  ready: boolean;
+  /** The worker has (or is receiving) this surface; false after a failure or a crash, resent on the next job. */
+  sent: boolean;
+}
+
+function createVectorizeWorker(): Worker {
+  return new Worker(new URL('../workers/vectorize.worker.ts', import.meta.url), { type: 'module' });
+}
+
+/**
+ * Vectorizes recorded strokes in the vectorize worker, against the current model's surface (sent to the
+ * worker once per load). Read-only towards the document: it copies a stroke's samples and never changes
+ * a record, so a failed or crashed vectorization cannot lose anything drawn. Jobs for the same stroke
+ * supersede each other (the older resolves null), as does loading another model.
+ */
+export class VectorizeController {
+  private readonly client: VectorizeClient<SerializedSurfaces>;
+  private surface: SurfaceState | null = null;
+  private loads = 0;
+
+  constructor(
+    private readonly drawing: DrawingController,
+    private readonly shell: AppShell,
+    createWorker: () => Worker = createVectorizeWorker,
+  ) {
+    this.client = new VectorizeClient(createWorker);
+  }
+
+  /** Whether the worker holds the current model's surface. */
+  get ready(): boolean {
+    return this.surface?.ready ?? false;
+  }
+
+  /** Call when a model became current (after the drawing controller switched to it). Never throws. */
+  setModel(model: LoadedModel): void {
+    this.surface = {
+      model,
+      key: `${++this.loads}:${model.sourceLabel}`,
+      diagonal: boundsDiagonal(model.bounds),
+      ready: false,
+      sent: false,
+    };
+    this.sendSurface(this.surface);
+  }
+
+  /**
+   * The stroke of the current drawing as a vector curve, model space. Resolves null when a newer job for
+   * the same stroke (or another model) replaced this one. Rejects with an Error naming the stroke when
+   * there is no model, no such stroke, a bad setting, or the worker failed (also shown in the message area).
+   */
+  async vectorizeStroke(strokeId: string, settings: Partial<VectorizeSettings> = {}): Promise<VectorCurve | null> {
+    return (await this.vectorizeStrokeTimed(strokeId, settings))?.curve ?? null;
+  }
+
+  /** {@link vectorizeStroke} with the worker's milliseconds for the job. */
+  vectorizeStrokeTimed(strokeId: string, settings: Partial<VectorizeSettings> = {}): Promise<VectorizeOutcome> {
+    const fail = (why: string) => Promise.reject(new Error(`Cannot vectorize stroke "${strokeId}": ${why}`));
+    const surface = this.surface;
+    const session = this.drawing.session;
+    if (!surface || !session) return fail('no model is loaded.');
+    if (session.model !== surface.model) return fail('the model is still being prepared.');
+    const stroke = session.doc.getStroke(strokeId as StrokeId);
+    if (!stroke) return fail('there is no such stroke in the current drawing.');
+    if (stroke.samples.length < SAMPLE_STRIDE) return fail('the stroke has no samples.');
+    try {
+      resolveSettings(settings);
+    } catch (error) {
+      return fail((error as Error).message);
+    }
+    if (!surface.sent) this.sendSurface(surface);
+    // A copy of the samples (its buffers are transferred to the worker; the document keeps its own).
+    const input = strokeInputFromSamples(stroke.samples);
+    // Keyed per model, so that a job of the previous model never stands in for one of this model.
+    const job = this.client.vectorize(`${surface.key}/${strokeId}`, input, { ...settings }, surface.diagonal);
+    return job.catch((error: unknown) => {
+      const text = error instanceof Error ? error.message : String(error);
+      if (this.surface === surface && /crashed|is not loaded in the worker/.test(text)) {
+        // The worker lost the surface (a crash restarts it empty): send it again with the next job.
+        surface.ready = false;
+        surface.sent = false;
+      }
+      const message = `Vectorizing stroke "${strokeId}" failed: ${sentence(text)} Nothing drawn was changed.`;
+      this.shell.showMessage('error', message);
+      console.warn(message);
+      throw new Error(message);
+    });
+  }
+
+  dispose(): void {
+    this.client.dispose();
+    this.surface = null;
+  }
+
+  /**
+   * Copies the model's BVHs and positions into the worker (transferred). The copy costs a few ms at 1M
+   * triangles on the main thread: done once per load, and again only after the worker lost it.
+   */
+  private sendSurface(surface: SurfaceState): void {
+    surface.sent = true;
+    let serialized: ReturnType<typeof serializeSurfaces>;
+    try {
+      serialized = serializeSurfaces(surfaceEntriesOf(surface.model));
+    } catch (error) {
+      surface.sent = false;
+      this.reportSurfaceFailure(surface, error);
+      return;
+    }
+    this.client.setSurface(surface.key, serialized.payload, serialized.transfer).then(
+      () => {
+        if (this.surface === surface && surface.sent) surface.ready = true;
+      },
+      (error: unknown) => {
+        if (this.surface !== surface) return;
+        surface.sent = false;
+        this.reportSurfaceFailure(surface, error);
+      },
+    );
+  }
+
+  private reportSurfaceFailure(surface: SurfaceState, error: unknown): void {
+    const text = error instanceof Error ? error.message : String(error);
+    const message = `Vectorizer: the surface of ${surface.model.name} could not be prepared: ${sentence(text)} Drawing is not affected.`;
+    this.shell.showMessage('error', message);
+    console.warn(message);
+  }
+}
+
+/** Ends a message with a full stop, so that another sentence can follow it. */
+function sentence(text: string): string {
+  return /[.!?]$/.test(text.trim()) ? text.trim() : `${text.trim()}.`;
+}
