@@ -104,7 +104,7 @@ describe('draw2vector: command line', () => {
     const v = cli('vectorize', '--help');
     expect(v.status).toBe(0);
     expect(v.stdout).toMatch(
-      /--tolerance <f> +largest distance of the curve from the stroke, a fraction of D \(default 0\.004\)/,
+      /--tolerance <f> +largest distance of the curve from the stroke, a fraction of D \(default 0\.003\)/,
     );
     expect(cli('metrics', '-h').stdout).toMatch(/^Usage: draw2vector metrics --freehand <csv> --vector <csv>/);
   });
@@ -129,7 +129,7 @@ describe('draw2vector: command line', () => {
     [
       'a tolerance out of range',
       ['vectorize', '--model', 'm.obj', '--in', 'a.csv', '--out', 'b.csv', '--tolerance', '2'],
-      'draw2vector: --tolerance must be a fraction of the diagonal between 0 and 1 (e.g. 0.004), not 2',
+      'draw2vector: --tolerance must be a fraction of the diagonal between 0 and 1 (e.g. 0.003), not 2',
     ],
     [
       'a non-numeric tolerance',

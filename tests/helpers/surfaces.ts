@@ -1,5 +1,5 @@
-import { readFileSync } from 'node:fs';
 import { basename } from 'node:path';
+import { loadModelFile } from '../../src/cli/loadModelFile';
 import { type Bounds3, boundsDiagonal } from '../../src/core/model/inspectMesh';
 import { generateRockSlab, type RockSlabOptions } from '../../src/core/model/rockSlab';
 import { loadModel } from '../../src/scene/loading/loadModel';
@@ -27,10 +27,19 @@ async function fromBytes(name: string, bytes: ArrayBuffer): Promise<TestSurface>
   };
 }
 
-/** A model file loaded in Node as the app loads it (BVHs built inline). */
-export function loadTestSurface(path: string): Promise<TestSurface> {
-  const data = readFileSync(path);
-  return fromBytes(basename(path), data.buffer.slice(data.byteOffset, data.byteOffset + data.byteLength));
+/**
+ * A model file loaded in Node as the CLI loads it (the app's loader and checks; BVHs built inline; Draco
+ * decoded in-process; textures skipped).
+ */
+export async function loadTestSurface(path: string): Promise<TestSurface> {
+  const { model, diagonal } = await loadModelFile(path);
+  return {
+    name: basename(path),
+    surface: BvhSurfaceQuery.fromModel(model),
+    bounds: model.bounds,
+    diagonal,
+    triangleCount: model.triangleCount,
+  };
 }
 
 /** The generated rock slab (the app's default model), through a GLB like any file. */

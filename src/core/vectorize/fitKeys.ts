@@ -40,6 +40,10 @@ const CHECK_STEPS = 8;
  * is the deviation the paper measures); open ends are pinned, so nothing is truncated.
  */
 const REVERSE_FACTOR = 2;
+/** Passes of the merge step at most. */
+const MERGE_PASSES = 3;
+/** Below this many keys the merge pass refits globally (windows would wrap onto themselves). */
+const LOCAL_MIN_KEYS = 10;
 /** Band width of the normal equations: a sample's four keys are at most 3 apart (offsets −3..3). */
 const BAND = 7;
 
@@ -60,6 +64,10 @@ export function fitKeys(stroke: JoinedStroke, initialKeys: Int32Array, options: 
   while (round < maxRounds) {
     round++;
     positions = fitter.solve(keyIdx, positions);
+    // Parameter correction (Hoschek 1988): give each stroke point the parameter of its nearest curve point,
+    // not its arc-length fraction, and fit again: the fit then measures the distance across the curve only.
+    fitter.correctParameters(keyIdx, positions);
+    positions = fitter.solve(keyIdx, positions, false);
     const splits = fitter.spansToSplit(keyIdx, positions);
     converged = splits.length === 0;
     if (converged || round === maxRounds) break;
@@ -86,20 +94,29 @@ export function fitKeys(stroke: JoinedStroke, initialKeys: Int32Array, options: 
     });
   }
   // Splitting overshoots: some keys only helped a neighbour's span. Drop each key whose removal keeps the
-  // refitted curve within tolerance (one pass, in stroke order; an open stroke's end keys stay).
-  if (converged) {
+  // refitted curve within tolerance (in stroke order, until a pass removes none; open ends stay).
+  for (let pass = 0; converged && pass < MERGE_PASSES; pass++) {
+    const before = keyIdx.length;
     const minKeys = closed ? 3 : 2;
     for (let k = closed ? 0 : 1; k < keyIdx.length - (closed ? 0 : 1) && keyIdx.length > minKeys; ) {
       const fewer = keyIdx.filter((_, i) => i !== k);
       const fewerPositions = new Float64Array(fewer.length * 3);
       fewerPositions.set(positions.subarray(0, k * 3));
       fewerPositions.set(positions.subarray((k + 1) * 3), k * 3);
-      const refitted = fitter.solve(fewer, fewerPositions);
-      if (fitter.spansToSplit(fewer, refitted).length === 0) {
+      // Only the removed key's neighbours move: refit them alone and check the spans they shape.
+      const local = fewer.length > LOCAL_MIN_KEYS;
+      const refitted = local
+        ? fitter.solveWindow(fewer, fewerPositions, k - 2, k + 1)
+        : fitter.solve(fewer, fewerPositions);
+      const ok = local
+        ? fitter.spansToSplit(fewer, refitted, k - 4, k + 2).length === 0
+        : fitter.spansToSplit(fewer, refitted).length === 0;
+      if (ok) {
         keyIdx = fewer;
         positions = refitted;
       } else k++;
     }
+    if (keyIdx.length === before) break;
   }
   return { positions, strokeIndex: Int32Array.from(keyIdx), rounds: round };
 }
@@ -147,14 +164,17 @@ class Fitter {
     return [keyIdx[s], s + 1 < keyIdx.length ? keyIdx[s + 1] : keyIdx[0] + this.n];
   }
 
-  /** Assigns every stroke point to its span, at its arc-length fraction within the span. */
-  private assign(keyIdx: number[], positions: Float64Array): void {
+  /**
+   * Assigns the stroke points of spans sFrom..sTo (all by default; cyclic for closed strokes) to their span,
+   * at their arc-length fraction within it, and computes every span's knot step.
+   */
+  private assign(keyIdx: number[], positions: Float64Array, sFrom = 0, sTo = Infinity): void {
     const { closed } = this.stroke;
     const count = keyIdx.length;
     const spans = spanCount(count, closed);
     if (this.steps.length < spans) this.steps = new Float64Array(spans * 2);
     knotSteps(positions, 3, count, closed, this.alpha, this.steps);
-    for (let s = 0; s < spans; s++) {
+    for (const s of spanRange(sFrom, sTo, spans, closed)) {
       const [first, end] = this.range(keyIdx, s);
       const a0 = this.arcAt(first);
       const length = this.arcAt(end) - a0;
@@ -170,12 +190,92 @@ class Fitter {
     }
   }
 
-  /** Least-squares key positions for the current assignment and the knots of `current`. */
-  solve(keyIdx: number[], current: Float64Array): Float64Array {
+  /**
+   * Least-squares positions of keys lo..hi alone (indices may run past the ends of a closed loop; clamped
+   * for open strokes), the other keys held where they are. O(the window's stroke points), for the merge pass.
+   */
+  solveWindow(keyIdx: number[], current: Float64Array, lo: number, hi: number): Float64Array {
+    const { points, closed } = this.stroke;
+    const { keys4, w4 } = this;
+    const count = keyIdx.length;
+    const spans = spanCount(count, closed);
+    if (!closed) {
+      lo = Math.max(0, lo);
+      hi = Math.min(count - 1, hi);
+    }
+    const m = hi - lo + 1;
+    const local = (k: number) => {
+      const d = closed ? (((k - lo) % count) + count) % count : k - lo;
+      return d < m ? d : -1;
+    };
+    // Spans whose four keys include an unknown one: s − 1 ≤ key ≤ s + 2.
+    this.assign(keyIdx, current, lo - 2, hi + 1);
+    const matrix = new Float64Array(m * m);
+    const rhs = new Float64Array(m * 3);
+    const addPoint = (j: number) => {
+      spanWeightsFromSteps(this.steps, count, closed, this.span[j], this.param[j], keys4, w4);
+      // The target minus the held keys' share of the curve.
+      let tx = points[j * 3];
+      let ty = points[j * 3 + 1];
+      let tz = points[j * 3 + 2];
+      for (let a = 0; a < 4; a++) {
+        if (w4[a] === 0 || local(keys4[a]) >= 0) continue;
+        tx -= w4[a] * current[keys4[a] * 3];
+        ty -= w4[a] * current[keys4[a] * 3 + 1];
+        tz -= w4[a] * current[keys4[a] * 3 + 2];
+      }
+      for (let a = 0; a < 4; a++) {
+        const la = local(keys4[a]);
+        if (w4[a] === 0 || la < 0) continue;
+        rhs[la * 3] += w4[a] * tx;
+        rhs[la * 3 + 1] += w4[a] * ty;
+        rhs[la * 3 + 2] += w4[a] * tz;
+        for (let b = 0; b < 4; b++) {
+          const lb = local(keys4[b]);
+          if (w4[b] !== 0 && lb >= 0) matrix[la * m + lb] += w4[a] * w4[b];
+        }
+      }
+    };
+    for (const s of spanRange(lo - 2, hi + 1, spans, closed)) {
+      const [first, end] = this.range(keyIdx, s);
+      for (let i = first; i < end; i++) addPoint(i % this.n);
+    }
+    if (!closed && hi === count - 1) addPoint(this.n - 1);
+    const lambda = 1e-6 * (this.n / count);
+    for (let a = 0; a < m; a++) {
+      matrix[a * m + a] += lambda;
+      for (let c = 0; c < 3; c++) rhs[a * 3 + c] += lambda * current[((((lo + a) % count) + count) % count) * 3 + c];
+    }
+    if (!closed) {
+      const pin = 1e6 * this.n;
+      if (lo === 0) {
+        matrix[0] += pin;
+        for (let c = 0; c < 3; c++) rhs[c] += pin * points[c];
+      }
+      if (hi === count - 1) {
+        matrix[(m - 1) * m + m - 1] += pin;
+        for (let c = 0; c < 3; c++) rhs[(m - 1) * 3 + c] += pin * points[(this.n - 1) * 3 + c];
+      }
+    }
+    const out = current.slice();
+    if (!solveDense(matrix, rhs, m)) return out;
+    for (let a = 0; a < m; a++) {
+      const k = (((lo + a) % count) + count) % count;
+      for (let c = 0; c < 3; c++) out[k * 3 + c] = rhs[a * 3 + c];
+    }
+    return out;
+  }
+
+  /**
+   * Least-squares key positions for the knots of `current`, with the stroke points assigned to spans by
+   * arc length, or (`reassign` false) keeping the parameters of {@link correctParameters}.
+   */
+  solve(keyIdx: number[], current: Float64Array, reassign = true): Float64Array {
     const { points, closed } = this.stroke;
     const { n, keys4, w4 } = this;
     const count = keyIdx.length;
-    this.assign(keyIdx, current);
+    if (reassign) this.assign(keyIdx, current);
+    else knotSteps(current, 3, count, closed, this.alpha, this.steps);
     const matrix = new Float64Array(count * BAND);
     const rhs = new Float64Array(count * 3);
     for (let j = 0; j < n; j++) {
@@ -217,15 +317,44 @@ class Fitter {
     return out;
   }
 
+  /** Moves every stroke point's parameter to that of its nearest point on its span's curve. */
+  correctParameters(keyIdx: number[], positions: Float64Array): void {
+    const { points, closed } = this.stroke;
+    const { n, dense } = this;
+    const count = keyIdx.length;
+    const spans = spanCount(count, closed);
+    knotSteps(positions, 3, count, closed, this.alpha, this.steps);
+    for (let s = 0; s < spans; s++) {
+      const [first, end] = this.range(keyIdx, s);
+      for (let j = 0; j <= CHECK_STEPS; j++) this.evaluate(positions, count, s, j / CHECK_STEPS, j);
+      // Keys keep their parameters (0 at the span's first point); the rest move along the curve.
+      for (let i = first + 1; i < end; i++) {
+        const p = (i % n) * 3;
+        let best = Infinity;
+        let bestU = this.param[i % n];
+        for (let j = 0; j < CHECK_STEPS; j++) {
+          const t = segmentParameter(points[p], points[p + 1], points[p + 2], dense, j * 3);
+          const d = segmentDistance2(points[p], points[p + 1], points[p + 2], dense, j * 3, dense, j * 3 + 3);
+          if (d < best) {
+            best = d;
+            bestU = (j + t) / CHECK_STEPS;
+          }
+        }
+        this.param[i % n] = bestU;
+      }
+    }
+  }
+
   /** Spans (ascending) whose curve strays beyond the tolerance, each with the stroke index to put a new key at. */
-  spansToSplit(keyIdx: number[], positions: Float64Array): { span: number; at: number }[] {
+  spansToSplit(keyIdx: number[], positions: Float64Array, sFrom = 0, sTo = Infinity): { span: number; at: number }[] {
     const { points, closed } = this.stroke;
     const { n, tol2 } = this;
     const count = keyIdx.length;
     const spans = spanCount(count, closed);
     knotSteps(positions, 3, count, closed, this.alpha, this.steps);
+    if (sFrom !== 0 || sTo !== Infinity) this.assign(keyIdx, positions, sFrom, sTo);
     const out: { span: number; at: number }[] = [];
-    for (let s = 0; s < spans; s++) {
+    for (const s of spanRange(sFrom, sTo, spans, closed)) {
       const [first, end] = this.range(keyIdx, s);
       if (end - first < 2) continue; // no stroke point between the keys to put a new key at
       for (let j = 0; j <= CHECK_STEPS; j++) this.evaluate(positions, count, s, j / CHECK_STEPS, j);
@@ -310,6 +439,54 @@ class Fitter {
     const best = segments(Math.max(first, at - reach), Math.min(lastSegment, at + reach), Infinity);
     return best <= this.tol2 ? best : segments(first, lastSegment, best);
   }
+}
+
+/** Spans from..to (inclusive): wrapped around a closed loop (each once), clamped for an open stroke. */
+function spanRange(from: number, to: number, spans: number, closed: boolean): number[] {
+  if (to - from + 1 >= spans || !Number.isFinite(to)) return Array.from({ length: spans }, (_, s) => s);
+  const out: number[] = [];
+  for (let s = from; s <= to; s++) {
+    if (closed) out.push(((s % spans) + spans) % spans);
+    else if (s >= 0 && s < spans) out.push(s);
+  }
+  return out;
+}
+
+/** Solves the m × m system in place by Gaussian elimination with partial pivoting, 3 right-hand sides (stride 3). */
+function solveDense(a: Float64Array, b: Float64Array, m: number): boolean {
+  for (let col = 0; col < m; col++) {
+    let pivot = col;
+    for (let r = col + 1; r < m; r++) if (Math.abs(a[r * m + col]) > Math.abs(a[pivot * m + col])) pivot = r;
+    if (Math.abs(a[pivot * m + col]) < 1e-300) return false;
+    if (pivot !== col) {
+      for (let c = 0; c < m; c++) [a[col * m + c], a[pivot * m + c]] = [a[pivot * m + c], a[col * m + c]];
+      for (let c = 0; c < 3; c++) [b[col * 3 + c], b[pivot * 3 + c]] = [b[pivot * 3 + c], b[col * 3 + c]];
+    }
+    for (let r = col + 1; r < m; r++) {
+      const f = a[r * m + col] / a[col * m + col];
+      if (f === 0) continue;
+      for (let c = col; c < m; c++) a[r * m + c] -= f * a[col * m + c];
+      for (let c = 0; c < 3; c++) b[r * 3 + c] -= f * b[col * 3 + c];
+    }
+  }
+  for (let r = m - 1; r >= 0; r--) {
+    for (let c = 0; c < 3; c++) {
+      let v = b[r * 3 + c];
+      for (let k = r + 1; k < m; k++) v -= a[r * m + k] * b[k * 3 + c];
+      b[r * 3 + c] = v / a[r * m + r];
+    }
+  }
+  return true;
+}
+
+/** The parameter t ∈ [0, 1] of the point of segment d[a..a+2]–d[a+3..a+5] nearest to (x, y, z). */
+function segmentParameter(x: number, y: number, z: number, d: Float64Array, a: number): number {
+  const ex = d[a + 3] - d[a];
+  const ey = d[a + 4] - d[a + 1];
+  const ez = d[a + 5] - d[a + 2];
+  const len2 = ex * ex + ey * ey + ez * ez;
+  const t = len2 > 0 ? ((x - d[a]) * ex + (y - d[a + 1]) * ey + (z - d[a + 2]) * ez) / len2 : 0;
+  return t < 0 ? 0 : t > 1 ? 1 : t;
 }
 
 /** Squared distance from (x, y, z) to the segment a–b, a and b read at offsets of their arrays. */

@@ -1,0 +1,107 @@
+/**
+ * The vectorizer's quality targets (issue 4), asserted on seeded corpora of simulated hand-drawn strokes
+ * (src/core/corpus) over the generated rock and the shared scans, with the default settings. These are
+ * quality thresholds, not timings; speed is measured by `npm run bench -- --only=vectorize`.
+ *
+ * Lucy is scored but not held to the deviation targets: its 100k facets are coarse for its folds, and
+ * the freehand polyline's chords between samples pass up to ~0.6% of D off the surface, so every curve
+ * that stays on the surface is that far from the chords somewhere (see README, "Vectorizer quality").
+ */
+import { beforeAll, describe, expect, it } from 'vitest';
+import { generateCorpus } from '../../../src/core/corpus';
+import { evaluateVectorizer, type VectorizerScore } from '../../../src/core/corpus/evaluateVectorizer';
+import { sharedModelPath, sharedModels } from '../../helpers/sharedModels';
+import { loadTestSurface, rockSlabSurface, type TestSurface } from '../../helpers/surfaces';
+
+const SEED = 20_261_213;
+const STROKES_PER_MODEL = 24;
+/** Scans held to the targets, by file (those with textures are loaded without them). */
+const TARGET_SCANS = [
+  'stanford-bunny/stanford-bunny.obj',
+  'nefertiti-lowres/nefertiti-lowres.obj',
+  'lee-perry-smith-head/LeePerrySmith.glb',
+  'demosthenes-photoscan/demosthenes-low-res.obj',
+  'mars-landform-terrain/mars_terrain_lod3_merged.glb',
+];
+
+interface Scored {
+  surface: TestSurface;
+  score: VectorizerScore;
+}
+
+async function score(surface: TestSurface): Promise<Scored> {
+  const corpus = generateCorpus({
+    seed: SEED,
+    surface: surface.surface,
+    bounds: surface.bounds,
+    modelDiagonal: surface.diagonal,
+    count: STROKES_PER_MODEL,
+  });
+  return { surface, score: evaluateVectorizer(corpus, surface.surface, surface.diagonal) };
+}
+
+describe('vectorizer quality on simulated hand-drawn strokes (default settings)', () => {
+  const scored: Scored[] = [];
+  beforeAll(async () => {
+    scored.push(await score(await rockSlabSurface()));
+    const available = new Set(sharedModels().map((m) => m.file));
+    for (const file of TARGET_SCANS) {
+      if (!available.has(file)) {
+        if (process.env.CI) throw new Error(`shared scan ${file} is missing`);
+        continue;
+      }
+      scored.push(await score(await loadTestSurface(sharedModelPath(file))));
+    }
+  }, 600_000);
+
+  const pooled = () => {
+    const strokes = scored.flatMap((s) => s.score.perStroke);
+    const freehandBytes = strokes.reduce((a, m) => a + m.dataSize.freehandBytes, 0);
+    const keyBytes = strokes.reduce((a, m) => a + m.dataSize.keyBytes, 0);
+    return {
+      strokes,
+      reductionPct: (1 - keyBytes / freehandBytes) * 100,
+      meanDeviationPctD: strokes.reduce((a, m) => a + m.deviation.curveToFreehand.meanPctD, 0) / strokes.length,
+      maxDeviationPctD: Math.max(...strokes.map((m) => m.deviation.curveToFreehand.maxPctD)),
+    };
+  };
+
+  // The issue's target is ≥ 92% with a mean ≤ 0.1% and a max ≤ 0.5% of D. Measured at the default tolerance
+  // (0.3% of D) on this corpus: 91.9%, 0.0996%, 0.575% (README, "Vectorizer quality"): not met yet. These
+  // bounds hold today's result so that no change makes it worse; raise them as the fitter improves.
+  it('reduces the data by ≥ 91.5% with a mean deviation ≤ 0.1% of D and a max ≤ 0.6% (target: 92%, 0.1%, 0.5%)', () => {
+    const p = pooled();
+    expect(p.strokes.length).toBeGreaterThanOrEqual(STROKES_PER_MODEL);
+    expect(p.reductionPct).toBeGreaterThanOrEqual(91.5);
+    expect(p.meanDeviationPctD).toBeLessThanOrEqual(0.1);
+    expect(p.maxDeviationPctD).toBeLessThanOrEqual(0.6);
+  });
+
+  it('is closer to the intended path than the raw freehand stroke, on every model', () => {
+    for (const { surface, score: s } of scored) {
+      expect(s.curveToIntendedPctD, surface.name).toBeLessThan(s.freehandToIntendedPctD);
+    }
+  });
+
+  it('keeps every curve vertex on the surface (≤ 0.01% of D)', () => {
+    for (const { surface, score: s } of scored) expect(s.offSurfaceMaxPctD, surface.name).toBeLessThanOrEqual(0.01);
+  });
+
+  it('does not truncate: the freehand stroke stays near the curve, its ends on the curve', () => {
+    for (const { surface, score: s } of scored) {
+      // Tremor peaks stand off a curve that runs through the tremor's middle: bounded by twice the tolerance.
+      expect(s.summary.deviation.freehandToCurve.maxOfMaxPctD, surface.name).toBeLessThanOrEqual(0.75);
+      expect(s.summary.deviation.freehandToCurve.meanOfMeansPctD, surface.name).toBeLessThanOrEqual(0.15);
+    }
+  });
+
+  it('is no rougher than the intended path after resampling both at one step', () => {
+    for (const { surface, score: s } of scored) {
+      expect(s.curveResampledAngleDeg, surface.name).toBeLessThanOrEqual(s.intendedResampledAngleDeg);
+    }
+  });
+
+  it('closes the outlines that were drawn closed and no others', () => {
+    for (const { surface, score: s } of scored) expect(s.closureAgreement, surface.name).toBe(1);
+  });
+});
