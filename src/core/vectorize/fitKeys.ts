@@ -29,6 +29,14 @@ export interface FitOptions {
   tolerance: number;
   /** Rounds of fit + split. @default 16 */
   maxRounds?: number;
+  /**
+   * Parameter correction (Hoschek 1988): after each fit, give each stroke point the parameter of its nearest
+   * curve point instead of its arc-length fraction and fit again. Slightly lower deviation for twice the
+   * solves. @default true
+   */
+  correctParameters?: boolean;
+  /** Passes of the merge step at most. @default 3 */
+  mergePasses?: number;
 }
 
 /** Points per span at which the curve is checked against the stroke. */
@@ -40,10 +48,8 @@ const CHECK_STEPS = 8;
  * is the deviation the paper measures); open ends are pinned, so nothing is truncated.
  */
 const REVERSE_FACTOR = 2;
-/** Passes of the merge step at most. */
-const MERGE_PASSES = 3;
-/** Below this many keys the merge pass refits globally (windows would wrap onto themselves). */
-const LOCAL_MIN_KEYS = 10;
+/** Closed loops with fewer keys are refitted globally by the merge pass (windows would wrap onto themselves). */
+const LOCAL_MIN_KEYS = 9;
 /** Band width of the normal equations: a sample's four keys are at most 3 apart (offsets −3..3). */
 const BAND = 7;
 
@@ -64,10 +70,10 @@ export function fitKeys(stroke: JoinedStroke, initialKeys: Int32Array, options: 
   while (round < maxRounds) {
     round++;
     positions = fitter.solve(keyIdx, positions);
-    // Parameter correction (Hoschek 1988): give each stroke point the parameter of its nearest curve point,
-    // not its arc-length fraction, and fit again: the fit then measures the distance across the curve only.
-    fitter.correctParameters(keyIdx, positions);
-    positions = fitter.solve(keyIdx, positions, false);
+    if (options.correctParameters ?? true) {
+      fitter.correctParameters(keyIdx, positions);
+      positions = fitter.solve(keyIdx, positions, false);
+    }
     const splits = fitter.spansToSplit(keyIdx, positions);
     converged = splits.length === 0;
     if (converged || round === maxRounds) break;
@@ -95,7 +101,7 @@ export function fitKeys(stroke: JoinedStroke, initialKeys: Int32Array, options: 
   }
   // Splitting overshoots: some keys only helped a neighbour's span. Drop each key whose removal keeps the
   // refitted curve within tolerance (in stroke order, until a pass removes none; open ends stay).
-  for (let pass = 0; converged && pass < MERGE_PASSES; pass++) {
+  for (let pass = 0; converged && pass < (options.mergePasses ?? 3); pass++) {
     const before = keyIdx.length;
     const minKeys = closed ? 3 : 2;
     for (let k = closed ? 0 : 1; k < keyIdx.length - (closed ? 0 : 1) && keyIdx.length > minKeys; ) {
@@ -104,7 +110,7 @@ export function fitKeys(stroke: JoinedStroke, initialKeys: Int32Array, options: 
       fewerPositions.set(positions.subarray(0, k * 3));
       fewerPositions.set(positions.subarray((k + 1) * 3), k * 3);
       // Only the removed key's neighbours move: refit them alone and check the spans they shape.
-      const local = fewer.length > LOCAL_MIN_KEYS;
+      const local = !closed || fewer.length >= LOCAL_MIN_KEYS;
       const refitted = local
         ? fitter.solveWindow(fewer, fewerPositions, k - 2, k + 1)
         : fitter.solve(fewer, fewerPositions);
@@ -428,11 +434,7 @@ class Fitter {
     const x = this.dense[j * 3];
     const y = this.dense[j * 3 + 1];
     const z = this.dense[j * 3 + 2];
-    const segments = (from: number, to: number, best: number) => {
-      for (let i = from; i < to; i++)
-        best = Math.min(best, segmentDistance2(x, y, z, p, (i % n) * 3, p, ((i + 1) % n) * 3));
-      return best;
-    };
+    const segments = (from: number, to: number, best: number) => strokeSegments2(x, y, z, p, n, from, to, best);
     const reach = Math.max(2, Math.ceil((end - first) / CHECK_STEPS));
     const at = first + Math.round(((end - first) * j) / CHECK_STEPS);
     const lastSegment = this.stroke.closed ? end : Math.min(end, n - 1);
@@ -477,6 +479,24 @@ function solveDense(a: Float64Array, b: Float64Array, m: number): boolean {
     }
   }
   return true;
+}
+
+/** The smallest squared distance (below `best`) from (x, y, z) to stroke segments from..to−1 (indices wrap). */
+function strokeSegments2(
+  x: number,
+  y: number,
+  z: number,
+  p: Float64Array,
+  n: number,
+  from: number,
+  to: number,
+  best: number,
+): number {
+  for (let i = from; i < to; i++) {
+    const d = segmentDistance2(x, y, z, p, (i % n) * 3, p, ((i + 1) % n) * 3);
+    if (d < best) best = d;
+  }
+  return best;
 }
 
 /** The parameter t ∈ [0, 1] of the point of segment d[a..a+2]–d[a+3..a+5] nearest to (x, y, z). */
