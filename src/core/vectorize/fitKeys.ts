@@ -101,28 +101,43 @@ export function fitKeys(stroke: JoinedStroke, initialKeys: Int32Array, options: 
   }
   // Splitting overshoots: some keys only helped a neighbour's span. Drop each key whose removal keeps the
   // refitted curve within tolerance (in stroke order, until a pass removes none; open ends stay).
+  // Keys worth trying: every key in the first pass; later, only keys near one that was removed.
+  let worthTrying = keyIdx.map(() => true);
   for (let pass = 0; converged && pass < (options.mergePasses ?? 3); pass++) {
-    const before = keyIdx.length;
     const minKeys = closed ? 3 : 2;
+    const next = keyIdx.map(() => false);
+    let removed = 0;
     for (let k = closed ? 0 : 1; k < keyIdx.length - (closed ? 0 : 1) && keyIdx.length > minKeys; ) {
-      const fewer = keyIdx.filter((_, i) => i !== k);
-      const fewerPositions = new Float64Array(fewer.length * 3);
+      if (!worthTrying[k]) {
+        k++;
+        continue;
+      }
+      const strokeIndex = keyIdx[k];
+      keyIdx.splice(k, 1);
+      const fewerPositions = new Float64Array(keyIdx.length * 3);
       fewerPositions.set(positions.subarray(0, k * 3));
       fewerPositions.set(positions.subarray((k + 1) * 3), k * 3);
       // Only the removed key's neighbours move: refit them alone and check the spans they shape.
-      const local = !closed || fewer.length >= LOCAL_MIN_KEYS;
+      const local = !closed || keyIdx.length >= LOCAL_MIN_KEYS;
       const refitted = local
-        ? fitter.solveWindow(fewer, fewerPositions, k - 2, k + 1)
-        : fitter.solve(fewer, fewerPositions);
+        ? fitter.solveWindow(keyIdx, fewerPositions, k - 2, k + 1)
+        : fitter.solve(keyIdx, fewerPositions);
       const ok = local
-        ? fitter.spansToSplit(fewer, refitted, k - 4, k + 2).length === 0
-        : fitter.spansToSplit(fewer, refitted).length === 0;
+        ? fitter.spansToSplit(keyIdx, refitted, k - 4, k + 2).length === 0
+        : fitter.spansToSplit(keyIdx, refitted).length === 0;
       if (ok) {
-        keyIdx = fewer;
         positions = refitted;
-      } else k++;
+        worthTrying.splice(k, 1);
+        next.splice(k, 1);
+        for (let j = Math.max(0, k - 3); j < Math.min(keyIdx.length, k + 3); j++) next[j] = true;
+        removed++;
+      } else {
+        keyIdx.splice(k, 0, strokeIndex);
+        k++;
+      }
     }
-    if (keyIdx.length === before) break;
+    if (removed === 0) break;
+    worthTrying = next;
   }
   return { positions, strokeIndex: Int32Array.from(keyIdx), rounds: round };
 }
