@@ -5,6 +5,7 @@ import {
   CustomBlending,
   DoubleSide,
   DynamicDrawUsage,
+  Float32BufferAttribute,
   LinearFilter,
   type Material,
   Matrix3,
@@ -15,11 +16,10 @@ import {
   OneFactor,
   OneMinusSrcAlphaFactor,
   OrthographicCamera,
+  RawShaderMaterial,
   RGBAFormat,
-  Scene,
-  ShaderMaterial,
+  type ShaderMaterialParameters,
   type Texture,
-  type Triangle,
   UnsignedByteType,
   Vector3,
   Vector4,
@@ -27,7 +27,6 @@ import {
   type WebGLRenderer,
   WebGLRenderTarget,
 } from 'three';
-import { FullScreenQuad } from 'three/addons/postprocessing/Pass.js';
 import type { MeshBVH } from 'three-mesh-bvh';
 import compositeFrag from '../../../shaders/compositeLayer.frag.glsl?raw';
 import dilateFrag from '../../../shaders/dilate.frag.glsl?raw';
@@ -36,12 +35,16 @@ import islandMaskFrag from '../../../shaders/islandMask.frag.glsl?raw';
 import stampFrag from '../../../shaders/paintStamp.frag.glsl?raw';
 import uvSpaceVert from '../../../shaders/uvSpace.vert.glsl?raw';
 import { STAMP_FLOATS } from '../../core/paint/strokeStamps';
+import { NearbyTriangles } from './NearbyTriangles';
+import { RawDisplayPass } from './RawDisplayPass';
 
 /** Stamps per draw call: the shader's MAX_STAMPS. */
 export const STAMPS_PER_DRAW = 16;
 /** Floats per stamp: the layout of core/paint/strokeStamps.ts. */
 const STAMP_STRIDE = STAMP_FLOATS;
 const STAMP_RADIUS = 6;
+/** Layers the display pass composites itself; with more, they are blended into a scratch target first. */
+const MAX_DISPLAY_LAYERS = 8;
 
 /** Texels per paint layer for the whole model, split between meshes by surface area. */
 export const DEFAULT_TEXEL_BUDGET = 2048 * 2048;
@@ -53,7 +56,6 @@ export interface LayerSnapshot {
 
 interface MeshSurface {
   mesh: Mesh;
-  bvh: MeshBVH;
   size: number;
   /**
    * The stamp pass rasterizes only the triangles near the stamps: their indices are written into
@@ -62,10 +64,11 @@ interface MeshSurface {
    */
   nearby: BufferGeometry;
   nearbyIndex: BufferAttribute;
-  /** The mesh's UVs (read through the attribute: quantized glTF stores them normalized). */
-  uv: BufferAttribute;
+  triangles: NearbyTriangles;
   /** UV rectangle painted since the last flush (u0, v0, u1, v1); composite and dilation stay inside it. */
-  dirty: [number, number, number, number];
+  dirty: Float64Array;
+  /** Whether the surface is in the engine's list to recomposite. */
+  queued: boolean;
   /** Model → mesh-local, and the local re-centring offset the shaders subtract. */
   modelToLocal: Matrix4;
   localCenter: Vector3;
@@ -87,7 +90,11 @@ const _a = new Vector3();
 const _b = new Vector3();
 const _n = new Vector3();
 const _box = new Box3();
-const _localBox = new Box3();
+
+/** The GLSL ES 1.00 preamble the raw materials need (three adds none to them). */
+const RAW_VERTEX_HEADER =
+  'precision highp float;\nprecision highp int;\nattribute vec3 position;\nattribute vec3 normal;\nattribute vec2 uv;\n';
+const RAW_FRAGMENT_HEADER = 'precision highp float;\nprecision highp int;\n';
 
 /**
  * Texture painting in UV space on the GPU (after S. Shahrabi's technique): every paint layer has
@@ -95,6 +102,11 @@ const _localBox = new Box3();
  * each fragment's surface point against the stamp capsules in 3D. The visible layers are then
  * composited and dilated across UV seams into one display texture per mesh, which the mesh's
  * own material blends over its colour: the model's textures are never modified.
+ *
+ * The per-frame path (stamp + flush) allocates nothing, and a painted frame costs two draws per
+ * mesh: the stamps (renderer.render of one mesh with a raw shader: no lights, built-in uniforms,
+ * culling or matrix updates), then one display pass that composites and dilates together, drawn
+ * with WebGL directly (RawDisplayPass).
  *
  * Paint is derived state: the document's strokes are the truth, and {@link clearLayer} plus
  * replaying strokes rebuilds a layer exactly.
@@ -104,30 +116,29 @@ export class PaintEngine {
   /** The paint surface of each mesh of the model, by mesh index; null for meshes without UVs. */
   private readonly byMesh: (MeshSurface | null)[] = [];
   private readonly camera = new OrthographicCamera();
-  private readonly scene = new Scene();
-  private readonly stampMaterial: ShaderMaterial;
-  private readonly maskMaterial: ShaderMaterial;
-  private readonly compositeQuad: FullScreenQuad;
-  private readonly copyQuad: FullScreenQuad;
-  private readonly dilateQuad: FullScreenQuad;
-  private readonly proxy: Mesh;
+  private readonly stampMaterial: RawShaderMaterial;
+  private readonly maskMaterial: RawShaderMaterial;
+  private readonly blendMaterial: RawShaderMaterial;
+  private readonly copyMaterial: RawShaderMaterial;
+  /** The display pass, drawn without renderer.render (see RawDisplayPass). */
+  private readonly displayPass: RawDisplayPass;
+  /** The UV-space pass: a surface's nearby triangles (or whole mesh, for the mask) at their UVs. */
+  private readonly uvMesh: Mesh;
+  /** The full-screen passes (display, copy, blend). */
+  private readonly quad: Mesh;
   private readonly scratch = new Map<number, WebGLRenderTarget>();
   private readonly patchedMaterials: Material[] = [];
   private layerOrder: { id: string; visible: boolean }[] = [];
   /** Per stamp of the current {@link stamp} call: whether it reaches the mesh being drawn. */
   private touches = new Uint8Array(4096);
-  /** Surfaces whose display must be recomposited before the next frame. */
-  private readonly dirty = new Set<MeshSurface>();
-  /** The surface and count of the triangle collection in progress (shapecast callbacks read them). */
-  private collecting: MeshSurface | null = null;
-  private collected = 0;
-  private readonly collectCallbacks = {
-    intersectsBounds: (box: Box3) => box.intersectsBox(_localBox),
-    intersectsTriangle: (tri: Triangle, triIndex: number) => {
-      if (_localBox.intersectsTriangle(tri)) this.addNearbyTriangle(triIndex);
-      return false;
-    },
-  };
+  /** Surfaces whose display must be recomposited before the next frame (flagged by `queued`). */
+  private readonly dirty: MeshSurface[] = [];
+  /** The visible layer textures of the surface being displayed. */
+  private readonly visible: Texture[] = [];
+  /** Renderer state saved by {@link beginPasses}. */
+  private savedTarget: WebGLRenderTarget | null = null;
+  private savedAutoClear = true;
+  private savedXr = false;
   drawCalls = 0;
 
   constructor(
@@ -136,10 +147,15 @@ export class PaintEngine {
     modelRoot: Object3D,
     texelBudget = DEFAULT_TEXEL_BUDGET,
   ) {
-    this.scene.matrixWorldAutoUpdate = false;
-    this.stampMaterial = new ShaderMaterial({
-      vertexShader: uvSpaceVert,
-      fragmentShader: stampFrag,
+    const premultipliedOver = {
+      transparent: true,
+      blending: CustomBlending,
+      blendSrc: OneFactor,
+      blendDst: OneMinusSrcAlphaFactor,
+      blendSrcAlpha: OneFactor,
+      blendDstAlpha: OneMinusSrcAlphaFactor,
+    } as const;
+    this.stampMaterial = rawMaterial(uvSpaceVert, stampFrag, {
       uniforms: {
         localCenter: { value: new Vector3() },
         localToModel: { value: new Matrix3() },
@@ -151,67 +167,39 @@ export class PaintEngine {
         stampNormal: { value: Array.from({ length: STAMPS_PER_DRAW }, () => new Vector3()) },
       },
       side: DoubleSide,
-      depthTest: false,
-      depthWrite: false,
-      transparent: true,
-      blending: CustomBlending,
-      blendSrc: OneFactor,
-      blendDst: OneMinusSrcAlphaFactor,
-      blendSrcAlpha: OneFactor,
-      blendDstAlpha: OneMinusSrcAlphaFactor,
+      ...premultipliedOver,
     });
-    this.maskMaterial = new ShaderMaterial({
-      vertexShader: uvSpaceVert,
-      fragmentShader: islandMaskFrag,
+    this.maskMaterial = rawMaterial(uvSpaceVert, islandMaskFrag, {
       uniforms: {
         localCenter: { value: new Vector3() },
         localToModel: { value: new Matrix3() },
         normalToModel: { value: new Matrix3() },
       },
       side: DoubleSide,
-      depthTest: false,
-      depthWrite: false,
       blending: NoBlending,
     });
-    this.compositeQuad = new FullScreenQuad(
-      new ShaderMaterial({
-        vertexShader: fullscreenVert,
-        fragmentShader: compositeFrag,
-        uniforms: { layer: { value: null } },
-        depthTest: false,
-        depthWrite: false,
-        transparent: true,
-        blending: CustomBlending,
-        blendSrc: OneFactor,
-        blendDst: OneMinusSrcAlphaFactor,
-        blendSrcAlpha: OneFactor,
-        blendDstAlpha: OneMinusSrcAlphaFactor,
-      }),
+    this.blendMaterial = rawMaterial(fullscreenVert, compositeFrag, {
+      uniforms: { layer: { value: null } },
+      ...premultipliedOver,
+    });
+    this.copyMaterial = rawMaterial(fullscreenVert, compositeFrag, {
+      uniforms: { layer: { value: null } },
+      blending: NoBlending,
+    });
+    this.uvMesh = passMesh(new BufferGeometry(), this.stampMaterial);
+    // The full-screen triangle of three's FullScreenQuad.
+    const quad = new BufferGeometry();
+    quad.setAttribute('position', new Float32BufferAttribute([-1, 3, 0, -1, -1, 0, 3, -1, 0], 3));
+    quad.setAttribute('uv', new Float32BufferAttribute([0, 2, 0, 0, 2, 0], 2));
+    this.quad = passMesh(quad, this.copyMaterial);
+    this.camera.matrixAutoUpdate = false;
+    this.displayPass = new RawDisplayPass(
+      renderer,
+      RAW_VERTEX_HEADER + fullscreenVert,
+      (layers) => RAW_FRAGMENT_HEADER + compositeFunction(layers) + dilateFrag,
+      rawMaterial('', '', { side: DoubleSide, blending: NoBlending }),
     );
-    this.copyQuad = new FullScreenQuad(
-      new ShaderMaterial({
-        vertexShader: fullscreenVert,
-        fragmentShader: compositeFrag,
-        uniforms: { layer: { value: null } },
-        depthTest: false,
-        depthWrite: false,
-        blending: NoBlending,
-      }),
-    );
-    this.dilateQuad = new FullScreenQuad(
-      new ShaderMaterial({
-        vertexShader: fullscreenVert,
-        fragmentShader: dilateFrag,
-        uniforms: { composite: { value: null }, islandMask: { value: null }, texel: { value: [0, 0] } },
-        depthTest: false,
-        depthWrite: false,
-        blending: NoBlending,
-      }),
-    );
-    this.proxy = new Mesh(undefined, this.stampMaterial);
-    this.proxy.frustumCulled = false;
-    this.proxy.matrixAutoUpdate = false;
-    this.scene.add(this.proxy);
+    this.camera.matrixWorldAutoUpdate = false;
 
     const areas = meshes.map((m) => (m.geometry.getAttribute('uv') ? surfaceArea(m) : 0));
     const totalArea = areas.reduce((s, a) => s + a, 0) || 1;
@@ -232,22 +220,24 @@ export class PaintEngine {
         Math.hypot(e[4], e[5], e[6]),
         Math.hypot(e[8], e[9], e[10]),
       );
-      const nearbyIndex = new BufferAttribute(new Uint32Array(3 * 4096), 1);
-      nearbyIndex.setUsage(DynamicDrawUsage);
+      const uv = mesh.geometry.getAttribute('uv') as BufferAttribute;
+      const triangles = new NearbyTriangles(mesh.geometry.boundsTree as MeshBVH, mesh.geometry.index!.array, uv);
+      const nearbyIndex = indexAttribute(triangles.index);
       const nearby = new BufferGeometry();
       for (const name of ['position', 'normal', 'uv']) {
         const attribute = mesh.geometry.getAttribute(name);
         if (attribute) nearby.setAttribute(name, attribute);
       }
       nearby.setIndex(nearbyIndex);
+      nearby.setDrawRange(0, 0);
       const surface: MeshSurface = {
         mesh,
-        bvh: mesh.geometry.boundsTree as MeshBVH,
         size,
         nearby,
         nearbyIndex,
-        uv: mesh.geometry.getAttribute('uv') as BufferAttribute,
-        dirty: [1, 1, 0, 0],
+        triangles,
+        dirty: new Float64Array([1, 1, 0, 0]),
+        queued: false,
         modelToLocal,
         localCenter,
         modelCenter: localCenter.clone().applyMatrix4(localToModel),
@@ -264,7 +254,6 @@ export class PaintEngine {
       this.renderIslandMask(surface);
       this.clearTarget(surface.display);
       this.patchMaterial(mesh, surface.display.texture);
-      surface.nearby.setDrawRange(0, 0);
     });
   }
 
@@ -301,7 +290,13 @@ export class PaintEngine {
     s.dirty[1] = 0;
     s.dirty[2] = 1;
     s.dirty[3] = 1;
-    this.dirty.add(s);
+    this.queue(s);
+  }
+
+  private queue(s: MeshSurface): void {
+    if (s.queued) return;
+    s.queued = true;
+    this.dirty.push(s);
   }
 
   /**
@@ -311,6 +306,7 @@ export class PaintEngine {
   stamp(layerId: string, stamps: Float32Array | Float64Array, count: number): void {
     if (this.touches.length < count) this.touches = new Uint8Array(count * 2);
     const touches = this.touches;
+    let begun = false;
     for (const s of this.surfaces) {
       // Which stamps reach this mesh: tested once, then reused by the triangle search and the draw.
       let first = -1;
@@ -320,9 +316,13 @@ export class PaintEngine {
       }
       if (first < 0) continue;
       if (!this.collectNearby(s, stamps, first, count)) continue;
+      if (!begun) {
+        this.beginPasses();
+        begun = true;
+      }
       const target = this.layerTarget(s, layerId);
-      this.proxy.geometry = s.nearby;
-      this.proxy.material = this.stampMaterial;
+      this.uvMesh.geometry = s.nearby;
+      this.uvMesh.material = this.stampMaterial;
       const u = this.stampMaterial.uniforms;
       (u.localCenter.value as Vector3).copy(s.localCenter);
       (u.localToModel.value as Matrix3).copy(s.localToModel3);
@@ -332,69 +332,66 @@ export class PaintEngine {
         if (!touches[i]) continue;
         this.writeStampUniform(s, stamps, i, n++);
         if (n === STAMPS_PER_DRAW) {
-          this.drawStamps(target, n);
+          u.stampCount.value = n;
+          this.pass(this.uvMesh, target);
           n = 0;
         }
       }
-      if (n > 0) this.drawStamps(target, n);
-      this.dirty.add(s);
+      if (n > 0) {
+        u.stampCount.value = n;
+        this.pass(this.uvMesh, target);
+      }
+      this.queue(s);
     }
+    if (begun) this.endPasses();
   }
 
   /**
-   * Writes the triangles within reach of stamps [first, count) into the surface's nearby index,
-   * and grows its dirty UV rectangle by theirs. False when no triangle is near.
+   * Points the surface's nearby index at the triangles within reach of stamps [first, count) —
+   * reusing the previous set when it still covers them — and grows its dirty UV rectangle by
+   * theirs. False when no triangle is near.
    */
   private collectNearby(s: MeshSurface, stamps: ArrayLike<number>, first: number, count: number): boolean {
-    _localBox.makeEmpty();
+    let x0 = Infinity;
+    let y0 = Infinity;
+    let z0 = Infinity;
+    let x1 = -Infinity;
+    let y1 = -Infinity;
+    let z1 = -Infinity;
     for (let i = first; i < count; i++) {
       if (!this.touches[i]) continue;
       const o = i * STAMP_STRIDE;
       const r = stamps[o + STAMP_RADIUS] * s.localScale;
       _a.set(stamps[o], stamps[o + 1], stamps[o + 2]).applyMatrix4(s.modelToLocal);
       _b.set(stamps[o + 3], stamps[o + 4], stamps[o + 5]).applyMatrix4(s.modelToLocal);
-      _box.min.set(Math.min(_a.x, _b.x) - r, Math.min(_a.y, _b.y) - r, Math.min(_a.z, _b.z) - r);
-      _box.max.set(Math.max(_a.x, _b.x) + r, Math.max(_a.y, _b.y) + r, Math.max(_a.z, _b.z) + r);
-      _localBox.union(_box);
+      x0 = Math.min(x0, _a.x - r, _b.x - r);
+      y0 = Math.min(y0, _a.y - r, _b.y - r);
+      z0 = Math.min(z0, _a.z - r, _b.z - r);
+      x1 = Math.max(x1, _a.x + r, _b.x + r);
+      y1 = Math.max(y1, _a.y + r, _b.y + r);
+      z1 = Math.max(z1, _a.z + r, _b.z + r);
     }
-    this.collecting = s;
-    this.collected = 0;
-    s.bvh.shapecast(this.collectCallbacks);
-    this.collecting = null;
-    if (this.collected === 0) return false;
-    const index = s.nearbyIndex;
-    index.clearUpdateRanges();
-    index.addUpdateRange(0, this.collected * 3);
-    index.needsUpdate = true;
-    s.nearby.setDrawRange(0, this.collected * 3);
+    const triangles = s.triangles;
+    if (triangles.query(x0, y0, z0, x1, y1, z1)) {
+      if (triangles.index !== s.nearbyIndex.array) {
+        // The search outgrew the index: a bigger buffer (rare; it keeps its size from then on).
+        s.nearbyIndex = indexAttribute(triangles.index);
+        s.nearby.setIndex(s.nearbyIndex);
+      }
+      const index = s.nearbyIndex;
+      index.clearUpdateRanges();
+      index.addUpdateRange(0, triangles.count * 3);
+      index.needsUpdate = true;
+      s.nearby.setDrawRange(0, triangles.count * 3);
+    }
+    if (triangles.count === 0) return false;
+    const r = triangles.uvRect;
+    const d = s.dirty;
+    if (r[0] < d[0]) d[0] = r[0];
+    if (r[1] < d[1]) d[1] = r[1];
+    if (r[2] > d[2]) d[2] = r[2];
+    if (r[3] > d[3]) d[3] = r[3];
     return true;
-  }
-
-  private addNearbyTriangle(triIndex: number): void {
-    const s = this.collecting!;
-    let attribute = s.nearbyIndex;
-    if ((this.collected + 1) * 3 > attribute.array.length) {
-      const grown = new Uint32Array(attribute.array.length * 2);
-      grown.set(attribute.array as Uint32Array);
-      attribute = new BufferAttribute(grown, 1);
-      attribute.setUsage(DynamicDrawUsage);
-      s.nearbyIndex = attribute;
-      s.nearby.setIndex(attribute);
-    }
-    const source = s.mesh.geometry.index!.array;
-    const target = attribute.array as Uint32Array;
-    const o = this.collected * 3;
-    for (let k = 0; k < 3; k++) {
-      const vertex = source[3 * triIndex + k];
-      target[o + k] = vertex;
-      const u = s.uv.getX(vertex);
-      const v = s.uv.getY(vertex);
-      if (u < s.dirty[0]) s.dirty[0] = u;
-      if (v < s.dirty[1]) s.dirty[1] = v;
-      if (u > s.dirty[2]) s.dirty[2] = u;
-      if (v > s.dirty[3]) s.dirty[3] = v;
-    }
-    this.collected++;
   }
 
   /**
@@ -437,13 +434,11 @@ export class PaintEngine {
   }
 
   private copyTexture(from: WebGLRenderTarget, to: WebGLRenderTarget): void {
-    const renderer = this.renderer;
-    const previous = renderer.getRenderTarget();
-    (this.copyQuad.material as ShaderMaterial).uniforms.layer.value = from.texture;
-    renderer.setRenderTarget(to);
-    this.copyQuad.render(renderer);
-    renderer.setRenderTarget(previous);
-    this.drawCalls++;
+    this.beginPasses();
+    this.copyMaterial.uniforms.layer.value = from.texture;
+    this.quad.material = this.copyMaterial;
+    this.pass(this.quad, to);
+    this.endPasses();
   }
 
   /** Empties a layer on every mesh. */
@@ -457,49 +452,55 @@ export class PaintEngine {
 
   /** Recomposites the meshes painted since the last call. Call once per frame, before rendering. */
   flush(): void {
-    if (this.dirty.size === 0) return;
-    const renderer = this.renderer;
-    const previous = renderer.getRenderTarget();
-    const autoClear = renderer.autoClear;
-    renderer.autoClear = false;
-    for (const s of this.dirty) {
-      const temp = this.scratchTarget(s.size);
-      // Only the painted UV rectangle, plus the dilation reach, is recomposited.
-      const x0 = Math.max(0, Math.floor(s.dirty[0] * s.size) - 4);
-      const y0 = Math.max(0, Math.floor(s.dirty[1] * s.size) - 4);
-      const x1 = Math.min(s.size, Math.ceil(s.dirty[2] * s.size) + 4);
-      const y1 = Math.min(s.size, Math.ceil(s.dirty[3] * s.size) + 4);
-      s.dirty[0] = s.dirty[1] = 1;
-      s.dirty[2] = s.dirty[3] = 0;
-      if (x1 <= x0 || y1 <= y0) continue;
-      for (const t of [temp, s.display]) {
-        t.scissor.set(x0, y0, x1 - x0, y1 - y0);
-        t.scissorTest = true;
-      }
-      renderer.setRenderTarget(temp);
-      renderer.setClearColor(0x000000, 0);
-      renderer.clear(true, false, false);
-      const cm = this.compositeQuad.material as ShaderMaterial;
-      for (const l of this.layerOrder) {
-        const t = s.layers.get(l.id);
-        if (!l.visible || !t) continue;
-        cm.uniforms.layer.value = t.texture;
-        this.compositeQuad.render(renderer);
-        this.drawCalls++;
-      }
-      const dm = this.dilateQuad.material as ShaderMaterial;
-      dm.uniforms.composite.value = temp.texture;
-      dm.uniforms.islandMask.value = s.mask.texture;
-      dm.uniforms.texel.value = [1 / s.size, 1 / s.size];
-      renderer.setRenderTarget(s.display);
-      this.dilateQuad.render(renderer);
-      this.drawCalls++;
-      temp.scissorTest = false;
-      s.display.scissorTest = false;
+    if (this.dirty.length === 0) return;
+    this.beginPasses();
+    for (let k = 0; k < this.dirty.length; k++) this.display(this.dirty[k]);
+    this.dirty.length = 0;
+    this.endPasses();
+  }
+
+  /** Composites and dilates the painted UV rectangle (plus the dilation reach) of one mesh. */
+  private display(s: MeshSurface): void {
+    s.queued = false;
+    const d = s.dirty;
+    const x0 = Math.max(0, Math.floor(d[0] * s.size) - 4);
+    const y0 = Math.max(0, Math.floor(d[1] * s.size) - 4);
+    const x1 = Math.min(s.size, Math.ceil(d[2] * s.size) + 4);
+    const y1 = Math.min(s.size, Math.ceil(d[3] * s.size) + 4);
+    d[0] = d[1] = 1;
+    d[2] = d[3] = 0;
+    if (x1 <= x0 || y1 <= y0) return;
+    const visible = this.visible;
+    visible.length = 0;
+    for (let i = 0; i < this.layerOrder.length; i++) {
+      const l = this.layerOrder[i];
+      const t = l.visible ? s.layers.get(l.id) : undefined;
+      if (t) visible.push(t.texture);
     }
-    this.dirty.clear();
-    renderer.setRenderTarget(previous);
-    renderer.autoClear = autoClear;
+    if (visible.length > MAX_DISPLAY_LAYERS) {
+      // More layers than texture units to spare: blend them into a scratch target first.
+      const temp = this.scratchTarget(s.size);
+      temp.scissor.set(x0, y0, x1 - x0, y1 - y0);
+      temp.scissorTest = true;
+      this.renderer.setRenderTarget(temp);
+      this.renderer.setClearColor(0x000000, 0);
+      this.renderer.clear(true, false, false);
+      this.quad.material = this.blendMaterial;
+      for (const texture of visible) {
+        this.blendMaterial.uniforms.layer.value = texture;
+        this.pass(this.quad, temp);
+      }
+      temp.scissorTest = false;
+      visible.length = 1;
+      visible[0] = temp.texture;
+    }
+    s.display.scissor.set(x0, y0, x1 - x0, y1 - y0);
+    s.display.scissorTest = true;
+    // Binds the target's framebuffer, viewport and scissor through three's state.
+    this.renderer.setRenderTarget(s.display);
+    this.displayPass.draw(visible, s.mask.texture, 1 / s.size);
+    this.drawCalls++;
+    s.display.scissorTest = false;
   }
 
   /** Reads one texel of a layer (or of the composited display with layerId null) at a UV. RGBA 0..255. */
@@ -545,9 +546,10 @@ export class PaintEngine {
     }
     this.stampMaterial.dispose();
     this.maskMaterial.dispose();
-    this.compositeQuad.dispose();
-    this.copyQuad.dispose();
-    this.dilateQuad.dispose();
+    this.blendMaterial.dispose();
+    this.copyMaterial.dispose();
+    this.displayPass.dispose();
+    this.quad.geometry.dispose();
   }
 
   private stampTouches(s: MeshSurface, stamps: ArrayLike<number>, i: number): boolean {
@@ -584,18 +586,32 @@ export class PaintEngine {
     (u.stampNormal.value as Vector3[])[slot].set(stamps[o + 11], stamps[o + 12], stamps[o + 13]);
   }
 
-  private drawStamps(target: WebGLRenderTarget, count: number): void {
-    this.stampMaterial.uniforms.stampCount.value = count;
-    this.stampMaterial.uniformsNeedUpdate = true;
+  /**
+   * Saves what the passes change on the renderer. WebXR is switched off meanwhile, as three's
+   * Reflector does: while presenting, render() would otherwise draw the pass once per eye.
+   */
+  private beginPasses(): void {
     const renderer = this.renderer;
-    const previous = renderer.getRenderTarget();
-    const autoClear = renderer.autoClear;
+    this.savedTarget = renderer.getRenderTarget();
+    this.savedAutoClear = renderer.autoClear;
+    this.savedXr = renderer.xr.enabled;
     renderer.autoClear = false;
-    renderer.setRenderTarget(target);
-    renderer.render(this.scene, this.camera);
+    renderer.xr.enabled = false;
+  }
+
+  private endPasses(): void {
+    const renderer = this.renderer;
+    renderer.xr.enabled = this.savedXr;
+    renderer.setRenderTarget(this.savedTarget);
+    renderer.autoClear = this.savedAutoClear;
+    this.savedTarget = null;
+  }
+
+  /** One draw: a single pass mesh rendered as the whole "scene", between begin/endPasses. */
+  private pass(mesh: Mesh, target: WebGLRenderTarget): void {
+    this.renderer.setRenderTarget(target);
+    this.renderer.render(mesh, this.camera);
     this.drawCalls++;
-    renderer.setRenderTarget(previous);
-    renderer.autoClear = autoClear;
   }
 
   private layerTarget(s: MeshSurface, layerId: string): WebGLRenderTarget {
@@ -628,19 +644,15 @@ export class PaintEngine {
 
   private renderIslandMask(s: MeshSurface): void {
     this.clearTarget(s.mask);
-    this.proxy.geometry = s.mesh.geometry;
-    this.proxy.material = this.maskMaterial;
+    this.uvMesh.geometry = s.mesh.geometry;
+    this.uvMesh.material = this.maskMaterial;
     (this.maskMaterial.uniforms.localCenter.value as Vector3).copy(s.localCenter);
     (this.maskMaterial.uniforms.localToModel.value as Matrix3).copy(s.localToModel3);
-    const renderer = this.renderer;
-    const previous = renderer.getRenderTarget();
-    const autoClear = renderer.autoClear;
-    renderer.autoClear = false;
-    renderer.setRenderTarget(s.mask);
-    renderer.render(this.scene, this.camera);
-    renderer.setRenderTarget(previous);
-    renderer.autoClear = autoClear;
-    this.proxy.material = this.stampMaterial;
+    this.beginPasses();
+    this.pass(this.uvMesh, s.mask);
+    this.endPasses();
+    this.drawCalls--; // set-up, not painting
+    this.uvMesh.material = this.stampMaterial;
   }
 
   /** Blends the mesh's display texture over its material's colour, through the mesh's own UVs. */
@@ -667,6 +679,43 @@ export class PaintEngine {
       this.patchedMaterials.push(m);
     }
   }
+}
+
+/** GLSL of composite(q): the layers layer0… blended bottom first, premultiplied "over". */
+function compositeFunction(layers: number): string {
+  let source = '';
+  let body = '';
+  for (let i = 0; i < layers; i++) {
+    source += `uniform sampler2D layer${i};\n`;
+    body += `  l = texture2D(layer${i}, q);\n  c = l + c * (1.0 - l.a);\n`;
+  }
+  return `${source}vec4 composite(vec2 q) {\n  vec4 c = vec4(0.0);\n  vec4 l;\n${body}  return c;\n}\n`;
+}
+
+/** A raw shader pass material: GLSL ES 1.00 with our own preamble, no depth. */
+function rawMaterial(vertex: string, fragment: string, parameters: ShaderMaterialParameters): RawShaderMaterial {
+  return new RawShaderMaterial({
+    vertexShader: RAW_VERTEX_HEADER + vertex,
+    fragmentShader: RAW_FRAGMENT_HEADER + fragment,
+    depthTest: false,
+    depthWrite: false,
+    ...parameters,
+  });
+}
+
+/** A mesh rendered alone as a pass: no culling, no matrix updates (the shaders ignore matrices). */
+function passMesh(geometry: BufferGeometry, material: Material): Mesh {
+  const mesh = new Mesh(geometry, material);
+  mesh.frustumCulled = false;
+  mesh.matrixAutoUpdate = false;
+  mesh.matrixWorldAutoUpdate = false;
+  return mesh;
+}
+
+function indexAttribute(array: Uint32Array): BufferAttribute {
+  const attribute = new BufferAttribute(array, 1);
+  attribute.setUsage(DynamicDrawUsage);
+  return attribute;
 }
 
 function createTarget(size: number): WebGLRenderTarget {
