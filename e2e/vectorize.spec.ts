@@ -11,7 +11,7 @@ const diagonalOf = (s: QAState) => Math.hypot(...s.model!.bboxSize);
 const distance = (a: Vec3, b: Vec3) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
 /** The default tolerance of the vectorizer, as a fraction of the model diagonal (options.ts). */
-const TOLERANCE = 0.003;
+const TOLERANCE = 0.0028;
 
 /** Draws a gentle S across the rock's front face (z = 0.24) and returns its stroke id. */
 async function drawS(page: Page): Promise<string> {

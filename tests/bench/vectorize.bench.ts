@@ -10,6 +10,7 @@ import { MeshBVH } from 'three-mesh-bvh';
 import { generateCorpus, type SimulatedStroke } from '../../src/core/corpus';
 import { evaluateVectorizer } from '../../src/core/corpus/evaluateVectorizer';
 import { boundsDiagonal, inspectTriangleMesh } from '../../src/core/model/inspectMesh';
+import { DEFAULT_SETTINGS } from '../../src/core/vectorize/options';
 import { vectorizeStroke } from '../../src/core/vectorize/vectorizeStroke';
 import { BvhSurfaceQuery } from '../../src/scene/surface/BvhSurfaceQuery';
 import { type BenchEntry, type BenchOptions, collectGarbage, median, once } from './bench';
@@ -36,7 +37,7 @@ export function entries(options: BenchOptions): BenchEntry[] {
     const base = { seed: CORPUS_SEED, surface, bounds, modelDiagonal: diagonal };
     const corpus = generateCorpus({ ...base, count: options.quick ? 20 : 60 });
     // Slow outlines: ~10,000 samples at 60 Hz.
-    const long = generateCorpus({ ...base, count: 12, closedFraction: 1, speedScale: 0.08, idPrefix: 'long-' });
+    const long = generateCorpus({ ...base, count: 12, closedFraction: 1, speedScale: 0.022, idPrefix: 'long-' });
     const tenK = long.reduce((best, s) => (Math.abs(points(s) - 10_000) < Math.abs(points(best) - 10_000) ? s : best));
     const typical = corpus.filter((s) => points(s) >= 250 && points(s) <= 350);
     options.log(
@@ -137,7 +138,7 @@ export function entries(options: BenchOptions): BenchEntry[] {
           );
         }
         this.meta.tradeOff = rows;
-        const atDefault = rows.find((r) => Math.abs(r.tolerancePctD - 0.4) < 1e-9);
+        const atDefault = rows.find((r) => Math.abs(r.tolerancePctD - DEFAULT_SETTINGS.tolerance * 100) < 1e-9);
         return [atDefault?.reductionPct ?? Number.NaN];
       },
     },

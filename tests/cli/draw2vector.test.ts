@@ -104,7 +104,7 @@ describe('draw2vector: command line', () => {
     const v = cli('vectorize', '--help');
     expect(v.status).toBe(0);
     expect(v.stdout).toMatch(
-      /--tolerance <f> +largest distance of the curve from the stroke, a fraction of D \(default 0\.003\)/,
+      /--tolerance <f> +largest distance of the curve from the stroke, a fraction of D \(default 0\.0028\)/,
     );
     expect(cli('metrics', '-h').stdout).toMatch(/^Usage: draw2vector metrics --freehand <csv> --vector <csv>/);
   });

@@ -19,7 +19,9 @@ function knotStep(points: Float64Array, stride: number, a: number, b: number, al
   const dy = points[b * stride + 1] - points[a * stride + 1];
   const dz = points[b * stride + 2] - points[a * stride + 2];
   const d2 = dx * dx + dy * dy + dz * dz;
-  const step = alpha === 0 ? 1 : d2 ** (alpha / 2);
+  // |d|^α without pow for the three named kinds (pow is slow in the fitter's inner loops).
+  const step =
+    alpha === 0 ? 1 : alpha === 0.5 ? Math.sqrt(Math.sqrt(d2)) : alpha === 1 ? Math.sqrt(d2) : d2 ** (alpha / 2);
   return step > 1e-12 ? step : 1e-12;
 }
 

@@ -159,6 +159,7 @@ class Fitter {
   private readonly span: Int32Array;
   private readonly param: Float64Array;
   private steps = new Float64Array(0);
+  private localOf = new Int32Array(0);
   private readonly keys4 = new Int32Array(4);
   private readonly w4 = new Float64Array(4);
   private readonly dense = new Float64Array((CHECK_STEPS + 1) * 3);
@@ -225,10 +226,11 @@ class Fitter {
       hi = Math.min(count - 1, hi);
     }
     const m = hi - lo + 1;
-    const local = (k: number) => {
-      const d = closed ? (((k - lo) % count) + count) % count : k - lo;
-      return d < m ? d : -1;
-    };
+    // Key index → its unknown's index in the window, or −1 for a held key.
+    if (this.localOf.length < count) this.localOf = new Int32Array(count * 2);
+    const localOf = this.localOf;
+    localOf.fill(-1, 0, count);
+    for (let a = 0; a < m; a++) localOf[(((lo + a) % count) + count) % count] = a;
     // Spans whose four keys include an unknown one: s − 1 ≤ key ≤ s + 2.
     this.assign(keyIdx, current, lo - 2, hi + 1);
     const matrix = new Float64Array(m * m);
@@ -240,20 +242,23 @@ class Fitter {
       let ty = points[j * 3 + 1];
       let tz = points[j * 3 + 2];
       for (let a = 0; a < 4; a++) {
-        if (w4[a] === 0 || local(keys4[a]) >= 0) continue;
-        tx -= w4[a] * current[keys4[a] * 3];
-        ty -= w4[a] * current[keys4[a] * 3 + 1];
-        tz -= w4[a] * current[keys4[a] * 3 + 2];
+        const w = w4[a];
+        const k = keys4[a];
+        if (w === 0 || localOf[k] >= 0) continue;
+        tx -= w * current[k * 3];
+        ty -= w * current[k * 3 + 1];
+        tz -= w * current[k * 3 + 2];
       }
       for (let a = 0; a < 4; a++) {
-        const la = local(keys4[a]);
-        if (w4[a] === 0 || la < 0) continue;
-        rhs[la * 3] += w4[a] * tx;
-        rhs[la * 3 + 1] += w4[a] * ty;
-        rhs[la * 3 + 2] += w4[a] * tz;
+        const la = localOf[keys4[a]];
+        const wa = w4[a];
+        if (wa === 0 || la < 0) continue;
+        rhs[la * 3] += wa * tx;
+        rhs[la * 3 + 1] += wa * ty;
+        rhs[la * 3 + 2] += wa * tz;
         for (let b = 0; b < 4; b++) {
-          const lb = local(keys4[b]);
-          if (w4[b] !== 0 && lb >= 0) matrix[la * m + lb] += w4[a] * w4[b];
+          const lb = localOf[keys4[b]];
+          if (w4[b] !== 0 && lb >= 0) matrix[la * m + lb] += wa * w4[b];
         }
       }
     };

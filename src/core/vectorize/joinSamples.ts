@@ -18,17 +18,20 @@ export interface JoinedStroke {
 /**
  * @param points xyz stride 3, model units.
  * @param minSpacing points closer than this to the previous kept point are dropped (model units).
- * @param binLength consecutive samples within this distance of the first of them are joined into their
- *   average (model units; 0 keeps every sample). A slow hand records many samples per millimetre: joining
+ * @param binLength consecutive samples whose guide points lie within this distance of the first one's are
+ *   joined into their average (model units; 0 keeps every sample). A slow hand records many samples per millimetre: joining
  *   them keeps the work proportional to the stroke's length, not its duration, and averages out sensor
  *   noise. The first and the last sample are always kept as they are: where the pen went down and up.
  * @param closeDistance ends closer than this close the stroke, if it is at least 4× as long (model units).
+ * @param guide per sample, where binning measures it (xyz, like `points`): a low-passed copy of the stroke,
+ *   so bins follow the hand's path, not its tremor; the samples themselves by default.
  */
 export function joinSamples(
   points: Float64Array,
   minSpacing: number,
   closeDistance: number,
   binLength = 0,
+  guide: Float64Array | null = null,
 ): JoinedStroke {
   const n = points.length / 3;
   const kept = new Float64Array(points.length);
@@ -73,9 +76,11 @@ export function joinSamples(
       continue;
     }
     if (binSize > 0) {
-      const dx = x - points[binFirst * 3];
-      const dy = y - points[binFirst * 3 + 1];
-      const dz = z - points[binFirst * 3 + 2];
+      // Measured on the guide (the tremor-free path) when given: tremor and noise then do not end bins early.
+      const g = guide ?? points;
+      const dx = g[i * 3] - g[binFirst * 3];
+      const dy = g[i * 3 + 1] - g[binFirst * 3 + 1];
+      const dz = g[i * 3 + 2] - g[binFirst * 3 + 2];
       if (dx * dx + dy * dy + dz * dz >= bin2) flush();
     }
     if (binSize === 0) {
@@ -121,4 +126,11 @@ function arcLengths(p: Float64Array, count: number, closed: boolean): Float64Arr
   for (let i = 1; i < count; i++) arc[i] = arc[i - 1] + distance(p, i - 1, i);
   if (closed) arc[count] = arc[count - 1] + distance(p, count - 1, 0);
   return arc;
+}
+
+/** Arc length at every point of an open polyline (xyz stride 3), and the total. */
+export function polylineArc(points: Float64Array): { arc: Float64Array; length: number } {
+  const n = points.length / 3;
+  const arc = arcLengths(points, n, false);
+  return { arc, length: n > 0 ? arc[n - 1] : 0 };
 }

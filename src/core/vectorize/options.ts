@@ -11,7 +11,7 @@ export type CatmullRomKind = 'centripetal' | 'uniform' | 'chordal';
 export const CATMULL_ROM_KINDS: readonly CatmullRomKind[] = ['centripetal', 'uniform', 'chordal'];
 
 export interface VectorizeSettings {
-  /** Largest allowed distance of the curve from the freehand stroke, as a fraction of D. @default 0.003 */
+  /** Largest allowed distance of the curve from the freehand stroke, as a fraction of D. @default 0.0028 */
   tolerance: number;
   /** Path walking: consecutive segments whose directions differ by less than this merge. @default 12 */
   pathWalkAngleDeg: number;
@@ -28,7 +28,7 @@ export interface VectorizeSettings {
 }
 
 export const DEFAULT_SETTINGS: Readonly<VectorizeSettings> = Object.freeze({
-  tolerance: 0.003,
+  tolerance: 0.0028,
   pathWalkAngleDeg: 12,
   smoothing: 'catmull-rom',
   catmullRomKind: 'centripetal',

@@ -13,7 +13,7 @@ import { createSurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
 import { catmullRomAt, sampleCatmullRom } from './catmullRom';
 import { chaikin } from './chaikin';
 import { fitKeys } from './fitKeys';
-import { joinSamples } from './joinSamples';
+import { joinSamples, polylineArc } from './joinSamples';
 import { lowPass } from './lowPass';
 import { CATMULL_ROM_KINDS, DEFAULT_SETTINGS, SMOOTHINGS, type VectorizeSettings } from './options';
 import { pathWalk } from './pathWalk';
@@ -21,7 +21,7 @@ import { projectPath } from './projectPath';
 import { simplify } from './simplify';
 import { K, KEY_STRIDE, type StrokeInput, type VectorCurve } from './types';
 
-/** Samples closer than this (in tolerances) are joined into their average before fitting. */
+/** Samples within this many tolerances of each other along the tremor-free path are joined into their average. */
 const BIN_LENGTH = 0.25;
 /** Kernel width of the tremor filter for key selection, in tolerances. */
 const TREMOR_SIGMA = 1.5;
@@ -73,11 +73,15 @@ export function vectorizeStroke(
   checkInput(input);
   const tolerance = s.tolerance * modelDiagonal;
 
+  // Bins follow the tremor-free path, so a slow hand's thousands of samples become a few hundred.
+  const raw = polylineArc(input.points);
+  const guide = lowPass(input.points, raw.arc, raw.length, false, TREMOR_SIGMA * tolerance);
   const joined = joinSamples(
     input.points,
     1e-7 * modelDiagonal,
     s.closeDistance * modelDiagonal,
     BIN_LENGTH * tolerance,
+    guide,
   );
   const { closed } = joined;
   // Key candidates come from the stroke without its tremor (see lowPass); positions are fitted to the samples.

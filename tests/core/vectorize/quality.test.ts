@@ -66,10 +66,10 @@ describe('vectorizer quality on simulated hand-drawn strokes (default settings)'
     };
   };
 
-  // The target is ≥ 92% with a mean ≤ 0.1% and a max ≤ 0.5% of D. Measured at the default tolerance
-  // (0.3% of D) on this corpus: 92.1%, 0.101%, 0.575% (README, "Vectorizer quality"): not all met yet. These
-  // bounds hold today's result so that no change makes it worse; raise them as the fitter improves.
-  it('reduces the data by ≥ 91.5% with a mean deviation ≤ 0.105% of D and a max ≤ 0.65% (target: 92%, 0.1%, 0.5%)', () => {
+  // The target: ≥ 92% with a mean ≤ 0.1% and a max ≤ 0.5% of D. Measured at the default tolerance
+  // (0.28% of D) on this corpus: 92.2%, 0.097%, 0.567% (README, "Vectorizer quality"): the max is not met
+  // yet (one Nefertiti stroke); its bound holds today's result so that no change makes it worse.
+  it('reduces the data by ≥ 92% with a mean deviation ≤ 0.1% of D and a max ≤ 0.6% (target max: 0.5%)', () => {
     const p = pooled();
     if (process.env.D2V_PRINT_QUALITY)
       console.log(
@@ -88,9 +88,9 @@ describe('vectorizer quality on simulated hand-drawn strokes (default settings)'
         }),
       );
     expect(p.strokes.length).toBeGreaterThanOrEqual(STROKES_PER_MODEL);
-    expect(p.reductionPct).toBeGreaterThanOrEqual(91.5);
-    expect(p.meanDeviationPctD).toBeLessThanOrEqual(0.105);
-    expect(p.maxDeviationPctD).toBeLessThanOrEqual(0.65);
+    expect(p.reductionPct).toBeGreaterThanOrEqual(92);
+    expect(p.meanDeviationPctD).toBeLessThanOrEqual(0.1);
+    expect(p.maxDeviationPctD).toBeLessThanOrEqual(0.6);
   });
 
   it('is closer to the intended path than the raw freehand stroke, on every model', () => {
