@@ -17,7 +17,7 @@ import { type BenchEntry, type BenchOptions, collectGarbage, median, once } from
 import { rockFixture } from './fixtures';
 
 const CORPUS_SEED = 4_004;
-const TOLERANCES = [0.002, 0.003, 0.004, 0.005, 0.006, 0.008, 0.01];
+const TOLERANCES = [0.002, 0.0028, 0.004, 0.005, 0.006, 0.008, 0.01];
 
 export function entries(options: BenchOptions): BenchEntry[] {
   const passes = options.quick ? 2 : 5;
