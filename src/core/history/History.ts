@@ -1,0 +1,216 @@
+/**
+ * Undo/redo for a {@link DrawingDocument}, recorded from the diffs the document reports (after tldraw's
+ * HistoryManager): every user change is one step, except inside a gesture, where all changes until the
+ * gesture ends squash into one step (a whole drag is one undo). A cancelled gesture is rolled back and
+ * leaves no trace. Undo and redo apply reversed/recorded diffs through `applyDiff`, so views rebuild from
+ * the document as after any change. Selection is not in the document, so selecting never clears redo.
+ *
+ * Memory is bounded: steps hold the records they replaced or removed by reference, and the oldest steps
+ * are dropped once the steps' estimated size exceeds `maxBytes` or their count `maxSteps`.
+ */
+import type { DiffSource, DrawingDocument } from '../document/DrawingDocument';
+import { type DocumentDiff, emptyDiff, isEmptyDiff, reverseDiff, squashDiffInto } from '../document/diff';
+import type { DocRecord } from '../document/records';
+
+export interface HistoryOptions {
+  /** Upper bound on the estimated bytes held by undo + redo steps. @default 256 MiB */
+  maxBytes?: number;
+  /** Upper bound on the number of undo steps. @default 1000 */
+  maxSteps?: number;
+}
+
+export const DEFAULT_HISTORY_MAX_BYTES = 256 * 1024 * 1024;
+export const DEFAULT_HISTORY_MAX_STEPS = 1000;
+
+interface Step {
+  diff: DocumentDiff;
+  bytes: number;
+  label: string;
+}
+
+/** A gesture in progress, as returned by {@link History.beginGesture}. */
+export interface Gesture {
+  readonly label: string;
+}
+
+export class History {
+  private readonly undoStack: Step[] = [];
+  private readonly redoStack: Step[] = [];
+  private gesture: { token: Gesture; diff: DocumentDiff } | null = null;
+  /** Set while history itself writes to the document (undo, redo, rollback), so it does not record itself. */
+  private replaying = false;
+  private bytes = 0;
+  private readonly maxBytes: number;
+  private readonly maxSteps: number;
+  private readonly unsubscribe: () => void;
+  private readonly listeners = new Set<() => void>();
+
+  constructor(
+    private readonly doc: DrawingDocument,
+    options: HistoryOptions = {},
+  ) {
+    this.maxBytes = options.maxBytes ?? DEFAULT_HISTORY_MAX_BYTES;
+    this.maxSteps = options.maxSteps ?? DEFAULT_HISTORY_MAX_STEPS;
+    this.unsubscribe = doc.subscribe((diff, source) => this.record(diff, source));
+  }
+
+  get canUndo(): boolean {
+    return this.gesture === null && this.undoStack.length > 0;
+  }
+
+  get canRedo(): boolean {
+    return this.gesture === null && this.redoStack.length > 0;
+  }
+
+  get undoCount(): number {
+    return this.undoStack.length;
+  }
+
+  get redoCount(): number {
+    return this.redoStack.length;
+  }
+
+  /** Estimated bytes held by the steps (records they keep alive). */
+  get heldBytes(): number {
+    return this.bytes;
+  }
+
+  get isInGesture(): boolean {
+    return this.gesture !== null;
+  }
+
+  /** Labels of the undo steps, oldest first (for a history panel and tests). */
+  undoLabels(): string[] {
+    return this.undoStack.map((s) => s.label);
+  }
+
+  /**
+   * Starts a gesture: changes until {@link endGesture} become one step. Starting one while another is open
+   * ends the open one first (a tool that forgot to end its gesture loses nothing).
+   */
+  beginGesture(label: string): Gesture {
+    if (this.gesture) this.endGesture(this.gesture.token);
+    const token: Gesture = { label };
+    this.gesture = { token, diff: emptyDiff() };
+    return token;
+  }
+
+  /** Ends the gesture: its changes (if any) become one undo step. A stale token is ignored. */
+  endGesture(token: Gesture): void {
+    if (this.gesture?.token !== token) return;
+    const { diff } = this.gesture;
+    this.gesture = null;
+    if (!isEmptyDiff(diff)) this.push(diff, token.label);
+    this.notify();
+  }
+
+  /** Cancels the gesture: its changes are rolled back and leave no undo or redo trace. */
+  cancelGesture(token: Gesture): void {
+    if (this.gesture?.token !== token) return;
+    const { diff } = this.gesture;
+    this.gesture = null;
+    if (!isEmptyDiff(diff)) this.replay(reverseDiff(diff), 'undo');
+    this.notify();
+  }
+
+  /** Undoes the last step; refused (false) during a gesture or with nothing to undo. */
+  undo(): boolean {
+    if (!this.canUndo) return false;
+    const step = this.undoStack.pop() as Step;
+    this.replay(reverseDiff(step.diff), 'undo');
+    this.redoStack.push(step);
+    this.notify();
+    return true;
+  }
+
+  /** Redoes the last undone step; refused (false) during a gesture or with nothing to redo. */
+  redo(): boolean {
+    if (!this.canRedo) return false;
+    const step = this.redoStack.pop() as Step;
+    this.replay(step.diff, 'redo');
+    this.undoStack.push(step);
+    this.notify();
+    return true;
+  }
+
+  /** Forgets every step (a new document was loaded). */
+  clear(): void {
+    this.undoStack.length = 0;
+    this.redoStack.length = 0;
+    this.bytes = 0;
+    this.gesture = null;
+    this.notify();
+  }
+
+  /** Calls `listener` when what can be undone or redone changes; returns the unsubscribe function. */
+  subscribe(listener: () => void): () => void {
+    this.listeners.add(listener);
+    return () => {
+      this.listeners.delete(listener);
+    };
+  }
+
+  dispose(): void {
+    this.unsubscribe();
+    this.listeners.clear();
+  }
+
+  private record(diff: DocumentDiff, source: DiffSource): void {
+    if (this.replaying) return;
+    if (source === 'load') {
+      // A loaded document is a new starting point: earlier steps no longer apply to it.
+      this.clear();
+      return;
+    }
+    if (source !== 'user') return;
+    if (this.gesture) {
+      squashDiffInto(this.gesture.diff, diff);
+      return;
+    }
+    this.push(diff, 'change');
+    this.notify();
+  }
+
+  private push(diff: DocumentDiff, label: string): void {
+    // A new change forks history: what was undone can no longer be redone.
+    for (const step of this.redoStack) this.bytes -= step.bytes;
+    this.redoStack.length = 0;
+    const step = { diff, bytes: diffBytes(diff), label };
+    this.undoStack.push(step);
+    this.bytes += step.bytes;
+    while (this.undoStack.length > 1 && (this.bytes > this.maxBytes || this.undoStack.length > this.maxSteps)) {
+      this.bytes -= (this.undoStack.shift() as Step).bytes;
+    }
+  }
+
+  private replay(diff: DocumentDiff, source: DiffSource): void {
+    this.replaying = true;
+    try {
+      this.doc.applyDiff(diff, source);
+    } finally {
+      this.replaying = false;
+    }
+  }
+
+  private notify(): void {
+    for (const listener of [...this.listeners]) listener();
+  }
+}
+
+/** Per record, beyond its typed arrays: ids, names, colours and object overhead. */
+const RECORD_OVERHEAD_BYTES = 256;
+
+/** Estimated bytes a diff keeps alive: its records' sample arrays plus a fixed overhead each. */
+export function diffBytes(diff: DocumentDiff): number {
+  let bytes = 0;
+  const add = (record: DocRecord) => {
+    bytes += RECORD_OVERHEAD_BYTES + (record.typeName === 'stroke' ? record.samples.byteLength : 0);
+  };
+  for (const record of Object.values(diff.added)) add(record);
+  for (const record of Object.values(diff.removed)) add(record);
+  for (const [from, to] of Object.values(diff.updated)) {
+    add(from);
+    add(to);
+  }
+  return bytes;
+}
