@@ -78,7 +78,18 @@ async function start(): Promise<void> {
   shell.onPickLibrary = openEntry;
   shell.onFrameModel = () => viewer.frameModel();
   window.addEventListener('keydown', (e) => {
-    if (e.target instanceof HTMLInputElement || e.ctrlKey || e.metaKey || e.altKey) return;
+    if (e.target instanceof HTMLInputElement) return;
+    // Undo: Ctrl+Z (⌘Z); redo: Ctrl+Shift+Z or Ctrl+Y.
+    if ((e.ctrlKey || e.metaKey) && !e.altKey) {
+      const key = e.key.toLowerCase();
+      if (key === 'z' || key === 'y') {
+        e.preventDefault();
+        if (key === 'y' || e.shiftKey) drawing.redo();
+        else drawing.undo();
+      }
+      return;
+    }
+    if (e.altKey) return;
     if (e.key === 'f' || e.key === 'F') viewer.frameModel();
   });
 

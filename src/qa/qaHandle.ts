@@ -100,6 +100,8 @@ export interface QAState {
   cursor: { visible: boolean; color: string; point: [number, number, number] | null };
   /** `ready` once the vectorize worker holds the current model's surface. */
   vectorizer: { ready: boolean };
+  /** Undo and redo steps of the current model's document. */
+  history: { undo: number; redo: number };
   messages: ShellMessage[];
   frameCount: number;
 }
@@ -119,6 +121,9 @@ export interface Draw2VectorHandle {
   readPixel(x: number, y: number): [number, number, number, number];
   /** Fraction of canvas pixels that differ from the background colour (a render smoke test). */
   coverage(): number;
+  /** Undoes / redoes one step, as Ctrl+Z / Ctrl+Shift+Z do; false when refused or nothing to do. */
+  undo(): boolean;
+  redo(): boolean;
   /** Stops and resumes rendering (benchmarks measure loading without software-GL frames). */
   setRenderingPaused(paused: boolean): void;
   /** Every sample of a stroke, or null if it does not exist. */
@@ -253,6 +258,7 @@ export function installQAHandle(deps: {
           point: cursorPoint ? [cursorPoint.x, cursorPoint.y, cursorPoint.z] : null,
         },
         vectorizer: { ready: vectorizer.ready },
+        history: { undo: drawing.session?.history.undoCount ?? 0, redo: drawing.session?.history.redoCount ?? 0 },
         messages: shell.log.slice(-20),
         frameCount: viewer.frameCount,
       };
@@ -296,6 +302,12 @@ export function installQAHandle(deps: {
     },
     setRenderingPaused(paused) {
       viewer.setPaused(paused);
+    },
+    undo() {
+      return drawing.undo();
+    },
+    redo() {
+      return drawing.redo();
     },
     strokeSamples(id) {
       const stroke = drawing.session?.doc.getStroke(id as StrokeId);

@@ -1,6 +1,7 @@
 import { DrawingDocument } from '../core/document/DrawingDocument';
 import type { LayerId } from '../core/document/ids';
 import type { ProjectionMode, Rgb } from '../core/document/records';
+import { History } from '../core/history/History';
 import { boundsDiagonal } from '../core/model/inspectMesh';
 import type { PointerSample } from '../input/pointer';
 import type { LoadedModel } from '../scene/loading/loadModel';
@@ -19,6 +20,7 @@ const DEFAULT_RADIUS_FRACTION = 0.004;
 interface ModelSession {
   model: LoadedModel;
   doc: DrawingDocument;
+  history: History;
   paint: PaintEngine;
   sync: PaintSync;
   tool: FreehandTool;
@@ -35,7 +37,8 @@ export class DrawingController {
   /** Called with the brush radius (model units) whenever it changes, for the cursor. */
   onBrushRadius: (radius: number) => void = () => {};
   readonly brush: BrushSettings = { color: [0.95, 0.12, 0.1], radius: 0.01, projection: 'spraycan' };
-  private readonly documents = new Map<string, DrawingDocument>();
+  /** Per model source: its document and its undo history (kept while the page lives). */
+  private readonly documents = new Map<string, { doc: DrawingDocument; history: History }>();
   private readonly panel: DrawingPanel;
 
   constructor(
@@ -56,6 +59,8 @@ export class DrawingController {
         this.refresh();
       },
       clearLayer: () => this.session?.doc.apply({ type: 'clearLayer', layerId: this.session.doc.activeLayerId }),
+      undo: () => this.undo(),
+      redo: () => this.redo(),
       addLayer: () => {
         const doc = this.session?.doc;
         if (!doc) return;
@@ -79,11 +84,13 @@ export class DrawingController {
   setModel(model: LoadedModel): void {
     this.disposeSession();
     const key = model.sourceLabel;
-    let doc = this.documents.get(key);
-    if (!doc) {
-      doc = new DrawingDocument();
-      this.documents.set(key, doc);
+    let entry = this.documents.get(key);
+    if (!entry) {
+      const created = new DrawingDocument();
+      entry = { doc: created, history: new History(created) };
+      this.documents.set(key, entry);
     }
+    const { doc, history } = entry;
     const diagonal = boundsDiagonal(model.bounds);
     this.brush.radius = diagonal * DEFAULT_RADIUS_FRACTION;
     const paint = new PaintEngine(this.viewer.renderer, model.meshes, model.root);
@@ -98,12 +105,32 @@ export class DrawingController {
       () => this.viewer.requestRender(),
       (message) => this.shell.showMessage('error', message),
     );
-    this.session = { model, doc, paint, sync, tool, radiusRange: [diagonal * 0.0003, diagonal * 0.05] };
+    this.session = { model, doc, history, paint, sync, tool, radiusRange: [diagonal * 0.0003, diagonal * 0.05] };
     doc.subscribe(() => {
       this.refresh();
       this.viewer.requestRender();
     });
     this.refresh();
+  }
+
+  /**
+   * Undoes the last document change (a whole stroke, a layer operation, a clear); refused while a stroke is
+   * being drawn. Paint follows, since it is derived from the document.
+   */
+  undo(): boolean {
+    const s = this.session;
+    if (!s || s.tool.isDrawing) return false;
+    const done = s.history.undo();
+    this.refresh();
+    return done;
+  }
+
+  redo(): boolean {
+    const s = this.session;
+    if (!s || s.tool.isDrawing) return false;
+    const done = s.history.redo();
+    this.refresh();
+    return done;
   }
 
   /** Whether a press should draw (it hits the model) instead of orbiting. */
@@ -150,6 +177,8 @@ export class DrawingController {
         .map((l) => ({ id: l.id, name: l.name, visible: l.visible, strokeCount: s.doc.getStrokes(l.id).length })),
       activeLayerId: s.doc.activeLayerId,
       paintable: s.paint.isPaintable,
+      canUndo: s.history.canUndo && !s.tool.isDrawing,
+      canRedo: s.history.canRedo && !s.tool.isDrawing,
     };
     this.panel.render(state);
   }

@@ -21,6 +21,8 @@ export interface PanelState {
   layers: PanelLayer[];
   activeLayerId: string;
   paintable: boolean;
+  canUndo: boolean;
+  canRedo: boolean;
 }
 
 export interface PanelIntents {
@@ -28,6 +30,8 @@ export interface PanelIntents {
   setRadius(radius: number): void;
   setProjection(p: 'spraycan' | 'mimicry'): void;
   clearLayer(): void;
+  undo(): void;
+  redo(): void;
   addLayer(): void;
   selectLayer(id: string): void;
   setLayerVisible(id: string, visible: boolean): void;
@@ -54,6 +58,8 @@ export class DrawingPanel {
   private readonly projection: HTMLSelectElement;
   private readonly layers: HTMLElement;
   private readonly notice: HTMLElement;
+  private readonly undoButton: HTMLButtonElement;
+  private readonly redoButton: HTMLButtonElement;
   private state: PanelState | null = null;
 
   constructor(host: HTMLElement, intents: PanelIntents) {
@@ -65,6 +71,10 @@ export class DrawingPanel {
         <button type="button" class="tool active" data-testid="tool-freehand" aria-pressed="true">Freehand</button>
         <button type="button" class="tool" data-testid="tool-vector" disabled title="Vector mode arrives with the vectorization issue">Vector</button>
         <button type="button" class="tool" data-testid="tool-eraser" disabled title="The eraser arrives with vector editing">Eraser</button>
+      </section>
+      <section class="history" aria-label="History">
+        <button type="button" data-testid="undo" title="Undo (Ctrl+Z)" disabled>Undo</button>
+        <button type="button" data-testid="redo" title="Redo (Ctrl+Shift+Z, Ctrl+Y)" disabled>Redo</button>
       </section>
       <p class="notice" data-testid="paint-notice" hidden></p>
       <label class="row">Colour <input type="color" data-testid="brush-color" /></label>
@@ -104,6 +114,10 @@ export class DrawingPanel {
       intents.setProjection(this.projection.value as 'spraycan' | 'mimicry'),
     );
     q('clear-layer').addEventListener('click', () => intents.clearLayer());
+    this.undoButton = q('undo');
+    this.redoButton = q('redo');
+    this.undoButton.addEventListener('click', () => intents.undo());
+    this.redoButton.addEventListener('click', () => intents.redo());
     q('layer-add').addEventListener('click', () => intents.addLayer());
     this.layers.addEventListener('click', (e) => {
       const target = e.target as HTMLElement;
@@ -131,6 +145,8 @@ export class DrawingPanel {
     if (document.activeElement !== this.size) this.size.value = String(Math.round(t * SLIDER_STEPS));
     this.sizeLabel.textContent = `Ø ${formatBrush(2 * s.radius, s.units)}`;
     this.projection.value = s.projection;
+    this.undoButton.disabled = !s.canUndo;
+    this.redoButton.disabled = !s.canRedo;
     this.notice.hidden = s.paintable;
     this.notice.textContent = s.paintable
       ? ''
