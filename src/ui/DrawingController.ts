@@ -40,6 +40,7 @@ export class DrawingController {
   /** Per model source: its document and its undo history (kept while the page lives). */
   private readonly documents = new Map<string, { doc: DrawingDocument; history: History }>();
   private readonly panel: DrawingPanel;
+  private unsubscribeDoc: () => void = () => {};
 
   constructor(
     private readonly viewer: Viewer,
@@ -106,7 +107,8 @@ export class DrawingController {
       (message) => this.shell.showMessage('error', message),
     );
     this.session = { model, doc, history, paint, sync, tool, radiusRange: [diagonal * 0.0003, diagonal * 0.05] };
-    doc.subscribe(() => {
+    // Released with the session: documents outlive sessions (a model opened again finds its drawing).
+    this.unsubscribeDoc = doc.subscribe(() => {
       this.refresh();
       this.viewer.requestRender();
     });
@@ -184,6 +186,8 @@ export class DrawingController {
   }
 
   private disposeSession(): void {
+    this.unsubscribeDoc();
+    this.unsubscribeDoc = () => {};
     if (!this.session) return;
     this.session.sync.dispose();
     this.session.paint.dispose();
