@@ -31,8 +31,8 @@ export interface FitOptions {
   maxRounds?: number;
   /**
    * Parameter correction (Hoschek 1988): after each fit, give each stroke point the parameter of its nearest
-   * curve point instead of its arc-length fraction and fit again. Slightly lower deviation for twice the
-   * solves. @default true
+   * curve point instead of its arc-length fraction and fit again. Twice the solves; on the corpus it changes
+   * the mean deviation by ~2% and the key count not at all, so it is off by default. @default false
    */
   correctParameters?: boolean;
   /** Passes of the merge step at most. @default 3 */
@@ -70,7 +70,7 @@ export function fitKeys(stroke: JoinedStroke, initialKeys: Int32Array, options: 
   while (round < maxRounds) {
     round++;
     positions = fitter.solve(keyIdx, positions);
-    if (options.correctParameters ?? true) {
+    if (options.correctParameters ?? false) {
       fitter.correctParameters(keyIdx, positions);
       positions = fitter.solve(keyIdx, positions, false);
     }
@@ -117,13 +117,14 @@ export function fitKeys(stroke: JoinedStroke, initialKeys: Int32Array, options: 
       const fewerPositions = new Float64Array(keyIdx.length * 3);
       fewerPositions.set(positions.subarray(0, k * 3));
       fewerPositions.set(positions.subarray((k + 1) * 3), k * 3);
-      // Only the removed key's neighbours move: refit them alone and check the spans they shape.
+      // Only the removed key's two neighbours move: refit them alone and check the spans they shape (moving
+      // more keys costs more and, measured on the corpus, removes fewer keys).
       const local = !closed || keyIdx.length >= LOCAL_MIN_KEYS;
       const refitted = local
-        ? fitter.solveWindow(keyIdx, fewerPositions, k - 2, k + 1)
+        ? fitter.solveWindow(keyIdx, fewerPositions, k - 1, k)
         : fitter.solve(keyIdx, fewerPositions);
       const ok = local
-        ? fitter.spansToSplit(keyIdx, refitted, k - 4, k + 2).length === 0
+        ? fitter.spansToSplit(keyIdx, refitted, k - 3, k + 1).length === 0
         : fitter.spansToSplit(keyIdx, refitted).length === 0;
       if (ok) {
         positions = refitted;

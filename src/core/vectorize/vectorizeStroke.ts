@@ -23,6 +23,8 @@ import { K, KEY_STRIDE, type StrokeInput, type VectorCurve } from './types';
 
 /** Samples within this many tolerances of each other along the tremor-free path are joined into their average. */
 const BIN_LENGTH = 0.25;
+/** The initial RDP keys' tolerance, in tolerances. */
+const INITIAL_TOLERANCE = 1.5;
 /** Kernel width of the tremor filter for key selection, in tolerances. */
 const TREMOR_SIGMA = 1.5;
 
@@ -87,7 +89,8 @@ export function vectorizeStroke(
   // Key candidates come from the stroke without its tremor (see lowPass); positions are fitted to the samples.
   const steady = lowPass(joined.points, joined.arcLength, joined.length, closed, TREMOR_SIGMA * tolerance);
   const walked = pathWalk(steady, closed, (s.pathWalkAngleDeg * Math.PI) / 180, tolerance);
-  const initial = simplify(steady, closed, walked, tolerance);
+  // A looser first cut: splitting adds keys where needed, and fewer survive the merge than from a tight one.
+  const initial = simplify(steady, closed, walked, INITIAL_TOLERANCE * tolerance);
 
   // Catmull-Rom passes through its keys, so their positions are fitted; Chaikin and plain polylines keep
   // the simplified stroke points, as the paper did.

@@ -67,7 +67,7 @@ describe('vectorizer quality on simulated hand-drawn strokes (default settings)'
   };
 
   // The target: ≥ 92% with a mean ≤ 0.1% and a max ≤ 0.5% of D. Measured at the default tolerance
-  // (0.28% of D) on this corpus: 92.2%, 0.097%, 0.567% (README, "Vectorizer quality"): the max is not met
+  // (0.28% of D) on this corpus: 92.3%, 0.098%, 0.577% (README, "Vectorizer quality"): the max is not met
   // yet (one Nefertiti stroke); its bound holds today's result so that no change makes it worse.
   it('reduces the data by ≥ 92% with a mean deviation ≤ 0.1% of D and a max ≤ 0.6% (target max: 0.5%)', () => {
     const p = pooled();

@@ -136,7 +136,7 @@ describe('fitKeys (c)', () => {
     const raw = noisyStroke(7, 2000, false, noise);
     const stroke = joinSamples(raw, 1e-9, 1e-9);
     // Above the noise, as the default tolerance is above hand tremor.
-    const tolerance = 2 * noise;
+    const tolerance = 1.2 * noise;
     const initial = simplify(stroke.points, false, pathWalk(stroke.points, false, 0.2, tolerance), tolerance);
     const fitted = fitKeys(stroke, initial, { kind: 'centripetal', tolerance });
     const count = fitted.strokeIndex.length;
