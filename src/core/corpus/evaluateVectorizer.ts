@@ -9,7 +9,7 @@ import { deviationStats } from '../metrics/deviation';
 import { angleStats, DEFAULT_RESAMPLE_STEP_FRACTION, resamplePolyline } from '../metrics/smoothness';
 import { createSurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
 import type { VectorizeSettings } from '../vectorize/options';
-import { K, KEY_STRIDE, type VectorCurve } from '../vectorize/types';
+import type { VectorCurve } from '../vectorize/types';
 import { vectorizeStroke } from '../vectorize/vectorizeStroke';
 import type { SimulatedStroke } from './generateCorpus';
 
@@ -96,16 +96,4 @@ export function evaluateVectorizer(
     freehandPointCount,
     perStroke,
   };
-}
-
-/** The positions of keys (stride {@link KEY_STRIDE}) as xyz stride 3. */
-export function keyPositions(keys: Float64Array): Float64Array {
-  const n = keys.length / KEY_STRIDE;
-  const out = new Float64Array(n * 3);
-  for (let k = 0; k < n; k++) {
-    out[k * 3] = keys[k * KEY_STRIDE + K.x];
-    out[k * 3 + 1] = keys[k * KEY_STRIDE + K.y];
-    out[k * 3 + 2] = keys[k * KEY_STRIDE + K.z];
-  }
-  return out;
 }

@@ -12,7 +12,7 @@ import { DEFAULT_SETTINGS } from './options';
 import { pathWalk } from './pathWalk';
 import { projectPath } from './projectPath';
 import { simplify } from './simplify';
-import { K, KEY_STRIDE, type StrokeInput, type VectorCurve } from './types';
+import { KEY_STRIDE, type StrokeInput, type VectorCurve } from './types';
 import { smoothKeys } from './vectorizeStroke';
 
 export function rdpCatmullRom(
@@ -61,6 +61,5 @@ function fromKeyIndices(
   const isClosed = closed && count >= 3;
   const smoothed = smoothKeys(keys, isClosed, DEFAULT_SETTINGS);
   const path = projectPath(smoothed, surface, () => false, tolerance);
-  void K;
   return { keys, curve: path.points, closed: isClosed };
 }

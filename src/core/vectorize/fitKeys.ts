@@ -10,6 +10,7 @@
  * farther than that from the curve) is split and the fit repeats, so the result is error-bounded.
  * Units: model units.
  */
+import { pointSegmentDistanceSq } from '../metrics/polylineDistance';
 import { catmullRomAlpha, knotSteps, spanCount, spanWeightsFromSteps } from './catmullRom';
 import type { JoinedStroke } from './joinSamples';
 import type { CatmullRomKind } from './options';
@@ -540,22 +541,7 @@ function segmentDistance2(
   pb: Float64Array,
   b: number,
 ): number {
-  const ax = pa[a];
-  const ay = pa[a + 1];
-  const az = pa[a + 2];
-  const ex = pb[b] - ax;
-  const ey = pb[b + 1] - ay;
-  const ez = pb[b + 2] - az;
-  const px = x - ax;
-  const py = y - ay;
-  const pz = z - az;
-  const len2 = ex * ex + ey * ey + ez * ez;
-  let t = len2 > 0 ? (px * ex + py * ey + pz * ez) / len2 : 0;
-  t = t < 0 ? 0 : t > 1 ? 1 : t;
-  const dx = px - t * ex;
-  const dy = py - t * ey;
-  const dz = pz - t * ez;
-  return dx * dx + dy * dy + dz * dz;
+  return pointSegmentDistanceSq(x, y, z, pa[a], pa[a + 1], pa[a + 2], pb[b], pb[b + 1], pb[b + 2]);
 }
 
 /** Where the entry (row a, column b) lives in row a's band: offset b − a in −3..3 (cyclic for closed curves). */

@@ -8,6 +8,8 @@
  *   polyline they include the first and last point.
  * @returns the kept polyline indices, sorted.
  */
+import { pointSegmentDistanceSq } from '../metrics/polylineDistance';
+
 export function simplify(points: Float64Array, closed: boolean, candidates: Int32Array, tolerance: number): Int32Array {
   const n = points.length / 3;
   if (n <= 2 || candidates.length <= 2) return candidates.slice();
@@ -74,22 +76,17 @@ function dist2(p: Float64Array, a: number, b: number): number {
   return dx * dx + dy * dy + dz * dz;
 }
 
-/** Squared distance of point i to the segment a–b. */
+/** Squared distance of point i to the segment a–b (points of one xyz array). */
 export function segmentDist2(p: Float64Array, i: number, a: number, b: number): number {
-  const ax = p[a * 3];
-  const ay = p[a * 3 + 1];
-  const az = p[a * 3 + 2];
-  const ex = p[b * 3] - ax;
-  const ey = p[b * 3 + 1] - ay;
-  const ez = p[b * 3 + 2] - az;
-  const px = p[i * 3] - ax;
-  const py = p[i * 3 + 1] - ay;
-  const pz = p[i * 3 + 2] - az;
-  const len2 = ex * ex + ey * ey + ez * ez;
-  let t = len2 > 0 ? (px * ex + py * ey + pz * ez) / len2 : 0;
-  t = t < 0 ? 0 : t > 1 ? 1 : t;
-  const dx = px - t * ex;
-  const dy = py - t * ey;
-  const dz = pz - t * ez;
-  return dx * dx + dy * dy + dz * dz;
+  return pointSegmentDistanceSq(
+    p[i * 3],
+    p[i * 3 + 1],
+    p[i * 3 + 2],
+    p[a * 3],
+    p[a * 3 + 1],
+    p[a * 3 + 2],
+    p[b * 3],
+    p[b * 3 + 1],
+    p[b * 3 + 2],
+  );
 }

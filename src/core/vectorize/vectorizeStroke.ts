@@ -10,7 +10,7 @@
  * Pure: the surface comes in through {@link SurfaceQuery}. Deterministic for the same input.
  */
 import { createSurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
-import { catmullRomAt, sampleCatmullRom } from './catmullRom';
+import { catmullRomAt, copyPositions, sampleCatmullRom } from './catmullRom';
 import { chaikin } from './chaikin';
 import { fitKeys } from './fitKeys';
 import { joinSamples, polylineArc } from './joinSamples';
@@ -131,7 +131,7 @@ export function vectorizeStroke(
 export function smoothKeys(keys: Float64Array, closed: boolean, s: VectorizeSettings): Float64Array {
   if (s.smoothing === 'catmull-rom')
     return sampleCatmullRom(keys, KEY_STRIDE, closed, s.catmullRomKind, s.samplesPerSpan);
-  const polygon = pickAll(keys, KEY_STRIDE);
+  const polygon = copyPositions(keys, KEY_STRIDE);
   if (s.smoothing === 'chaikin') return chaikin(polygon, closed, s.chaikinIterations);
   if (!closed) return polygon;
   const loop = new Float64Array(polygon.length + 3);
@@ -161,13 +161,6 @@ function checkInput(input: StrokeInput): void {
 function pickPositions(points: Float64Array, idx: Int32Array): Float64Array {
   const out = new Float64Array(idx.length * 3);
   for (let k = 0; k < idx.length; k++) for (let c = 0; c < 3; c++) out[k * 3 + c] = points[idx[k] * 3 + c];
-  return out;
-}
-
-function pickAll(records: Float64Array, stride: number): Float64Array {
-  const n = records.length / stride;
-  const out = new Float64Array(n * 3);
-  for (let i = 0; i < n; i++) for (let c = 0; c < 3; c++) out[i * 3 + c] = records[i * stride + c];
   return out;
 }
 
