@@ -4,8 +4,10 @@
  * each returns or publishes the {@link DocumentDiff} it made, so that a history can record and reverse it.
  */
 
+import type { Smoothing } from '../vectorize/options';
 import { type DocumentDiff, diffRecordSets, emptyDiff, isEmptyDiff, reverseDiff, squashDiffInto } from './diff';
 import {
+  type CurveId,
   createIdFactory,
   type DocId,
   type IdFactory,
@@ -16,6 +18,8 @@ import {
   type StrokeId,
 } from './ids';
 import {
+  type CurveRecord,
+  checkCurve,
   checkLayerName,
   checkStroke,
   compareStrokes,
@@ -45,7 +49,35 @@ export interface NewStroke {
   readonly samples: Float64Array;
   /** ms since the Unix epoch. */
   readonly createdAt?: number;
+  /** An eraser stroke (removes paint, paints nothing). @default false */
+  readonly erase?: boolean;
+  /** @default true */
+  readonly visible?: boolean;
 }
+
+/** A curve to add. `id` and `createdAt` default as for strokes; the arrays are copied. */
+export interface NewCurve {
+  readonly id?: CurveId;
+  readonly layerId: LayerId;
+  readonly color: Rgb;
+  /** CSS pixels. */
+  readonly width: number;
+  readonly closed: boolean;
+  readonly smoothing: Smoothing;
+  readonly keys: Float64Array;
+  readonly points: Float64Array;
+  readonly keyIndex: Int32Array;
+  /** @default null */
+  readonly sourceStrokeId?: StrokeId | null;
+  /** @default true */
+  readonly visible?: boolean;
+  readonly createdAt?: number;
+}
+
+/** The fields of a curve an edit may change (the arrays are copied). A change of `keys` must come with its `points` and `keyIndex`. */
+export type CurveChanges = Partial<
+  Pick<CurveRecord, 'layerId' | 'color' | 'width' | 'visible' | 'closed' | 'smoothing' | 'keys' | 'points' | 'keyIndex'>
+>;
 
 /**
  * The user operations. Invalid input throws a {@link DocumentError}; an op on a record that no longer exists
@@ -56,15 +88,22 @@ export type DocOp =
   | { readonly type: 'addLayer'; readonly name: string; readonly id?: LayerId }
   | { readonly type: 'renameLayer'; readonly id: LayerId; readonly name: string }
   | { readonly type: 'setLayerVisible'; readonly id: LayerId; readonly visible: boolean }
-  /** Removes a layer and its strokes; the last layer cannot be removed (throws). */
+  /** Removes a layer, its strokes and its curves; the last layer cannot be removed (throws). */
   | { readonly type: 'removeLayer'; readonly id: LayerId }
   /** Moves a layer to display index `toIndex` (0 = bottom; clamped to the stack), renumbering the others. */
   | { readonly type: 'moveLayer'; readonly id: LayerId; readonly toIndex: number }
   /** Adds a finished stroke; its layer must exist (throws otherwise). */
   | { readonly type: 'addStroke'; readonly stroke: NewStroke }
   | { readonly type: 'removeStrokes'; readonly ids: readonly StrokeId[] }
-  /** Removes every stroke of a layer, keeping the layer. */
-  | { readonly type: 'clearLayer'; readonly layerId: LayerId };
+  /** Shows or hides the paint of strokes (missing ids are skipped). */
+  | { readonly type: 'setStrokesVisible'; readonly ids: readonly StrokeId[]; readonly visible: boolean }
+  /** Removes every stroke (the paint) of a layer, keeping the layer and its curves. */
+  | { readonly type: 'clearLayer'; readonly layerId: LayerId }
+  /** Adds a curve; its layer must exist (throws otherwise). */
+  | { readonly type: 'addCurve'; readonly curve: NewCurve }
+  /** Changes fields of a curve (validated as a whole; throws on invalid fields). */
+  | { readonly type: 'updateCurve'; readonly id: CurveId; readonly changes: CurveChanges }
+  | { readonly type: 'removeCurves'; readonly ids: readonly CurveId[] };
 
 /** Who made a change: `user` for {@link DrawingDocument.apply}, the others for {@link DrawingDocument.applyDiff}. */
 export type DiffSource = 'user' | 'undo' | 'redo' | 'load';
@@ -88,6 +127,7 @@ export class DrawingDocument {
   // Sorted views, rebuilt lazily after a change.
   private layerList: readonly LayerRecord[] | null = null;
   private strokeList: readonly StrokeRecord[] | null = null;
+  private curveList: readonly CurveRecord[] | null = null;
 
   constructor(options: DrawingDocumentOptions = {}) {
     this.ids = options.ids ?? createIdFactory();
@@ -136,6 +176,19 @@ export class DrawingDocument {
     return record?.typeName === 'stroke' ? record : undefined;
   }
 
+  /** Curves in creation order (`createdAt`, then id), all of them or those of one layer. */
+  getCurves(layerId?: LayerId): readonly CurveRecord[] {
+    this.curveList ??= [...this.records.values()]
+      .filter((r): r is CurveRecord => r.typeName === 'curve')
+      .sort(compareStrokes);
+    return layerId === undefined ? this.curveList : this.curveList.filter((c) => c.layerId === layerId);
+  }
+
+  getCurve(id: CurveId): CurveRecord | undefined {
+    const record = this.records.get(id);
+    return record?.typeName === 'curve' ? record : undefined;
+  }
+
   getRecord(id: DocId): DocRecord | undefined {
     return this.records.get(id);
   }
@@ -156,6 +209,10 @@ export class DrawingDocument {
     return this.getStrokes().length;
   }
 
+  get curveCount(): number {
+    return this.getCurves().length;
+  }
+
   /**
    * The layer new strokes go to: selection-like state, not a record, never in a diff. Always names an existing
    * layer: when a change removes it, the layer below takes over (the bottom one if it was the bottom).
@@ -170,9 +227,9 @@ export class DrawingDocument {
     this.active = id;
   }
 
-  /** The whole document as plain data (layers bottom to top, then strokes in creation order); records are shared. */
+  /** The whole document as plain data (layers bottom to top, then strokes, then curves, in creation order); records are shared. */
   getSnapshot(): DocumentSnapshot {
-    return { records: [...this.getLayers(), ...this.getStrokes()], activeLayerId: this.active };
+    return { records: [...this.getLayers(), ...this.getStrokes(), ...this.getCurves()], activeLayerId: this.active };
   }
 
   /** A fresh id of the given kind that this document does not hold. */
@@ -302,6 +359,7 @@ export class DrawingDocument {
         if (this.layerCount === 1) throw new DocumentError(`${where}: cannot remove the last layer`);
         diff.removed[layer.id] = layer;
         for (const stroke of this.getStrokes(layer.id)) diff.removed[stroke.id] = stroke;
+        for (const curve of this.getCurves(layer.id)) diff.removed[curve.id] = curve;
         for (const other of this.getLayers()) {
           if (other.order > layer.order)
             diff.updated[other.id] = [other, Object.freeze({ ...other, order: other.order - 1 })];
@@ -324,12 +382,14 @@ export class DrawingDocument {
         const s = op.stroke;
         if (typeof s !== 'object' || s === null)
           throw new DocumentError(`${where}: stroke must be an object (got ${describeValue(s)})`);
-        const fields = { ...s, createdAt: s.createdAt ?? this.now() };
+        const fields = {
+          ...s,
+          createdAt: s.createdAt ?? this.now(),
+          erase: s.erase ?? false,
+          visible: s.visible ?? true,
+        };
         checkStroke(fields, where);
-        if (!this.getLayer(s.layerId))
-          throw new DocumentError(
-            `${where}: layerId names no layer of this document (got ${describeValue(s.layerId)})`,
-          );
+        this.checkLayerExists(s.layerId, where);
         const id = s.id ?? this.createId('stroke');
         this.checkNewId(id, 'stroke', where);
         diff.added[id] = Object.freeze<StrokeRecord>({
@@ -342,7 +402,70 @@ export class DrawingDocument {
           device: s.device,
           samples: s.samples.slice(),
           createdAt: fields.createdAt,
+          erase: fields.erase,
+          visible: fields.visible,
         });
+        return diff;
+      }
+      case 'setStrokesVisible': {
+        if (!Array.isArray(op.ids))
+          throw new DocumentError(`${where}: ids must be an array (got ${describeValue(op.ids)})`);
+        if (typeof op.visible !== 'boolean')
+          throw new DocumentError(`${where}: visible must be true or false (got ${describeValue(op.visible)})`);
+        for (const id of op.ids) {
+          const stroke = this.getStroke(id);
+          if (stroke && stroke.visible !== op.visible)
+            diff.updated[id] = [stroke, Object.freeze({ ...stroke, visible: op.visible })];
+        }
+        return diff;
+      }
+      case 'addCurve': {
+        const c = op.curve;
+        if (typeof c !== 'object' || c === null)
+          throw new DocumentError(`${where}: curve must be an object (got ${describeValue(c)})`);
+        const id = c.id ?? this.createId('curve');
+        this.checkNewId(id, 'curve', where);
+        const record = freezeCurve({
+          typeName: 'curve',
+          id,
+          layerId: c.layerId,
+          color: c.color,
+          width: c.width,
+          visible: c.visible ?? true,
+          closed: c.closed,
+          smoothing: c.smoothing,
+          keys: c.keys,
+          points: c.points,
+          keyIndex: c.keyIndex,
+          sourceStrokeId: c.sourceStrokeId ?? null,
+          createdAt: c.createdAt ?? this.now(),
+        });
+        checkCurve(record, where);
+        this.checkLayerExists(record.layerId, where);
+        diff.added[id] = record;
+        return diff;
+      }
+      case 'updateCurve': {
+        const curve = this.getCurve(op.id);
+        if (!curve) return diff;
+        if (typeof op.changes !== 'object' || op.changes === null)
+          throw new DocumentError(`${where}: changes must be an object (got ${describeValue(op.changes)})`);
+        const { keys, points, keyIndex } = op.changes;
+        if ((keys !== undefined || points !== undefined || keyIndex !== undefined) && !(keys && points && keyIndex))
+          throw new DocumentError(`${where}: keys, points and keyIndex change together`);
+        const next = freezeCurve({ ...curve, ...op.changes, typeName: 'curve', id: curve.id });
+        checkCurve(next, where);
+        this.checkLayerExists(next.layerId, where);
+        if (!recordsEqual(curve, next)) diff.updated[curve.id] = [curve, next];
+        return diff;
+      }
+      case 'removeCurves': {
+        if (!Array.isArray(op.ids))
+          throw new DocumentError(`${where}: ids must be an array (got ${describeValue(op.ids)})`);
+        for (const id of op.ids) {
+          const curve = this.getCurve(id);
+          if (curve) diff.removed[id] = curve;
+        }
         return diff;
       }
       case 'removeStrokes': {
@@ -365,6 +488,11 @@ export class DrawingDocument {
     }
   }
 
+  private checkLayerExists(layerId: LayerId, where: string): void {
+    if (!this.getLayer(layerId))
+      throw new DocumentError(`${where}: layerId names no layer of this document (got ${describeValue(layerId)})`);
+  }
+
   private checkNewId(id: unknown, kind: IdKind, where: string): void {
     if (!isIdOfKind(id, kind))
       throw new DocumentError(`${where}: id must be a ${kind} id ("${kind}:…") (got ${describeValue(id)})`);
@@ -385,9 +513,9 @@ export class DrawingDocument {
     if (layers.some((l, i) => l.order !== i)) return 'layer orders would not be 0..n−1';
     const touched = [...Object.values(diff.added), ...Object.values(diff.updated).map(([, to]) => to)];
     const removedLayer = Object.values(diff.removed).some((r) => r.typeName === 'layer');
-    for (const record of removedLayer ? this.getStrokes() : touched) {
-      if (record.typeName === 'stroke' && !this.getLayer(record.layerId))
-        return `stroke "${record.id}" would be on a missing layer`;
+    for (const record of removedLayer ? [...this.getStrokes(), ...this.getCurves()] : touched) {
+      if (record.typeName !== 'layer' && !this.getLayer(record.layerId))
+        return `${record.typeName} "${record.id}" would be on a missing layer`;
     }
     return undefined;
   }
@@ -399,6 +527,7 @@ export class DrawingDocument {
     for (const [id, record] of Object.entries(diff.added)) this.records.set(id, record);
     this.layerList = null;
     this.strokeList = null;
+    this.curveList = null;
   }
 
   /** After a successful change: keeps the active layer valid, then notifies (all listeners run; the first error is rethrown). */
@@ -425,4 +554,11 @@ export class DrawingDocument {
     const layers = this.getLayers();
     return layers[layers.length - 1];
   }
+}
+
+/** A frozen curve record owning copies of its arrays (callers may reuse theirs). */
+function freezeCurve(c: CurveRecord): CurveRecord {
+  const copy = <T extends Float64Array | Int32Array>(a: T): T => (ArrayBuffer.isView(a) ? (a.slice() as T) : a);
+  const color = Array.isArray(c.color) ? Object.freeze([c.color[0], c.color[1], c.color[2]] as const) : c.color;
+  return Object.freeze({ ...c, color, keys: copy(c.keys), points: copy(c.points), keyIndex: copy(c.keyIndex) });
 }

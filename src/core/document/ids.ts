@@ -4,12 +4,14 @@
  */
 export type LayerId = string & { readonly __brand: 'LayerId' };
 export type StrokeId = string & { readonly __brand: 'StrokeId' };
+export type CurveId = string & { readonly __brand: 'CurveId' };
 /** Any record id. */
-export type DocId = LayerId | StrokeId;
+export type DocId = LayerId | StrokeId | CurveId;
 
 interface IdKinds {
   layer: LayerId;
   stroke: StrokeId;
+  curve: CurveId;
 }
 /** The record kinds that have ids; equal to the records' `typeName`s. */
 export type IdKind = keyof IdKinds;

@@ -3,7 +3,9 @@
  * replaces a record, never edits it, so that diffs can hold the before and after states by reference.
  * All coordinates are in model space: the model file's own coordinates and units.
  */
-import { type IdKind, isIdOfKind, type LayerId, type StrokeId } from './ids';
+import { SMOOTHINGS, type Smoothing } from '../vectorize/options';
+import { K, KEY_STRIDE } from '../vectorize/types';
+import { type CurveId, type IdKind, isIdOfKind, type LayerId, type StrokeId } from './ids';
 import { S, SAMPLE_STRIDE } from './samples';
 
 /** A drawing layer. Strokes belong to exactly one layer. */
@@ -50,12 +52,52 @@ export interface StrokeRecord {
   readonly samples: Float64Array;
   /** When the stroke was made, ms since the Unix epoch. Strokes are listed in (createdAt, id) order. */
   readonly createdAt: number;
+  /**
+   * An eraser stroke: it removes the paint of the strokes before it on its layer where its brush touched
+   * (paint is replayed in creation order), and paints nothing itself. Never vectorized.
+   */
+  readonly erase: boolean;
+  /** Hidden strokes keep their samples but paint nothing (the bitmap of a vectorized stroke can be hidden). */
+  readonly visible: boolean;
 }
 
-/** Every record type. A new type (curves, issue 4) joins this union and gets a case in each `switch` on `typeName`. */
-export type DocRecord = LayerRecord | StrokeRecord;
+/**
+ * A vector curve on the surface: editable key points and the dense on-surface polyline derived from them
+ * (stored, because deriving it needs the surface, and every reader — views, export, metrics — wants it).
+ * Whoever changes `keys` (vectorizing, Tapline, editing, the eraser) lays `points` and `keyIndex` again.
+ */
+export interface CurveRecord {
+  readonly typeName: 'curve';
+  readonly id: CurveId;
+  readonly layerId: LayerId;
+  /** sRGB, each channel 0..1. */
+  readonly color: Rgb;
+  /** Line width in CSS pixels (screen space, so the line stays crisp at any zoom and model scale). */
+  readonly width: number;
+  readonly visible: boolean;
+  /** Closed curves end where they start; `keys` does not repeat the first key, `points` does. */
+  readonly closed: boolean;
+  /** How `points` follow from `keys`: Catmull-Rom through them, Chaikin corner cutting, or straight surface lines. */
+  readonly smoothing: Smoothing;
+  /** Key points, stride {@link KEY_STRIDE} (x y z, normal, mesh, face), at least one. */
+  readonly keys: Float64Array;
+  /** The on-surface polyline, xyz stride 3, at least one point. */
+  readonly points: Float64Array;
+  /** For each key, the index of its point in `points` (non-decreasing). */
+  readonly keyIndex: Int32Array;
+  /** The freehand stroke this curve was vectorized from, or null (drawn in vector mode, or a piece left by the eraser). */
+  readonly sourceStrokeId: StrokeId | null;
+  /** ms since the Unix epoch. */
+  readonly createdAt: number;
+}
+
+/** Every record type. A new type joins this union and gets a case in each `switch` on `typeName`. */
+export type DocRecord = LayerRecord | StrokeRecord | CurveRecord;
 export type DocTypeName = DocRecord['typeName'];
-export const DOC_TYPE_NAMES: readonly DocTypeName[] = ['layer', 'stroke'];
+export const DOC_TYPE_NAMES: readonly DocTypeName[] = ['layer', 'stroke', 'curve'];
+
+/** Limits of a curve's screen-space line width, CSS pixels. */
+export const CURVE_WIDTH_RANGE = { min: 0.5, max: 64 } as const;
 
 /** The whole document as plain data: layers bottom to top, then strokes in creation order. */
 export interface DocumentSnapshot {
@@ -70,7 +112,10 @@ export class DocumentError extends Error {
 }
 
 /** Creation order of strokes: `createdAt`, then id (ids of one session sort in creation order). */
-export function compareStrokes(a: StrokeRecord, b: StrokeRecord): number {
+export function compareStrokes(
+  a: { readonly createdAt: number; readonly id: string },
+  b: { readonly createdAt: number; readonly id: string },
+): number {
   return a.createdAt - b.createdAt || (a.id < b.id ? -1 : a.id > b.id ? 1 : 0);
 }
 
@@ -82,9 +127,12 @@ export function recordsEqual(a: DocRecord, b: DocRecord): boolean {
 function valuesEqual(a: unknown, b: unknown): boolean {
   if (Object.is(a, b)) return true;
   if (typeof a !== 'object' || typeof b !== 'object' || a === null || b === null) return false;
-  if (a instanceof Float64Array || b instanceof Float64Array) {
-    if (!(a instanceof Float64Array && b instanceof Float64Array) || a.length !== b.length) return false;
-    for (let i = 0; i < a.length; i++) if (!Object.is(a[i], b[i])) return false;
+  if (ArrayBuffer.isView(a) || ArrayBuffer.isView(b)) {
+    if (!ArrayBuffer.isView(a) || !ArrayBuffer.isView(b) || a.constructor !== b.constructor) return false;
+    const x = a as Float64Array;
+    const y = b as Float64Array;
+    if (x.length !== y.length) return false;
+    for (let i = 0; i < x.length; i++) if (!Object.is(x[i], y[i])) return false;
     return true;
   }
   if (Array.isArray(a) !== Array.isArray(b)) return false;
@@ -136,10 +184,9 @@ export function checkLayer(layer: Untrusted<LayerRecord>, where: string): void {
 export function checkStroke(stroke: Untrusted<StrokeRecord>, where: string): void {
   const { layerId, color, radius, projection, device, samples, createdAt } = stroke;
   if (!isIdOfKind(layerId, 'layer')) fail(where, 'layerId', 'must be a layer id ("layer:…")', layerId);
-  if (!Array.isArray(color) || color.length !== 3) fail(where, 'color', 'must be [r, g, b]', color);
-  color.forEach((c: unknown, i) => {
-    if (typeof c !== 'number' || !(c >= 0 && c <= 1)) fail(where, `color[${i}]`, 'must be a number in 0..1', c);
-  });
+  checkColor(color, where);
+  checkFlag(stroke.erase, 'erase', where);
+  checkFlag(stroke.visible, 'visible', where);
   if (typeof radius !== 'number' || !Number.isFinite(radius) || radius <= 0) {
     fail(where, 'radius', 'must be a finite number > 0 (model units)', radius);
   }
@@ -148,8 +195,7 @@ export function checkStroke(stroke: Untrusted<StrokeRecord>, where: string): voi
   }
   if (!INPUT_DEVICES.includes(device as InputDevice))
     fail(where, 'device', `must be one of ${INPUT_DEVICES.join(', ')}`, device);
-  if (typeof createdAt !== 'number' || !Number.isFinite(createdAt))
-    fail(where, 'createdAt', 'must be a finite number (ms)', createdAt);
+  checkCreatedAt(createdAt, where);
   if (!(samples instanceof Float64Array)) fail(where, 'samples', 'must be a Float64Array', samples);
   if (samples.length === 0) fail(where, 'samples', 'must hold at least one sample', samples);
   if (samples.length % SAMPLE_STRIDE !== 0) {
@@ -165,6 +211,70 @@ export function checkStroke(stroke: Untrusted<StrokeRecord>, where: string): voi
       }
     }
   }
+}
+
+function checkColor(color: unknown, where: string): void {
+  if (!Array.isArray(color) || color.length !== 3) fail(where, 'color', 'must be [r, g, b]', color);
+  color.forEach((c: unknown, i) => {
+    if (typeof c !== 'number' || !(c >= 0 && c <= 1)) fail(where, `color[${i}]`, 'must be a number in 0..1', c);
+  });
+}
+
+function checkFlag(value: unknown, field: string, where: string): void {
+  if (typeof value !== 'boolean') fail(where, field, 'must be true or false', value);
+}
+
+function checkCreatedAt(createdAt: unknown, where: string): void {
+  if (typeof createdAt !== 'number' || !Number.isFinite(createdAt))
+    fail(where, 'createdAt', 'must be a finite number (ms)', createdAt);
+}
+
+/** Throws unless `width` is a usable curve line width (CSS pixels). */
+export function checkCurveWidth(width: unknown, where: string): void {
+  if (typeof width !== 'number' || !(width >= CURVE_WIDTH_RANGE.min && width <= CURVE_WIDTH_RANGE.max))
+    fail(where, 'width', `must be a number in ${CURVE_WIDTH_RANGE.min}..${CURVE_WIDTH_RANGE.max} (CSS pixels)`, width);
+}
+
+/**
+ * Throws a {@link DocumentError} naming the first invalid field of a curve's fields (not `id`, and not whether
+ * its layer or source stroke exist): colour, width, flags, a known smoothing, finite keys (stride
+ * {@link KEY_STRIDE}, at least one; mesh and face integers), finite points (xyz, at least one), one
+ * non-decreasing in-range `keyIndex` per key, and a closed curve with at least three keys.
+ */
+export function checkCurve(curve: Untrusted<CurveRecord>, where: string): void {
+  const { layerId, keys, points, keyIndex, sourceStrokeId } = curve;
+  if (!isIdOfKind(layerId, 'layer')) fail(where, 'layerId', 'must be a layer id ("layer:…")', layerId);
+  checkColor(curve.color, where);
+  checkCurveWidth(curve.width, where);
+  checkFlag(curve.visible, 'visible', where);
+  checkFlag(curve.closed, 'closed', where);
+  if (!SMOOTHINGS.includes(curve.smoothing as Smoothing))
+    fail(where, 'smoothing', `must be one of ${SMOOTHINGS.join(', ')}`, curve.smoothing);
+  if (sourceStrokeId !== null && !isIdOfKind(sourceStrokeId, 'stroke'))
+    fail(where, 'sourceStrokeId', 'must be a stroke id ("stroke:…") or null', sourceStrokeId);
+  checkCreatedAt(curve.createdAt, where);
+  if (!(keys instanceof Float64Array) || keys.length === 0 || keys.length % KEY_STRIDE !== 0)
+    fail(where, 'keys', `must be a non-empty Float64Array of whole keys (stride ${KEY_STRIDE})`, keys);
+  for (let i = 0; i < keys.length; i++) {
+    const v = keys[i];
+    const f = i % KEY_STRIDE;
+    const integral = f === K.mesh || f === K.face;
+    if (!Number.isFinite(v) || (integral && !Number.isInteger(v)))
+      fail(where, `keys[${(i - f) / KEY_STRIDE}]`, integral ? 'mesh/face must be integers' : 'must be finite', v);
+  }
+  if (!(points instanceof Float64Array) || points.length === 0 || points.length % 3 !== 0)
+    fail(where, 'points', 'must be a non-empty Float64Array of xyz triples', points);
+  for (let i = 0; i < points.length; i++)
+    if (!Number.isFinite(points[i])) fail(where, `points[${Math.floor(i / 3)}]`, 'must be finite', points[i]);
+  const keyCount = keys.length / KEY_STRIDE;
+  if (!(keyIndex instanceof Int32Array) || keyIndex.length !== keyCount)
+    fail(where, 'keyIndex', `must be an Int32Array with one entry per key (${keyCount})`, keyIndex);
+  for (let k = 0; k < keyCount; k++) {
+    const at = keyIndex[k];
+    if (at < (k > 0 ? keyIndex[k - 1] : 0) || at >= points.length / 3)
+      fail(where, `keyIndex[${k}]`, 'must be non-decreasing and index a point', at);
+  }
+  if (curve.closed && keyCount < 3) fail(where, 'closed', 'needs at least three keys', keyCount);
 }
 
 /**
@@ -199,6 +309,9 @@ export function validateSnapshot(snapshot: DocumentSnapshot, where: string): voi
       case 'stroke':
         checkStroke(record as Untrusted<StrokeRecord>, at);
         break;
+      case 'curve':
+        checkCurve(record as Untrusted<CurveRecord>, at);
+        break;
     }
   });
   if (orders.length === 0) throw new DocumentError(`${where}: a document needs at least one layer`);
@@ -209,7 +322,7 @@ export function validateSnapshot(snapshot: DocumentSnapshot, where: string): voi
     );
   }
   records.forEach((record: DocRecord, i) => {
-    if (record.typeName === 'stroke' && kinds.get(record.layerId) !== 'layer') {
+    if (record.typeName !== 'layer' && kinds.get(record.layerId) !== 'layer') {
       fail(`${where}: records[${i}]`, 'layerId', 'names no layer of this document', record.layerId);
     }
   });

@@ -15,6 +15,7 @@
 import { base64ToFloat64, float64ToBase64 } from './base64';
 import type { DrawingDocument } from './DrawingDocument';
 import {
+  type CurveRecord,
   type DocRecord,
   type DocTypeName,
   DocumentError,
@@ -32,12 +33,27 @@ export const DOCUMENT_FORMAT = 'draw2vector-document';
  * The version of the saved layout (record fields, sample layout `SAMPLE_STRIDE`/`S`). Bump it when either
  * changes, and add a named migration from the previous version to {@link MIGRATIONS}.
  */
-export const SCHEMA_VERSION = 1;
+export const SCHEMA_VERSION = 2;
 
 type Json = Record<string, unknown>;
 
 /** `MIGRATIONS[i]` upgrades a parsed file from schemaVersion i + 1 to i + 2. */
-const MIGRATIONS: readonly { readonly name: string; readonly up: (file: Json) => Json }[] = [];
+const MIGRATIONS: readonly { readonly name: string; readonly up: (file: Json) => Json }[] = [
+  {
+    // Version 2 added eraser strokes, hidden strokes and curves: every version-1 stroke paints and shows.
+    name: 'strokes gain erase = false and visible = true',
+    up: (file) => ({
+      ...file,
+      records: Array.isArray(file.records)
+        ? file.records.map((r: unknown) =>
+            typeof r === 'object' && r !== null && (r as Json).typeName === 'stroke'
+              ? { erase: false, visible: true, ...(r as Json) }
+              : r,
+          )
+        : file.records,
+    }),
+  },
+];
 
 /** The JSON text of the document (records in snapshot order, samples in base64). */
 export function serializeDocument(doc: DrawingDocument | DocumentSnapshot): string {
@@ -100,7 +116,24 @@ function encodeRecord(record: DocRecord): Json {
       return { ...record };
     case 'stroke':
       return { ...record, color: [...record.color], samples: float64ToBase64(record.samples) };
+    case 'curve':
+      return {
+        ...record,
+        color: [...record.color],
+        keys: float64ToBase64(record.keys),
+        points: float64ToBase64(record.points),
+        keyIndex: [...record.keyIndex],
+      };
   }
+}
+
+function decodeFloats(json: Json, field: string, at: string): Float64Array {
+  const text = json[field];
+  if (typeof text !== 'string')
+    throw new DocumentError(`${at}: ${field} must be a base64 string (got ${describeValue(text)})`);
+  const values = base64ToFloat64(text);
+  if (values === undefined) throw new DocumentError(`${at}: ${field} is not base64 of whole float64 values`);
+  return values;
 }
 
 /**
@@ -118,12 +151,8 @@ function decodeRecord(value: unknown, at: string): DocRecord {
       return Object.freeze({ typeName, id, name, visible, order }) as LayerRecord;
     }
     case 'stroke': {
-      const { typeName, id, layerId, color, radius, projection, device, createdAt } = json;
-      if (typeof json.samples !== 'string') {
-        throw new DocumentError(`${at}: samples must be a base64 string (got ${describeValue(json.samples)})`);
-      }
-      const samples = base64ToFloat64(json.samples);
-      if (samples === undefined) throw new DocumentError(`${at}: samples is not base64 of whole float64 values`);
+      const { typeName, id, layerId, color, radius, projection, device, createdAt, erase, visible } = json;
+      const samples = decodeFloats(json, 'samples', at);
       const rgb = Array.isArray(color) ? Object.freeze([...color]) : color;
       return Object.freeze({
         typeName,
@@ -135,7 +164,30 @@ function decodeRecord(value: unknown, at: string): DocRecord {
         device,
         samples,
         createdAt,
+        erase,
+        visible,
       }) as StrokeRecord;
+    }
+    case 'curve': {
+      const { typeName, id, layerId, color, width, visible, closed, smoothing, sourceStrokeId, createdAt } = json;
+      const index = json.keyIndex;
+      if (!Array.isArray(index) || index.some((i) => !Number.isInteger(i) || i < 0 || i > 2 ** 31 - 1))
+        throw new DocumentError(`${at}: keyIndex must be an array of point indices (got ${describeValue(index)})`);
+      return Object.freeze({
+        typeName,
+        id,
+        layerId,
+        color: Array.isArray(color) ? Object.freeze([...color]) : color,
+        width,
+        visible,
+        closed,
+        smoothing,
+        keys: decodeFloats(json, 'keys', at),
+        points: decodeFloats(json, 'points', at),
+        keyIndex: Int32Array.from(index as number[]),
+        sourceStrokeId: sourceStrokeId ?? null,
+        createdAt,
+      }) as CurveRecord;
     }
     default:
       // validateSnapshot reports the unknown typeName with the list of known ones.

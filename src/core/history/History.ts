@@ -200,11 +200,14 @@ export class History {
 /** Per record, beyond its typed arrays: ids, names, colours and object overhead. */
 const RECORD_OVERHEAD_BYTES = 256;
 
-/** Estimated bytes a diff keeps alive: its records' sample arrays plus a fixed overhead each. */
+/** Estimated bytes a diff keeps alive: its records' typed arrays plus a fixed overhead each. */
 export function diffBytes(diff: DocumentDiff): number {
   let bytes = 0;
   const add = (record: DocRecord) => {
-    bytes += RECORD_OVERHEAD_BYTES + (record.typeName === 'stroke' ? record.samples.byteLength : 0);
+    bytes += RECORD_OVERHEAD_BYTES;
+    if (record.typeName === 'stroke') bytes += record.samples.byteLength;
+    else if (record.typeName === 'curve')
+      bytes += record.keys.byteLength + record.points.byteLength + record.keyIndex.byteLength;
   };
   for (const record of Object.values(diff.added)) add(record);
   for (const record of Object.values(diff.removed)) add(record);

@@ -117,8 +117,10 @@ export class PaintSync {
   }
 
   private paintStroke(stroke: StrokeRecord): void {
+    // A hidden stroke still counts towards checkpoints (it is one of the layer's strokes), it just paints nothing.
+    if (!stroke.visible) return;
     const n = stroke.samples.length / SAMPLE_STRIDE;
-    const style = { color: stroke.color, radius: stroke.radius };
+    const style = { color: stroke.color, radius: stroke.radius, erase: stroke.erase };
     for (let from = 0; from < n; from += REPLAY_BATCH) {
       const to = Math.min(n, from + REPLAY_BATCH);
       const count = writeStrokeStamps(stroke.samples, from, to, style, this.replay, 0);
@@ -129,7 +131,9 @@ export class PaintSync {
   private onChange(diff: DocumentDiff): void {
     const repaint = new Set<LayerId>();
     let layersChanged = false;
+    // Curves are vectors, drawn by their own views: they never touch the paint.
     for (const r of Object.values(diff.added)) {
+      if (r.typeName === 'curve') continue;
       if (r.typeName === 'layer') {
         layersChanged = true;
         continue;
@@ -155,7 +159,7 @@ export class PaintSync {
       if (r.typeName === 'layer') {
         layersChanged = true;
         this.dropCheckpoints(r.id);
-      } else repaint.add(r.layerId);
+      } else if (r.typeName === 'stroke') repaint.add(r.layerId);
     }
     if (layersChanged) this.syncLayers();
     for (const id of repaint) if (this.doc.getLayer(id)) this.repaintLayer(id);

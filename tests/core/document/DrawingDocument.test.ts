@@ -170,6 +170,8 @@ describe('DrawingDocument.apply: one fixture per op', () => {
       device: 'xr-hand',
       samples: makeSamples(2),
       createdAt: T0 + 1,
+      erase: false,
+      visible: true,
     };
     expect(diff).toEqual({ added: { 'stroke:t00000002': expected }, updated: {}, removed: {} });
     const stored = doc.getStroke(expected.id)!;

@@ -6,11 +6,11 @@
 import { describe, expect, it } from 'vitest';
 import { type DocOp, DrawingDocument } from '../../../src/core/document/DrawingDocument';
 import { type DocumentDiff, reverseDiff, squashDiffs } from '../../../src/core/document/diff';
-import { createIdFactory, type LayerId, type StrokeId } from '../../../src/core/document/ids';
+import { type CurveId, createIdFactory, type LayerId, type StrokeId } from '../../../src/core/document/ids';
 import { type DocRecord, DocumentError, type DocumentSnapshot, recordsEqual } from '../../../src/core/document/records';
 import { S, SAMPLE_STRIDE } from '../../../src/core/document/samples';
 import { createRandom, type Random } from '../../../src/core/math/random';
-import { makeSamples, strokeInput } from './fixtures';
+import { curveInput, makeCurveGeometry, makeSamples, strokeInput } from './fixtures';
 
 const SEEDS = Array.from({ length: 20 }, (_, i) => 1000 + i);
 const STEPS = 500;
@@ -44,6 +44,32 @@ function randomOp(doc: DrawingDocument, random: Random, gone: string[]): DocOp {
   if (r < 0.32) return { type: 'moveLayer', id: layerId(), toIndex: Math.floor(random() * (layers.length + 2)) - 1 };
   if (r < 0.36) return { type: 'clearLayer', layerId: layerId() };
   if (r < 0.46) return { type: 'removeStrokes', ids: Array.from({ length: 1 + Math.floor(random() * 3) }, strokeId) };
+  const curves = doc.getCurves();
+  const curveId = (): CurveId =>
+    (random() < 0.2 && gone.length
+      ? pick(random, gone)
+      : curves.length
+        ? pick(random, curves).id
+        : 'curve:none') as CurveId;
+  if (r < 0.5) return { type: 'setStrokesVisible', ids: [strokeId()], visible: random() < 0.5 };
+  if (r < 0.58)
+    return {
+      type: 'addCurve',
+      curve: curveInput(random() < 0.02 ? ('layer:gone' as LayerId) : layerId(), {
+        width: random() < 0.02 ? 0 : 1 + random() * 8,
+        closed: random() < 0.3,
+        ...makeCurveGeometry(1 + Math.floor(random() * 6), random),
+      }),
+    };
+  if (r < 0.66) {
+    const geometry = makeCurveGeometry(1 + Math.floor(random() * 6), random);
+    return {
+      type: 'updateCurve',
+      id: curveId(),
+      changes: random() < 0.5 ? { color: [random(), random(), random()], width: 1 + random() * 4 } : geometry,
+    };
+  }
+  if (r < 0.7) return { type: 'removeCurves', ids: [curveId(), curveId()] };
   const samples = makeSamples(1 + Math.floor(random() * 6), random, random() < 0.3);
   if (random() < 0.025)
     samples[Math.floor((random() * samples.length) / SAMPLE_STRIDE) * SAMPLE_STRIDE + S.pz] = Number.NaN;
@@ -64,12 +90,13 @@ function sameRecords(a: readonly DocRecord[], b: readonly DocRecord[]): boolean 
   return a.length === b.length && a.every((r, i) => recordsEqual(r, b[i]));
 }
 
-/** Dense layer orders, a valid active layer, every stroke on an existing layer. */
+/** Dense layer orders, a valid active layer, every stroke and curve on an existing layer. */
 function expectConsistent(doc: DrawingDocument): void {
   const layers = doc.getLayers();
   expect(layers.map((l) => l.order)).toEqual(layers.map((_, i) => i));
   expect(doc.getLayer(doc.activeLayerId)).toBeDefined();
   expect(doc.getStrokes().filter((s) => !doc.getLayer(s.layerId))).toEqual([]);
+  expect(doc.getCurves().filter((c) => !doc.getLayer(c.layerId))).toEqual([]);
 }
 
 interface Run {
@@ -135,7 +162,8 @@ describe('DrawingDocument history properties (seeded random ops)', () => {
       const { doc, initial, diffs, states, refused } = runOps(seed);
       expect(diffs.length).toBeGreaterThan(STEPS * 0.8);
       expect(refused).toBeGreaterThan(0);
-      expect(doc.strokeCount).toBeGreaterThan(0);
+      expect(doc.strokeCount + doc.curveCount).toBeGreaterThan(0);
+      expect(diffs.some((d) => Object.values(d.updated).some(([, to]) => to.typeName === 'curve'))).toBe(true);
       const final = doc.getSnapshot().records;
       for (let i = diffs.length - 1; i >= 0; i--) {
         doc.applyDiff(reverseDiff(diffs[i]), 'undo');

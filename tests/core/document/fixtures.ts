@@ -1,4 +1,4 @@
-import { DrawingDocument, type NewStroke } from '../../../src/core/document/DrawingDocument';
+import { DrawingDocument, type NewCurve, type NewStroke } from '../../../src/core/document/DrawingDocument';
 import { createIdFactory, type LayerId } from '../../../src/core/document/ids';
 import { S, SampleBuffer } from '../../../src/core/document/samples';
 import { createRandom, type Random } from '../../../src/core/math/random';
@@ -53,6 +53,42 @@ export function strokeInput(layerId: LayerId, overrides: Partial<NewStroke> = {}
     projection: 'spraycan',
     device: 'mouse',
     samples: makeSamples(3),
+    ...overrides,
+  };
+}
+
+/** Keys (stride 8) and a matching polyline of a straight curve on the plane z = 3, `keyCount` keys 1 cm apart. */
+export function makeCurveGeometry(
+  keyCount: number,
+  random: Random = createRandom(1),
+): { keys: Float64Array; points: Float64Array; keyIndex: Int32Array } {
+  const keys = new Float64Array(keyCount * 8);
+  const points = new Float64Array(Math.max(1, 2 * keyCount - 1) * 3);
+  const keyIndex = new Int32Array(keyCount);
+  for (let k = 0; k < keyCount; k++) {
+    const x = 1 + k * 0.01;
+    const y = 2 + random() * 1e-3;
+    keys.set([x, y, 3, 0, 0, 1, 0, Math.floor(random() * 1000)], k * 8);
+    points.set([x, y, 3], 2 * k * 3);
+    if (k > 0) points.set([x - 0.005, y, 3], (2 * k - 1) * 3);
+    keyIndex[k] = 2 * k;
+  }
+  return { keys, points, keyIndex };
+}
+
+/** A valid new open curve on `layerId` (green, 3 px, Catmull-Rom, 4 keys) with overrides. */
+export function curveInput(
+  layerId: LayerId,
+  overrides: Partial<NewCurve> = {},
+  random: Random = createRandom(1),
+): NewCurve {
+  return {
+    layerId,
+    color: [0, 0.8, 0.2],
+    width: 3,
+    closed: false,
+    smoothing: 'catmull-rom',
+    ...makeCurveGeometry(4, random),
     ...overrides,
   };
 }

@@ -80,6 +80,8 @@ describe('serializeDocument / parseDocument', () => {
       device: 'mouse',
       samples: float64ToBase64(makeSamples(3)),
       createdAt: 1_765_000_000_001,
+      erase: false,
+      visible: true,
     });
   });
 
@@ -111,7 +113,9 @@ describe('serializeDocument / parseDocument', () => {
     [
       'a newer schemaVersion',
       (j) => ({ ...j, schemaVersion: SCHEMA_VERSION + 1 }),
-      /schemaVersion 2 was written by a newer Draw2Vector; this version reads up to 1/,
+      new RegExp(
+        `schemaVersion ${SCHEMA_VERSION + 1} was written by a newer Draw2Vector; this version reads up to ${SCHEMA_VERSION}`,
+      ),
     ],
     [
       'missing records',
@@ -126,8 +130,8 @@ describe('serializeDocument / parseDocument', () => {
     ],
     [
       'an unknown record type',
-      (j) => ({ ...j, records: [...j.records, { typeName: 'curve', id: 'curve:1' }] }),
-      /records\[5\]: typeName must be one of layer, stroke \(got "curve"\)/,
+      (j) => ({ ...j, records: [...j.records, { typeName: 'polygon', id: 'polygon:1' }] }),
+      /records\[5\]: typeName must be one of layer, stroke, curve \(got "polygon"\)/,
     ],
     [
       'a missing id',

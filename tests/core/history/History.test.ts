@@ -5,7 +5,7 @@ import { type DocRecord, recordsEqual } from '../../../src/core/document/records
 import { SAMPLE_STRIDE } from '../../../src/core/document/samples';
 import { diffBytes, History } from '../../../src/core/history/History';
 import { createRandom, type Random } from '../../../src/core/math/random';
-import { makeSamples, strokeInput, testDocument } from '../document/fixtures';
+import { curveInput, makeCurveGeometry, makeSamples, strokeInput, testDocument } from '../document/fixtures';
 
 function sameRecords(a: readonly DocRecord[], b: readonly DocRecord[]): boolean {
   return a.length === b.length && a.every((r, i) => recordsEqual(r, b[i]));
@@ -26,6 +26,16 @@ function randomOp(doc: DrawingDocument, random: Random): DocOp {
   if (r < 0.28) return { type: 'clearLayer', layerId: layer.id };
   if (r < 0.4 && strokes.length > 0)
     return { type: 'removeStrokes', ids: [strokes[Math.floor(random() * strokes.length)].id] };
+  const curves = doc.getCurves();
+  const curve = curves[Math.floor(random() * curves.length)];
+  if (r < 0.5)
+    return {
+      type: 'addCurve',
+      curve: curveInput(layer.id, makeCurveGeometry(2 + Math.floor(random() * 5), random), random),
+    };
+  if (r < 0.56 && curve)
+    return { type: 'updateCurve', id: curve.id, changes: makeCurveGeometry(2 + Math.floor(random() * 5), random) };
+  if (r < 0.6 && curve) return { type: 'removeCurves', ids: [curve.id] };
   return {
     type: 'addStroke',
     stroke: strokeInput(layer.id, { samples: makeSamples(2 + Math.floor(random() * 5), random) }),
