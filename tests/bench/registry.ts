@@ -4,6 +4,7 @@
  */
 import type { BenchEntry, BenchOptions } from './bench';
 import * as browserLoad from './browserLoad.bench';
+import * as curves from './curves.bench';
 import * as paintFrame from './paintFrame.bench';
 import * as projection from './projection.bench';
 import * as surface from './surface.bench';
@@ -13,6 +14,7 @@ const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [
   surface,
   projection,
   vectorize,
+  curves,
   browserLoad,
   paintFrame,
 ];
