@@ -4,7 +4,9 @@ import { keyIndexOf } from '../../../src/core/curves/keyIndex';
 /** Keys (stride 8) at the given x on the line y = z = 0. */
 function keysAt(xs: number[]): Float64Array {
   const keys = new Float64Array(xs.length * 8);
-  xs.forEach((x, k) => keys.set([x, 0, 0, 0, 0, 1, 0, 0], k * 8));
+  xs.forEach((x, k) => {
+    keys.set([x, 0, 0, 0, 0, 1, 0, 0], k * 8);
+  });
   return keys;
 }
 
