@@ -4,7 +4,12 @@ import type { WorkerReply, WorkerRequest } from './protocol';
 import { SUPERSEDED, type VectorizeRequest, type VectorizeResult, VectorizeService } from './vectorizeJob';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
-const service = new VectorizeService<SerializedSurfaces>((payload) => BvhSurfaceQuery.fromSerialized(payload));
+// The section walk's triangle adjacency is built when the surface arrives, so the first job does not pay it.
+const service = new VectorizeService<SerializedSurfaces>((payload) => {
+  const surface = BvhSurfaceQuery.fromSerialized(payload);
+  surface.prepareSectionWalk();
+  return surface;
+});
 
 // Jobs queue up while one runs; before running a job we look ahead, so that of several queued jobs for the
 // same stroke (a key point dragged, re-vectorized every frame) only the newest runs.

@@ -20,7 +20,8 @@ const CORPUS_SEED = 4_004;
 const TOLERANCES = [0.002, 0.0028, 0.004, 0.005, 0.006, 0.008, 0.01];
 
 export function entries(options: BenchOptions): BenchEntry[] {
-  const passes = options.quick ? 2 : 5;
+  // Timings on the 2-core VM vary by ±30% with other load: enough passes for a steady median.
+  const passes = options.quick ? 2 : 9;
   const rock = rockFixture(1_000_000, options.log);
   const setup = once(async () => {
     const mesh = await rock.mesh();
@@ -31,6 +32,9 @@ export function entries(options: BenchOptions): BenchEntry[] {
     geometry.boundsTree = new MeshBVH(geometry);
     options.log(`BVH built in ${Math.round(performance.now() - t0)} ms`);
     const surface = new BvhSurfaceQuery([{ geometry, matrix: new Matrix4() }]);
+    const t1 = performance.now();
+    surface.prepareSectionWalk(); // once per model, as the BVH (else on the first section)
+    options.log(`section adjacency built in ${Math.round(performance.now() - t1)} ms`);
     const bounds = inspectTriangleMesh(mesh.positions, mesh.index).bounds;
     if (!bounds) throw new Error('vectorize bench: the rock has no bounds');
     const diagonal = boundsDiagonal(bounds);
@@ -59,9 +63,11 @@ export function entries(options: BenchOptions): BenchEntry[] {
       unit: 'ms/stroke',
       meta: {},
       async run() {
-        const { surface, diagonal, typical } = await setup();
+        const { surface, diagonal, typical, corpus } = await setup();
         this.meta.strokes = typical.length;
-        timePerStroke(typical, surface, diagonal); // warm-up
+        // Warm-up over the whole corpus, not just these 4 strokes: the timed passes then run optimized code,
+        // as a worker does once it has vectorized a few strokes.
+        timePerStroke(corpus, surface, diagonal);
         const samples: number[] = [];
         for (let p = 0; p < passes; p++) {
           collectGarbage();
@@ -96,7 +102,11 @@ export function entries(options: BenchOptions): BenchEntry[] {
         const total = corpus.reduce((n, s) => n + points(s), 0);
         this.meta.strokes = corpus.length;
         this.meta.points = total;
+        const before = { ...surface.sectionCounts };
         timePerStroke(corpus, surface, diagonal);
+        // Sections decided by walking triangle edges vs by cutting the neighbourhood (see BvhSurfaceQuery).
+        this.meta.sectionsWalked = surface.sectionCounts.walked - before.walked;
+        this.meta.sectionsCut = surface.sectionCounts.cut - before.cut;
         const samples: number[] = [];
         for (let p = 0; p < passes; p++) {
           collectGarbage();

@@ -117,7 +117,10 @@ export function joinSamples(
 }
 
 function distance(p: Float64Array, a: number, b: number): number {
-  return Math.hypot(p[b * 3] - p[a * 3], p[b * 3 + 1] - p[a * 3 + 1], p[b * 3 + 2] - p[a * 3 + 2]);
+  const dx = p[b * 3] - p[a * 3];
+  const dy = p[b * 3 + 1] - p[a * 3 + 1];
+  const dz = p[b * 3 + 2] - p[a * 3 + 2];
+  return Math.sqrt(dx * dx + dy * dy + dz * dz); // not Math.hypot: several times slower in V8
 }
 
 /** Arc length at every point; closed strokes get one more entry: the whole loop. */

@@ -21,29 +21,38 @@ export function lowPass(
   if (n < 3 || !(sigma > 0)) return points.slice();
   // A box of half-width h has variance h²/3; two passes add up: h = σ·√(3/2).
   const half = sigma * Math.sqrt(1.5);
-  return boxPass(boxPass(points, arcLength, loopLength, closed, half), arcLength, loopLength, closed, half);
+  // Unrolled over three laps for closed loops, so windows wrap around without special cases.
+  const laps = closed ? 3 : 1;
+  const m = n * laps;
+  // The arc length of every unrolled point (lap −1, 0, +1 for closed loops).
+  const at = new Float64Array(m);
+  for (let lap = 0; lap < laps; lap++) {
+    const offset = closed ? (lap - 1) * loopLength : 0;
+    for (let i = 0; i < n; i++) at[lap * n + i] = arcLength[i] + offset;
+  }
+  // Weight of point i: half the lengths of its two segments.
+  const weight = new Float64Array(m);
+  for (let i = 0; i < m; i++) {
+    const prev = i > 0 ? at[i] - at[i - 1] : 0;
+    const next = i + 1 < m ? at[i + 1] - at[i] : 0;
+    weight[i] = 0.5 * (prev + next) + 1e-300;
+  }
+  return boxPass(boxPass(points, at, weight, closed, half), at, weight, closed, half);
 }
 
-/** One moving average with window [s − half, s + half] around each point's arc length s. */
+/**
+ * One moving average with window [s − half, s + half] around each point's arc length s; `at` and `weight`
+ * are the unrolled points' arc lengths and weights.
+ */
 function boxPass(
   points: Float64Array,
-  arc: Float64Array,
-  loopLength: number,
+  at: Float64Array,
+  weight: Float64Array,
   closed: boolean,
   half: number,
 ): Float64Array {
   const n = points.length / 3;
-  // Unrolled over three laps for closed loops, so windows wrap around without special cases.
-  const laps = closed ? 3 : 1;
-  const m = n * laps;
-  const at = (i: number) => (closed ? arc[i % n] + (Math.floor(i / n) - 1) * loopLength : arc[i]);
-  // Weight of point i: half the lengths of its two segments.
-  const weight = new Float64Array(m);
-  for (let i = 0; i < m; i++) {
-    const prev = i > 0 ? at(i) - at(i - 1) : 0;
-    const next = i + 1 < m ? at(i + 1) - at(i) : 0;
-    weight[i] = 0.5 * (prev + next) + 1e-300;
-  }
+  const m = at.length;
   const sums = new Float64Array((m + 1) * 4);
   for (let i = 0; i < m; i++) {
     const j = (i % n) * 3;
@@ -58,10 +67,10 @@ function boxPass(
   let lo = 0;
   let hi = 0;
   for (let i = first; i < first + n; i++) {
-    const s = at(i);
-    while (lo < m && at(lo) < s - half) lo++;
+    const s = at[i];
+    while (lo < m && at[lo] < s - half) lo++;
     if (hi < i) hi = i;
-    while (hi + 1 < m && at(hi + 1) <= s + half) hi++;
+    while (hi + 1 < m && at[hi + 1] <= s + half) hi++;
     const o = (i - first) * 3;
     const total = sums[(hi + 1) * 4 + 3] - sums[lo * 4 + 3];
     for (let c = 0; c < 3; c++) out[o + c] = (sums[(hi + 1) * 4 + c] - sums[lo * 4 + c]) / total;

@@ -24,8 +24,8 @@ export function pathWalk(points: Float64Array, closed: boolean, maxAngleRad: num
     const bx = points[next * 3] - points[i * 3];
     const by = points[next * 3 + 1] - points[i * 3 + 1];
     const bz = points[next * 3 + 2] - points[i * 3 + 2];
-    const la = Math.hypot(ax, ay, az);
-    const lb = Math.hypot(bx, by, bz);
+    const la = Math.sqrt(ax * ax + ay * ay + az * az);
+    const lb = Math.sqrt(bx * bx + by * by + bz * bz);
     if (la < minRunLength || lb === 0) continue;
     const cos = (ax * bx + ay * by + az * bz) / (la * lb);
     if (cos < cosMax) {

@@ -1,7 +1,8 @@
 /**
  * Stage (e): path projection. The smoothed polyline floats slightly off the surface between keys (a spline
  * through points on a curved surface cuts the chords); this lays it back onto the surface:
- * 1. every smoothed point goes to its closest surface point;
+ * 1. every smoothed point goes to its closest surface point (the keys, on the surface already, are passed
+ *    in by {@link projectPathWithKnown});
  * 2. every segment between two consecutive points follows the surface along the paper's plane: the plane
  *    through both points that contains the pointer-ray direction recorded there (the section a viewer sees
  *    as a straight line), or, without recorded rays, the span's mean surface normal;
@@ -37,6 +38,22 @@ export function projectPath(
   fallbackStep: number,
   curveAt: CurveAt = chordAt(smoothed),
 ): ProjectedPath {
+  return projectPathWithKnown(smoothed, surface, directionAt, fallbackStep, curveAt, () => false);
+}
+
+/**
+ * {@link projectPath} where some smoothed points are surface points already (the keys, which the spline
+ * passes through): `knownAt(i, out)` writes smoothed point i's surface point into `out` and returns true,
+ * or returns false for a point to project. Saves a closest-point query per key.
+ */
+export function projectPathWithKnown(
+  smoothed: Float64Array,
+  surface: SurfaceQuery,
+  directionAt: (i: number, out: Float64Array) => boolean,
+  fallbackStep: number,
+  curveAt: CurveAt,
+  knownAt: (i: number, out: SurfacePoint) => boolean,
+): ProjectedPath {
   const n = smoothed.length / 3;
   const layer = new SegmentLayer(surface, fallbackStep, curveAt);
   if (n === 0) return { points: new Float64Array(0), sectionSegments: 0, fallbackSegments: 0 };
@@ -44,10 +61,10 @@ export function projectPath(
   const b = createSurfacePoint();
   const dir = new Float64Array(3);
   const dirB = new Float64Array(3);
-  projectPoint(surface, smoothed, 0, NEAR_SEARCH * fallbackStep, a);
+  if (!knownAt(0, a)) projectPoint(surface, smoothed, 0, NEAR_SEARCH * fallbackStep, a);
   layer.out.push(a.x, a.y, a.z);
   for (let i = 1; i < n; i++) {
-    projectPoint(surface, smoothed, i, NEAR_SEARCH * fallbackStep, b);
+    if (!knownAt(i, b)) projectPoint(surface, smoothed, i, NEAR_SEARCH * fallbackStep, b);
     // The plane contains the segment and the viewing ray (or, without one, the surface normal).
     const hasRay = directionAt(i - 1, dir);
     if (hasRay && directionAt(i, dirB)) {
@@ -107,7 +124,7 @@ class SegmentLayer {
     const ex = b.x - a.x;
     const ey = b.y - a.y;
     const ez = b.z - a.z;
-    const length = Math.hypot(ex, ey, ez);
+    const length = Math.sqrt(ex * ex + ey * ey + ez * ez);
     if (length === 0) return;
     const vx = rayDirection ? rayDirection[0] : a.nx + b.nx;
     const vy = rayDirection ? rayDirection[1] : a.ny + b.ny;
@@ -115,7 +132,7 @@ class SegmentLayer {
     let px = ey * vz - ez * vy;
     let py = ez * vx - ex * vz;
     let pz = ex * vy - ey * vx;
-    const pl = Math.hypot(px, py, pz);
+    const pl = Math.sqrt(px * px + py * py + pz * pz);
     const before = out.length;
     let laid = false;
     if (pl > 1e-12 * length) {
@@ -173,7 +190,10 @@ function maxChordDistance(
     const qz = out[i + 2] - a.z;
     let t = (qx * ex + qy * ey + qz * ez) / len2;
     t = t < 0 ? 0 : t > 1 ? 1 : t;
-    const d = Math.hypot(qx - t * ex, qy - t * ey, qz - t * ez);
+    const dx = qx - t * ex;
+    const dy = qy - t * ey;
+    const dz = qz - t * ez;
+    const d = Math.sqrt(dx * dx + dy * dy + dz * dz);
     if (d > worst) worst = d;
   }
   return worst;

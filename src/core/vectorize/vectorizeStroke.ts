@@ -9,7 +9,7 @@
  *   (e) projectPath   — keys and curve points onto the surface, segments laid along the paper's plane sections
  * Pure: the surface comes in through {@link SurfaceQuery}. Deterministic for the same input.
  */
-import { createSurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
+import { createSurfacePoint, type SurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
 import { catmullRomAt, copyPositions, sampleCatmullRom } from './catmullRom';
 import { chaikin } from './chaikin';
 import { fitKeys } from './fitKeys';
@@ -17,7 +17,7 @@ import { joinSamples, polylineArc } from './joinSamples';
 import { lowPass } from './lowPass';
 import { CATMULL_ROM_KINDS, DEFAULT_SETTINGS, SMOOTHINGS, type VectorizeSettings } from './options';
 import { pathWalk } from './pathWalk';
-import { projectPath } from './projectPath';
+import { chordAt, projectPathWithKnown } from './projectPath';
 import { simplify } from './simplify';
 import { K, KEY_STRIDE, type StrokeInput, type VectorCurve } from './types';
 
@@ -27,6 +27,8 @@ const BIN_LENGTH = 0.25;
 const INITIAL_TOLERANCE = 1.5;
 /** Kernel width of the tremor filter for key selection, in tolerances. */
 const TREMOR_SIGMA = 1.5;
+/** How far from the surface a fitted key is looked for first, in tolerances (then anywhere). */
+const KEY_SEARCH = 4;
 
 export class VectorizeError extends Error {
   override name = 'VectorizeError';
@@ -104,7 +106,11 @@ export function vectorizeStroke(
   const hit = createSurfacePoint();
   for (let k = 0; k < keyCount; k++) {
     const p = fitted.positions;
-    if (!surface.closestPoint(p[k * 3], p[k * 3 + 1], p[k * 3 + 2], Infinity, hit))
+    // Fitted keys lie within about a tolerance of the surface: a bounded search first prunes most of the BVH.
+    const x = p[k * 3];
+    const y = p[k * 3 + 1];
+    const z = p[k * 3 + 2];
+    if (!surface.closestPoint(x, y, z, KEY_SEARCH * tolerance, hit) && !surface.closestPoint(x, y, z, Infinity, hit))
       throw new VectorizeError('vectorize: the surface returned no closest point (empty model?)');
     const b = k * KEY_STRIDE;
     keys[b + K.x] = hit.x;
@@ -123,7 +129,22 @@ export function vectorizeStroke(
     s.smoothing === 'catmull-rom' && keyCount >= 2
       ? catmullRomAt(keys, KEY_STRIDE, closed && keyCount >= 3, s.catmullRomKind, s.samplesPerSpan)
       : undefined;
-  const path = projectPath(smoothed, surface, directionAt, tolerance, curveAt);
+  // Catmull-Rom and plain polylines pass through the keys, which are on the surface already.
+  const perKey = s.smoothing === 'catmull-rom' ? s.samplesPerSpan + 1 : s.smoothing === 'none' ? 1 : 0;
+  const knownAt = (i: number, out: SurfacePoint): boolean => {
+    if (perKey === 0 || i % perKey !== 0 || keyCount < 2) return false;
+    const b = ((i / perKey) % keyCount) * KEY_STRIDE; // a closed curve's last point is its first key
+    out.x = keys[b + K.x];
+    out.y = keys[b + K.y];
+    out.z = keys[b + K.z];
+    out.nx = keys[b + K.nx];
+    out.ny = keys[b + K.ny];
+    out.nz = keys[b + K.nz];
+    out.mesh = keys[b + K.mesh];
+    out.face = keys[b + K.face];
+    return true;
+  };
+  const path = projectPathWithKnown(smoothed, surface, directionAt, tolerance, curveAt ?? chordAt(smoothed), knownAt);
   return { keys, curve: path.points, closed: closed && keyCount >= 3 };
 }
 
@@ -152,10 +173,19 @@ function checkInput(input: StrokeInput): void {
     if (array === null) continue;
     if (array.length !== points.length)
       throw new VectorizeError(`vectorize: ${name} has ${array.length / 3} entries for ${points.length / 3} points`);
-    for (let i = 0; i < array.length; i++)
-      if (!Number.isFinite(array[i]))
-        throw new VectorizeError(`vectorize: ${name}[${Math.floor(i / 3)}] is not a finite number (${array[i]})`);
+    const i = firstNonFinite(array);
+    if (i >= 0)
+      throw new VectorizeError(`vectorize: ${name}[${Math.floor(i / 3)}] is not a finite number (${array[i]})`);
   }
+}
+
+/** The index of the first NaN or ±Infinity in `array`, or −1. */
+function firstNonFinite(array: Float64Array): number {
+  for (let i = 0; i < array.length; i++) {
+    const v = array[i];
+    if (v - v !== 0) return i; // NaN for NaN and ±Infinity, 0 for every finite number
+  }
+  return -1;
 }
 
 function pickPositions(points: Float64Array, idx: Int32Array): Float64Array {

@@ -8,9 +8,8 @@ import {
   Matrix4,
   type Object3D,
   Ray,
-  Vector3,
 } from 'three';
-import { type HitPointInfo, MeshBVH, type SerializedBVH, type ShapecastCallbacks } from 'three-mesh-bvh';
+import { MeshBVH, type SerializedBVH, type ShapecastCallbacks } from 'three-mesh-bvh';
 import type { SurfacePoint, SurfaceQuery } from '../../core/surface/SurfaceQuery';
 import type { LoadedModel } from '../loading/loadModel';
 
@@ -34,9 +33,15 @@ import type { LoadedModel } from '../loading/loadModel';
  * three-mesh-bvh 0.9 itself allocates small short-lived garbage per query (callback objects, typed-array
  * views per traversal, raycastFirst's result). Not re-entrant: queries share per-instance scratch state.
  *
+ * sectionPath walks from a's triangle to b's across shared edges (a per-mesh triangle adjacency, built on
+ * the first section: ≈ 0.2–0.3 s and 12 bytes per triangle at 1M triangles), so its cost follows the
+ * crossings, not the triangles in the span's neighbourhood; where the walk cannot decide (a border, a
+ * non-manifold edge, another mesh) it cuts every triangle of the neighbourhood and chains the pieces, with
+ * the same result.
+ *
  * Measured in Node 20 (2-core VM) on the generated 1M-triangle rock: closestPoint ≈ 9 µs, raycast ≈ 3.5 µs,
- * sectionPath over a span of 1% of the bounding-box diagonal ≈ 20–40 µs (≈ 13 crossings), against ≈ 2 ms
- * for a section over the whole mesh.
+ * sectionPath over the vectorizer's spans (≈ 35 crossings) ≈ 6 µs with the mesh in cache, 15–30 µs cold,
+ * against 25–40 µs cutting and chaining and ≈ 2 ms for a section over the whole mesh.
  */
 
 /** One mesh of a model: its geometry with a built BVH, and where it sits in model space. */
@@ -73,6 +78,13 @@ export interface BvhSurfaceQueryOptions {
   sectionSlack?: number;
   /** sectionPath gives up after this many triangle-to-triangle steps in one direction. @default 100000 */
   maxSectionSteps?: number;
+  /**
+   * sectionPath walks the section from a's triangle across shared edges (a triangle adjacency built once per
+   * mesh, on the first section: ≈ 0.1 s and 12 bytes per triangle at 1 M triangles) instead of cutting every
+   * triangle in the neighbourhood and chaining the pieces. Same points; where the walk meets a mesh border,
+   * a non-manifold edge, or another mesh, the section is cut and chained as before. Off: always cut. @default true
+   */
+  sectionWalk?: boolean;
 }
 
 /**
@@ -181,20 +193,43 @@ interface Surface {
   /** About one float32 rounding of the stored coordinates, in model units: the mesh's position noise. */
   noise: number;
   sectionCallbacks: ShapecastCallbacks;
+  closestCallbacks: ShapecastCallbacks;
+  /**
+   * Per triangle edge (3t + e, edge e from corner e to corner e + 1): the edge across it as 3t′ + e′, or
+   * {@link NO_NEIGHBOUR} / {@link MANY_NEIGHBOURS}. Built on the first walked section; null when the mesh
+   * has no index (every triangle on its own: nothing to walk).
+   */
+  adjacency: Int32Array | null | undefined;
 }
 
 const NO_PARTNER = -1;
+/** Adjacency entries: a border edge (or one of a triangle with a repeated vertex), an edge of 3+ triangles. */
+const NO_NEIGHBOUR = -1;
+const MANY_NEIGHBOURS = -2;
+/** A walk result: the walk cannot decide (border, non-manifold edge, start or end off the plane). */
+const WALK_UNDECIDED = -2;
 
 /** A SurfaceQuery over one or more BVH-equipped meshes; see the module comment. */
 export class BvhSurfaceQuery implements SurfaceQuery {
   private readonly surfaces: Surface[];
   private readonly sectionSlack: number;
   private readonly maxSectionSteps: number;
+  private readonly sectionWalk: boolean;
+  /** How sectionPath's neighbourhoods were decided: by walking, or by cutting and chaining (diagnostics). */
+  readonly sectionCounts = { walked: 0, cut: 0 };
 
   // Query scratch.
-  private readonly local = new Vector3();
   private readonly ray = new Ray();
-  private readonly info: HitPointInfo = { point: new Vector3(), distance: 0, faceIndex: 0 };
+  // closestPoint: the current mesh's query point (local frame) and the nearest triangle point so far.
+  private nearX = 0;
+  private nearY = 0;
+  private nearZ = 0;
+  private nearMax2 = Infinity;
+  private nearBest2 = Infinity;
+  private nearFace = -1;
+  private nearPX = 0;
+  private nearPY = 0;
+  private nearPZ = 0;
   private readonly tri = new Float64Array(9);
   private readonly triIds = new Int32Array(3);
   private readonly normal = new Float64Array(3);
@@ -235,11 +270,16 @@ export class BvhSurfaceQuery implements SurfaceQuery {
   private hashStamp = new Int32Array(1024);
   private hashNow = 0;
   private readonly byX = (i: number, j: number): number => this.epX[i] - this.epX[j];
+  // sectionPath by walking: the loaded triangle's signed plane distances, and each way's crossings.
+  private readonly side = new Float64Array(3);
+  private readonly walkPoints = [new Float64Array(384), new Float64Array(384)];
+  private readonly walkCount = [0, 0];
 
   /** @param meshes mesh list; a SurfacePoint's `mesh` is an index into it. */
   constructor(meshes: readonly SurfaceMeshEntry[], options: BvhSurfaceQueryOptions = {}) {
     this.sectionSlack = options.sectionSlack ?? 0.5;
     this.maxSectionSteps = options.maxSectionSteps ?? 100_000;
+    this.sectionWalk = options.sectionWalk ?? true;
     let vertexOffset = 0;
     this.surfaces = meshes.map((entry, i) => {
       const s = this.makeSurface(entry, i, vertexOffset);
@@ -265,6 +305,15 @@ export class BvhSurfaceQuery implements SurfaceQuery {
       return { geometry, matrix: new Matrix4().fromArray(m.matrix) };
     });
     return new BvhSurfaceQuery(entries, options);
+  }
+
+  /**
+   * Builds the triangle adjacency that sectionPath walks now rather than on the first section (≈ 0.2–0.3 s
+   * at 1M triangles): for a worker that is about to vectorize. Does nothing with `sectionWalk` off.
+   */
+  prepareSectionWalk(): void {
+    if (!this.sectionWalk) return;
+    for (const s of this.surfaces) if (s.adjacency === undefined) s.adjacency = buildAdjacency(s);
   }
 
   /** Number of meshes; valid `SurfacePoint.mesh` values are 0 … meshCount − 1. */
@@ -325,6 +374,16 @@ export class BvhSurfaceQuery implements SurfaceQuery {
       normalMatrix,
       localPerModel,
       noise,
+      adjacency: undefined,
+      closestCallbacks: {
+        boundsTraverseOrder: (b: Box3) => this.boxDistance2(b),
+        intersectsBounds: (_b: Box3, _leaf: boolean, score: number | undefined) =>
+          (score as number) < this.nearBest2 && (score as number) < this.nearMax2,
+        intersectsRange: (offset: number, count: number) => {
+          this.closestInRange(surface, offset, count);
+          return false;
+        },
+      },
       sectionCallbacks: {
         intersectsBounds: (b: Box3) => this.sectionBoundsTest(b),
         intersectsRange: (offset: number, count: number) => {
@@ -349,27 +408,32 @@ export class BvhSurfaceQuery implements SurfaceQuery {
     let bx = 0;
     let by = 0;
     let bz = 0;
-    const info = this.info;
     for (let i = 0; i < this.surfaces.length; i++) {
       const s = this.surfaces[i];
       const f = s.toLocal;
-      this.local.set(
-        f[0] * x + f[4] * y + f[8] * z + f[12],
-        f[1] * x + f[5] * y + f[9] * z + f[13],
-        f[2] * x + f[6] * y + f[10] * z + f[14],
-      );
-      if (!s.bvh.closestPointToPoint(this.local, info, 0, best * s.localPerModel)) continue;
-      const p = info.point;
+      // three-mesh-bvh's closestPointToPoint, with the triangles read straight from the arrays.
+      this.nearX = f[0] * x + f[4] * y + f[8] * z + f[12];
+      this.nearY = f[1] * x + f[5] * y + f[9] * z + f[13];
+      this.nearZ = f[2] * x + f[6] * y + f[10] * z + f[14];
+      const max = best * s.localPerModel;
+      this.nearMax2 = max * max;
+      this.nearBest2 = Infinity;
+      this.nearFace = -1;
+      s.bvh.shapecast(s.closestCallbacks);
+      if (this.nearFace < 0) continue;
       const e = s.toModel;
-      const px = e[0] * p.x + e[4] * p.y + e[8] * p.z + e[12];
-      const py = e[1] * p.x + e[5] * p.y + e[9] * p.z + e[13];
-      const pz = e[2] * p.x + e[6] * p.y + e[10] * p.z + e[14];
+      const lx = this.nearPX;
+      const ly = this.nearPY;
+      const lz = this.nearPZ;
+      const px = e[0] * lx + e[4] * ly + e[8] * lz + e[12];
+      const py = e[1] * lx + e[5] * ly + e[9] * lz + e[13];
+      const pz = e[2] * lx + e[6] * ly + e[10] * lz + e[14];
       const d = Math.sqrt((px - x) ** 2 + (py - y) ** 2 + (pz - z) ** 2);
       if (d > best || (found && d === best)) continue;
       found = true;
       best = d;
       bestMesh = i;
-      bestFace = info.faceIndex;
+      bestFace = this.nearFace;
       bx = px;
       by = py;
       bz = pz;
@@ -385,6 +449,110 @@ export class BvhSurfaceQuery implements SurfaceQuery {
     out.mesh = bestMesh;
     out.face = bestFace;
     return true;
+  }
+
+  /** Squared distance from the closest-point query to a BVH node's box (its traversal order). */
+  private boxDistance2(box: Box3): number {
+    const cx = Math.max(box.min.x, Math.min(box.max.x, this.nearX));
+    const cy = Math.max(box.min.y, Math.min(box.max.y, this.nearY));
+    const cz = Math.max(box.min.z, Math.min(box.max.z, this.nearZ));
+    const dx = cx - this.nearX;
+    const dy = cy - this.nearY;
+    const dz = cz - this.nearZ;
+    return dx * dx + dy * dy + dz * dz;
+  }
+
+  /**
+   * The closest point of each triangle of a BVH leaf range to the query, keeping the nearest (three's
+   * Triangle.closestPointToPoint, Ericson's Voronoi-region method, computed in the same order).
+   */
+  private closestInRange(s: Surface, offset: number, count: number): void {
+    const bvh = s.bvh;
+    const indirect = bvh.indirect;
+    const v = this.tri;
+    const px = this.nearX;
+    const py = this.nearY;
+    const pz = this.nearZ;
+    for (let i = offset, end = offset + count; i < end; i++) {
+      const face = indirect ? bvh.resolveTriangleIndex(i) : i;
+      this.loadTriangle(s, face);
+      const ax = v[0];
+      const ay = v[1];
+      const az = v[2];
+      const abx = v[3] - ax;
+      const aby = v[4] - ay;
+      const abz = v[5] - az;
+      const acx = v[6] - ax;
+      const acy = v[7] - ay;
+      const acz = v[8] - az;
+      const apx = px - ax;
+      const apy = py - ay;
+      const apz = pz - az;
+      const d1 = abx * apx + aby * apy + abz * apz;
+      const d2 = acx * apx + acy * apy + acz * apz;
+      let qx: number;
+      let qy: number;
+      let qz: number;
+      const bpx = px - v[3];
+      const bpy = py - v[4];
+      const bpz = pz - v[5];
+      const d3 = abx * bpx + aby * bpy + abz * bpz;
+      const d4 = acx * bpx + acy * bpy + acz * bpz;
+      const vc = d1 * d4 - d3 * d2;
+      const cpx = px - v[6];
+      const cpy = py - v[7];
+      const cpz = pz - v[8];
+      const d5 = abx * cpx + aby * cpy + abz * cpz;
+      const d6 = acx * cpx + acy * cpy + acz * cpz;
+      const vb = d5 * d2 - d1 * d6;
+      const va = d3 * d6 - d5 * d4;
+      if (d1 <= 0 && d2 <= 0) {
+        qx = ax; // vertex a
+        qy = ay;
+        qz = az;
+      } else if (d3 >= 0 && d4 <= d3) {
+        qx = v[3]; // vertex b
+        qy = v[4];
+        qz = v[5];
+      } else if (vc <= 0 && d1 >= 0 && d3 <= 0 && d1 - d3 > 0) {
+        const t = d1 / (d1 - d3); // edge ab
+        qx = ax + abx * t;
+        qy = ay + aby * t;
+        qz = az + abz * t;
+      } else if (d6 >= 0 && d5 <= d6) {
+        qx = v[6]; // vertex c
+        qy = v[7];
+        qz = v[8];
+      } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        const t = d2 / (d2 - d6); // edge ac
+        qx = ax + acx * t;
+        qy = ay + acy * t;
+        qz = az + acz * t;
+      } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+        const t = (d4 - d3) / (d4 - d3 + (d5 - d6)); // edge bc
+        qx = v[3] + (v[6] - v[3]) * t;
+        qy = v[4] + (v[7] - v[4]) * t;
+        qz = v[5] + (v[8] - v[5]) * t;
+      } else {
+        const denom = 1 / (va + vb + vc); // inside
+        const tb = vb * denom;
+        const tc = vc * denom;
+        qx = ax + abx * tb + acx * tc;
+        qy = ay + aby * tb + acy * tc;
+        qz = az + abz * tb + acz * tc;
+      }
+      const dx = px - qx;
+      const dy = py - qy;
+      const dz = pz - qz;
+      const d = dx * dx + dy * dy + dz * dz;
+      if (d < this.nearBest2) {
+        this.nearBest2 = d;
+        this.nearFace = face;
+        this.nearPX = qx;
+        this.nearPY = qy;
+        this.nearPZ = qz;
+      }
+    }
   }
 
   /**
@@ -523,19 +691,25 @@ export class BvhSurfaceQuery implements SurfaceQuery {
     const maxY = Math.max(a.y, b.y) + slack;
     const maxZ = Math.max(a.z, b.z) + slack;
 
+    if (this.sectionWalk && a.mesh === b.mesh) {
+      const s = surfaces[a.mesh];
+      this.setLocalBox(s, minX, minY, minZ, maxX, maxY, maxZ);
+      this.setLocalPlane(s, px, py, pz, d0);
+      const walked = this.walkSection(s, a, b, matchTol, out);
+      if (walked !== WALK_UNDECIDED) {
+        this.sectionCounts.walked++;
+        return walked === 1;
+      }
+    }
+    this.sectionCounts.cut++;
+
     this.segCount = 0;
     this.startSeg = -1;
     this.endSeg = -1;
     for (let m = 0; m < surfaces.length; m++) {
       const s = surfaces[m];
       this.setLocalBox(s, minX, minY, minZ, maxX, maxY, maxZ);
-      // Signed model-space distance to the plane as a function of local coordinates: n·(L p + t) − d0.
-      const e = s.toModel;
-      this.plane0 = e[0] * px + e[1] * py + e[2] * pz;
-      this.plane1 = e[4] * px + e[5] * py + e[6] * pz;
-      this.plane2 = e[8] * px + e[9] * py + e[10] * pz;
-      this.planeC = e[12] * px + e[13] * py + e[14] * pz - d0;
-      this.planeEps = s.noise;
+      this.setLocalPlane(s, px, py, pz, d0);
       this.faceA = a.mesh === m ? a.face : -1;
       this.faceB = b.mesh === m ? b.face : -1;
       s.bvh.shapecast(s.sectionCallbacks);
@@ -576,6 +750,155 @@ export class BvhSurfaceQuery implements SurfaceQuery {
     const useA = lengthA >= 0 && (lengthB < 0 || lengthA <= lengthB);
     this.append(useA ? this.pathA : this.pathB, useA ? countA : countB, a, b, matchTol, out);
     return true;
+  }
+
+  /** The plane n·x = d0 (model space) as a signed distance over the mesh's local coordinates: n·(L p + t) − d0. */
+  private setLocalPlane(s: Surface, px: number, py: number, pz: number, d0: number): void {
+    const e = s.toModel;
+    this.plane0 = e[0] * px + e[1] * py + e[2] * pz;
+    this.plane1 = e[4] * px + e[5] * py + e[6] * pz;
+    this.plane2 = e[8] * px + e[9] * py + e[10] * pz;
+    this.planeC = e[12] * px + e[13] * py + e[14] * pz - d0;
+    this.planeEps = s.noise;
+  }
+
+  /**
+   * sectionPath by walking (plane and box already set for mesh s): from a's triangle both ways across the
+   * crossed edges, to b's triangle, through the same crossings the cut-and-chain way computes. Returns 1
+   * (path appended), 0 (neither way reaches b within the box: no section), or {@link WALK_UNDECIDED} when
+   * the walk cannot tell (a border edge, which a seam or a touching mesh may continue; a non-manifold edge;
+   * a or b on a triangle the plane does not cross).
+   */
+  private walkSection(s: Surface, a: SurfacePoint, b: SurfacePoint, matchTol: number, out: number[]): number {
+    if (s.adjacency === undefined) s.adjacency = buildAdjacency(s);
+    if (s.adjacency === null) return WALK_UNDECIDED;
+    this.loadTriangle(s, b.face);
+    if (this.crossedEdges() < 0) return WALK_UNDECIDED;
+    const lengthA = this.walkOneWay(s, a, b, 0);
+    if (lengthA === WALK_UNDECIDED) return WALK_UNDECIDED;
+    const lengthB = this.walkOneWay(s, a, b, 1);
+    if (lengthB === WALK_UNDECIDED) return WALK_UNDECIDED;
+    if (lengthA < 0 && lengthB < 0) return 0;
+    const way = lengthA >= 0 && (lengthB < 0 || lengthA <= lengthB) ? 0 : 1;
+    this.appendPoints(this.walkPoints[way], this.walkCount[way], a, b, matchTol, out);
+    return 1;
+  }
+
+  /**
+   * The loaded triangle's crossed edges: 3 × (first crossed edge) + second, edges in corner order (edge e
+   * from corner e to e + 1), or −1 when the plane does not cross it. Vertices within eps of the plane count
+   * as positive, exactly as {@link sectionRange} classifies them; signed distances go to this.side.
+   */
+  private crossedEdges(): number {
+    const v = this.tri;
+    const eps = this.planeEps;
+    const side = this.side;
+    let mask = 0;
+    for (let k = 0; k < 3; k++) {
+      let d = this.plane0 * v[3 * k] + this.plane1 * v[3 * k + 1] + this.plane2 * v[3 * k + 2] + this.planeC;
+      if (Math.abs(d) <= eps) d = 0;
+      side[k] = d;
+      if (d >= 0) mask |= 1 << k;
+    }
+    // Two corners on one side, one on the other: the lone corner's two edges are crossed.
+    switch (mask) {
+      case 1:
+      case 6:
+        return 3 * 0 + 2; // corner 0 alone: edges 0 (0–1) and 2 (2–0)
+      case 2:
+      case 5:
+        return 3 * 0 + 1; // corner 1 alone: edges 0 and 1 (1–2)
+      case 4:
+      case 3:
+        return 3 * 1 + 2; // corner 2 alone: edges 1 and 2
+      default:
+        return -1;
+    }
+  }
+
+  /**
+   * One way of {@link walkSection}: leaves a's triangle through its first (way 0) or second (way 1) crossed
+   * edge and follows the section. Stores the crossings in walkPoints[way] and returns the path length from
+   * a to b, −1 at a dead end (the box's border, back at a's triangle, `maxSectionSteps`), or
+   * {@link WALK_UNDECIDED}. On a manifold the crossed triangles form chains (each crossed edge joins two), so
+   * a walk that does not end returns to where it started.
+   */
+  private walkOneWay(s: Surface, a: SurfacePoint, b: SurfacePoint, way: 0 | 1): number {
+    const adjacency = s.adjacency as Int32Array;
+    const m = s.toModel;
+    const v = this.tri;
+    const side = this.side;
+    const box = this.box;
+    const endFace = b.face;
+    let face = a.face;
+    this.loadTriangle(s, face);
+    const startEdges = this.crossedEdges();
+    if (startEdges < 0) return WALK_UNDECIDED;
+    let edge = way === 0 ? Math.floor(startEdges / 3) : startEdges % 3;
+    let points = this.walkPoints[way];
+    let count = 0;
+    let length = 0;
+    let x = a.x;
+    let y = a.y;
+    let z = a.z;
+    for (let step = 0; step < this.maxSectionSteps; step++) {
+      // The crossing on `edge`, from its positive corner towards its negative one (as setEndpoint does).
+      const i = edge;
+      const j = edge === 2 ? 0 : edge + 1;
+      const iPositive = side[i] >= 0;
+      const p = iPositive ? i : j;
+      const q = iPositive ? j : i;
+      const t = side[p] / (side[p] - side[q]);
+      const lx = v[3 * p] + t * (v[3 * q] - v[3 * p]);
+      const ly = v[3 * p + 1] + t * (v[3 * q + 1] - v[3 * p + 1]);
+      const lz = v[3 * p + 2] + t * (v[3 * q + 2] - v[3 * p + 2]);
+      const ex = m[0] * lx + m[4] * ly + m[8] * lz + m[12];
+      const ey = m[1] * lx + m[5] * ly + m[9] * lz + m[13];
+      const ez = m[2] * lx + m[6] * ly + m[10] * lz + m[14];
+      if (3 * count + 3 > points.length) {
+        const grown = new Float64Array(2 * points.length);
+        grown.set(points);
+        points = grown;
+        this.walkPoints[way] = grown;
+      }
+      points[3 * count] = ex;
+      points[3 * count + 1] = ey;
+      points[3 * count + 2] = ez;
+      count++;
+      length += Math.sqrt((ex - x) * (ex - x) + (ey - y) * (ey - y) + (ez - z) * (ez - z));
+      x = ex;
+      y = ey;
+      z = ez;
+      const link = adjacency[3 * face + edge];
+      if (link < 0) return WALK_UNDECIDED;
+      const next = (link / 3) | 0;
+      const entry = link - 3 * next;
+      if (next === endFace) {
+        this.walkCount[way] = count;
+        return length + Math.sqrt((b.x - x) * (b.x - x) + (b.y - y) * (b.y - y) + (b.z - z) * (b.z - z));
+      }
+      if (next === a.face) return -1; // round a closed section without meeting b
+      face = next;
+      this.loadTriangle(s, face);
+      if (
+        Math.min(v[0], v[3], v[6]) > box[3] ||
+        Math.max(v[0], v[3], v[6]) < box[0] ||
+        Math.min(v[1], v[4], v[7]) > box[4] ||
+        Math.max(v[1], v[4], v[7]) < box[1] ||
+        Math.min(v[2], v[5], v[8]) > box[5] ||
+        Math.max(v[2], v[5], v[8]) < box[2]
+      )
+        return -1; // out of the neighbourhood: the cut would not contain this triangle
+      const crossed = this.crossedEdges();
+      if (crossed < 0) return WALK_UNDECIDED; // cannot happen on a consistent mesh; let the cut decide
+      // Leave through the crossed edge we did not come in by.
+      const e1 = Math.floor(crossed / 3);
+      const e2 = crossed % 3;
+      if (entry === e1) edge = e2;
+      else if (entry === e2) edge = e1;
+      else return WALK_UNDECIDED;
+    }
+    return -1;
   }
 
   private validPoint(p: SurfacePoint): boolean {
@@ -862,6 +1185,37 @@ export class BvhSurfaceQuery implements SurfaceQuery {
     }
   }
 
+  /** {@link append} for a walked path: its crossings as xyz triples. */
+  private appendPoints(
+    path: Float64Array,
+    count: number,
+    a: SurfacePoint,
+    b: SurfacePoint,
+    tol: number,
+    out: number[],
+  ): void {
+    const tol2 = tol * tol;
+    let x = a.x;
+    let y = a.y;
+    let z = a.z;
+    let last = count - 1;
+    // Trailing points on b itself.
+    while (last >= 0) {
+      if ((path[3 * last] - b.x) ** 2 + (path[3 * last + 1] - b.y) ** 2 + (path[3 * last + 2] - b.z) ** 2 > tol2) break;
+      last--;
+    }
+    for (let i = 0; i <= last; i++) {
+      const ex = path[3 * i];
+      const ey = path[3 * i + 1];
+      const ez = path[3 * i + 2];
+      if ((ex - x) ** 2 + (ey - y) ** 2 + (ez - z) ** 2 <= tol2) continue;
+      out.push(ex, ey, ez);
+      x = ex;
+      y = ey;
+      z = ez;
+    }
+  }
+
   /** Distance (model units) from (x, y, z) to segment k. */
   private segmentDistance(k: number, x: number, y: number, z: number): number {
     const e = 2 * k;
@@ -936,6 +1290,115 @@ export class BvhSurfaceQuery implements SurfaceQuery {
       n[0] = 0;
       n[1] = 0;
       n[2] = 1;
+    }
+  }
+}
+
+/**
+ * The edge across each edge of an indexed mesh ({@link Surface.adjacency}): by vertex index, through each
+ * vertex's list of triangles, then, for the border edges left, by the positions of their two vertices
+ * (seams, where vertices are duplicated for UVs: the cut-and-chain section joins these by position too).
+ * Edges of triangles with a repeated vertex, and unmatched borders, get NO_NEIGHBOUR; edges shared by three
+ * or more triangles (by index or by position) MANY_NEIGHBOURS. O(triangles × valence).
+ */
+function buildAdjacency(s: Surface): Int32Array | null {
+  const index = s.geometry.index?.array;
+  if (!index) return null;
+  const triangles = s.triangleCount;
+  const vertices = s.geometry.getAttribute('position').count;
+  const degenerate = (t: number) =>
+    index[3 * t] === index[3 * t + 1] || index[3 * t + 1] === index[3 * t + 2] || index[3 * t] === index[3 * t + 2];
+  // Each vertex's triangles, as a compressed list: start[v] .. start[v + 1].
+  const start = new Int32Array(vertices + 1);
+  for (let t = 0; t < triangles; t++) {
+    if (degenerate(t)) continue;
+    for (let c = 0; c < 3; c++) start[index[3 * t + c] + 1]++;
+  }
+  for (let v = 0; v < vertices; v++) start[v + 1] += start[v];
+  const fill = start.slice(0, vertices);
+  const list = new Int32Array(start[vertices]);
+  for (let t = 0; t < triangles; t++) {
+    if (degenerate(t)) continue;
+    for (let c = 0; c < 3; c++) list[fill[index[3 * t + c]]++] = t;
+  }
+  const adjacency = new Int32Array(3 * triangles).fill(NO_NEIGHBOUR);
+  /** Edge f of triangle t′ joining vertices u and w, or −1. */
+  const edgeOf = (other: number, u: number, w: number): number => {
+    for (let f = 0; f < 3; f++) {
+      const a = index[3 * other + f];
+      const b = index[3 * other + (f === 2 ? 0 : f + 1)];
+      if ((a === u && b === w) || (a === w && b === u)) return f;
+    }
+    return -1;
+  };
+  for (let t = 0; t < triangles; t++) {
+    if (degenerate(t)) continue;
+    for (let e = 0; e < 3; e++) {
+      if (adjacency[3 * t + e] !== NO_NEIGHBOUR) continue;
+      const u = index[3 * t + e];
+      const w = index[3 * t + (e === 2 ? 0 : e + 1)];
+      let found = NO_NEIGHBOUR;
+      for (let k = start[u]; k < start[u + 1]; k++) {
+        const other = list[k];
+        if (other === t) continue;
+        if (index[3 * other] !== w && index[3 * other + 1] !== w && index[3 * other + 2] !== w) continue;
+        if (found !== NO_NEIGHBOUR) {
+          found = MANY_NEIGHBOURS;
+          break;
+        }
+        found = other;
+      }
+      if (found < 0) {
+        adjacency[3 * t + e] = found;
+        continue;
+      }
+      const f = edgeOf(found, u, w);
+      adjacency[3 * t + e] = 3 * found + f;
+      adjacency[3 * found + f] = 3 * t + e;
+    }
+  }
+  linkSeams(s, index, adjacency, degenerate);
+  return adjacency;
+}
+
+/** Joins border edges whose two vertices have the same positions (see {@link buildAdjacency}). */
+function linkSeams(
+  s: Surface,
+  index: ArrayLike<number>,
+  adjacency: Int32Array,
+  degenerate: (t: number) => boolean,
+): void {
+  const r = s.positions;
+  const array = r.source.array;
+  const coordinate = (vertex: number, c: number): number => {
+    let x = array[vertex * r.stride + r.offset + c];
+    if (r.scale !== 1) {
+      x *= r.scale;
+      if (r.signed && x < -1) x = -1;
+    }
+    return x;
+  };
+  const key = (vertex: number) => `${coordinate(vertex, 0)},${coordinate(vertex, 1)},${coordinate(vertex, 2)}`;
+  // Border edges by their unordered pair of vertex positions.
+  const byPosition = new Map<string, number[]>();
+  for (let h = 0; h < adjacency.length; h++) {
+    if (adjacency[h] !== NO_NEIGHBOUR || degenerate((h / 3) | 0)) continue;
+    const e = h % 3;
+    const t = (h - e) / 3;
+    const a = key(index[3 * t + e]);
+    const b = key(index[3 * t + (e === 2 ? 0 : e + 1)]);
+    const pair = a < b ? `${a};${b}` : `${b};${a}`;
+    const edges = byPosition.get(pair);
+    if (edges) edges.push(h);
+    else byPosition.set(pair, [h]);
+  }
+  for (const edges of byPosition.values()) {
+    if (edges.length < 2) continue;
+    if (edges.length === 2 && edges[0] - (edges[0] % 3) !== edges[1] - (edges[1] % 3)) {
+      adjacency[edges[0]] = edges[1];
+      adjacency[edges[1]] = edges[0];
+    } else {
+      for (const h of edges) adjacency[h] = MANY_NEIGHBOURS;
     }
   }
 }

@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { createRandom } from '../../../src/core/math/random';
 import { catmullRomAlpha, evaluateSpan, spanCount } from '../../../src/core/vectorize/catmullRom';
-import { fitKeys } from '../../../src/core/vectorize/fitKeys';
+import { BAND, bandSlot, fitKeys, solveEnvelope } from '../../../src/core/vectorize/fitKeys';
 import { joinSamples } from '../../../src/core/vectorize/joinSamples';
 import { pathWalk } from '../../../src/core/vectorize/pathWalk';
 import { segmentDist2, simplify } from '../../../src/core/vectorize/simplify';
@@ -152,5 +152,74 @@ describe('fitKeys (c)', () => {
     let rawError = 0;
     for (let i = 0; i < 2000; i++) rawError += truthError(raw[i * 3], raw[i * 3 + 1]);
     expect(curveError / samples).toBeLessThan((rawError / 2000) * 0.9);
+  });
+});
+
+describe("solveEnvelope (the fit's direct solver)", () => {
+  /** Dense Gaussian elimination with partial pivoting, one right-hand side: the oracle. */
+  function denseSolve(a: number[][], b: number[]): number[] {
+    const m = b.length;
+    const A = a.map((row, i) => [...row, b[i]]);
+    for (let c = 0; c < m; c++) {
+      let p = c;
+      for (let r = c + 1; r < m; r++) if (Math.abs(A[r][c]) > Math.abs(A[p][c])) p = r;
+      [A[c], A[p]] = [A[p], A[c]];
+      for (let r = c + 1; r < m; r++) {
+        const f = A[r][c] / A[c][c];
+        for (let k = c; k <= m; k++) A[r][k] -= f * A[c][k];
+      }
+    }
+    const x = new Array<number>(m).fill(0);
+    for (let r = m - 1; r >= 0; r--) {
+      let v = A[r][m];
+      for (let k = r + 1; k < m; k++) v -= A[r][k] * x[k];
+      x[r] = v / A[r][r];
+    }
+    return x;
+  }
+
+  it('solves banded and cyclic-banded normal equations as a dense solver does', () => {
+    const random = createRandom(99);
+    for (const closed of [false, true]) {
+      for (let count = closed ? 3 : 2; count <= 24; count++) {
+        // Normal equations as the fitter builds them: weights of four neighbouring keys per sample.
+        const band = new Float64Array(count * BAND);
+        const dense = Array.from({ length: count }, () => new Array<number>(count).fill(0));
+        for (let sample = 0; sample < 6 * count; sample++) {
+          const s = Math.floor(random() * count);
+          const keys = [s - 1, s, s + 1, s + 2].map((k) =>
+            closed ? ((k % count) + count) % count : Math.min(Math.max(k, 0), count - 1),
+          );
+          const w = keys.map(() => random() - 0.3);
+          for (let a = 0; a < 4; a++)
+            for (let b = 0; b < 4; b++) {
+              band[keys[a] * BAND + bandSlot(keys[a], keys[b], count)] += w[a] * w[b];
+              dense[keys[a]][keys[b]] += w[a] * w[b];
+            }
+        }
+        for (let k = 0; k < count; k++) {
+          band[k * BAND + 3] += 1e-3;
+          dense[k][k] += 1e-3;
+        }
+        const rhs = Float64Array.from({ length: count * 3 }, () => random() - 0.5);
+        const solution = new Float64Array(count * 3);
+        expect(solveEnvelope(band, count, rhs, solution), `${closed} ${count}`).toBe(true);
+        for (let c = 0; c < 3; c++) {
+          const expected = denseSolve(
+            dense,
+            Array.from({ length: count }, (_, k) => rhs[k * 3 + c]),
+          );
+          for (let k = 0; k < count; k++) expect(solution[k * 3 + c]).toBeCloseTo(expected[k], 8);
+        }
+      }
+    }
+  });
+
+  it('refuses a matrix that is not positive definite', () => {
+    const band = new Float64Array(4 * BAND);
+    for (let k = 0; k < 4; k++) band[k * BAND + 3] = k === 2 ? -1 : 1;
+    const solution = new Float64Array(12).fill(7);
+    expect(solveEnvelope(band, 4, new Float64Array(12).fill(1), solution)).toBe(false);
+    expect(Array.from(solution)).toEqual(new Array(12).fill(7));
   });
 });

@@ -231,6 +231,27 @@ describe('BvhSurfaceQuery.closestPoint and raycast', () => {
     }
   });
 
+  it('closestPoint gives exactly three-mesh-bvh closestPointToPoint answers (point and face)', () => {
+    const rock = generateRockSlab({ cellSizeM: 0.05, textureSize: 0 });
+    const geometry = bvhGeometry({ positions: rock.positions, index: rock.index });
+    const query = new BvhSurfaceQuery([{ geometry, matrix: new Matrix4() }]);
+    const bvh = geometry.boundsTree as MeshBVH;
+    const random = createRandom(404);
+    const out = createSurfacePoint();
+    const hit = { point: new Vector3(), distance: 0, faceIndex: 0 };
+    for (let i = 0; i < 300; i++) {
+      // Near the surface (as the vectorizer asks) and anywhere in the box.
+      const p = new Vector3(2.4 * random() - 1.2, 1.3 * random() - 0.05, random() - 0.5);
+      if (i % 2 === 0 && query.closestPoint(p.x, p.y, p.z, Infinity, out))
+        p.copy(pointOf(out)).add(randomUnit(random).multiplyScalar(0.01 * random()));
+      const max = i % 3 === 0 ? 0.02 : Infinity;
+      const found = bvh.closestPointToPoint(p, hit, 0, max) !== null && hit.distance <= max;
+      expect(query.closestPoint(p.x, p.y, p.z, max, out), `#${i}`).toBe(found);
+      if (!found) continue;
+      expect([out.x, out.y, out.z, out.face], `#${i}`).toEqual([hit.point.x, hit.point.y, hit.point.z, hit.faceIndex]);
+    }
+  });
+
   it('closestPoint honours maxDistance exactly', () => {
     const entries = [entry(noisySphere(5))];
     const query = new BvhSurfaceQuery(entries);
@@ -607,6 +628,58 @@ describe('BvhSurfaceQuery.sectionPath', () => {
     expectValidSection(query, a, b, n, points, 0.25);
     // The crossing of the border x = 1 is in the path once.
     expect(points.filter((p) => Math.abs(p.x - 1) < 1e-6)).toHaveLength(1);
+  });
+
+  it('walks the section across triangle edges to exactly the points that cutting and chaining finds', () => {
+    // Left and right halves of a grid with their own vertices along x = 0.5: a UV seam inside one mesh.
+    const left = grid(10, { jitter: 0.3, seed: 8, size: 0.5 });
+    const right = grid(10, { jitter: 0.3, seed: 9, size: 0.5 });
+    for (let i = 0; i < right.positions.length; i += 3) right.positions[i] += 0.5;
+    const seamed: IndexedMesh = {
+      positions: Float32Array.from([...left.positions, ...right.positions]),
+      index: Uint32Array.from([...left.index, ...Array.from(right.index, (i) => i + left.positions.length / 3)]),
+    };
+    const rock = generateRockSlab({ cellSizeM: 0.05, textureSize: 0 });
+    const cases: { name: string; mesh: IndexedMesh; span: number; box: [number, number, number] }[] = [
+      { name: 'lumpy sphere', mesh: noisySphere(31, 4), span: 0.4, box: [2, 2, 2] },
+      { name: 'seamed grid', mesh: seamed, span: 0.4, box: [1, 0.5, 0] },
+      {
+        name: 'holed grid',
+        mesh: grid(24, { jitter: 0.4, hole: (x, y) => Math.hypot(x - 0.5, y - 0.5) < 0.2 }),
+        span: 0.5,
+        box: [1, 1, 0],
+      },
+      { name: 'rock slab', mesh: { positions: rock.positions, index: rock.index }, span: 0.15, box: [2.4, 1.3, 1] },
+    ];
+    for (const { name, mesh, span, box } of cases) {
+      const entries = [entry(mesh)];
+      const walking = new BvhSurfaceQuery(entries);
+      const cutting = new BvhSurfaceQuery(entries, { sectionWalk: false });
+      const random = createRandom(77);
+      let found = 0;
+      for (let i = 0; i < 120; i++) {
+        const p = new Vector3(
+          box[0] * random() - (name === 'lumpy sphere' ? 1 : name === 'rock slab' ? 1.2 : 0),
+          box[1] * random() - (name === 'lumpy sphere' ? 1 : 0),
+          box[2] * random() - box[2] / 2,
+        );
+        const a = surfacePoint(walking, p);
+        const b = surfacePoint(walking, pointOf(a).add(randomUnit(random).multiplyScalar(span * (0.2 + random()))));
+        const n = planeNormal(a, b, i % 2 === 0 ? normalOf(a).add(normalOf(b)) : randomUnit(random));
+        const walked: number[] = [];
+        const cut: number[] = [];
+        const ok = walking.sectionPath(a, b, n.x, n.y, n.z, walked);
+        expect(cutting.sectionPath(a, b, n.x, n.y, n.z, cut), `${name} #${i}`).toBe(ok);
+        expect(walked, `${name} #${i}`).toEqual(cut);
+        if (ok && walked.length > 0) found++;
+      }
+      expect(found, name).toBeGreaterThan(40);
+      // The walk decided most neighbourhoods; the cut those where it met a border (the grids' edges, the hole).
+      expect(walking.sectionCounts.walked, name).toBeGreaterThan(
+        (name === 'holed grid' ? 0.5 : 3) * walking.sectionCounts.cut,
+      );
+      expect(cutting.sectionCounts.walked).toBe(0);
+    }
   });
 
   it('sections between random nearby points on the generated rock slab stay on the surface', () => {
