@@ -5,24 +5,13 @@
  * Units: model units.
  */
 import type { SurfacePoint } from '../surface/SurfaceQuery';
-import { K, KEY_STRIDE } from '../vectorize/types';
+import { K, KEY_STRIDE, writeKey } from '../vectorize/types';
+
+export { writeKey };
 
 /** The number of keys in a key array. */
 export function keyCount(keys: Float64Array): number {
   return keys.length / KEY_STRIDE;
-}
-
-/** Writes a surface point into key slot `index` of `keys`. */
-export function writeKey(keys: Float64Array, index: number, point: SurfacePoint): void {
-  const b = index * KEY_STRIDE;
-  keys[b + K.x] = point.x;
-  keys[b + K.y] = point.y;
-  keys[b + K.z] = point.z;
-  keys[b + K.nx] = point.nx;
-  keys[b + K.ny] = point.ny;
-  keys[b + K.nz] = point.nz;
-  keys[b + K.mesh] = point.mesh;
-  keys[b + K.face] = point.face;
 }
 
 /** Keys with `point` inserted before key `atIndex` (0 … count; count appends). */

@@ -2,6 +2,7 @@
  * Inputs and outputs of the vectorizer (`vectorizeStroke.ts`). Plain typed arrays so they cross to and from
  * the worker as transferables. Everything is in model space (the model file's coordinates and units).
  */
+import type { SurfacePoint } from '../surface/SurfaceQuery';
 
 /** A recorded freehand stroke as the vectorizer needs it. */
 export interface StrokeInput {
@@ -20,6 +21,19 @@ export interface StrokeInput {
 export const KEY_STRIDE = 8;
 /** Field offsets within one key point. */
 export const K = { x: 0, y: 1, z: 2, nx: 3, ny: 4, nz: 5, mesh: 6, face: 7 } as const;
+
+/** Writes a surface point into key slot `index` of `keys`. */
+export function writeKey(keys: Float64Array, index: number, point: SurfacePoint): void {
+  const b = index * KEY_STRIDE;
+  keys[b + K.x] = point.x;
+  keys[b + K.y] = point.y;
+  keys[b + K.z] = point.z;
+  keys[b + K.nx] = point.nx;
+  keys[b + K.ny] = point.ny;
+  keys[b + K.nz] = point.nz;
+  keys[b + K.mesh] = point.mesh;
+  keys[b + K.face] = point.face;
+}
 
 export interface VectorCurve {
   /** Keys, stride {@link KEY_STRIDE}. A closed curve does not repeat its first key at the end. */

@@ -19,7 +19,7 @@ import { CATMULL_ROM_KINDS, DEFAULT_SETTINGS, SMOOTHINGS, type VectorizeSettings
 import { pathWalk } from './pathWalk';
 import { chordAt, projectPathWithKnown } from './projectPath';
 import { simplify } from './simplify';
-import { K, KEY_STRIDE, type StrokeInput, type VectorCurve } from './types';
+import { K, KEY_STRIDE, type StrokeInput, type VectorCurve, writeKey } from './types';
 
 /** Samples within this many tolerances of each other along the tremor-free path are joined into their average. */
 const BIN_LENGTH = 0.25;
@@ -112,15 +112,7 @@ export function vectorizeStroke(
     const z = p[k * 3 + 2];
     if (!surface.closestPoint(x, y, z, KEY_SEARCH * tolerance, hit) && !surface.closestPoint(x, y, z, Infinity, hit))
       throw new VectorizeError('vectorize: the surface returned no closest point (empty model?)');
-    const b = k * KEY_STRIDE;
-    keys[b + K.x] = hit.x;
-    keys[b + K.y] = hit.y;
-    keys[b + K.z] = hit.z;
-    keys[b + K.nx] = hit.nx;
-    keys[b + K.ny] = hit.ny;
-    keys[b + K.nz] = hit.nz;
-    keys[b + K.mesh] = hit.mesh;
-    keys[b + K.face] = hit.face;
+    writeKey(keys, k, hit);
   }
 
   const smoothed = smoothKeys(keys, closed && keyCount >= 3, s);
