@@ -1,12 +1,13 @@
-// Brush stamps in UV space. Each stamp is a capsule (segment a→b with a radius) in mesh-local
-// units, so a stroke has the same width in the world whatever the UV stretch. Output is
-// premultiplied colour, blended "over" the layer (ONE, ONE_MINUS_SRC_ALPHA).
+// Brush stamps in UV space. Each stamp is a capsule (segment a→b with a radius) in model units
+// relative to the mesh centre, so a stroke has the same width in the world whatever the UV
+// stretch. Output is premultiplied colour and the stamps' combined coverage; the blend state
+// decides what it does to the layer: paint blends it "over" (ONE, ONE_MINUS_SRC_ALPHA), erase
+// scales the layer by 1 − coverage (ZERO, ONE_MINUS_SRC_ALPHA) and ignores the colour.
 #define MAX_STAMPS 16
 uniform int stampCount;
-uniform vec4 stampA[MAX_STAMPS];      // xyz = start (local, re-centred), w = radius
-uniform vec4 stampB[MAX_STAMPS];      // xyz = end, w = feather width (soft edge)
-uniform vec4 stampColor[MAX_STAMPS];  // rgb linear, a = opacity
-uniform vec3 stampNormal[MAX_STAMPS]; // surface normal at the stamp: no painting through thin walls
+// Four vec4 per stamp (one upload per draw): a.xyz + radius, b.xyz + feather width (soft edge),
+// linear rgb + opacity, surface normal (no painting through thin walls) + unused.
+uniform vec4 stamps[MAX_STAMPS * 4];
 varying vec3 vLocalPos;
 varying vec3 vLocalNormal;
 
@@ -16,16 +17,18 @@ void main() {
   vec3 n = normalize(vLocalNormal);
   for (int i = 0; i < MAX_STAMPS; i++) {
     if (i >= stampCount) break;
-    vec3 a = stampA[i].xyz;
-    vec3 ab = stampB[i].xyz - a;
+    vec4 sa = stamps[4 * i];
+    vec4 sb = stamps[4 * i + 1];
+    vec4 sc = stamps[4 * i + 2];
+    vec3 a = sa.xyz;
+    vec3 ab = sb.xyz - a;
     float h = clamp(dot(vLocalPos - a, ab) / max(dot(ab, ab), 1e-20), 0.0, 1.0);
     float d = length(vLocalPos - a - ab * h);
-    float radius = stampA[i].w;
-    float coverage = 1.0 - smoothstep(radius - stampB[i].w, radius, d);
+    float coverage = 1.0 - smoothstep(sa.w - sb.w, sa.w, d);
     // Faces turned away from the brush (the far side of a thin slab) stay clean.
-    coverage *= step(0.0, dot(n, stampNormal[i]) + 0.35);
-    float a_i = coverage * stampColor[i].a;
-    colour = colour * (1.0 - a_i) + stampColor[i].rgb * a_i;
+    coverage *= step(0.0, dot(n, stamps[4 * i + 3].xyz) + 0.35);
+    float a_i = coverage * sc.a;
+    colour = colour * (1.0 - a_i) + sc.rgb * a_i;
     alpha = alpha + a_i * (1.0 - alpha);
   }
   if (alpha <= 0.0) discard;

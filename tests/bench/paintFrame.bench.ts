@@ -185,71 +185,86 @@ async function drawOnPage(
   loadBudgetMs: number,
   options: BenchOptions,
 ): Promise<StrokeRun> {
-  return withAppPage(app.browser, app.base, async (page, errors) => {
-    // Loading is not what is measured here: no software-GL frames competing with it.
-    await page.evaluate(() => window.draw2vector!.setRenderingPaused(true));
-    const before = (await state(page)).loadCount;
-    const t0 = performance.now();
-    await submitModelUrl(page, new URL(model.path, app.base).href);
-    const loaded = await waitForLoadAfter(page, before, loadBudgetMs).catch((error: Error) => {
-      throw error.name === 'TimeoutError'
-        ? new LoadTooSlow(`the ${model.label} rock took > ${loadBudgetMs} ms`)
-        : error;
-    });
-    const loadMs = performance.now() - t0;
-    if (loaded.loadCount <= before) {
-      const shown = loaded.messages.filter((m) => m.level === 'error').map((m) => m.text);
-      throw new Error(`the ${model.label} rock did not load: ${[...shown, ...errors].join(' | ') || 'no message'}`);
-    }
-    const triangles = loaded.model?.triangleCount ?? 0;
-    if (Math.abs(triangles - model.targetTriangles) > model.targetTriangles * 0.05)
-      throw new Error(`loaded ${triangles} triangles, expected about ${model.label}`);
-    if (!loaded.paint?.paintable) throw new Error('the loaded rock is not paintable (no UVs?)');
-    options.log(`${method}: ${model.label} rock loaded in ${round1(loadMs / 1000)} s`);
+  return withAppPage(app.browser, app.base, (page, errors) =>
+    // A stalled frame is often an exception in the page: name it.
+    measureOnPage(page, errors, app, model, method, loadBudgetMs, options).catch((error: Error) => {
+      if (errors.length && !error.message.includes('page errors'))
+        error.message += ` (page errors: ${errors.join(' | ')})`;
+      throw error;
+    }),
+  );
+}
 
-    // Without isolation performance.now() ticks in 100 µs, too coarse for the 0.1 ms target.
-    const clock = await page.evaluate(timerResolution);
-    if (!clock.isolated) throw new Error('the page is not cross-origin isolated (COOP/COEP headers missing?)');
-
-    if (method !== 'spraycan') await page.selectOption('[data-testid=projection]', method);
-    const brush = (await state(page)).brush;
-    if (brush?.projection !== method) throw new Error(`projection is ${brush?.projection}, expected ${method}`);
-
-    // Resume rendering (on demand: this renders one frame); it uploads the mesh and compiles shaders.
-    await page.evaluate(() => window.draw2vector!.setRenderingPaused(false));
-    const frame = await nextFrame(page, (await state(page)).frameCount);
-    // SwiftShader would otherwise take both cores from the main thread mid-submit (see the harness).
-    const gpuThreads = lowerGpuProcessPriority();
-
-    const measured = await drag(page, FROM, TO, frame);
-    const after = await state(page);
-    const stroke = after.strokes.at(-1)!;
-    if (stroke.projection !== method) throw new Error(`stroke was drawn with ${stroke.projection}`);
-    const run: StrokeRun = {
-      method,
-      triangles,
-      loadMs,
-      paintFrames: after.paintFrames,
-      strokeSamples: stroke.sampleCount,
-      timerResolutionMs: clock.stepMs,
-      gpuThreadsDeprioritized: gpuThreads ?? 0,
-      renderedFrames: measured.frames,
-      frameIntervalMs: measured.wallMs / Math.max(1, measured.frames),
-    };
-
-    if (options.profile) {
-      const stop = await startCpuProfile(page);
-      const offset = (p: Vec3): Vec3 => [p[0], p[1] + PROFILE_OFFSET_Y, p[2]];
-      const profiled = await drag(page, offset(FROM), offset(TO), after.frameCount);
-      const profile = await stop();
-      run.profile = {
-        summary: summarizeProfile(profile, app.outDir),
-        breakdown: breakDown(profile, app.outDir, profiled.frames),
-      };
-    }
-    if (errors.length) throw new Error(`page errors: ${errors.join(' | ')}`);
-    return run;
+async function measureOnPage(
+  page: Page,
+  errors: string[],
+  app: ServedApp,
+  model: RockModel,
+  method: Method,
+  loadBudgetMs: number,
+  options: BenchOptions,
+): Promise<StrokeRun> {
+  // Loading is not what is measured here: no software-GL frames competing with it.
+  await page.evaluate(() => window.draw2vector!.setRenderingPaused(true));
+  const before = (await state(page)).loadCount;
+  const t0 = performance.now();
+  await submitModelUrl(page, new URL(model.path, app.base).href);
+  const loaded = await waitForLoadAfter(page, before, loadBudgetMs).catch((error: Error) => {
+    throw error.name === 'TimeoutError' ? new LoadTooSlow(`the ${model.label} rock took > ${loadBudgetMs} ms`) : error;
   });
+  const loadMs = performance.now() - t0;
+  if (loaded.loadCount <= before) {
+    const shown = loaded.messages.filter((m) => m.level === 'error').map((m) => m.text);
+    throw new Error(`the ${model.label} rock did not load: ${[...shown, ...errors].join(' | ') || 'no message'}`);
+  }
+  const triangles = loaded.model?.triangleCount ?? 0;
+  if (Math.abs(triangles - model.targetTriangles) > model.targetTriangles * 0.05)
+    throw new Error(`loaded ${triangles} triangles, expected about ${model.label}`);
+  if (!loaded.paint?.paintable) throw new Error('the loaded rock is not paintable (no UVs?)');
+  options.log(`${method}: ${model.label} rock loaded in ${round1(loadMs / 1000)} s`);
+
+  // Without isolation performance.now() ticks in 100 µs, too coarse for the 0.1 ms target.
+  const clock = await page.evaluate(timerResolution);
+  if (!clock.isolated) throw new Error('the page is not cross-origin isolated (COOP/COEP headers missing?)');
+
+  if (method !== 'spraycan') await page.selectOption('[data-testid=projection]', method);
+  const brush = (await state(page)).brush;
+  if (brush?.projection !== method) throw new Error(`projection is ${brush?.projection}, expected ${method}`);
+
+  // Resume rendering (on demand: this renders one frame); it uploads the mesh and compiles shaders.
+  await page.evaluate(() => window.draw2vector!.setRenderingPaused(false));
+  const frame = await nextFrame(page, (await state(page)).frameCount);
+  // SwiftShader would otherwise take both cores from the main thread mid-submit (see the harness).
+  const gpuThreads = lowerGpuProcessPriority();
+
+  const measured = await drag(page, FROM, TO, frame);
+  const after = await state(page);
+  const stroke = after.strokes.at(-1)!;
+  if (stroke.projection !== method) throw new Error(`stroke was drawn with ${stroke.projection}`);
+  const run: StrokeRun = {
+    method,
+    triangles,
+    loadMs,
+    paintFrames: after.paintFrames,
+    strokeSamples: stroke.sampleCount,
+    timerResolutionMs: clock.stepMs,
+    gpuThreadsDeprioritized: gpuThreads ?? 0,
+    renderedFrames: measured.frames,
+    frameIntervalMs: measured.wallMs / Math.max(1, measured.frames),
+  };
+
+  if (options.profile) {
+    const stop = await startCpuProfile(page);
+    const offset = (p: Vec3): Vec3 => [p[0], p[1] + PROFILE_OFFSET_Y, p[2]];
+    const profiled = await drag(page, offset(FROM), offset(TO), after.frameCount);
+    const profile = await stop();
+    run.profile = {
+      summary: summarizeProfile(profile, app.outDir),
+      breakdown: breakDown(profile, app.outDir, profiled.frames),
+    };
+  }
+  if (errors.length) throw new Error(`page errors: ${errors.join(' | ')}`);
+  return run;
 }
 
 /**

@@ -1,6 +1,14 @@
 import { describe, expect, it } from 'vitest';
 import { S, SampleBuffer } from '../../src/core/document/samples';
-import { STAMP_FLOATS, srgbToLinear, writeStrokeStamps } from '../../src/core/paint/strokeStamps';
+import {
+  isEraseStamp,
+  STAMP_FLOATS,
+  STAMP_OPACITY,
+  STAMP_RADIUS,
+  srgbToLinear,
+  stampOpacity,
+  writeStrokeStamps,
+} from '../../src/core/paint/strokeStamps';
 
 function line(points: [number, number, number][]): SampleBuffer {
   const b = new SampleBuffer(2);
@@ -51,5 +59,42 @@ describe('writeStrokeStamps', () => {
     expect(srgbToLinear(0)).toBe(0);
     expect(srgbToLinear(1)).toBeCloseTo(1, 10);
     expect(srgbToLinear(0.5)).toBeCloseTo(0.214, 3);
+  });
+
+  it('encodes erase stamps as a negated opacity, in the same 14 floats', () => {
+    expect(STAMP_FLOATS).toBe(14);
+    const b = line([
+      [0, 0, 0],
+      [1, 0, 0],
+    ]);
+    const paint = new Float32Array(2 * STAMP_FLOATS);
+    const erase = new Float32Array(2 * STAMP_FLOATS);
+    writeStrokeStamps(b.raw, 0, 2, { color: [1, 1, 1], radius: 0.5, opacity: 0.75 }, paint);
+    writeStrokeStamps(b.raw, 0, 2, { color: [1, 1, 1], radius: 0.5, opacity: 0.75, erase: true }, erase);
+    for (let i = 0; i < 2; i++) {
+      expect(isEraseStamp(paint, i)).toBe(false);
+      expect(isEraseStamp(erase, i)).toBe(true);
+      expect(paint[i * STAMP_FLOATS + STAMP_OPACITY]).toBeCloseTo(0.75);
+      expect(erase[i * STAMP_FLOATS + STAMP_OPACITY]).toBeCloseTo(-0.75);
+      expect(stampOpacity(erase, i)).toBeCloseTo(0.75);
+      expect(erase[i * STAMP_FLOATS + STAMP_RADIUS]).toBeCloseTo(0.5);
+    }
+    // Everything but the opacity is the same: the same capsule, normal test and colour slots.
+    const differs = [...paint].map((x, k) => (x !== erase[k] ? k % STAMP_FLOATS : -1)).filter((k) => k >= 0);
+    expect(differs).toEqual([STAMP_OPACITY, STAMP_OPACITY]);
+  });
+
+  it('erases at full strength by default and never encodes an opacity outside 0..1', () => {
+    const b = line([[0, 0, 0]]);
+    const out = new Float32Array(STAMP_FLOATS);
+    writeStrokeStamps(b.raw, 0, 1, { color: [0, 0, 0], radius: 1, erase: true }, out);
+    expect(out[STAMP_OPACITY]).toBe(-1);
+    writeStrokeStamps(b.raw, 0, 1, { color: [0, 0, 0], radius: 1, opacity: 3, erase: true }, out);
+    expect(out[STAMP_OPACITY]).toBe(-1);
+    writeStrokeStamps(b.raw, 0, 1, { color: [0, 0, 0], radius: 1, opacity: -2 }, out);
+    expect(out[STAMP_OPACITY]).toBe(0);
+    expect(isEraseStamp(out, 0)).toBe(false);
+    writeStrokeStamps(b.raw, 0, 1, { color: [0, 0, 0], radius: 1, erase: false }, out);
+    expect(out[STAMP_OPACITY]).toBe(1);
   });
 });

@@ -7,16 +7,36 @@ import { S, SAMPLE_STRIDE } from '../document/samples';
  *
  * Stamp layout ({@link STAMP_FLOATS} floats): ax ay az, bx by bz, radius, r g b (linear), opacity,
  * nx ny nz (the surface normal of the later sample, which keeps paint off far-side walls).
+ *
+ * Erase stamps store their opacity negated: −opacity, in [−1, 0). Where an erase stamp's brush
+ * covers the layer, its paint is removed (alpha × (1 − coverage × opacity)); its colour is
+ * ignored. An erase stamp of opacity 0 reads as a paint stamp of opacity 0: both change nothing.
+ * Paint and erase stamps may be mixed in one buffer; they apply in order.
  */
 export const STAMP_FLOATS = 14;
+/** Offsets within a stamp. */
+export const STAMP_RADIUS = 6;
+export const STAMP_OPACITY = 10;
 
 export interface StampStyle {
   /** sRGB 0..1, as the user picked it. */
   color: readonly [number, number, number];
   /** Brush sphere radius, model units. */
   radius: number;
-  /** @default 1 */
+  /** 0..1. @default 1 */
   opacity?: number;
+  /** Remove paint under the brush instead of adding it (see {@link STAMP_FLOATS}). @default false */
+  erase?: boolean;
+}
+
+/** Whether stamp i of a buffer erases. */
+export function isEraseStamp(stamps: ArrayLike<number>, i: number): boolean {
+  return stamps[i * STAMP_FLOATS + STAMP_OPACITY] < 0;
+}
+
+/** A stamp's opacity (for an erase stamp, how much of the paint it removes), 0..1. */
+export function stampOpacity(stamps: ArrayLike<number>, i: number): number {
+  return Math.abs(stamps[i * STAMP_FLOATS + STAMP_OPACITY]);
 }
 
 /** sRGB transfer function → linear light (what the GPU blends in). */
@@ -40,7 +60,8 @@ export function writeStrokeStamps(
   const r = srgbToLinear(style.color[0]);
   const g = srgbToLinear(style.color[1]);
   const b = srgbToLinear(style.color[2]);
-  const opacity = style.opacity ?? 1;
+  const opacity = Math.min(1, Math.max(0, style.opacity ?? 1));
+  const encodedOpacity = style.erase ? -opacity : opacity;
   let n = 0;
   for (let i = from; i < to; i++) {
     const cur = i * SAMPLE_STRIDE;
@@ -52,11 +73,11 @@ export function writeStrokeStamps(
     out[o + 3] = samples[cur + S.px];
     out[o + 4] = samples[cur + S.py];
     out[o + 5] = samples[cur + S.pz];
-    out[o + 6] = style.radius;
+    out[o + STAMP_RADIUS] = style.radius;
     out[o + 7] = r;
     out[o + 8] = g;
     out[o + 9] = b;
-    out[o + 10] = opacity;
+    out[o + STAMP_OPACITY] = encodedOpacity;
     out[o + 11] = samples[cur + S.nx];
     out[o + 12] = samples[cur + S.ny];
     out[o + 13] = samples[cur + S.nz];

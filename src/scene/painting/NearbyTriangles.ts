@@ -5,10 +5,16 @@ import type { MeshBVH } from 'three-mesh-bvh';
 const UINT32_PER_NODE = 8;
 const LEAF_FLAG = 0xffff;
 
+/** Triangles per UV-bounds group, about: the UV rectangle is kept per subtree of this size, not per vertex. */
+const GROUP_TRIANGLES = 64;
+
 interface PackedRoot {
   f32: Float32Array;
   u32: Uint32Array;
   u16: Uint16Array;
+  /** Nodes (uint32 offsets, ascending) whose subtree UV bounds are kept, and the bounds (u0 v0 u1 v1 each). */
+  groupNodes: Uint32Array;
+  groupBounds: Float32Array;
 }
 
 /**
@@ -19,12 +25,28 @@ interface PackedRoot {
  * (leaves hold ~10 triangles, so few extra), with no per-triangle test; the stamp shader does the
  * exact capsule test per fragment. The traversal walks three-mesh-bvh's packed node buffers
  * directly with a typed stack: no callbacks, no triangle objects, no allocation per query.
+ *
+ * The result comes two ways: as runs of consecutive triangles of the geometry's own index
+ * (`ranges`: a BVH that is not indirect keeps each subtree's triangles contiguous, so a query
+ * yields a few runs, which can be drawn straight from the mesh's index buffer with no upload),
+ * and, when `collectIndices` is set, as a copy of their vertex indices (`index`).
+ *
+ * The UV rectangle of a result comes from UV bounds computed once per subtree of about
+ * {@link GROUP_TRIANGLES} triangles (slightly larger than exact; it only bounds what gets
+ * recomposited): reading every collected vertex's UV was the most expensive part of a query on
+ * big meshes, as those reads miss the cache.
  */
 export class NearbyTriangles {
-  /** Vertex indices of the collected triangles, three per triangle; grows (rarely) when full. */
+  /** Vertex indices of the collected triangles, three per triangle (with collectIndices); grows (rarely) when full. */
   index: Uint32Array;
   /** Triangles collected by the last query. */
   count = 0;
+  /**
+   * Runs of collected triangles as (first, count) pairs, in triangles of the geometry's index
+   * order (for an indirect BVH, of its indirect order: not drawable from the index then).
+   */
+  ranges = new Uint32Array(256);
+  rangeCount = 0;
   /** UV rectangle of the collected triangles (u0, v0, u1, v1). */
   readonly uvRect = new Float64Array(4);
   /** The box of the last query (min xyz, max xyz); a query inside it reuses its triangles. */
@@ -32,6 +54,10 @@ export class NearbyTriangles {
   private hasBox = false;
   private readonly roots: PackedRoot[];
   private stack = new Int32Array(128);
+  private depths = new Int32Array(128);
+  /** The depth of the UV-bounds groups (a leaf above it is a group of its own). */
+  private readonly groupDepth: number;
+  private readonly uvArray: ArrayLike<number> | null;
 
   constructor(
     private readonly bvh: MeshBVH,
@@ -39,14 +65,28 @@ export class NearbyTriangles {
     private readonly source: ArrayLike<number>,
     private readonly uv: BufferAttribute | InterleavedBufferAttribute,
     capacityTriangles = 4096,
+    /** Also copy the triangles' vertex indices into `index` (needed to draw an indirect BVH's triangles). */
+    readonly collectIndices = true,
   ) {
-    this.index = new Uint32Array(3 * capacityTriangles);
+    this.index = new Uint32Array(collectIndices ? 3 * capacityTriangles : 0);
+    // Plain float UVs are read straight from their array; others (normalized, interleaved) through the attribute.
+    const plain =
+      !(uv as InterleavedBufferAttribute).isInterleavedBufferAttribute && !uv.normalized && uv.itemSize === 2;
+    this.uvArray = plain ? (uv.array as ArrayLike<number>) : null;
     const roots = (bvh as unknown as { _roots: ArrayBuffer[] })._roots;
-    this.roots = roots.map((buffer) => ({
-      f32: new Float32Array(buffer),
-      u32: new Uint32Array(buffer),
-      u16: new Uint16Array(buffer),
-    }));
+    const triangles = source.length / 3;
+    this.groupDepth = Math.max(0, Math.round(Math.log2(triangles / GROUP_TRIANGLES)));
+    this.roots = roots.map((buffer) => {
+      const root = {
+        f32: new Float32Array(buffer),
+        u32: new Uint32Array(buffer),
+        u16: new Uint16Array(buffer),
+        groupNodes: new Uint32Array(0),
+        groupBounds: new Float32Array(0),
+      };
+      this.buildGroups(root);
+      return root;
+    });
   }
 
   /**
@@ -65,10 +105,12 @@ export class NearbyTriangles {
     b[5] = maxZ;
     this.hasBox = true;
     this.count = 0;
+    this.rangeCount = 0;
     const r = this.uvRect;
     r[0] = r[1] = Infinity;
     r[2] = r[3] = -Infinity;
-    for (const root of this.roots) this.traverse(root, minX, minY, minZ, maxX, maxY, maxZ);
+    // (Leaf offsets are triangle indices into the whole index, whichever root holds them.)
+    for (let i = 0; i < this.roots.length; i++) this.traverse(this.roots[i], minX, minY, minZ, maxX, maxY, maxZ);
     return true;
   }
 
@@ -87,11 +129,15 @@ export class NearbyTriangles {
     maxZ: number,
   ): void {
     const { f32, u32, u16 } = root;
+    const groupDepth = this.groupDepth;
     let stack = this.stack;
+    let depths = this.depths;
     let top = 0;
+    depths[top] = 0;
     stack[top++] = 0;
     while (top > 0) {
       const n32 = stack[--top];
+      const depth = depths[top];
       if (
         f32[n32] > maxX ||
         f32[n32 + 1] > maxY ||
@@ -102,7 +148,9 @@ export class NearbyTriangles {
       )
         continue;
       const n16 = 2 * n32;
-      if (u16[n16 + 15] === LEAF_FLAG) {
+      const leaf = u16[n16 + 15] === LEAF_FLAG;
+      if (depth === groupDepth || (leaf && depth < groupDepth)) this.addGroupBounds(root, n32);
+      if (leaf) {
         this.addLeaf(u32[n32 + 6], u16[n16 + 14]);
         continue;
       }
@@ -110,39 +158,130 @@ export class NearbyTriangles {
         const grown = new Int32Array(stack.length * 2);
         grown.set(stack);
         this.stack = stack = grown;
+        const grownDepths = new Int32Array(depths.length * 2);
+        grownDepths.set(depths);
+        this.depths = depths = grownDepths;
       }
       // Right child (stored relative to the parent), then left: the left is visited first.
+      depths[top] = depth + 1;
       stack[top++] = n32 + u32[n32 + 6] * UINT32_PER_NODE;
+      depths[top] = depth + 1;
       stack[top++] = n32 + UINT32_PER_NODE;
     }
   }
 
-  private addLeaf(offset: number, triangles: number): void {
-    if (3 * (this.count + triangles) > this.index.length) {
-      const grown = new Uint32Array(Math.max(2 * this.index.length, 3 * (this.count + triangles)));
-      grown.set(this.index);
-      this.index = grown;
+  /** Grows the UV rectangle by a group's bounds (found by binary search: groups are in node order). */
+  private addGroupBounds(root: PackedRoot, n32: number): void {
+    const nodes = root.groupNodes;
+    let lo = 0;
+    let hi = nodes.length - 1;
+    while (lo < hi) {
+      const mid = (lo + hi) >> 1;
+      if (nodes[mid] < n32) lo = mid + 1;
+      else hi = mid;
     }
+    const b = root.groupBounds;
+    const r = this.uvRect;
+    const o = 4 * lo;
+    if (b[o] < r[0]) r[0] = b[o];
+    if (b[o + 1] < r[1]) r[1] = b[o + 1];
+    if (b[o + 2] > r[2]) r[2] = b[o + 2];
+    if (b[o + 3] > r[3]) r[3] = b[o + 3];
+  }
+
+  /**
+   * Finds the groups of a root — the nodes at the group depth, and leaves above it — in node
+   * order, and the UV bounds of each one's triangles (a subtree's triangles are one run).
+   */
+  private buildGroups(root: PackedRoot): void {
+    const { u32, u16 } = root;
+    const isLeaf = (n32: number) => u16[2 * n32 + 15] === LEAF_FLAG;
+    const nodes: number[] = [];
+    const bounds: number[] = [];
+    const stack: number[] = [0, 0];
+    while (stack.length > 0) {
+      const depth = stack.pop()!;
+      const n32 = stack.pop()!;
+      if (depth < this.groupDepth && !isLeaf(n32)) {
+        stack.push(n32 + u32[n32 + 6] * UINT32_PER_NODE, depth + 1, n32 + UINT32_PER_NODE, depth + 1);
+        continue;
+      }
+      let first = n32;
+      while (!isLeaf(first)) first += UINT32_PER_NODE;
+      let last = n32;
+      while (!isLeaf(last)) last += u32[last + 6] * UINT32_PER_NODE;
+      nodes.push(n32);
+      this.uvBounds(u32[first + 6], u32[last + 6] + u16[2 * last + 14], bounds);
+    }
+    root.groupNodes = Uint32Array.from(nodes);
+    root.groupBounds = Float32Array.from(bounds);
+  }
+
+  /** Appends the UV bounds (u0 v0 u1 v1) of triangles [from, to) in BVH order. */
+  private uvBounds(from: number, to: number, out: number[]): void {
     const bvh = this.bvh;
     const indirect = bvh.indirect;
     const source = this.source;
     const uv = this.uv;
-    const index = this.index;
-    const r = this.uvRect;
-    let o = 3 * this.count;
-    for (let i = offset, end = offset + triangles; i < end; i++) {
+    const uvArray = this.uvArray;
+    let u0 = Infinity;
+    let v0 = Infinity;
+    let u1 = -Infinity;
+    let v1 = -Infinity;
+    for (let i = from; i < to; i++) {
       const tri = indirect ? bvh.resolveTriangleIndex(i) : i;
       for (let k = 0; k < 3; k++) {
         const vertex = source[3 * tri + k];
-        index[o++] = vertex;
-        const u = uv.getX(vertex);
-        const v = uv.getY(vertex);
-        if (u < r[0]) r[0] = u;
-        if (v < r[1]) r[1] = v;
-        if (u > r[2]) r[2] = u;
-        if (v > r[3]) r[3] = v;
+        const u = uvArray ? uvArray[2 * vertex] : uv.getX(vertex);
+        const v = uvArray ? uvArray[2 * vertex + 1] : uv.getY(vertex);
+        if (u < u0) u0 = u;
+        if (v < v0) v0 = v;
+        if (u > u1) u1 = u;
+        if (v > v1) v1 = v;
+      }
+    }
+    // Float32 storage: rounded outwards by a hair, so the bounds still contain every UV.
+    out.push(u0 - 1e-6, v0 - 1e-6, u1 + 1e-6, v1 + 1e-6);
+  }
+
+  private addLeaf(offset: number, triangles: number): void {
+    this.addRange(offset, triangles);
+    if (this.collectIndices) {
+      if (3 * (this.count + triangles) > this.index.length) {
+        const grown = new Uint32Array(Math.max(2 * this.index.length, 3 * (this.count + triangles)));
+        grown.set(this.index);
+        this.index = grown;
+      }
+      const bvh = this.bvh;
+      const indirect = bvh.indirect;
+      const source = this.source;
+      const index = this.index;
+      let o = 3 * this.count;
+      for (let i = offset, end = offset + triangles; i < end; i++) {
+        const t = 3 * (indirect ? bvh.resolveTriangleIndex(i) : i);
+        index[o++] = source[t];
+        index[o++] = source[t + 1];
+        index[o++] = source[t + 2];
       }
     }
     this.count += triangles;
+  }
+
+  /** Appends a run of triangles, merged into the last run when it continues it. */
+  private addRange(first: number, count: number): void {
+    let ranges = this.ranges;
+    const n = this.rangeCount;
+    if (n > 0 && ranges[2 * n - 2] + ranges[2 * n - 1] === first) {
+      ranges[2 * n - 1] += count;
+      return;
+    }
+    if (2 * n + 2 > ranges.length) {
+      const grown = new Uint32Array(2 * ranges.length);
+      grown.set(ranges);
+      this.ranges = ranges = grown;
+    }
+    ranges[2 * n] = first;
+    ranges[2 * n + 1] = count;
+    this.rangeCount = n + 1;
   }
 }

@@ -1,10 +1,9 @@
 import {
   Box3,
-  BufferAttribute,
+  type BufferAttribute,
   BufferGeometry,
   CustomBlending,
   DoubleSide,
-  DynamicDrawUsage,
   Float32BufferAttribute,
   LinearFilter,
   type Material,
@@ -34,15 +33,16 @@ import fullscreenVert from '../../../shaders/fullscreen.vert.glsl?raw';
 import islandMaskFrag from '../../../shaders/islandMask.frag.glsl?raw';
 import stampFrag from '../../../shaders/paintStamp.frag.glsl?raw';
 import uvSpaceVert from '../../../shaders/uvSpace.vert.glsl?raw';
-import { STAMP_FLOATS } from '../../core/paint/strokeStamps';
+import { STAMP_FLOATS, STAMP_OPACITY, STAMP_RADIUS } from '../../core/paint/strokeStamps';
 import { NearbyTriangles } from './NearbyTriangles';
 import { RawDisplayPass } from './RawDisplayPass';
+import { RawStampPass, STAMP_DATA_FLOATS, STAMPS_PER_DRAW } from './RawStampPass';
+import { bindTarget, onContextRestored } from './rawGl';
 
-/** Stamps per draw call: the shader's MAX_STAMPS. */
-export const STAMPS_PER_DRAW = 16;
+export { STAMPS_PER_DRAW };
+
 /** Floats per stamp: the layout of core/paint/strokeStamps.ts. */
 const STAMP_STRIDE = STAMP_FLOATS;
-const STAMP_RADIUS = 6;
 /** Layers the display pass composites itself; with more, they are blended into a scratch target first. */
 const MAX_DISPLAY_LAYERS = 8;
 
@@ -56,15 +56,15 @@ export interface LayerSnapshot {
 
 interface MeshSurface {
   mesh: Mesh;
+  geometry: BufferGeometry;
   size: number;
   /**
-   * The stamp pass rasterizes only the triangles near the stamps: their indices are written into
-   * this geometry's index (it shares the mesh's attributes), so the GPU cost follows the brush
-   * area, not the mesh size.
+   * The stamp pass rasterizes only the triangles near the stamps (their vertex indices, found by
+   * `triangles`), so the GPU cost follows the brush area, not the mesh size.
    */
-  nearby: BufferGeometry;
-  nearbyIndex: BufferAttribute;
   triangles: NearbyTriangles;
+  /** Bumped when the triangles change: the stamp pass updates its draw once per change. */
+  indexVersion: number;
   /** UV rectangle painted since the last flush (u0, v0, u1, v1); composite and dilation stay inside it. */
   dirty: Float64Array;
   /** Whether the surface is in the engine's list to recomposite. */
@@ -90,6 +90,7 @@ const _a = new Vector3();
 const _b = new Vector3();
 const _n = new Vector3();
 const _box = new Box3();
+const _scissor = new Vector4();
 
 /** The GLSL ES 1.00 preamble the raw materials need (three adds none to them). */
 const RAW_VERTEX_HEADER =
@@ -104,9 +105,9 @@ const RAW_FRAGMENT_HEADER = 'precision highp float;\nprecision highp int;\n';
  * own material blends over its colour: the model's textures are never modified.
  *
  * The per-frame path (stamp + flush) allocates nothing, and a painted frame costs two draws per
- * mesh: the stamps (renderer.render of one mesh with a raw shader: no lights, built-in uniforms,
- * culling or matrix updates), then one display pass that composites and dilates together, drawn
- * with WebGL directly (RawDisplayPass).
+ * mesh, both issued with WebGL directly (a handful of GL calls each, no renderer.render): the
+ * stamps over the triangles near them (RawStampPass), then one display pass that composites and
+ * dilates together (RawDisplayPass).
  *
  * Paint is derived state: the document's strokes are the truth, and {@link clearLayer} plus
  * replaying strokes rebuilds a layer exactly.
@@ -116,13 +117,16 @@ export class PaintEngine {
   /** The paint surface of each mesh of the model, by mesh index; null for meshes without UVs. */
   private readonly byMesh: (MeshSurface | null)[] = [];
   private readonly camera = new OrthographicCamera();
-  private readonly stampMaterial: RawShaderMaterial;
+  /** The stamp pass, drawn without renderer.render (see RawStampPass). */
+  private readonly stampPass: RawStampPass;
+  /** One draw's stamps, as the stamp shader reads them. */
+  private readonly stampData = new Float32Array(STAMPS_PER_DRAW * STAMP_DATA_FLOATS);
   private readonly maskMaterial: RawShaderMaterial;
   private readonly blendMaterial: RawShaderMaterial;
   private readonly copyMaterial: RawShaderMaterial;
   /** The display pass, drawn without renderer.render (see RawDisplayPass). */
   private readonly displayPass: RawDisplayPass;
-  /** The UV-space pass: a surface's nearby triangles (or whole mesh, for the mask) at their UVs. */
+  /** The island-mask pass: a whole mesh at its UVs. */
   private readonly uvMesh: Mesh;
   /** The full-screen passes (display, copy, blend). */
   private readonly quad: Mesh;
@@ -139,13 +143,21 @@ export class PaintEngine {
   private savedTarget: WebGLRenderTarget | null = null;
   private savedAutoClear = true;
   private savedXr = false;
+  private readonly unsubscribeRestore: () => void;
   drawCalls = 0;
+  /**
+   * Called after the WebGL context came back from a loss. Every paint target is empty then (the
+   * island masks are redrawn here): the owner repaints the layers from the document.
+   */
+  onContextRestored: (() => void) | null = null;
 
   constructor(
     private readonly renderer: WebGLRenderer,
     meshes: readonly Mesh[],
     modelRoot: Object3D,
     texelBudget = DEFAULT_TEXEL_BUDGET,
+    /** Draw the triangles near the stamps as runs of each mesh's index when possible (false: tests of the fallback). */
+    drawRanges = true,
   ) {
     const premultipliedOver = {
       transparent: true,
@@ -155,20 +167,12 @@ export class PaintEngine {
       blendSrcAlpha: OneFactor,
       blendDstAlpha: OneMinusSrcAlphaFactor,
     } as const;
-    this.stampMaterial = rawMaterial(uvSpaceVert, stampFrag, {
-      uniforms: {
-        localCenter: { value: new Vector3() },
-        localToModel: { value: new Matrix3() },
-        normalToModel: { value: new Matrix3() },
-        stampCount: { value: 0 },
-        stampA: { value: Array.from({ length: STAMPS_PER_DRAW }, () => new Vector4()) },
-        stampB: { value: Array.from({ length: STAMPS_PER_DRAW }, () => new Vector4()) },
-        stampColor: { value: Array.from({ length: STAMPS_PER_DRAW }, () => new Vector4()) },
-        stampNormal: { value: Array.from({ length: STAMPS_PER_DRAW }, () => new Vector3()) },
-      },
-      side: DoubleSide,
-      ...premultipliedOver,
-    });
+    this.stampPass = new RawStampPass(
+      renderer,
+      RAW_VERTEX_HEADER + uvSpaceVert,
+      RAW_FRAGMENT_HEADER + stampFrag,
+      RAW_FRAGMENT_HEADER,
+    );
     this.maskMaterial = rawMaterial(uvSpaceVert, islandMaskFrag, {
       uniforms: {
         localCenter: { value: new Vector3() },
@@ -186,7 +190,7 @@ export class PaintEngine {
       uniforms: { layer: { value: null } },
       blending: NoBlending,
     });
-    this.uvMesh = passMesh(new BufferGeometry(), this.stampMaterial);
+    this.uvMesh = passMesh(new BufferGeometry(), this.maskMaterial);
     // The full-screen triangle of three's FullScreenQuad.
     const quad = new BufferGeometry();
     quad.setAttribute('position', new Float32BufferAttribute([-1, 3, 0, -1, -1, 0, 3, -1, 0], 3));
@@ -221,21 +225,16 @@ export class PaintEngine {
         Math.hypot(e[8], e[9], e[10]),
       );
       const uv = mesh.geometry.getAttribute('uv') as BufferAttribute;
-      const triangles = new NearbyTriangles(mesh.geometry.boundsTree as MeshBVH, mesh.geometry.index!.array, uv);
-      const nearbyIndex = indexAttribute(triangles.index);
-      const nearby = new BufferGeometry();
-      for (const name of ['position', 'normal', 'uv']) {
-        const attribute = mesh.geometry.getAttribute(name);
-        if (attribute) nearby.setAttribute(name, attribute);
-      }
-      nearby.setIndex(nearbyIndex);
-      nearby.setDrawRange(0, 0);
+      const bvh = mesh.geometry.boundsTree as MeshBVH;
+      // Runs of the mesh's own index need a BVH that keeps triangles in index order, and multi-draw.
+      const copyIndices = bvh.indirect || !this.stampPass.drawsRanges || !drawRanges;
+      const triangles = new NearbyTriangles(bvh, mesh.geometry.index!.array, uv, 4096, copyIndices);
       const surface: MeshSurface = {
         mesh,
+        geometry: mesh.geometry,
         size,
-        nearby,
-        nearbyIndex,
         triangles,
+        indexVersion: 0,
         dirty: new Float64Array([1, 1, 0, 0]),
         queued: false,
         modelToLocal,
@@ -254,6 +253,13 @@ export class PaintEngine {
       this.renderIslandMask(surface);
       this.clearTarget(surface.display);
       this.patchMaterial(mesh, surface.display.texture);
+    });
+    this.unsubscribeRestore = onContextRestored(renderer, () => {
+      for (const s of this.surfaces) {
+        this.renderIslandMask(s);
+        this.markAllDirty(s);
+      }
+      this.onContextRestored?.();
     });
   }
 
@@ -301,12 +307,16 @@ export class PaintEngine {
 
   /**
    * Draws stamps (model space, laid out by core/paint/strokeStamps.ts) into a layer, on every mesh
-   * they touch. Allocation-free; display textures update at the next {@link flush}.
+   * they touch. Erase stamps (negated opacity, `StampStyle.erase`) remove the layer's paint where
+   * their brush covers instead; paint and erase stamps may be mixed and apply in order.
+   * Allocation-free; display textures update at the next {@link flush}. A no-op while the WebGL
+   * context is lost.
    */
   stamp(layerId: string, stamps: Float32Array | Float64Array, count: number): void {
     if (this.touches.length < count) this.touches = new Uint8Array(count * 2);
     const touches = this.touches;
-    let begun = false;
+    // Three's render target, restored after the raw draws (which bind theirs through its state cache).
+    let previous: WebGLRenderTarget | null | undefined;
     for (const s of this.surfaces) {
       // Which stamps reach this mesh: tested once, then reused by the triangle search and the draw.
       let first = -1;
@@ -316,34 +326,30 @@ export class PaintEngine {
       }
       if (first < 0) continue;
       if (!this.collectNearby(s, stamps, first, count)) continue;
-      if (!begun) {
-        this.beginPasses();
-        begun = true;
-      }
+      if (previous === undefined) previous = this.renderer.getRenderTarget();
       const target = this.layerTarget(s, layerId);
-      this.uvMesh.geometry = s.nearby;
-      this.uvMesh.material = this.stampMaterial;
-      const u = this.stampMaterial.uniforms;
-      (u.localCenter.value as Vector3).copy(s.localCenter);
-      (u.localToModel.value as Matrix3).copy(s.localToModel3);
-      (u.normalToModel.value as Matrix3).copy(s.normalToModel3);
+      // Batches of up to STAMPS_PER_DRAW; a change between painting and erasing starts a new one
+      // (a draw has one blend state), so mixed calls keep their order.
       let n = 0;
+      let erase = false;
       for (let i = first; i < count; i++) {
         if (!touches[i]) continue;
-        this.writeStampUniform(s, stamps, i, n++);
+        const eraseStamp = stamps[i * STAMP_STRIDE + STAMP_OPACITY] < 0;
+        if (n > 0 && eraseStamp !== erase) {
+          this.drawStamps(s, target, n, erase);
+          n = 0;
+        }
+        erase = eraseStamp;
+        this.writeStampData(s, stamps, i, n++);
         if (n === STAMPS_PER_DRAW) {
-          u.stampCount.value = n;
-          this.pass(this.uvMesh, target);
+          this.drawStamps(s, target, n, erase);
           n = 0;
         }
       }
-      if (n > 0) {
-        u.stampCount.value = n;
-        this.pass(this.uvMesh, target);
-      }
+      if (n > 0) this.drawStamps(s, target, n, erase);
       this.queue(s);
     }
-    if (begun) this.endPasses();
+    if (previous !== undefined) this.renderer.setRenderTarget(previous);
   }
 
   /**
@@ -372,18 +378,7 @@ export class PaintEngine {
       z1 = Math.max(z1, _a.z + r, _b.z + r);
     }
     const triangles = s.triangles;
-    if (triangles.query(x0, y0, z0, x1, y1, z1)) {
-      if (triangles.index !== s.nearbyIndex.array) {
-        // The search outgrew the index: a bigger buffer (rare; it keeps its size from then on).
-        s.nearbyIndex = indexAttribute(triangles.index);
-        s.nearby.setIndex(s.nearbyIndex);
-      }
-      const index = s.nearbyIndex;
-      index.clearUpdateRanges();
-      index.addUpdateRange(0, triangles.count * 3);
-      index.needsUpdate = true;
-      s.nearby.setDrawRange(0, triangles.count * 3);
-    }
+    if (triangles.query(x0, y0, z0, x1, y1, z1)) s.indexVersion++;
     if (triangles.count === 0) return false;
     const r = triangles.uvRect;
     const d = s.dirty;
@@ -453,10 +448,11 @@ export class PaintEngine {
   /** Recomposites the meshes painted since the last call. Call once per frame, before rendering. */
   flush(): void {
     if (this.dirty.length === 0) return;
-    this.beginPasses();
+    const previous = this.renderer.getRenderTarget();
     for (let k = 0; k < this.dirty.length; k++) this.display(this.dirty[k]);
     this.dirty.length = 0;
-    this.endPasses();
+    // Rebinds what the raw display pass changed (framebuffer, viewport, scissor).
+    this.renderer.setRenderTarget(previous);
   }
 
   /** Composites and dilates the painted UV rectangle (plus the dilation reach) of one mesh. */
@@ -480,6 +476,7 @@ export class PaintEngine {
     if (visible.length > MAX_DISPLAY_LAYERS) {
       // More layers than texture units to spare: blend them into a scratch target first.
       const temp = this.scratchTarget(s.size);
+      this.beginPasses();
       temp.scissor.set(x0, y0, x1 - x0, y1 - y0);
       temp.scissorTest = true;
       this.renderer.setRenderTarget(temp);
@@ -491,16 +488,13 @@ export class PaintEngine {
         this.pass(this.quad, temp);
       }
       temp.scissorTest = false;
+      this.endPasses();
       visible.length = 1;
       visible[0] = temp.texture;
     }
-    s.display.scissor.set(x0, y0, x1 - x0, y1 - y0);
-    s.display.scissorTest = true;
-    // Binds the target's framebuffer, viewport and scissor through three's state.
-    this.renderer.setRenderTarget(s.display);
-    this.displayPass.draw(visible, s.mask.texture, 1 / s.size);
-    this.drawCalls++;
-    s.display.scissorTest = false;
+    // The target's framebuffer, viewport and scissor, through three's state cache.
+    bindTarget(this.renderer, s.display, _scissor.set(x0, y0, x1 - x0, y1 - y0));
+    if (this.displayPass.draw(visible, s.mask.texture, 1 / s.size)) this.drawCalls++;
   }
 
   /** Reads one texel of a layer (or of the composited display with layerId null) at a UV. RGBA 0..255. */
@@ -535,7 +529,6 @@ export class PaintEngine {
   dispose(): void {
     for (const s of this.surfaces) {
       for (const t of s.layers.values()) t.dispose();
-      s.nearby.dispose();
       s.mask.dispose();
       s.display.dispose();
     }
@@ -544,7 +537,8 @@ export class PaintEngine {
       m.onBeforeCompile = () => {};
       m.needsUpdate = true;
     }
-    this.stampMaterial.dispose();
+    this.unsubscribeRestore();
+    this.stampPass.dispose();
     this.maskMaterial.dispose();
     this.blendMaterial.dispose();
     this.copyMaterial.dispose();
@@ -568,22 +562,36 @@ export class PaintEngine {
     return _box.intersectsBox(s.modelBox);
   }
 
-  private writeStampUniform(s: MeshSurface, stamps: ArrayLike<number>, i: number, slot: number): void {
+  /** Packs stamp i into slot `slot` of the draw's data (paintStamp.frag.glsl's four vec4). */
+  private writeStampData(s: MeshSurface, stamps: ArrayLike<number>, i: number, slot: number): void {
     const o = i * STAMP_STRIDE;
-    const u = this.stampMaterial.uniforms;
+    const d = this.stampData;
+    const k = slot * STAMP_DATA_FLOATS;
     // Model space relative to the mesh centre, in doubles here, so float32 on the GPU is exact enough.
     const c = s.modelCenter;
     const radius = stamps[o + STAMP_RADIUS];
-    (u.stampA.value as Vector4[])[slot].set(stamps[o] - c.x, stamps[o + 1] - c.y, stamps[o + 2] - c.z, radius);
+    d[k] = stamps[o] - c.x;
+    d[k + 1] = stamps[o + 1] - c.y;
+    d[k + 2] = stamps[o + 2] - c.z;
+    d[k + 3] = radius;
+    d[k + 4] = stamps[o + 3] - c.x;
+    d[k + 5] = stamps[o + 4] - c.y;
+    d[k + 6] = stamps[o + 5] - c.z;
     // A soft edge of a fifth of the radius.
-    (u.stampB.value as Vector4[])[slot].set(
-      stamps[o + 3] - c.x,
-      stamps[o + 4] - c.y,
-      stamps[o + 5] - c.z,
-      radius * 0.2,
-    );
-    (u.stampColor.value as Vector4[])[slot].set(stamps[o + 7], stamps[o + 8], stamps[o + 9], stamps[o + 10]);
-    (u.stampNormal.value as Vector3[])[slot].set(stamps[o + 11], stamps[o + 12], stamps[o + 13]);
+    d[k + 7] = radius * 0.2;
+    d[k + 8] = stamps[o + 7];
+    d[k + 9] = stamps[o + 8];
+    d[k + 10] = stamps[o + 9];
+    // Erase stamps carry their strength negated; the blend state, not the sign, makes them erase.
+    d[k + 11] = Math.abs(stamps[o + STAMP_OPACITY]);
+    d[k + 12] = stamps[o + 11];
+    d[k + 13] = stamps[o + 12];
+    d[k + 14] = stamps[o + 13];
+    d[k + 15] = 0;
+  }
+
+  private drawStamps(s: MeshSurface, target: WebGLRenderTarget, n: number, erase: boolean): void {
+    if (this.stampPass.draw(s, target, this.stampData, n, erase)) this.drawCalls++;
   }
 
   /**
@@ -652,7 +660,6 @@ export class PaintEngine {
     this.pass(this.uvMesh, s.mask);
     this.endPasses();
     this.drawCalls--; // set-up, not painting
-    this.uvMesh.material = this.stampMaterial;
   }
 
   /** Blends the mesh's display texture over its material's colour, through the mesh's own UVs. */
@@ -710,12 +717,6 @@ function passMesh(geometry: BufferGeometry, material: Material): Mesh {
   mesh.matrixAutoUpdate = false;
   mesh.matrixWorldAutoUpdate = false;
   return mesh;
-}
-
-function indexAttribute(array: Uint32Array): BufferAttribute {
-  const attribute = new BufferAttribute(array, 1);
-  attribute.setUsage(DynamicDrawUsage);
-  return attribute;
 }
 
 function createTarget(size: number): WebGLRenderTarget {

@@ -72,6 +72,15 @@ export class PaintSync {
     this.repaintCount++;
   }
 
+  /**
+   * After the WebGL context came back: every GPU texture is gone, checkpoints included, so they are dropped
+   * and every layer is replayed from the document.
+   */
+  repaintAll(): void {
+    for (const layerId of [...this.checkpoints.keys()]) this.dropCheckpoints(layerId);
+    for (const layer of this.doc.getLayers()) this.repaintLayer(layer.id);
+  }
+
   /** GPU bytes held by checkpoints. */
   get checkpointBytes(): number {
     let bytes = 0;

@@ -1,4 +1,5 @@
 import type { Material, Texture, WebGLRenderer } from 'three';
+import { linkProgram, onContextRestored } from './rawGl';
 
 interface DisplayProgram {
   program: WebGLProgram;
@@ -12,14 +13,16 @@ interface DisplayProgram {
  * directly: renderer.render() costs far more main-thread time than this one draw needs (render
  * lists, background, lights, program checks, uniform uploads). Every piece of state three.js
  * caches — framebuffer, viewport, scissor, program, blending and depth, texture units — is set
- * through three's own renderer.state, so its cache stays true; the vertex array is our own and
- * is unbound again afterwards, which is the state three leaves between renders.
+ * through three's own renderer.state, so its cache stays true; the vertex array is our own, and
+ * the one bound before the draw (three's, which it assumes still bound) is bound again after it.
+ * After a context loss, programs and buffers are made again on the next draw.
  */
 export class RawDisplayPass {
   private readonly gl: WebGL2RenderingContext;
-  private readonly programs: (DisplayProgram | undefined)[] = [];
-  private readonly vao: WebGLVertexArrayObject;
-  private readonly buffer: WebGLBuffer;
+  private programs: (DisplayProgram | undefined)[] = [];
+  private vao: WebGLVertexArrayObject | null = null;
+  private buffer: WebGLBuffer | null = null;
+  private readonly unsubscribe: () => void;
 
   constructor(
     private readonly renderer: WebGLRenderer,
@@ -29,9 +32,53 @@ export class RawDisplayPass {
     /** Blending, depth and culling of the draw (three's state.setMaterial reads them). */
     private readonly settings: Material,
   ) {
-    const gl = renderer.getContext() as WebGL2RenderingContext;
-    this.gl = gl;
-    // The full-screen triangle of three's FullScreenQuad: position xy, uv.
+    this.gl = renderer.getContext() as WebGL2RenderingContext;
+    this.unsubscribe = onContextRestored(renderer, () => {
+      // Every handle died with the context.
+      this.programs = [];
+      this.vao = null;
+      this.buffer = null;
+    });
+  }
+
+  /**
+   * Draws into the bound render target (bound with rawGl's bindTarget, scissor included).
+   * False when the context is lost.
+   */
+  draw(layers: readonly Texture[], islandMask: Texture, texelSize: number): boolean {
+    const gl = this.gl;
+    if (gl.isContextLost()) return false;
+    const state = this.renderer.state;
+    const p = this.program(layers.length);
+    const vao = this.vao ?? this.createVertexArray();
+    state.setMaterial(this.settings, false, 0);
+    state.useProgram(p.program);
+    if (p.texelValue !== texelSize) {
+      gl.uniform2f(p.texel, texelSize, texelSize);
+      p.texelValue = texelSize;
+    }
+    this.bindTexture(0, islandMask);
+    for (let i = 0; i < layers.length; i++) this.bindTexture(i + 1, layers[i]);
+    const previous = gl.getParameter(gl.VERTEX_ARRAY_BINDING) as WebGLVertexArrayObject | null;
+    gl.bindVertexArray(vao);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.bindVertexArray(previous);
+    return true;
+  }
+
+  dispose(): void {
+    this.unsubscribe();
+    const gl = this.gl;
+    if (gl.isContextLost()) return;
+    for (const p of this.programs) if (p) gl.deleteProgram(p.program);
+    gl.deleteVertexArray(this.vao);
+    gl.deleteBuffer(this.buffer);
+  }
+
+  /** The full-screen triangle of three's FullScreenQuad: position xy, uv. */
+  private createVertexArray(): WebGLVertexArrayObject {
+    const gl = this.gl;
+    const previous = gl.getParameter(gl.VERTEX_ARRAY_BINDING) as WebGLVertexArrayObject | null;
     this.buffer = gl.createBuffer()!;
     this.vao = gl.createVertexArray()!;
     gl.bindVertexArray(this.vao);
@@ -41,32 +88,9 @@ export class RawDisplayPass {
     gl.vertexAttribPointer(0, 2, gl.FLOAT, false, 16, 0);
     gl.enableVertexAttribArray(1);
     gl.vertexAttribPointer(1, 2, gl.FLOAT, false, 16, 8);
-    gl.bindVertexArray(null);
-  }
-
-  /** Draws into the current render target (set with renderer.setRenderTarget, scissor included). */
-  draw(layers: readonly Texture[], islandMask: Texture, texelSize: number): void {
-    const gl = this.gl;
-    const state = this.renderer.state;
-    const p = this.program(layers.length);
-    state.setMaterial(this.settings, false, 0);
-    state.useProgram(p.program);
-    if (p.texelValue !== texelSize) {
-      gl.uniform2f(p.texel, texelSize, texelSize);
-      p.texelValue = texelSize;
-    }
-    this.bindTexture(0, islandMask);
-    for (let i = 0; i < layers.length; i++) this.bindTexture(i + 1, layers[i]);
-    gl.bindVertexArray(this.vao);
-    gl.drawArrays(gl.TRIANGLES, 0, 3);
-    gl.bindVertexArray(null);
-  }
-
-  dispose(): void {
-    const gl = this.gl;
-    for (const p of this.programs) if (p) gl.deleteProgram(p.program);
-    gl.deleteVertexArray(this.vao);
-    gl.deleteBuffer(this.buffer);
+    gl.bindVertexArray(previous);
+    gl.bindBuffer(gl.ARRAY_BUFFER, null);
+    return this.vao;
   }
 
   private bindTexture(unit: number, texture: Texture): void {
@@ -81,18 +105,13 @@ export class RawDisplayPass {
     let p = this.programs[layers];
     if (p) return p;
     const gl = this.gl;
-    const program = gl.createProgram()!;
-    const shaders = [
-      this.compile(gl.VERTEX_SHADER, this.vertexShader),
-      this.compile(gl.FRAGMENT_SHADER, this.fragmentShader(layers)),
-    ];
-    for (const s of shaders) gl.attachShader(program, s);
-    gl.bindAttribLocation(program, 0, 'position');
-    gl.bindAttribLocation(program, 1, 'uv');
-    gl.linkProgram(program);
-    for (const s of shaders) gl.deleteShader(s);
-    if (!gl.getProgramParameter(program, gl.LINK_STATUS))
-      throw new Error(`paint display pass: ${gl.getProgramInfoLog(program)}`);
+    const program = linkProgram(
+      gl,
+      this.vertexShader,
+      this.fragmentShader(layers),
+      ['position', 'uv'],
+      'paint display pass',
+    );
     // Sampler units are fixed per program: the island mask on 0, layer i on i + 1.
     const previous = gl.getParameter(gl.CURRENT_PROGRAM) as WebGLProgram | null;
     gl.useProgram(program);
@@ -102,15 +121,5 @@ export class RawDisplayPass {
     p = { program, texel: gl.getUniformLocation(program, 'texel'), texelValue: -1 };
     this.programs[layers] = p;
     return p;
-  }
-
-  private compile(type: number, source: string): WebGLShader {
-    const gl = this.gl;
-    const shader = gl.createShader(type)!;
-    gl.shaderSource(shader, source);
-    gl.compileShader(shader);
-    if (!gl.getShaderParameter(shader, gl.COMPILE_STATUS))
-      throw new Error(`paint display pass: ${gl.getShaderInfoLog(shader)}`);
-    return shader;
   }
 }

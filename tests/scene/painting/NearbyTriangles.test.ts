@@ -69,6 +69,46 @@ describe('NearbyTriangles', () => {
     });
   }
 
+  it('also returns the triangles as a few runs of the index: the same triangles, merged, in order', () => {
+    const geometry = sphere();
+    const bvh = new MeshBVH(geometry);
+    const index = geometry.index!.array;
+    const uv = geometry.getAttribute('uv') as BufferAttribute;
+    const copying = new NearbyTriangles(bvh, index, uv);
+    const runsOnly = new NearbyTriangles(bvh, index, uv, 4096, false);
+    expect(runsOnly.index.length).toBe(0);
+    for (const box of [
+      [0.9, -0.1, -0.1, 1.1, 0.1, 0.1],
+      [-0.3, 0.8, -0.3, 0.3, 1.1, 0.3],
+      [-2, -2, -2, 2, 2, 2],
+    ]) {
+      const [x0, y0, z0, x1, y1, z1] = box;
+      copying.query(x0, y0, z0, x1, y1, z1);
+      runsOnly.query(x0, y0, z0, x1, y1, z1);
+      expect(runsOnly.count).toBe(copying.count);
+      expect([...runsOnly.uvRect]).toEqual([...copying.uvRect]);
+      // The runs, expanded through the geometry's index, are exactly the copied triangles.
+      const fromRuns = new Set<string>();
+      let total = 0;
+      let end = -1;
+      for (let r = 0; r < runsOnly.rangeCount; r++) {
+        const first = runsOnly.ranges[2 * r];
+        const count = runsOnly.ranges[2 * r + 1];
+        // Sorted, and merged: a run never starts where the previous one ended.
+        expect(first).toBeGreaterThan(end);
+        end = first + count;
+        total += count;
+        for (let t = first; t < first + count; t++)
+          fromRuns.add(key([index[3 * t], index[3 * t + 1], index[3 * t + 2]]));
+      }
+      expect(total).toBe(copying.count);
+      expect(fromRuns).toEqual(collected(copying));
+      expect(runsOnly.rangeCount).toBeLessThan(copying.count / 4);
+    }
+    // The whole sphere: one run.
+    expect(runsOnly.rangeCount).toBe(1);
+  });
+
   it('reuses the last triangles while the box stays inside the last query box', () => {
     const geometry = sphere();
     const bvh = new MeshBVH(geometry);

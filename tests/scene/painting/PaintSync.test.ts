@@ -2,9 +2,10 @@ import { describe, expect, it } from 'vitest';
 import { DrawingDocument } from '../../../src/core/document/DrawingDocument';
 import { createIdFactory, type StrokeId } from '../../../src/core/document/ids';
 import { SAMPLE_STRIDE } from '../../../src/core/document/samples';
-import { STAMP_FLOATS } from '../../../src/core/paint/strokeStamps';
+import { isEraseStamp, STAMP_FLOATS } from '../../../src/core/paint/strokeStamps';
 import type { LayerSnapshot, PaintEngine } from '../../../src/scene/painting/PaintEngine';
 import { CHECKPOINT_EVERY, PaintSync } from '../../../src/scene/painting/PaintSync';
+import { curveInput } from '../../core/document/fixtures';
 
 /**
  * A CPU stand-in for the GPU engine that keeps, per layer, the list of stamp first-points it was
@@ -14,9 +15,11 @@ class RecordingEngine {
   readonly layers = new Map<string, number[]>();
   restores = 0;
   clears = 0;
+  /** Stamps' end x, negated for erase stamps. */
   stamp(layerId: string, stamps: Float32Array, count: number) {
     const list = this.layers.get(layerId) ?? [];
-    for (let i = 0; i < count; i++) list.push(stamps[i * STAMP_FLOATS + 3]);
+    for (let i = 0; i < count; i++)
+      list.push(isEraseStamp(stamps, i) ? -stamps[i * STAMP_FLOATS + 3] : stamps[i * STAMP_FLOATS + 3]);
     this.layers.set(layerId, list);
   }
   clearLayer(layerId: string) {
@@ -116,5 +119,44 @@ describe('PaintSync', () => {
       },
     });
     expect(engine.layers.get(doc.activeLayerId)).toEqual([7, 7]);
+  });
+
+  it('hidden strokes paint nothing, eraser strokes replay as erase stamps, curves never touch the paint', () => {
+    const { doc, engine, add } = setup();
+    const a = add(1);
+    add(2);
+    const layer = doc.activeLayerId;
+    doc.apply({
+      type: 'addStroke',
+      stroke: {
+        layerId: layer,
+        color: [0, 0, 0],
+        radius: 0.02,
+        projection: 'spraycan',
+        device: 'mouse',
+        samples: strokeSamples(3),
+        erase: true,
+      },
+    });
+    expect(engine.layers.get(layer)).toEqual([1, 1, 2, 2, -3, -3]);
+    const clears = engine.clears;
+    doc.apply({ type: 'addCurve', curve: curveInput(layer) });
+    doc.apply({ type: 'removeCurves', ids: [doc.getCurves()[0].id] });
+    expect(engine.clears).toBe(clears);
+    doc.apply({ type: 'setStrokesVisible', ids: [a], visible: false });
+    expect(engine.layers.get(layer)).toEqual([2, 2, -3, -3]);
+    doc.apply({ type: 'setStrokesVisible', ids: [a], visible: true });
+    expect(engine.layers.get(layer)).toEqual([1, 1, 2, 2, -3, -3]);
+  });
+
+  it('after a lost context, repaintAll drops the checkpoints and replays every layer', () => {
+    const { doc, engine, sync, add, expected } = setup();
+    for (let i = 0; i < CHECKPOINT_EVERY + 2; i++) add(i);
+    const restores = engine.restores;
+    engine.layers.clear(); // what a context loss leaves
+    sync.repaintAll();
+    expect(engine.restores).toBe(restores);
+    expect(engine.layers.get(doc.activeLayerId)).toEqual(expected());
+    expect(sync.lastReplayCount).toBe(CHECKPOINT_EVERY + 2);
   });
 });

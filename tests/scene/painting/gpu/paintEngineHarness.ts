@@ -1,0 +1,115 @@
+/**
+ * Runs in Chromium (served by Vite's dev server; see ../PaintEngine.gpu.test.ts): a real
+ * PaintEngine on a real WebGL2 context, over a 1 × 1 plane in the XY plane (normal +Z) whose UV
+ * is (x + 0.5, y + 0.5), so a model-space point's texel is known in closed form.
+ */
+import { Group, Mesh, MeshBasicMaterial, PlaneGeometry, WebGLRenderer } from 'three';
+import { MeshBVH } from 'three-mesh-bvh';
+import { S, SAMPLE_STRIDE } from '../../../../src/core/document/samples';
+import { STAMP_FLOATS, writeStrokeStamps } from '../../../../src/core/paint/strokeStamps';
+import { PaintEngine } from '../../../../src/scene/painting/PaintEngine';
+
+type Vec3 = [number, number, number];
+
+/** One stroke segment a → b, stamped as one capsule (the stamp of the second of two samples). */
+export interface HarnessStamp {
+  a: Vec3;
+  b: Vec3;
+  radius: number;
+  color?: Vec3;
+  opacity?: number;
+  erase?: boolean;
+  normal?: Vec3;
+}
+
+export interface PaintHarness {
+  /** Stamps all of them in one PaintEngine.stamp call (in order). */
+  stamp(stamps: HarnessStamp[]): void;
+  /** Layer alpha (0..255) at model points on the plane. */
+  alphas(points: [number, number][]): number[];
+  /** Layer RGBA at a model point. */
+  texel(x: number, y: number): [number, number, number, number];
+  /** RGBA of the composited display texture (what the mesh shows) at a model point. */
+  displayTexel(x: number, y: number): [number, number, number, number];
+  clear(): void;
+  /** Loses the WebGL context and gets it back (WEBGL_lose_context); resolves once restored. */
+  loseAndRestoreContext(): Promise<void>;
+  drawCalls(): number;
+  /** Whether the stamp pass draws runs of the mesh's index (else copied indices). */
+  drawsRanges: boolean;
+  errors: string[];
+}
+
+const LAYER = 'layer-a';
+const canvas = document.getElementById('c') as HTMLCanvasElement;
+const renderer = new WebGLRenderer({ canvas });
+const geometry = new PlaneGeometry(1, 1, 64, 64);
+geometry.boundsTree = new MeshBVH(geometry);
+const mesh = new Mesh(geometry, new MeshBasicMaterial());
+const root = new Group();
+root.add(mesh);
+// ?copy=1: the fallback that copies and uploads the nearby triangles' indices (no multi-draw).
+const drawRanges = new URLSearchParams(location.search).get('copy') !== '1';
+const engine = new PaintEngine(renderer, [mesh], root, 256 * 256, drawRanges);
+engine.setLayers([{ id: LAYER, visible: true }]);
+engine.flush();
+
+const samples = new Float64Array(2 * SAMPLE_STRIDE);
+const out = new Float32Array(256 * STAMP_FLOATS);
+const errors: string[] = [];
+window.addEventListener('error', (e) => errors.push(String(e.message)));
+
+const harness: PaintHarness = {
+  stamp(stamps) {
+    let n = 0;
+    for (const s of stamps) {
+      const normal = s.normal ?? [0, 0, 1];
+      for (let k = 0; k < 2; k++) {
+        const o = k * SAMPLE_STRIDE;
+        const p = k === 0 ? s.a : s.b;
+        samples[o + S.px] = p[0];
+        samples[o + S.py] = p[1];
+        samples[o + S.pz] = p[2];
+        samples[o + S.nx] = normal[0];
+        samples[o + S.ny] = normal[1];
+        samples[o + S.nz] = normal[2];
+      }
+      const style = { color: s.color ?? [1, 0, 0], radius: s.radius, opacity: s.opacity, erase: s.erase };
+      n += writeStrokeStamps(samples, 1, 2, style, out, n);
+    }
+    engine.stamp(LAYER, out, n);
+    engine.flush();
+  },
+  alphas(points) {
+    return points.map(([x, y]) => harness.texel(x, y)[3]);
+  },
+  texel(x, y) {
+    return engine.readTexel(0, LAYER, x + 0.5, y + 0.5) ?? [-1, -1, -1, -1];
+  },
+  displayTexel(x, y) {
+    return engine.readTexel(0, null, x + 0.5, y + 0.5) ?? [-1, -1, -1, -1];
+  },
+  clear() {
+    engine.clearLayer(LAYER);
+    engine.flush();
+  },
+  loseAndRestoreContext() {
+    const gl = renderer.getContext();
+    const lose = gl.getExtension('WEBGL_lose_context')!;
+    return new Promise((resolve) => {
+      canvas.addEventListener('webglcontextlost', (e) => e.preventDefault(), { once: true });
+      canvas.addEventListener('webglcontextrestored', () => setTimeout(resolve, 0), { once: true });
+      lose.loseContext();
+      // While lost, drawing must be a quiet no-op.
+      harness.stamp([{ a: [0, 0, 0], b: [0, 0, 0], radius: 0.1 }]);
+      setTimeout(() => lose.restoreContext(), 50);
+    });
+  },
+  drawCalls() {
+    return engine.drawCalls;
+  },
+  drawsRanges: drawRanges && !geometry.boundsTree.indirect,
+  errors,
+};
+
+(window as unknown as { paintHarness: PaintHarness }).paintHarness = harness;
