@@ -47,20 +47,24 @@ async function start(): Promise<void> {
   );
   viewer.beforeRender = () => {
     drawing.frame();
-    const head = drawing.session?.tool.strokeHead;
-    const isOnSurface = pointer.inside && models.picker?.pick(viewer.rayFromClient(pointer.x, pointer.y, ray), hit);
+    const head = drawing.strokeHead;
+    const isOnSurface = pointer.inside && !!models.picker?.pick(viewer.rayFromClient(pointer.x, pointer.y, ray), hit);
     if (head) cursor.showAt(head);
     else if (isOnSurface) cursor.showAt(hit);
     else cursor.hide();
+    // The Tapline's rubber band follows the cursor.
+    if (drawing.toolMode === 'vector') drawing.vectorTool?.hover(isOnSurface ? hit : null);
   };
 
-  // The model root has the display pivot's unit scale, so model units are world units here.
+  // Brush sizes are in model units; the cursor lives in world space, scaled with the model.
   drawing.onBrushRadius = (radius) => {
-    cursor.setRadius(radius);
+    cursor.setRadius(radius * viewer.modelScale);
     viewer.requestRender();
   };
+  drawing.onToolMode = (mode) => cursor.setMode(mode);
   // Vectorization runs in a worker holding a copy of the model's surface, sent once per load.
   const vectorizer = new VectorizeController(drawing, shell);
+  drawing.curveActions.vectorizeStroke = (id) => vectorizer.vectorizeStroke(id);
   models.onModelChanged = (model) => {
     drawing.setModel(model);
     // After the drawing: the vectorizer reads strokes from the new model's document.
@@ -90,6 +94,11 @@ async function start(): Promise<void> {
       return;
     }
     if (e.altKey) return;
+    if (e.target instanceof HTMLSelectElement || e.target instanceof HTMLTextAreaElement) return;
+    if (drawing.handleKey(e)) {
+      e.preventDefault();
+      return;
+    }
     if (e.key === 'f' || e.key === 'F') viewer.frameModel();
   });
 

@@ -1,5 +1,6 @@
 import { type CompressedTexture, type Mesh, Ray, type Texture, Vector3 } from 'three';
-import type { StrokeId } from '../core/document/ids';
+import type { CurveId, StrokeId } from '../core/document/ids';
+import type { CurveRecord } from '../core/document/records';
 import { S, SAMPLE_STRIDE } from '../core/document/samples';
 import { boundsSize } from '../core/model/inspectMesh';
 import { createSurfacePoint } from '../core/surface/SurfaceQuery';
@@ -65,6 +66,9 @@ export interface QAStroke {
   radius: number;
   projection: string;
   device: string;
+  /** An eraser stroke. */
+  erase: boolean;
+  visible: boolean;
 }
 
 /** A stroke vectorized in the worker, as JSON (model space). */
@@ -81,6 +85,25 @@ export interface QAVectorized {
   workerMs: number;
 }
 
+export interface QACurve {
+  id: string;
+  layerId: string;
+  closed: boolean;
+  smoothing: string;
+  color: [number, number, number];
+  width: number;
+  visible: boolean;
+  keyCount: number;
+  pointCount: number;
+  /** Key positions, model space, xyz flattened. */
+  keys: number[];
+  sourceStrokeId: string | null;
+  /** Along the surface, model units. */
+  length: number;
+  /** Enclosed surface area of a closed curve, model units²; null for open curves. */
+  area: number | null;
+}
+
 export interface QAState {
   /** True once the first load (default, ?model= or fallback) has finished, successfully or not. */
   ready: boolean;
@@ -88,7 +111,7 @@ export interface QAState {
   /** Successful loads so far; wait for it to grow after opening a file. */
   loadCount: number;
   model: QAModelState | null;
-  mode: 'freehand';
+  mode: 'freehand' | 'vector' | 'eraser';
   brush: { color: [number, number, number]; radius: number; projection: string } | null;
   layers: { id: string; name: string; visible: boolean; strokeCount: number }[];
   activeLayerId: string | null;
@@ -100,6 +123,11 @@ export interface QAState {
   cursor: { visible: boolean; color: string; point: [number, number, number] | null };
   /** `ready` once the vectorize worker holds the current model's surface. */
   vectorizer: { ready: boolean };
+  curves: QACurve[];
+  selection: { curveId: string; key: number | null } | null;
+  /** Points of the Tapline being drawn (0: none). */
+  draftKeys: number;
+  modelScale: number;
   /** Undo and redo steps of the current model's document. */
   history: { undo: number; redo: number };
   messages: ShellMessage[];
@@ -142,12 +170,44 @@ export interface Draw2VectorHandle {
   vectorize(strokeId: string, settings?: Partial<VectorizeSettings>): Promise<QAVectorized | null>;
   /** Distance (model units) from a model-space point to the surface, on the main thread; null without a model. */
   surfaceDistance(x: number, y: number, z: number): number | null;
+  /** Switches the tool, as the palette buttons do. */
+  setTool(mode: 'freehand' | 'vector' | 'eraser'): void;
+  /** The Vectorize button: converts the active layer's strokes (or the given ones); resolves the new curve ids. */
+  vectorizeStrokes(strokeIds?: string[]): Promise<string[]>;
+  /** Dense on-surface points of a curve, model space, xyz flattened; null when there is no such curve. */
+  curvePoints(id: string): number[] | null;
+  /** Selects a curve (and key) as a tap would; null deselects. False when the curve does not exist. */
+  selectCurve(id: string | null, key?: number | null): boolean;
+  /** Eraser / model scale controls, as the panel sets them. */
+  setEraserRadius(radius: number): void;
+  setModelScale(scale: number): void;
 }
 
 declare global {
   interface Window {
     draw2vector?: Draw2VectorHandle;
   }
+}
+
+function describeCurve(c: CurveRecord, drawing: DrawingController): QACurve {
+  const keys: number[] = [];
+  for (let k = 0; k < c.keys.length; k += KEY_STRIDE) keys.push(c.keys[k], c.keys[k + 1], c.keys[k + 2]);
+  const measured = drawing.curveActions.measure(c);
+  return {
+    id: c.id,
+    layerId: c.layerId,
+    closed: c.closed,
+    smoothing: c.smoothing,
+    color: [...c.color],
+    width: c.width,
+    visible: c.visible,
+    keyCount: c.keys.length / KEY_STRIDE,
+    pointCount: c.points.length / 3,
+    keys,
+    sourceStrokeId: c.sourceStrokeId,
+    length: measured.length,
+    area: measured.area,
+  };
 }
 
 function countTextures(meshes: readonly Mesh[]): { textureCount: number; compressedTextureCount: number } {
@@ -220,7 +280,7 @@ export function installQAHandle(deps: {
               ...countTextures(m.meshes),
             }
           : null,
-        mode: 'freehand',
+        mode: drawing.toolMode,
         brush: drawing.session
           ? { color: [...drawing.brush.color], radius: drawing.brush.radius, projection: drawing.brush.projection }
           : null,
@@ -242,6 +302,8 @@ export function installQAHandle(deps: {
               radius: st.radius,
               projection: st.projection,
               device: st.device,
+              erase: st.erase,
+              visible: st.visible,
             }))
           : [],
         paint: drawing.session
@@ -254,10 +316,16 @@ export function installQAHandle(deps: {
         paintFrames: drawing.frameStats.summary(),
         cursor: {
           visible: cursor.visible,
-          color: cursor.mode === 'freehand' ? 'red' : 'green',
+          color: cursor.mode === 'freehand' ? 'red' : cursor.mode === 'vector' ? 'green' : 'white',
           point: cursorPoint ? [cursorPoint.x, cursorPoint.y, cursorPoint.z] : null,
         },
         vectorizer: { ready: vectorizer.ready },
+        curves: drawing.session ? drawing.session.doc.getCurves().map((c) => describeCurve(c, drawing)) : [],
+        selection: drawing.vectorTool?.selection
+          ? { curveId: drawing.vectorTool.selection.curveId, key: drawing.vectorTool.selection.key }
+          : null,
+        draftKeys: drawing.vectorTool?.draftKeyCount ?? 0,
+        modelScale: viewer.modelScale,
         history: { undo: drawing.session?.history.undoCount ?? 0, redo: drawing.session?.history.redoCount ?? 0 },
         messages: shell.log.slice(-20),
         frameCount: viewer.frameCount,
@@ -359,6 +427,37 @@ export function installQAHandle(deps: {
         curve: Array.from(curve),
         workerMs: outcome.workerMilliseconds,
       };
+    },
+    setTool(mode) {
+      drawing.setToolMode(mode);
+    },
+    vectorizeStrokes(ids) {
+      return drawing.curveActions.vectorize(ids as StrokeId[] | undefined);
+    },
+    curvePoints(id) {
+      const curve = drawing.session?.doc.getCurve(id as CurveId);
+      return curve ? Array.from(curve.points) : null;
+    },
+    selectCurve(id, key = null) {
+      const tool = drawing.vectorTool;
+      if (!tool) return false;
+      if (id === null) {
+        tool.select(null);
+        return true;
+      }
+      const curve = drawing.session?.doc.getCurve(id as CurveId);
+      if (!curve) return false;
+      tool.select({
+        curveId: curve.id,
+        key: key !== null && key >= 0 && key < curve.keys.length / KEY_STRIDE ? key : null,
+      });
+      return true;
+    },
+    setEraserRadius(radius) {
+      if (radius > 0 && Number.isFinite(radius)) drawing.eraserBrush.radius = radius;
+    },
+    setModelScale(scale) {
+      drawing.setModelScale(scale);
     },
     surfaceDistance(x, y, z) {
       const m = models.model;

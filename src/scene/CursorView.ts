@@ -1,8 +1,8 @@
 import { Group, Mesh, MeshBasicMaterial, RingGeometry, SphereGeometry, Vector3 } from 'three';
 import type { SurfaceHit } from './picking/SurfacePicker';
 
-/** Cursor colours by mode, as in the paper: red for freehand, green for vector ("Tapline"). */
-export const CURSOR_COLORS = { freehand: 0xff2a2a, vector: 0x22dd55 } as const;
+/** Cursor colours by mode, as in the paper: red for freehand, green for vector ("Tapline"); white for the eraser. */
+export const CURSOR_COLORS = { freehand: 0xff2a2a, vector: 0x22dd55, eraser: 0xf4f4f4 } as const;
 export type CursorMode = keyof typeof CURSOR_COLORS;
 
 const _up = new Vector3(0, 0, 1);

@@ -42,6 +42,7 @@ export class Viewer {
   beforeRender: () => void = () => {};
 
   private model: LoadedModel | null = null;
+  private scale = 1;
   private needsRender = true;
   private paused = false;
   private rendered = 0;
@@ -92,19 +93,59 @@ export class Viewer {
       disposeModel(this.model);
     }
     this.model = model;
-    const b = model.bounds;
-    // Re-centre for display: keeps world coordinates small (float32 precision on the GPU).
-    this.modelPivot.position.set(-(b.min[0] + b.max[0]) / 2, -(b.min[1] + b.max[1]) / 2, -(b.min[2] + b.max[2]) / 2);
     this.modelPivot.add(model.root);
-    this.modelPivot.updateMatrixWorld(true);
+    this.scale = 1;
+    this.placePivot();
     this.frameModel();
+  }
+
+  /** World units per model unit (the display scale, 1 after a load). */
+  get modelScale(): number {
+    return this.scale;
+  }
+
+  /**
+   * Scales the model about its centre for display. Everything drawn lives in model space under the model's
+   * root, so strokes and curves scale with it exactly; the camera keeps its view of the centre. Call the
+   * projector's `updateTransforms` afterwards (picking reads world matrices).
+   */
+  setModelScale(scale: number): void {
+    if (!(scale > 0) || !Number.isFinite(scale)) return;
+    const ratio = scale / this.scale;
+    this.scale = scale;
+    this.placePivot();
+    // Keep the same framing: the camera moves with the scaled model (it orbits the centre at the origin).
+    this.camera.position.multiplyScalar(ratio);
+    this.camera.near *= ratio;
+    this.camera.far *= ratio;
+    this.camera.updateProjectionMatrix();
+    this.controls.minDistance *= ratio;
+    this.controls.maxDistance *= ratio;
+    this.controls.target.multiplyScalar(ratio);
+    this.controls.update();
+    this.requestRender();
+  }
+
+  /** Re-centres for display (keeps world coordinates small: float32 precision on the GPU), at the display scale. */
+  private placePivot(): void {
+    if (!this.model) return;
+    const b = this.model.bounds;
+    const s = this.scale;
+    this.modelPivot.scale.setScalar(s);
+    this.modelPivot.position.set(
+      (-s * (b.min[0] + b.max[0])) / 2,
+      (-s * (b.min[1] + b.max[1])) / 2,
+      (-s * (b.min[2] + b.max[2])) / 2,
+    );
+    this.modelPivot.updateMatrixWorld(true);
   }
 
   /** Points the camera at the whole model from the front, slightly above, fitting its box on screen. */
   frameModel(): void {
     if (!this.model) return;
     const b = this.model.bounds;
-    const radius = Math.max(boundsDiagonal(b) / 2, 1e-9);
+    const s = this.scale;
+    const radius = Math.max((s * boundsDiagonal(b)) / 2, 1e-9);
     const view = _v.set(0, 0.3, 1).normalize();
     const right = new Vector3(1, 0, 0);
     const up = new Vector3().crossVectors(view, right);
@@ -112,7 +153,7 @@ export class Viewer {
     const tanH = tanV * this.camera.aspect;
     // Fit the eight corners of the (re-centred) box: the sphere would leave the slab tiny.
     let distance = 0;
-    const h = [(b.max[0] - b.min[0]) / 2, (b.max[1] - b.min[1]) / 2, (b.max[2] - b.min[2]) / 2];
+    const h = [(s * (b.max[0] - b.min[0])) / 2, (s * (b.max[1] - b.min[1])) / 2, (s * (b.max[2] - b.min[2])) / 2];
     const corner = new Vector3();
     for (let i = 0; i < 8; i++) {
       corner.set(i & 1 ? h[0] : -h[0], i & 2 ? h[1] : -h[1], i & 4 ? h[2] : -h[2]);

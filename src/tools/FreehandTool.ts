@@ -1,5 +1,5 @@
 import { Vector3 } from 'three';
-import type { DrawingDocument } from '../core/document/DrawingDocument';
+import type { DocOp, DrawingDocument } from '../core/document/DrawingDocument';
 import type { StrokeId } from '../core/document/ids';
 import type { ProjectionMode, Rgb } from '../core/document/records';
 import { SampleBuffer } from '../core/document/samples';
@@ -18,6 +18,8 @@ export interface BrushSettings {
   /** Brush sphere radius, model units. */
   radius: number;
   projection: ProjectionMode;
+  /** The eraser: strokes remove paint where the brush touches instead of adding it. @default false */
+  erase?: boolean;
 }
 
 /** Stamps buffered per frame before they go to the GPU (gap filling can add many). */
@@ -39,7 +41,7 @@ export class FreehandTool {
   private readonly last = new SurfaceHit();
   private readonly hit = new SurfaceHit();
   private readonly stamps = new Float32Array(FRAME_STAMPS * STAMP_FLOATS);
-  private style = { color: [0, 0, 0] as Rgb, radius: 0.01 };
+  private style = { color: [0, 0, 0] as Rgb, radius: 0.01, erase: false };
   private method: ProjectionMode = 'spraycan';
   private device: PointerSample['device'] = 'mouse';
   private readonly rayOrigin = new Vector3();
@@ -48,6 +50,11 @@ export class FreehandTool {
   private pendingPressure = 0.5;
   /** Committed strokes, for the QA handle and tests. */
   lastStrokeId: StrokeId | null = null;
+  /**
+   * More changes to make with a finished stroke, in the same undo step (the eraser cuts curves with it).
+   * Gets the stroke's compact samples and brush radius (model units).
+   */
+  finishOps: ((samples: Float64Array, radius: number) => DocOp[]) | null = null;
 
   constructor(
     private readonly doc: DrawingDocument,
@@ -111,7 +118,7 @@ export class FreehandTool {
   private startStroke(sample: PointerSample): void {
     const settings = this.settings();
     if (!this.projector.beginStroke(settings.projection, sample.ray, this.hit, sample.penTip)) return;
-    this.style = { color: settings.color, radius: settings.radius };
+    this.style = { color: settings.color, radius: settings.radius, erase: settings.erase ?? false };
     this.method = settings.projection;
     this.device = sample.device;
     this.samples = new SampleBuffer(2048);
@@ -156,19 +163,31 @@ export class FreehandTool {
     this.projector.endStroke();
     const id = this.doc.createId('stroke');
     this.paintSync?.markLivePainted(id);
+    const recorded = samples.toArray();
+    let extra: DocOp[] = [];
     try {
-      this.doc.apply({
-        type: 'addStroke',
-        stroke: {
-          id,
-          layerId: this.doc.activeLayerId,
-          color: this.style.color,
-          radius: this.style.radius,
-          projection: this.method,
-          device: this.device,
-          samples: samples.toArray(),
+      extra = this.finishOps?.(recorded, this.style.radius) ?? [];
+    } catch (error) {
+      // The stroke itself is kept: only the extra changes are lost, and the user is told.
+      this.onRefused(`The eraser could not cut the curves: ${(error as Error).message}`);
+    }
+    try {
+      this.doc.apply([
+        {
+          type: 'addStroke',
+          stroke: {
+            id,
+            layerId: this.doc.activeLayerId,
+            color: this.style.color,
+            radius: this.style.radius,
+            projection: this.method,
+            device: this.device,
+            samples: recorded,
+            erase: this.style.erase,
+          },
         },
-      });
+        ...extra,
+      ]);
       this.lastStrokeId = id;
     } catch (error) {
       // The document refused the stroke (it never should): take its live paint away again.

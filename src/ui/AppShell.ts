@@ -109,8 +109,11 @@ export class AppShell {
     this.librarySelect.value = id ?? '';
   }
 
-  setBanner(text: string): void {
+  /** The mode banner (the paper's always-visible mode and brush line); `mode` picks its colours. */
+  setBanner(text: string, mode = 'freehand'): void {
     this.banner.textContent = text;
+    this.banner.title = text;
+    this.banner.dataset.mode = mode;
   }
 
   setStatus(text: string): void {

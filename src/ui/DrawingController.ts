@@ -3,27 +3,51 @@ import type { LayerId } from '../core/document/ids';
 import type { ProjectionMode, Rgb } from '../core/document/records';
 import { History } from '../core/history/History';
 import { boundsDiagonal } from '../core/model/inspectMesh';
+import type { Smoothing } from '../core/vectorize/options';
 import type { PointerSample } from '../input/pointer';
+import { CurveViews } from '../scene/curves/CurveViews';
 import type { LoadedModel } from '../scene/loading/loadModel';
 import { PaintEngine } from '../scene/painting/PaintEngine';
 import { PaintSync } from '../scene/painting/PaintSync';
+import type { SurfaceHit } from '../scene/picking/SurfacePicker';
 import { SurfaceProjector } from '../scene/projection/SurfaceProjector';
+import { BvhSurfaceQuery } from '../scene/surface/BvhSurfaceQuery';
 import type { Viewer } from '../scene/Viewer';
+import { curveEraseOps } from '../tools/curveEraser';
 import { type BrushSettings, FreehandTool } from '../tools/FreehandTool';
+import { type CurveStyle, VectorTool } from '../tools/VectorTool';
 import type { AppShell } from './AppShell';
+import { CurveActions } from './CurveActions';
+import { hexToRgb, rgbToHex } from './color';
 import { DrawingPanel, formatBrush, type PanelState } from './DrawingPanel';
+import { VectorPanel } from './VectorPanel';
+
+/** The tools of the palette. */
+export type ToolMode = 'freehand' | 'vector' | 'eraser';
+/** Pick tolerance for curves and handles, CSS pixels. */
+const PICK_PIXELS = 9;
+/** Line width of new curves, CSS pixels. */
+const DEFAULT_CURVE_WIDTH = 3;
 
 /** Default brush radius as a fraction of the model's bounding-box diagonal (≈ 9 mm on the 2.36 m rock). */
 const DEFAULT_RADIUS_FRACTION = 0.004;
 
-/** Everything drawn on one model: its document, GPU paint and freehand tool. */
+/** Everything drawn on one model: its document, GPU paint, curve views and tools. */
 interface ModelSession {
   model: LoadedModel;
   doc: DrawingDocument;
   history: History;
   paint: PaintEngine;
   sync: PaintSync;
+  /** The freehand brush. */
   tool: FreehandTool;
+  eraser: FreehandTool;
+  vector: VectorTool;
+  curves: CurveViews;
+  /** The model's surface on the main thread (live curve editing), model space. */
+  surface: BvhSurfaceQuery;
+  projector: SurfaceProjector;
+  diagonal: number;
   radiusRange: [number, number];
 }
 
@@ -37,9 +61,24 @@ export class DrawingController {
   /** Called with the brush radius (model units) whenever it changes, for the cursor. */
   onBrushRadius: (radius: number) => void = () => {};
   readonly brush: BrushSettings = { color: [0.95, 0.12, 0.1], radius: 0.01, projection: 'spraycan' };
+  /** The eraser's brush: its own size, the freehand projection. */
+  readonly eraserBrush: BrushSettings = { color: [0, 0, 0], radius: 0.02, projection: 'spraycan', erase: true };
+  readonly curveStyle: CurveStyle = { color: [0.1, 0.85, 0.3], width: DEFAULT_CURVE_WIDTH };
+  toolMode: ToolMode = 'freehand';
+  /** Called when the tool changes (the cursor's colour follows). */
+  onToolMode: (mode: ToolMode) => void = () => {};
+  /** Called after the display scale changed (picking and the cursor follow). */
+  onModelScale: () => void = () => {};
+  /** Vectorize, bitmap policy and measurements of the current model's curves. */
+  readonly curveActions = new CurveActions(
+    () => this.session,
+    () => this.curveStyle,
+    () => this.refresh(),
+  );
   /** Per model source: its document and its undo history (kept while the page lives). */
   private readonly documents = new Map<string, { doc: DrawingDocument; history: History }>();
   private readonly panel: DrawingPanel;
+  private readonly vectorPanel: VectorPanel;
   private unsubscribeDoc: () => void = () => {};
 
   constructor(
@@ -52,9 +91,10 @@ export class DrawingController {
         this.refresh();
       },
       setRadius: (r) => {
-        this.brush.radius = r;
+        this.activeBrush.radius = r;
         this.refresh();
       },
+      setTool: (mode) => this.setToolMode(mode),
       setProjection: (p) => {
         this.brush.projection = p;
         this.refresh();
@@ -79,6 +119,49 @@ export class DrawingController {
       renameLayer: (id, name) => this.session?.doc.apply({ type: 'renameLayer', id: id as LayerId, name }),
       deleteLayer: (id) => this.session?.doc.apply({ type: 'removeLayer', id: id as LayerId }),
     });
+    this.vectorPanel = new VectorPanel(this.panel.element, {
+      vectorize: () => void this.curveActions.vectorize(),
+      setBitmapPolicy: (policy) => {
+        this.curveActions.bitmapPolicy = policy;
+        this.refresh();
+      },
+      applyToVectorized: (policy) => this.curveActions.applyToVectorized(policy),
+      finishDraft: (closed) => this.session?.vector.finishDraft(closed),
+      cancelDraft: () => this.session?.vector.cancelDraft(),
+      setCurveColor: (hex) => this.updateSelectedCurve({ color: hexToRgb(hex) }),
+      setCurveWidth: (width) => this.updateSelectedCurve({ width }),
+      setClosed: (closed) => this.session?.vector.setClosed(closed),
+      setSmoothing: (smoothing: Smoothing) => this.session?.vector.setSmoothing(smoothing),
+      deleteKey: () => this.session?.vector.deleteSelection(),
+      deleteCurve: () => this.deleteSelectedCurve(),
+      setModelScale: (scale) => this.setModelScale(scale),
+    });
+  }
+
+  /** The brush the size slider edits: the eraser's in eraser mode, else the freehand brush. */
+  private get activeBrush(): BrushSettings {
+    return this.toolMode === 'eraser' ? this.eraserBrush : this.brush;
+  }
+
+  /** Switches the tool; an unfinished Tapline is finished (kept) when leaving vector mode. */
+  setToolMode(mode: ToolMode): void {
+    const s = this.session;
+    if (mode === this.toolMode || s?.tool.isDrawing || s?.eraser.isDrawing || s?.vector.isDragging) return;
+    if (this.toolMode === 'vector') s?.vector.finishDraft(false);
+    this.toolMode = mode;
+    this.onToolMode(mode);
+    this.refresh();
+  }
+
+  /** The vector tool of the current model, if any. */
+  get vectorTool(): VectorTool | null {
+    return this.session?.vector ?? null;
+  }
+
+  /** The busy drawing tool, if a gesture is under way (undo waits for it). */
+  private get isBusy(): boolean {
+    const s = this.session;
+    return !!s && (s.tool.isDrawing || s.eraser.isDrawing || s.vector.isDragging);
   }
 
   /** Starts drawing on a newly loaded model (the previous model's GPU paint is released). */
@@ -94,19 +177,57 @@ export class DrawingController {
     const { doc, history } = entry;
     const diagonal = boundsDiagonal(model.bounds);
     this.brush.radius = diagonal * DEFAULT_RADIUS_FRACTION;
+    this.eraserBrush.radius = diagonal * DEFAULT_RADIUS_FRACTION * 2;
     const paint = new PaintEngine(this.viewer.renderer, model.meshes, model.root);
     const sync = new PaintSync(doc, paint);
+    // A lost WebGL context comes back with empty paint targets: paint is derived, so repaint it.
+    paint.onContextRestored = () => {
+      sync.repaintAll();
+      this.viewer.requestRender();
+    };
     const projector = new SurfaceProjector(model.meshes, model.root);
-    const tool = new FreehandTool(
+    const requestRender = () => this.viewer.requestRender();
+    const refused = (message: string) => this.shell.showMessage('error', message);
+    const tool = new FreehandTool(doc, projector, paint, sync, () => this.brush, requestRender, refused);
+    const eraser = new FreehandTool(doc, projector, paint, sync, () => this.eraserBrush, requestRender, refused);
+    // Live editing lays a few spans per frame: cutting sections needs no adjacency, which would stall the
+    // main thread for a few hundred ms on the first tap of a big mesh.
+    const surface = BvhSurfaceQuery.fromModel(model, { sectionWalk: false });
+    // The eraser cuts the curves it touches in the same undo step as its paint stroke.
+    eraser.finishOps = (samples, radius) => curveEraseOps(doc, samples, radius, surface);
+    const b = model.bounds;
+    const centre = [(b.min[0] + b.max[0]) / 2, (b.min[1] + b.max[1]) / 2, (b.min[2] + b.max[2]) / 2] as const;
+    const curves = new CurveViews(doc, centre, requestRender);
+    model.root.add(curves.group);
+    const vector = new VectorTool(
       doc,
+      history,
       projector,
+      surface,
+      diagonal,
+      curves,
+      () => this.curveStyle,
+      (hit) => this.pickTolerance(hit),
+      () => {
+        this.refresh();
+        requestRender();
+      },
+    );
+    this.session = {
+      model,
+      doc,
+      history,
       paint,
       sync,
-      () => this.brush,
-      () => this.viewer.requestRender(),
-      (message) => this.shell.showMessage('error', message),
-    );
-    this.session = { model, doc, history, paint, sync, tool, radiusRange: [diagonal * 0.0003, diagonal * 0.05] };
+      tool,
+      eraser,
+      vector,
+      curves,
+      surface,
+      projector,
+      diagonal,
+      radiusRange: [diagonal * 0.0003, diagonal * 0.05],
+    };
     // Released with the session: documents outlive sessions (a model opened again finds its drawing).
     this.unsubscribeDoc = doc.subscribe(() => {
       this.refresh();
@@ -121,7 +242,7 @@ export class DrawingController {
    */
   undo(): boolean {
     const s = this.session;
-    if (!s || s.tool.isDrawing) return false;
+    if (!s || this.isBusy) return false;
     const done = s.history.undo();
     this.refresh();
     return done;
@@ -129,7 +250,7 @@ export class DrawingController {
 
   redo(): boolean {
     const s = this.session;
-    if (!s || s.tool.isDrawing) return false;
+    if (!s || this.isBusy) return false;
     const done = s.history.redo();
     this.refresh();
     return done;
@@ -137,21 +258,95 @@ export class DrawingController {
 
   /** Whether a press should draw (it hits the model) instead of orbiting. */
   claim(sample: PointerSample): boolean {
-    return this.session?.tool.claim(sample) ?? false;
+    const s = this.session;
+    if (!s) return false;
+    if (this.toolMode === 'vector') return s.vector.claim(sample);
+    return (this.toolMode === 'eraser' ? s.eraser : s.tool).claim(sample);
   }
 
   handlePointer(sample: PointerSample): void {
-    this.session?.tool.handle(sample);
+    const s = this.session;
+    if (!s) return;
+    if (this.toolMode === 'vector') s.vector.handle(sample);
+    else (this.toolMode === 'eraser' ? s.eraser : s.tool).handle(sample);
+  }
+
+  /** The stroke head while a freehand or eraser stroke is drawn (the cursor sits there). */
+  get strokeHead(): SurfaceHit | null {
+    const s = this.session;
+    return s ? (s.tool.strokeHead ?? s.eraser.strokeHead) : null;
+  }
+
+  /** Keyboard commands of the drawing tools; true when the key was used. */
+  handleKey(e: KeyboardEvent): boolean {
+    const s = this.session;
+    if (!s) return false;
+    const key = e.key;
+    if (key === 'Enter' && s.vector.isDrawingTapline) s.vector.finishDraft(false);
+    else if (key === 'Escape' && s.vector.isDrawingTapline) s.vector.cancelDraft();
+    else if (key === 'Escape' && s.vector.selection) s.vector.select(null);
+    else if ((key === 'Delete' || key === 'Backspace') && s.vector.selection) this.deleteSelectedKeyOrCurve();
+    else if (key === 'V' && e.shiftKey) void this.curveActions.vectorize();
+    else if (key === 'b' || key === 'B') this.setToolMode('freehand');
+    else if (key === 'v') this.setToolMode('vector');
+    else if (key === 'e' || key === 'E') this.setToolMode('eraser');
+    else return false;
+    return true;
+  }
+
+  /** Sets the model's display scale (curves and paint live in model space and scale exactly). */
+  setModelScale(scale: number): void {
+    this.viewer.setModelScale(scale);
+    this.session?.projector.updateTransforms();
+    this.onModelScale();
+    this.refresh();
+  }
+
+  private deleteSelectedKeyOrCurve(): void {
+    const vector = this.session?.vector;
+    if (!vector) return;
+    if (vector.selection?.key != null) vector.deleteSelection();
+    else this.deleteSelectedCurve();
+  }
+
+  private deleteSelectedCurve(): void {
+    const vector = this.session?.vector;
+    const curve = vector?.selectedCurve();
+    if (!vector || !curve) return;
+    this.session?.doc.apply({ type: 'removeCurves', ids: [curve.id] });
+    vector.select(null);
+  }
+
+  private updateSelectedCurve(changes: { color?: Rgb; width?: number }): void {
+    const s = this.session;
+    const curve = s?.vector.selectedCurve();
+    if (!s || !curve) return;
+    if (changes.color) this.curveStyle.color = changes.color;
+    if (changes.width) this.curveStyle.width = changes.width;
+    s.doc.apply({ type: 'updateCurve', id: curve.id, changes });
+  }
+
+  /** A few pixels at the hit's distance, in model units. */
+  private pickTolerance(hit: SurfaceHit): number {
+    const camera = this.viewer.camera;
+    const height = this.viewer.canvas.clientHeight || 1;
+    const worldPerPixel = (2 * hit.distance * Math.tan((camera.fov * Math.PI) / 360)) / height;
+    return (PICK_PIXELS * worldPerPixel) / this.viewer.modelScale;
   }
 
   /** Per frame, before rendering: new stamps to the GPU, composites updated. */
   frame(): void {
     const session = this.session;
     if (!session) return;
-    const drawing = session.tool.isDrawing;
+    const drawing = session.tool.isDrawing || session.eraser.isDrawing;
     const calls = session.paint.drawCalls;
     const t0 = performance.now();
-    session.tool.frame();
+    (session.eraser.isDrawing ? session.eraser : session.tool).frame();
+    session.curves.setViewport(
+      this.viewer.canvas.clientWidth || 1,
+      this.viewer.canvas.clientHeight || 1,
+      this.viewer.renderer.getPixelRatio(),
+    );
     // CPU cost of the paint submit while drawing (the QA handle reports it; benches read it).
     if (drawing) this.frameStats.record(performance.now() - t0, session.paint.drawCalls - calls);
   }
@@ -162,14 +357,14 @@ export class DrawingController {
   private refresh(): void {
     const s = this.session;
     if (!s) return;
-    this.onBrushRadius(this.brush.radius);
+    const brush = this.activeBrush;
+    this.onBrushRadius(this.toolMode === 'vector' ? s.diagonal * 0.004 : brush.radius);
     const units = s.model.units;
-    this.shell.setBanner(
-      `Freehand · brush Ø ${formatBrush(2 * this.brush.radius, units)} · ${projectionLabel(this.brush.projection)}`,
-    );
+    this.shell.setBanner(this.bannerText(s), this.toolMode);
     const state: PanelState = {
+      tool: this.toolMode,
       colorHex: rgbToHex(this.brush.color),
-      radius: this.brush.radius,
+      radius: brush.radius,
       radiusMin: s.radiusRange[0],
       radiusMax: s.radiusRange[1],
       units,
@@ -179,16 +374,31 @@ export class DrawingController {
         .map((l) => ({ id: l.id, name: l.name, visible: l.visible, strokeCount: s.doc.getStrokes(l.id).length })),
       activeLayerId: s.doc.activeLayerId,
       paintable: s.paint.isPaintable,
-      canUndo: s.history.canUndo && !s.tool.isDrawing,
-      canRedo: s.history.canRedo && !s.tool.isDrawing,
+      canUndo: s.history.canUndo && !this.isBusy,
+      canRedo: s.history.canRedo && !this.isBusy,
     };
     this.panel.render(state);
+    this.vectorPanel.render({ ...this.curveActions.panelState(s), modelScale: this.viewer.modelScale });
+  }
+
+  private bannerText(s: ModelSession): string {
+    const units = s.model.units;
+    const scale = this.viewer.modelScale !== 1 ? ` · scale ${this.viewer.modelScale.toFixed(2)}×` : '';
+    if (this.toolMode === 'vector') {
+      const draft = s.vector.draftKeyCount;
+      const what = draft ? `Tapline · ${draft} point${draft === 1 ? '' : 's'}` : 'tap: add point · tap a curve: edit';
+      return `Vector · ${what}${scale}`;
+    }
+    if (this.toolMode === 'eraser') return `Eraser · Ø ${formatBrush(2 * this.eraserBrush.radius, units)}${scale}`;
+    return `Freehand · brush Ø ${formatBrush(2 * this.brush.radius, units)} · ${projectionLabel(this.brush.projection)}${scale}`;
   }
 
   private disposeSession(): void {
     this.unsubscribeDoc();
     this.unsubscribeDoc = () => {};
     if (!this.session) return;
+    this.session.vector.dispose();
+    this.session.curves.dispose();
     this.session.sync.dispose();
     this.session.paint.dispose();
     this.session = null;
@@ -228,19 +438,4 @@ export class FrameStats {
 
 function projectionLabel(p: ProjectionMode): string {
   return p === 'mimicry' ? 'mimicry' : 'spraycan';
-}
-
-function hexToRgb(hex: string): Rgb {
-  const n = Number.parseInt(hex.slice(1), 16);
-  return [((n >> 16) & 255) / 255, ((n >> 8) & 255) / 255, (n & 255) / 255];
-}
-
-function rgbToHex(c: Rgb): string {
-  return `#${c
-    .map((x) =>
-      Math.round(x * 255)
-        .toString(16)
-        .padStart(2, '0'),
-    )
-    .join('')}`;
 }

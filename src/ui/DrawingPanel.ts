@@ -11,6 +11,7 @@ export interface PanelLayer {
 }
 
 export interface PanelState {
+  tool: 'freehand' | 'vector' | 'eraser';
   colorHex: string;
   /** Brush radius in model units, and the slider's range. */
   radius: number;
@@ -26,6 +27,7 @@ export interface PanelState {
 }
 
 export interface PanelIntents {
+  setTool(mode: 'freehand' | 'vector' | 'eraser'): void;
   setColor(hex: string): void;
   setRadius(radius: number): void;
   setProjection(p: 'spraycan' | 'mimicry'): void;
@@ -68,9 +70,9 @@ export class DrawingPanel {
     el.dataset.testid = 'drawing-panel';
     el.innerHTML = `
       <section class="tools" aria-label="Tools">
-        <button type="button" class="tool active" data-testid="tool-freehand" aria-pressed="true">Freehand</button>
-        <button type="button" class="tool" data-testid="tool-vector" disabled title="Vector mode arrives with the vectorization issue">Vector</button>
-        <button type="button" class="tool" data-testid="tool-eraser" disabled title="The eraser arrives with vector editing">Eraser</button>
+        <button type="button" class="tool" data-tool="freehand" data-testid="tool-freehand" title="Freehand brush (B)">Freehand</button>
+        <button type="button" class="tool" data-tool="vector" data-testid="tool-vector" title="Vector mode: Tapline and curve editing (V)">Vector</button>
+        <button type="button" class="tool" data-tool="eraser" data-testid="tool-eraser" title="Eraser: paint and curves (E)">Eraser</button>
       </section>
       <section class="history" aria-label="History">
         <button type="button" data-testid="undo" title="Undo (Ctrl+Z)" disabled>Undo</button>
@@ -102,6 +104,8 @@ export class DrawingPanel {
     this.projection = q('projection');
     this.layers = q('layer-list');
     this.notice = q('paint-notice');
+    for (const button of el.querySelectorAll<HTMLButtonElement>('[data-tool]'))
+      button.addEventListener('click', () => intents.setTool(button.dataset.tool as PanelState['tool']));
     this.color.addEventListener('input', () => intents.setColor(this.color.value));
     this.size.addEventListener('input', () => {
       const s = this.state;
@@ -140,6 +144,11 @@ export class DrawingPanel {
 
   render(s: PanelState): void {
     this.state = s;
+    for (const button of this.element.querySelectorAll<HTMLButtonElement>('[data-tool]')) {
+      const active = button.dataset.tool === s.tool;
+      button.classList.toggle('active', active);
+      button.setAttribute('aria-pressed', String(active));
+    }
     if (document.activeElement !== this.color) this.color.value = s.colorHex;
     const t = Math.log(s.radius / s.radiusMin) / Math.log(s.radiusMax / s.radiusMin);
     if (document.activeElement !== this.size) this.size.value = String(Math.round(t * SLIDER_STEPS));

@@ -1,0 +1,270 @@
+import {
+  BufferGeometry,
+  Color,
+  Float32BufferAttribute,
+  Group,
+  type Material,
+  Points,
+  PointsMaterial,
+  type WebGLProgramParametersWithUniforms,
+} from 'three';
+import { Line2 } from 'three/addons/lines/Line2.js';
+import { LineGeometry } from 'three/addons/lines/LineGeometry.js';
+import { LineMaterial } from 'three/addons/lines/LineMaterial.js';
+import type { DrawingDocument } from '../../core/document/DrawingDocument';
+import type { CurveId } from '../../core/document/ids';
+import type { CurveRecord } from '../../core/document/records';
+import { KEY_STRIDE } from '../../core/vectorize/types';
+
+/**
+ * Vertices are pulled towards the camera by this fraction of their view distance: curves lie exactly on
+ * the surface, and without a bias they would z-fight with it. Pulling along the view ray moves a point in
+ * depth only (its screen position stays), and a fraction of the distance keeps the bias the same on screen
+ * at every zoom and model scale.
+ */
+const LINE_DEPTH_BIAS = 0.003;
+/** Handles sit a little in front of their line. */
+const HANDLE_DEPTH_BIAS = 0.006;
+/** Handle diameter, CSS pixels. */
+const HANDLE_SIZE = 11;
+const SELECTED_KEY_COLOR = new Color(0xffd400);
+const HANDLE_COLOR = new Color(0xffffff);
+/** The Tapline being drawn: the vector cursor's green. */
+const DRAFT_COLOR = 0x22dd55;
+
+/** Curves for display, in model space (the group is a child of the model's root). */
+interface CurveView {
+  record: CurveRecord;
+  line: Line2 | null;
+  material: LineMaterial;
+}
+
+function withViewDepthBias(
+  material: Material,
+  bias: number,
+  inject: (shader: WebGLProgramParametersWithUniforms) => void,
+): void {
+  material.onBeforeCompile = inject;
+  material.customProgramCacheKey = () => `d2v-depth-bias-${bias}`;
+}
+
+/**
+ * Draws the document's curves with three.js's screen-space lines (Line2 / LineMaterial): crisp at any zoom
+ * and model scale, width in CSS pixels. The selected curve shows its key points as handles; a Tapline in
+ * progress shows as a draft. Follows the document through its change events; holds no state of its own
+ * besides the view objects, the selection it is told, and the draft.
+ *
+ * Positions are stored relative to `origin` (the model's centre) before they become float32, so scans with
+ * georeferenced coordinates far from zero keep sub-millimetre placement.
+ */
+export class CurveViews {
+  readonly group = new Group();
+  private readonly views = new Map<CurveId, CurveView>();
+  private readonly handles: Points;
+  private readonly handleMaterial: PointsMaterial;
+  private readonly draftMaterial: LineMaterial;
+  private draft: Line2 | null = null;
+  private readonly draftHandles: Points;
+  private selected: { id: CurveId; key: number | null } | null = null;
+  private readonly unsubscribe: () => void;
+  private width = 1;
+  private height = 1;
+  private pixelRatio = 1;
+
+  constructor(
+    private readonly doc: DrawingDocument,
+    private readonly origin: readonly [number, number, number],
+    private readonly requestRender: () => void,
+  ) {
+    this.group.name = 'curves';
+    this.group.position.set(origin[0], origin[1], origin[2]);
+    this.handleMaterial = handleMaterial();
+    this.handles = new Points(new BufferGeometry(), this.handleMaterial);
+    this.handles.renderOrder = 3;
+    this.handles.frustumCulled = false;
+    this.draftMaterial = lineMaterial(DRAFT_COLOR, 3);
+    this.draftHandles = new Points(new BufferGeometry(), handleMaterial());
+    this.draftHandles.renderOrder = 3;
+    this.draftHandles.frustumCulled = false;
+    this.group.add(this.handles, this.draftHandles);
+    this.unsubscribe = doc.subscribe((diff) => {
+      for (const id of Object.keys(diff.removed)) if (id.startsWith('curve:')) this.drop(id as CurveId);
+      let layersChanged = false;
+      for (const r of Object.values(diff.added)) if (r.typeName === 'curve') this.show(r);
+      for (const [, to] of Object.values(diff.updated)) {
+        if (to.typeName === 'curve') this.show(to);
+        else if (to.typeName === 'layer') layersChanged = true;
+      }
+      if (layersChanged || Object.keys(diff.removed).length) this.refreshVisibility();
+      this.refreshHandles();
+    });
+    for (const curve of doc.getCurves()) this.show(curve);
+    this.refreshHandles();
+  }
+
+  /** The drawing buffer size in CSS pixels and its pixel ratio (LineMaterial needs it for pixel widths). */
+  setViewport(width: number, height: number, pixelRatio: number): void {
+    if (width === this.width && height === this.height && pixelRatio === this.pixelRatio) return;
+    this.width = width;
+    this.height = height;
+    this.pixelRatio = pixelRatio;
+    for (const view of this.views.values()) view.material.resolution.set(width * pixelRatio, height * pixelRatio);
+    this.draftMaterial.resolution.set(width * pixelRatio, height * pixelRatio);
+    this.handleMaterial.size = HANDLE_SIZE * pixelRatio;
+    (this.draftHandles.material as PointsMaterial).size = HANDLE_SIZE * pixelRatio;
+  }
+
+  /** Shows the key points of `id` as handles (`key` highlighted), or none. */
+  setSelection(id: CurveId | null, key: number | null = null): void {
+    this.selected = id ? { id, key } : null;
+    this.refreshHandles();
+  }
+
+  /** The Tapline in progress: its on-surface points (model space, xyz) and keys, or null when none. */
+  setDraft(points: Float64Array | null, keys: Float64Array | null): void {
+    if (this.draft) {
+      this.group.remove(this.draft);
+      this.draft.geometry.dispose();
+      this.draft = null;
+    }
+    if (points && points.length >= 6) {
+      const geometry = new LineGeometry();
+      geometry.setPositions(this.relative(points, 3));
+      this.draft = new Line2(geometry, this.draftMaterial);
+      this.draft.renderOrder = 2;
+      this.group.add(this.draft);
+    }
+    setPoints(this.draftHandles, keys ? this.relative(keys, KEY_STRIDE) : new Float32Array(0), null);
+    this.requestRender();
+  }
+
+  dispose(): void {
+    this.unsubscribe();
+    for (const id of [...this.views.keys()]) this.drop(id);
+    this.handles.geometry.dispose();
+    this.handleMaterial.dispose();
+    this.setDraft(null, null);
+    this.draftMaterial.dispose();
+    this.draftHandles.geometry.dispose();
+    (this.draftHandles.material as Material).dispose();
+    this.group.removeFromParent();
+  }
+
+  private show(record: CurveRecord): void {
+    let view = this.views.get(record.id);
+    if (!view) {
+      view = { record, line: null, material: lineMaterial(0xffffff, record.width) };
+      view.material.resolution.set(this.width * this.pixelRatio, this.height * this.pixelRatio);
+      this.views.set(record.id, view);
+    }
+    view.record = record;
+    view.material.color.setRGB(record.color[0], record.color[1], record.color[2], 'srgb');
+    view.material.linewidth = record.width;
+    if (view.line) {
+      this.group.remove(view.line);
+      view.line.geometry.dispose();
+      view.line = null;
+    }
+    // A one-point curve has no line; its key shows as a handle when selected.
+    if (record.points.length >= 6) {
+      const geometry = new LineGeometry();
+      geometry.setPositions(this.relative(record.points, 3));
+      view.line = new Line2(geometry, view.material);
+      view.line.renderOrder = 1;
+      view.line.name = record.id;
+      this.group.add(view.line);
+    }
+    this.applyVisibility(view);
+    this.requestRender();
+  }
+
+  private drop(id: CurveId): void {
+    const view = this.views.get(id);
+    if (!view) return;
+    if (view.line) {
+      this.group.remove(view.line);
+      view.line.geometry.dispose();
+    }
+    view.material.dispose();
+    this.views.delete(id);
+    this.requestRender();
+  }
+
+  private refreshVisibility(): void {
+    for (const view of this.views.values()) this.applyVisibility(view);
+    this.requestRender();
+  }
+
+  private applyVisibility(view: CurveView): void {
+    if (view.line)
+      view.line.visible = view.record.visible && (this.doc.getLayer(view.record.layerId)?.visible ?? false);
+  }
+
+  private refreshHandles(): void {
+    const curve = this.selected ? this.doc.getCurve(this.selected.id) : undefined;
+    if (!curve) {
+      setPoints(this.handles, new Float32Array(0), null);
+    } else {
+      const n = curve.keys.length / KEY_STRIDE;
+      const colors = new Float32Array(n * 3);
+      for (let k = 0; k < n; k++) (k === this.selected?.key ? SELECTED_KEY_COLOR : HANDLE_COLOR).toArray(colors, k * 3);
+      setPoints(this.handles, this.relative(curve.keys, KEY_STRIDE), colors);
+    }
+    this.requestRender();
+  }
+
+  /** xyz of every `stride`-th group, minus the origin, as float32. */
+  private relative(values: Float64Array, stride: number): Float32Array {
+    const n = Math.floor(values.length / stride);
+    const out = new Float32Array(n * 3);
+    for (let i = 0; i < n; i++) for (let c = 0; c < 3; c++) out[i * 3 + c] = values[i * stride + c] - this.origin[c];
+    return out;
+  }
+}
+
+function lineMaterial(color: number, width: number): LineMaterial {
+  const material = new LineMaterial({ color, linewidth: width, worldUnits: false });
+  withViewDepthBias(material, LINE_DEPTH_BIAS, (shader) => {
+    shader.vertexShader = shader.vertexShader.replace(
+      'bool perspective = ( projectionMatrix[ 2 ][ 3 ] == - 1.0 ); // 4th entry in the 3rd column',
+      `bool perspective = ( projectionMatrix[ 2 ][ 3 ] == - 1.0 );
+      if ( perspective ) { start.xyz *= ${(1 - LINE_DEPTH_BIAS).toFixed(6)}; end.xyz *= ${(1 - LINE_DEPTH_BIAS).toFixed(6)}; }`,
+    );
+  });
+  return material;
+}
+
+function handleMaterial(): PointsMaterial {
+  const material = new PointsMaterial({ size: HANDLE_SIZE, sizeAttenuation: false, vertexColors: true });
+  withViewDepthBias(material, HANDLE_DEPTH_BIAS, (shader) => {
+    shader.vertexShader = shader.vertexShader.replace(
+      '#include <project_vertex>',
+      `#include <project_vertex>
+      mvPosition.xyz *= ${(1 - HANDLE_DEPTH_BIAS).toFixed(6)};
+      gl_Position = projectionMatrix * mvPosition;`,
+    );
+    // Round handles with a dark rim, so they read on light and dark scans alike.
+    shader.fragmentShader = shader.fragmentShader.replace(
+      '#include <clipping_planes_fragment>',
+      `#include <clipping_planes_fragment>
+      float handleRadius = length( gl_PointCoord - vec2( 0.5 ) );
+      if ( handleRadius > 0.5 ) discard;`,
+    );
+    shader.fragmentShader = shader.fragmentShader.replace(
+      '#include <color_fragment>',
+      `#include <color_fragment>
+      if ( handleRadius > 0.36 ) diffuseColor.rgb = vec3( 0.05 );`,
+    );
+  });
+  return material;
+}
+
+function setPoints(points: Points, positions: Float32Array, colors: Float32Array | null): void {
+  const geometry = points.geometry;
+  geometry.setAttribute('position', new Float32BufferAttribute(positions, 3));
+  const n = positions.length / 3;
+  const rgb = colors ?? new Float32Array(n * 3).fill(1);
+  geometry.setAttribute('color', new Float32BufferAttribute(rgb, 3));
+  geometry.computeBoundingSphere();
+  points.visible = n > 0;
+}

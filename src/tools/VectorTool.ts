@@ -1,0 +1,369 @@
+import { type BuiltCurve, buildCurve, rebuildAround } from '../core/curves/buildCurve';
+import { insertKey, nearestKey, nearestOnCurve, removeKey, replaceKey } from '../core/curves/editKeys';
+import type { DrawingDocument } from '../core/document/DrawingDocument';
+import type { CurveId } from '../core/document/ids';
+import type { CurveRecord, Rgb } from '../core/document/records';
+import type { Gesture, History } from '../core/history/History';
+import { createSurfacePoint, type SurfacePoint, type SurfaceQuery } from '../core/surface/SurfaceQuery';
+import type { Smoothing } from '../core/vectorize/options';
+import { KEY_STRIDE } from '../core/vectorize/types';
+import type { PointerSample } from '../input/pointer';
+import { SurfaceHit } from '../scene/picking/SurfacePicker';
+import type { SurfaceProjector } from '../scene/projection/SurfaceProjector';
+
+/** What the vector tool needs to know about the current look of new curves. */
+export interface CurveStyle {
+  color: Rgb;
+  /** CSS pixels. */
+  width: number;
+}
+
+/** The selected curve and, if any, its selected key point. */
+export interface CurveSelection {
+  curveId: CurveId;
+  key: number | null;
+}
+
+/** What the tool shows besides the document: the selection's handles and the Tapline being drawn. */
+export interface VectorToolView {
+  setSelection(id: CurveId | null, key: number | null): void;
+  setDraft(points: Float64Array | null, keys: Float64Array | null): void;
+}
+
+/** Tapline curves join their taps with straight lines laid on the surface, as in the paper's vector mode. */
+const TAPLINE_SMOOTHING: Smoothing = 'none';
+
+/**
+ * Vector mode ("Tapline", the green cursor) and curve editing, in model space:
+ * - tap the surface to place points; consecutive points join with surface-following segments; Enter (or
+ *   {@link finishDraft}) ends an open curve, a tap on the first point closes it, Escape cancels;
+ * - tap a curve to select it: its key points show as handles; drag a handle along the surface (the curve
+ *   re-smooths and re-projects live, one undo step per drag); tap the selected curve between handles to
+ *   insert a key point there; {@link deleteSelection} removes the selected key point or the curve;
+ * - tap empty surface to deselect.
+ * Every document change goes through `doc.apply`, so undo covers it; the selection is not in the document.
+ */
+export class VectorTool {
+  selection: CurveSelection | null = null;
+  private draftKeys: number[] = [];
+  private draftCurve: BuiltCurve | null = null;
+  private drag: { curveId: CurveId; key: number; gesture: Gesture; built: BuiltCurve } | null = null;
+  private readonly hit = new SurfaceHit();
+  private readonly point = createSurfacePoint();
+  /** Curves made by this tool (the QA handle reads it). */
+  lastCurveId: CurveId | null = null;
+
+  constructor(
+    private readonly doc: DrawingDocument,
+    private readonly history: History,
+    private readonly projector: SurfaceProjector,
+    private readonly surface: SurfaceQuery,
+    private readonly modelDiagonal: number,
+    private readonly view: VectorToolView,
+    private readonly style: () => CurveStyle,
+    /** Pick tolerance in model units for a hit (a few pixels at its distance). */
+    private readonly pickTolerance: (hit: SurfaceHit) => number,
+    private readonly changed: () => void,
+  ) {}
+
+  get isDrawingTapline(): boolean {
+    return this.draftKeys.length > 0;
+  }
+
+  get draftKeyCount(): number {
+    return this.draftKeys.length / KEY_STRIDE;
+  }
+
+  get isDragging(): boolean {
+    return this.drag !== null;
+  }
+
+  /** On press: a press on the surface is the tool's (to place, select, insert or drag). */
+  claim(sample: PointerSample): boolean {
+    return this.projector.pick(sample.ray, this.hit);
+  }
+
+  handle(sample: PointerSample): void {
+    switch (sample.phase) {
+      case 'down':
+        if (this.projector.pick(sample.ray, this.hit)) this.press();
+        break;
+      case 'move':
+        if (this.drag && sample.pressed && this.projector.pick(sample.ray, this.hit)) this.dragTo();
+        break;
+      case 'up':
+        this.endDrag(true);
+        break;
+      case 'cancel':
+        this.endDrag(false);
+        break;
+    }
+  }
+
+  /** Ends the Tapline as an open curve (a single tap makes a one-point curve). */
+  finishDraft(closed = false): CurveId | null {
+    if (!this.isDrawingTapline) return null;
+    const keys = Float64Array.from(this.draftKeys);
+    const count = keys.length / KEY_STRIDE;
+    const isClosed = closed && count >= 3;
+    const built = buildCurve(keys, isClosed, TAPLINE_SMOOTHING, this.surface, this.modelDiagonal);
+    const id = this.doc.createId('curve');
+    const { color, width } = this.style();
+    this.doc.apply({
+      type: 'addCurve',
+      curve: {
+        id,
+        layerId: this.doc.activeLayerId,
+        color,
+        width,
+        closed: built.closed,
+        smoothing: TAPLINE_SMOOTHING,
+        keys,
+        points: built.points,
+        keyIndex: built.keyIndex,
+      },
+    });
+    this.cancelDraft();
+    this.lastCurveId = id;
+    this.select({ curveId: id, key: null });
+    return id;
+  }
+
+  cancelDraft(): void {
+    this.draftKeys = [];
+    this.draftCurve = null;
+    this.view.setDraft(null, null);
+    this.changed();
+  }
+
+  select(selection: CurveSelection | null): void {
+    this.selection = selection;
+    this.view.setSelection(selection?.curveId ?? null, selection?.key ?? null);
+    this.changed();
+  }
+
+  /** The selected curve, if it still exists (after an undo it may not: then the selection clears). */
+  selectedCurve(): CurveRecord | undefined {
+    const id = this.selection?.curveId;
+    const curve = id ? this.doc.getCurve(id) : undefined;
+    if (id && !curve) this.select(null);
+    else if (curve && this.selection?.key != null && this.selection.key >= curve.keys.length / KEY_STRIDE)
+      this.select({ curveId: curve.id, key: null });
+    return curve;
+  }
+
+  /** Deletes the selected key point (a curve needs one key; a closed one three, or it opens), else the curve. */
+  deleteSelection(): boolean {
+    const curve = this.selectedCurve();
+    if (!curve || this.drag) return false;
+    const key = this.selection?.key;
+    const count = curve.keys.length / KEY_STRIDE;
+    if (key == null || count <= 1) {
+      this.doc.apply({ type: 'removeCurves', ids: [curve.id] });
+      this.select(null);
+      return true;
+    }
+    const keys = removeKey(curve.keys, key);
+    this.relay(curve, keys, curve.closed && count - 1 >= 3);
+    this.select({ curveId: curve.id, key: null });
+    return true;
+  }
+
+  /** Opens a closed curve or closes an open one (three keys or more). */
+  setClosed(closed: boolean): boolean {
+    const curve = this.selectedCurve();
+    if (!curve || curve.closed === closed || (closed && curve.keys.length / KEY_STRIDE < 3)) return false;
+    this.relay(curve, curve.keys, closed);
+    return true;
+  }
+
+  setSmoothing(smoothing: Smoothing): boolean {
+    const curve = this.selectedCurve();
+    if (!curve || curve.smoothing === smoothing) return false;
+    this.relay(curve, curve.keys, curve.closed, smoothing);
+    return true;
+  }
+
+  /**
+   * Moves key `key` of the selected curve to `to` (the QA handle and tests use it; drags do the same). A
+   * point off the surface goes to its closest surface point: a key never leaves the surface.
+   */
+  moveKey(key: number, to: SurfacePoint): boolean {
+    const curve = this.selectedCurve();
+    if (!curve || !(key >= 0 && key < curve.keys.length / KEY_STRIDE) || !this.onSurface(to)) return false;
+    this.relay(curve, replaceKey(curve.keys, key, this.projected), curve.closed);
+    return true;
+  }
+
+  /** Inserts a key point at `at` (put onto the surface) into the key span it lies nearest to; −1 if refused. */
+  insertKeyAt(curve: CurveRecord, at: SurfacePoint): number {
+    if (!this.doc.getCurve(curve.id) || !this.onSurface(at)) return -1;
+    const p = this.projected;
+    const near = nearestOnCurve(curve.points, curve.keyIndex, curve.closed, p.x, p.y, p.z);
+    const index = near.span + 1;
+    this.relay(curve, insertKey(curve.keys, index, p), curve.closed);
+    this.select({ curveId: curve.id, key: index });
+    return index;
+  }
+
+  private readonly projected = createSurfacePoint();
+
+  /** The surface point closest to `p` into {@link projected}; false for non-finite input or an empty surface. */
+  private onSurface(p: SurfacePoint): boolean {
+    if (![p.x, p.y, p.z].every(Number.isFinite)) return false;
+    return this.surface.closestPoint(p.x, p.y, p.z, Number.POSITIVE_INFINITY, this.projected);
+  }
+
+  /** Rebuilds the Tapline preview towards a hover point (rubber band), or without one. */
+  hover(hit: SurfaceHit | null): void {
+    if (!this.isDrawingTapline || !this.draftCurve) return;
+    if (!hit) {
+      this.view.setDraft(this.draftCurve.points, Float64Array.from(this.draftKeys));
+      return;
+    }
+    // The last segment to the cursor, laid on the surface like the others.
+    const keys = Float64Array.from(this.draftKeys);
+    const lastKey = keys.subarray(keys.length - KEY_STRIDE);
+    this.fromHit(hit, this.point);
+    const band = buildCurve(
+      Float64Array.of(...lastKey, ...keyFields(this.point)),
+      false,
+      TAPLINE_SMOOTHING,
+      this.surface,
+      this.modelDiagonal,
+    );
+    const joined = new Float64Array(this.draftCurve.points.length + band.points.length - 3);
+    joined.set(this.draftCurve.points);
+    joined.set(band.points.subarray(3), this.draftCurve.points.length);
+    this.view.setDraft(joined, keys);
+  }
+
+  dispose(): void {
+    this.endDrag(false);
+    this.cancelDraft();
+  }
+
+  // ---- internals ----
+
+  private press(): void {
+    const tolerance = this.pickTolerance(this.hit);
+    this.fromHit(this.hit, this.point);
+    const p = this.point;
+    if (this.isDrawingTapline) {
+      const first = nearestKey(Float64Array.from(this.draftKeys.slice(0, KEY_STRIDE)), p.x, p.y, p.z);
+      if (this.draftKeyCount >= 3 && first.distance <= tolerance) this.finishDraft(true);
+      else this.addDraftKey(p);
+      return;
+    }
+    const selected = this.selectedCurve();
+    if (selected) {
+      const key = nearestKey(selected.keys, p.x, p.y, p.z);
+      if (key.distance <= tolerance) {
+        this.select({ curveId: selected.id, key: key.index });
+        this.startDrag(selected, key.index);
+        return;
+      }
+      const near = nearestOnCurve(selected.points, selected.keyIndex, selected.closed, p.x, p.y, p.z);
+      if (near.distance <= tolerance) {
+        this.insertKeyAt(selected, p);
+        return;
+      }
+    }
+    const picked = this.curveNear(p, tolerance);
+    if (picked) this.select({ curveId: picked.id, key: null });
+    else if (selected) this.select(null);
+    else this.addDraftKey(p);
+  }
+
+  /** The visible curve nearest to p within the tolerance (topmost layer first on ties). */
+  private curveNear(p: SurfacePoint, tolerance: number): CurveRecord | null {
+    let best: CurveRecord | null = null;
+    let bestDistance = tolerance;
+    for (const curve of this.doc.getCurves()) {
+      if (!curve.visible || !this.doc.getLayer(curve.layerId)?.visible) continue;
+      const near = nearestOnCurve(curve.points, curve.keyIndex, curve.closed, p.x, p.y, p.z);
+      if (near.distance <= bestDistance) {
+        best = curve;
+        bestDistance = near.distance;
+      }
+    }
+    return best;
+  }
+
+  private addDraftKey(p: SurfacePoint): void {
+    this.draftKeys.push(...keyFields(p));
+    this.draftCurve = buildCurve(
+      Float64Array.from(this.draftKeys),
+      false,
+      TAPLINE_SMOOTHING,
+      this.surface,
+      this.modelDiagonal,
+    );
+    this.view.setDraft(this.draftCurve.points, Float64Array.from(this.draftKeys));
+    this.changed();
+  }
+
+  private startDrag(curve: CurveRecord, key: number): void {
+    const gesture = this.history.beginGesture('Move key point');
+    const built: BuiltCurve = { points: curve.points, keyIndex: curve.keyIndex, closed: curve.closed };
+    this.drag = { curveId: curve.id, key, gesture, built };
+  }
+
+  private dragTo(): void {
+    const drag = this.drag!;
+    const curve = this.doc.getCurve(drag.curveId);
+    if (!curve) return;
+    this.fromHit(this.hit, this.point);
+    const keys = replaceKey(curve.keys, drag.key, this.point);
+    // Only the spans the key shapes are laid again: live at any curve length.
+    drag.built = rebuildAround(
+      drag.built,
+      keys,
+      drag.key,
+      curve.closed,
+      curve.smoothing,
+      this.surface,
+      this.modelDiagonal,
+    );
+    this.doc.apply({
+      type: 'updateCurve',
+      id: curve.id,
+      changes: { keys, points: drag.built.points, keyIndex: drag.built.keyIndex, closed: drag.built.closed },
+    });
+  }
+
+  private endDrag(commit: boolean): void {
+    const drag = this.drag;
+    if (!drag) return;
+    this.drag = null;
+    if (commit) this.history.endGesture(drag.gesture);
+    else this.history.cancelGesture(drag.gesture);
+    this.changed();
+  }
+
+  /** Lays a curve again from new keys (and closed flag, smoothing) and writes it to the document. */
+  private relay(curve: CurveRecord, keys: Float64Array, closed: boolean, smoothing = curve.smoothing): void {
+    const built = buildCurve(keys, closed, smoothing, this.surface, this.modelDiagonal);
+    this.doc.apply({
+      type: 'updateCurve',
+      id: curve.id,
+      changes: { keys, points: built.points, keyIndex: built.keyIndex, closed: built.closed, smoothing },
+    });
+  }
+
+  private fromHit(hit: SurfaceHit, out: SurfacePoint): SurfacePoint {
+    out.x = hit.pointModel.x;
+    out.y = hit.pointModel.y;
+    out.z = hit.pointModel.z;
+    out.nx = hit.normalModel.x;
+    out.ny = hit.normalModel.y;
+    out.nz = hit.normalModel.z;
+    out.mesh = hit.meshIndex;
+    out.face = hit.faceIndex;
+    return out;
+  }
+}
+
+function keyFields(p: SurfacePoint): number[] {
+  return [p.x, p.y, p.z, p.nx, p.ny, p.nz, p.mesh, p.face];
+}

@@ -1,0 +1,44 @@
+import { eraseFromCurve } from '../core/curves/eraseCurve';
+import type { DocOp, DrawingDocument } from '../core/document/DrawingDocument';
+import { S, SAMPLE_STRIDE } from '../core/document/samples';
+import type { SurfaceQuery } from '../core/surface/SurfaceQuery';
+
+/**
+ * The eraser's changes to curves: every visible curve on a visible layer that the eraser stroke touches is
+ * removed, and what is left of it comes back as new curves (new ids: a split curve is new curves).
+ */
+export function curveEraseOps(
+  doc: DrawingDocument,
+  samples: Float64Array,
+  radius: number,
+  surface: SurfaceQuery,
+): DocOp[] {
+  const n = samples.length / SAMPLE_STRIDE;
+  const path = new Float64Array(n * 3);
+  for (let i = 0; i < n; i++) for (let c = 0; c < 3; c++) path[i * 3 + c] = samples[i * SAMPLE_STRIDE + S.px + c];
+  const ops: DocOp[] = [];
+  for (const curve of doc.getCurves()) {
+    if (!curve.visible || !doc.getLayer(curve.layerId)?.visible) continue;
+    const cut = eraseFromCurve(curve, path, radius, surface);
+    if (!cut) continue;
+    ops.push({ type: 'removeCurves', ids: [curve.id] });
+    for (const piece of cut.pieces) {
+      ops.push({
+        type: 'addCurve',
+        curve: {
+          layerId: curve.layerId,
+          color: curve.color,
+          width: curve.width,
+          closed: false,
+          smoothing: curve.smoothing,
+          keys: piece.keys,
+          points: piece.points,
+          keyIndex: piece.keyIndex,
+          visible: true,
+          createdAt: curve.createdAt,
+        },
+      });
+    }
+  }
+  return ops;
+}

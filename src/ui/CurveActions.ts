@@ -1,0 +1,188 @@
+/**
+ * What the app does with curves beyond drawing them: the Vectorize action (worker results → curves, one undo
+ * step, with the bitmap policy), showing/hiding/removing the paint of vectorized strokes, and measurements
+ * (length, enclosed area; cached per record, since records never change) for the selection panel and QA.
+ */
+import { keyIndexOf } from '../core/curves/keyIndex';
+import { curveLength, enclosedArea } from '../core/curves/measure';
+import type { DocOp, DrawingDocument } from '../core/document/DrawingDocument';
+import type { CurveId, StrokeId } from '../core/document/ids';
+import type { CurveRecord } from '../core/document/records';
+import type { SurfaceQuery } from '../core/surface/SurfaceQuery';
+import { KEY_STRIDE, type VectorCurve } from '../core/vectorize/types';
+import type { CurveStyle, VectorTool } from '../tools/VectorTool';
+import { rgbToHex } from './color';
+import type { BitmapPolicy, SelectedCurveState, VectorPanelState } from './VectorPanel';
+
+/** The parts of a model session curves need. */
+export interface CurveSession {
+  doc: DrawingDocument;
+  vector: VectorTool;
+  /** The model's surface on the main thread. */
+  surface: SurfaceQuery;
+  /** Bounding-box diagonal, model units. */
+  diagonal: number;
+  model: { units: 'm' | null };
+}
+
+export class CurveActions {
+  bitmapPolicy: BitmapPolicy = 'keep';
+  /** Vectorizes one stroke of the current document in the worker (set by the composition root). */
+  vectorizeStroke: ((id: StrokeId) => Promise<VectorCurve | null>) | null = null;
+  private vectorizing = false;
+  private readonly areaCache = new WeakMap<CurveRecord, { area: number; error?: string }>();
+
+  constructor(
+    private readonly session: () => CurveSession | null,
+    private readonly style: () => CurveStyle,
+    private readonly changed: () => void,
+  ) {}
+
+  /**
+   * Vectorizes strokes in the worker and adds their curves in one undo step, doing with the strokes' paint
+   * what {@link bitmapPolicy} says. By default: every paint stroke that shows and has no curve yet; each
+   * curve goes to its stroke's layer. Strokes removed meanwhile are skipped; a failed stroke is reported and the others still land.
+   * Returns the new curves' ids.
+   */
+  async vectorize(strokeIds?: readonly StrokeId[]): Promise<CurveId[]> {
+    const s = this.session();
+    const run = this.vectorizeStroke;
+    if (!s || !run || this.vectorizing) return [];
+    const ids = strokeIds ?? vectorizableStrokes(s.doc).map((stroke) => stroke.id);
+    if (ids.length === 0) return [];
+    this.vectorizing = true;
+    this.changed();
+    try {
+      const results = await Promise.allSettled(ids.map((id) => run(id)));
+      if (this.session() !== s) return [];
+      const ops: DocOp[] = [];
+      const done: StrokeId[] = [];
+      const created: CurveId[] = [];
+      results.forEach((result, i) => {
+        const stroke = s.doc.getStroke(ids[i]);
+        if (result.status !== 'fulfilled' || !result.value || !stroke) return;
+        const curve = result.value;
+        const id = s.doc.createId('curve');
+        created.push(id);
+        done.push(stroke.id);
+        ops.push({
+          type: 'addCurve',
+          curve: {
+            id,
+            layerId: stroke.layerId,
+            color: stroke.color,
+            width: this.style().width,
+            closed: curve.closed,
+            smoothing: 'catmull-rom',
+            keys: curve.keys,
+            points: curve.curve,
+            keyIndex: keyIndexOf(curve.keys, curve.curve, 1e-9 * s.diagonal),
+            sourceStrokeId: stroke.id,
+          },
+        });
+      });
+      if (this.bitmapPolicy === 'hide' && done.length)
+        ops.push({ type: 'setStrokesVisible', ids: done, visible: false });
+      if (this.bitmapPolicy === 'remove' && done.length) ops.push({ type: 'removeStrokes', ids: done });
+      if (ops.length) s.doc.apply(ops);
+      return created;
+    } finally {
+      this.vectorizing = false;
+      this.changed();
+    }
+  }
+
+  /** Shows, hides or removes the paint of every stroke that has a curve, in one undo step. */
+  applyToVectorized(policy: BitmapPolicy): void {
+    const doc = this.session()?.doc;
+    if (!doc) return;
+    const ids = vectorizedStrokeIds(doc);
+    if (ids.length === 0) return;
+    if (policy === 'remove') doc.apply({ type: 'removeStrokes', ids });
+    else doc.apply({ type: 'setStrokesVisible', ids, visible: policy === 'keep' });
+  }
+
+  /** The vector panel's state, but the display scale. */
+  panelState(s: CurveSession): Omit<VectorPanelState, 'modelScale'> {
+    return {
+      vectorizable: vectorizableStrokes(s.doc).length,
+      vectorizing: this.vectorizing,
+      bitmapPolicy: this.bitmapPolicy,
+      vectorizedStrokes: vectorizedStrokeIds(s.doc).length,
+      draftKeys: s.vector.draftKeyCount,
+      selected: this.selectedCurveState(s),
+      curveCount: s.doc.curveCount,
+    };
+  }
+
+  /** The selection panel's view of the selected curve, with its measurements. */
+  private selectedCurveState(s: CurveSession): SelectedCurveState | null {
+    const curve = s.vector.selectedCurve();
+    if (!curve) return null;
+    return {
+      id: curve.id,
+      colorHex: rgbToHex(curve.color),
+      width: curve.width,
+      closed: curve.closed,
+      smoothing: curve.smoothing,
+      keyCount: curve.keys.length / KEY_STRIDE,
+      selectedKey: s.vector.selection?.key ?? null,
+      length: formatLength(curveLength(curve.points), s.model.units),
+      area: curve.closed ? this.areaText(s, curve) : null,
+    };
+  }
+
+  /** Length and (closed curves) enclosed area, model units; the area is cached per record. */
+  measure(curve: CurveRecord): { length: number; area: number | null; areaError?: string } {
+    const s = this.session();
+    let area: { area: number; error?: string } | undefined;
+    if (curve.closed && s) {
+      area = this.areaCache.get(curve);
+      // The area costs tens of ms on big meshes: not on every frame of a drag, once it ends.
+      if (!area && s.vector.isDragging)
+        return { length: curveLength(curve.points), area: null, areaError: 'after the drag' };
+      if (!area) {
+        area = enclosedArea(curve.points, s.surface);
+        this.areaCache.set(curve, area);
+      }
+    }
+    return { length: curveLength(curve.points), area: area ? area.area : null, areaError: area?.error };
+  }
+
+  private areaText(s: CurveSession, curve: CurveRecord): string {
+    const m = this.measure(curve);
+    if (m.areaError === 'after the drag') return 'measured after the drag';
+    return m.areaError ? `not measurable (${m.areaError})` : formatArea(m.area ?? 0, s.model.units);
+  }
+}
+
+/** Paint strokes that show (visible, on a visible layer) and have no curve yet: what Vectorize converts. */
+function vectorizableStrokes(doc: DrawingDocument) {
+  const vectorized = new Set(doc.getCurves().map((c) => c.sourceStrokeId));
+  return doc
+    .getStrokes()
+    .filter((st) => !st.erase && st.visible && doc.getLayer(st.layerId)?.visible && !vectorized.has(st.id));
+}
+
+/** Strokes that still exist and have a curve vectorized from them. */
+function vectorizedStrokeIds(doc: DrawingDocument): StrokeId[] {
+  const ids = new Set<StrokeId>();
+  for (const curve of doc.getCurves())
+    if (curve.sourceStrokeId && doc.getStroke(curve.sourceStrokeId)) ids.add(curve.sourceStrokeId);
+  return [...ids];
+}
+
+/** A length with units: mm/cm/m when the model is in metres, plain units otherwise. */
+export function formatLength(length: number, units: 'm' | null): string {
+  if (units !== 'm') return `${length.toPrecision(4)} units`;
+  if (length < 0.1) return `${(length * 1000).toFixed(1)} mm`;
+  if (length < 1) return `${(length * 100).toFixed(2)} cm`;
+  return `${length.toFixed(3)} m`;
+}
+
+/** An area with units: cm²/m² when the model is in metres, plain units² otherwise. */
+export function formatArea(area: number, units: 'm' | null): string {
+  if (units !== 'm') return `${area.toPrecision(4)} units²`;
+  if (area < 0.01) return `${(area * 1e4).toFixed(2)} cm²`;
+  return `${area.toFixed(4)} m²`;
+}

@@ -1,0 +1,178 @@
+/**
+ * The vector side of the panel: the Vectorize action with what to do with the bitmap, the Tapline
+ * controls, the selected curve (measurements, colour, width, open/closed, smoothing, delete), and the
+ * model's display scale. Plain DOM with stable `data-testid`s, redrawn from state; intents go out through
+ * callbacks.
+ */
+import type { Smoothing } from '../core/vectorize/options';
+
+/** What happens to the paint of strokes once they are vectorized. */
+export type BitmapPolicy = 'keep' | 'hide' | 'remove';
+
+export interface SelectedCurveState {
+  id: string;
+  colorHex: string;
+  width: number;
+  closed: boolean;
+  smoothing: Smoothing;
+  keyCount: number;
+  selectedKey: number | null;
+  /** Formatted, with units. */
+  length: string;
+  /** Formatted area for closed curves; the reason when it cannot be measured; null for open curves. */
+  area: string | null;
+}
+
+export interface VectorPanelState {
+  /** Strokes the Vectorize button would convert (visible, not yet vectorized). */
+  vectorizable: number;
+  vectorizing: boolean;
+  bitmapPolicy: BitmapPolicy;
+  /** Strokes that have a curve (the show/hide/remove buttons act on them). */
+  vectorizedStrokes: number;
+  /** Keys placed so far in the Tapline being drawn (0: none). */
+  draftKeys: number;
+  selected: SelectedCurveState | null;
+  curveCount: number;
+  modelScale: number;
+}
+
+export interface VectorPanelIntents {
+  vectorize(): void;
+  setBitmapPolicy(policy: BitmapPolicy): void;
+  /** Applies a policy now to the paint of every stroke that already has a curve. */
+  applyToVectorized(policy: BitmapPolicy): void;
+  finishDraft(closed: boolean): void;
+  cancelDraft(): void;
+  setCurveColor(hex: string): void;
+  setCurveWidth(width: number): void;
+  setClosed(closed: boolean): void;
+  setSmoothing(smoothing: Smoothing): void;
+  deleteKey(): void;
+  deleteCurve(): void;
+  setModelScale(scale: number): void;
+}
+
+/** The scale slider spans 1/10× … 10×, logarithmically. */
+const SCALE_RANGE = 10;
+
+export class VectorPanel {
+  readonly element: HTMLElement;
+  private readonly q: <T extends HTMLElement>(id: string) => T;
+  private state: VectorPanelState | null = null;
+
+  constructor(host: HTMLElement, intents: VectorPanelIntents) {
+    const el = document.createElement('section');
+    el.className = 'vector-panel';
+    el.dataset.testid = 'vector-panel';
+    el.innerHTML = `
+      <header>Vectors</header>
+      <div class="actions">
+        <button type="button" data-testid="vectorize" title="Vectorize every visible stroke that has no curve yet (Shift+V)">Vectorize</button>
+        <span data-testid="vectorize-status"></span>
+      </div>
+      <label class="row">Bitmap after
+        <select data-testid="bitmap-policy" aria-label="What happens to the paint of vectorized strokes">
+          <option value="keep">keep</option>
+          <option value="hide">hide</option>
+          <option value="remove">remove</option>
+        </select>
+      </label>
+      <div class="actions" data-testid="vectorized-paint">
+        <span>Paint of vectorized strokes:</span>
+        <button type="button" data-testid="vectorized-show" data-policy="keep">Show</button>
+        <button type="button" data-testid="vectorized-hide" data-policy="hide">Hide</button>
+        <button type="button" data-testid="vectorized-remove" data-policy="remove">Remove</button>
+      </div>
+      <div class="actions" data-testid="tapline-controls" hidden>
+        <span data-testid="tapline-status"></span>
+        <button type="button" data-testid="tapline-finish" title="Finish as an open curve (Enter)">Finish</button>
+        <button type="button" data-testid="tapline-close" title="Close the curve (or tap its first point)">Close</button>
+        <button type="button" data-testid="tapline-cancel" title="Cancel (Escape)">Cancel</button>
+      </div>
+      <div class="selection" data-testid="curve-selection" hidden>
+        <p data-testid="curve-measure"></p>
+        <label class="row">Colour <input type="color" data-testid="curve-color" /></label>
+        <label class="row">Width <input type="range" min="1" max="12" step="0.5" data-testid="curve-width" /><span data-testid="curve-width-label"></span></label>
+        <label class="row">Smoothing
+          <select data-testid="curve-smoothing">
+            <option value="catmull-rom">Catmull-Rom</option>
+            <option value="chaikin">Chaikin</option>
+            <option value="none">none (surface lines)</option>
+          </select>
+        </label>
+        <label class="row">Closed <input type="checkbox" data-testid="curve-closed" /></label>
+        <div class="actions">
+          <button type="button" data-testid="delete-key" title="Delete the selected key point (Delete)">Delete point</button>
+          <button type="button" data-testid="delete-curve" title="Delete the curve (Delete with no point selected)">Delete curve</button>
+        </div>
+      </div>
+      <label class="row">Model scale
+        <input type="range" min="-1" max="1" step="0.01" data-testid="model-scale" aria-label="Model display scale" />
+        <span data-testid="model-scale-label"></span>
+      </label>`;
+    host.append(el);
+    this.element = el;
+    this.q = <T extends HTMLElement>(id: string) => el.querySelector(`[data-testid="${id}"]`) as T;
+    const q = this.q;
+    q('vectorize').addEventListener('click', () => intents.vectorize());
+    const policy = q<HTMLSelectElement>('bitmap-policy');
+    policy.addEventListener('change', () => intents.setBitmapPolicy(policy.value as BitmapPolicy));
+    for (const button of el.querySelectorAll<HTMLButtonElement>('[data-policy]'))
+      button.addEventListener('click', () => intents.applyToVectorized(button.dataset.policy as BitmapPolicy));
+    q('tapline-finish').addEventListener('click', () => intents.finishDraft(false));
+    q('tapline-close').addEventListener('click', () => intents.finishDraft(true));
+    q('tapline-cancel').addEventListener('click', () => intents.cancelDraft());
+    const color = q<HTMLInputElement>('curve-color');
+    color.addEventListener('change', () => intents.setCurveColor(color.value));
+    const width = q<HTMLInputElement>('curve-width');
+    width.addEventListener('change', () => intents.setCurveWidth(Number(width.value)));
+    const smoothing = q<HTMLSelectElement>('curve-smoothing');
+    smoothing.addEventListener('change', () => intents.setSmoothing(smoothing.value as Smoothing));
+    const closed = q<HTMLInputElement>('curve-closed');
+    closed.addEventListener('change', () => intents.setClosed(closed.checked));
+    q('delete-key').addEventListener('click', () => intents.deleteKey());
+    q('delete-curve').addEventListener('click', () => intents.deleteCurve());
+    const scale = q<HTMLInputElement>('model-scale');
+    scale.addEventListener('input', () => intents.setModelScale(SCALE_RANGE ** Number(scale.value)));
+  }
+
+  render(s: VectorPanelState): void {
+    this.state = s;
+    const q = this.q;
+    const vectorize = q<HTMLButtonElement>('vectorize');
+    vectorize.disabled = s.vectorizing || s.vectorizable === 0;
+    q('vectorize-status').textContent = s.vectorizing
+      ? 'vectorizing…'
+      : `${s.vectorizable} stroke${s.vectorizable === 1 ? '' : 's'} to vectorize · ${s.curveCount} curve${s.curveCount === 1 ? '' : 's'}`;
+    q<HTMLSelectElement>('bitmap-policy').value = s.bitmapPolicy;
+    q('vectorized-paint').hidden = s.vectorizedStrokes === 0;
+    q('tapline-controls').hidden = s.draftKeys === 0;
+    q('tapline-status').textContent = `Tapline: ${s.draftKeys} point${s.draftKeys === 1 ? '' : 's'}`;
+    q<HTMLButtonElement>('tapline-close').disabled = s.draftKeys < 3;
+    const sel = s.selected;
+    q('curve-selection').hidden = sel === null;
+    if (sel) {
+      const keyText = sel.selectedKey === null ? '' : ` · point ${sel.selectedKey + 1} selected`;
+      q('curve-measure').textContent =
+        `Length ${sel.length}${sel.area !== null ? ` · area ${sel.area}` : ''} · ${sel.keyCount} key point${sel.keyCount === 1 ? '' : 's'}${keyText}`;
+      const color = q<HTMLInputElement>('curve-color');
+      if (document.activeElement !== color) color.value = sel.colorHex;
+      const width = q<HTMLInputElement>('curve-width');
+      if (document.activeElement !== width) width.value = String(sel.width);
+      q('curve-width-label').textContent = `${sel.width} px`;
+      q<HTMLSelectElement>('curve-smoothing').value = sel.smoothing;
+      const closed = q<HTMLInputElement>('curve-closed');
+      closed.checked = sel.closed;
+      closed.disabled = !sel.closed && sel.keyCount < 3;
+      q<HTMLButtonElement>('delete-key').disabled = sel.selectedKey === null || sel.keyCount <= 1;
+    }
+    const scale = q<HTMLInputElement>('model-scale');
+    if (document.activeElement !== scale) scale.value = String(Math.log(s.modelScale) / Math.log(SCALE_RANGE));
+    q('model-scale-label').textContent = `${s.modelScale.toFixed(2)}×`;
+  }
+
+  get current(): VectorPanelState | null {
+    return this.state;
+  }
+}

@@ -1,0 +1,78 @@
+import type { Points } from 'three';
+import type { Line2 } from 'three/addons/lines/Line2.js';
+import { describe, expect, it } from 'vitest';
+import { CurveViews } from '../../../src/scene/curves/CurveViews';
+import { curveInput, makeCurveGeometry, testDocument } from '../../core/document/fixtures';
+
+const ORIGIN = [1000, 2000, 3] as const;
+
+function setup() {
+  const doc = testDocument();
+  let renders = 0;
+  const views = new CurveViews(doc, ORIGIN, () => renders++);
+  views.setViewport(800, 600, 2);
+  const lines = () => views.group.children.filter((o) => (o as Line2).isLine2) as Line2[];
+  const handles = () => views.group.children.filter((o) => (o as Points).isPoints) as Points[];
+  return { doc, views, lines, handles, renders: () => renders };
+}
+
+describe('CurveViews', () => {
+  it('draws each curve as a screen-space line in its colour and width, relative to the origin', () => {
+    const { doc, lines } = setup();
+    const geometry = makeCurveGeometry(3);
+    geometry.points[0] = 1000.25; // a georeferenced-style coordinate: float32 keeps it relative to the origin
+    doc.apply({ type: 'addCurve', curve: curveInput(doc.activeLayerId, { ...geometry, color: [1, 0, 0], width: 5 }) });
+    const [line] = lines();
+    expect(line.material.linewidth).toBe(5);
+    expect(line.material.color.r).toBeCloseTo(1, 6);
+    expect(line.material.resolution.toArray()).toEqual([1600, 1200]);
+    const start = line.geometry.getAttribute('instanceStart');
+    expect(start.getX(0)).toBeCloseTo(1000.25 - ORIGIN[0], 6);
+    expect(start.count).toBe(geometry.points.length / 3 - 1);
+  });
+
+  it('follows updates, removals, hidden curves and hidden layers', () => {
+    const { doc, lines } = setup();
+    doc.apply({ type: 'addCurve', curve: curveInput(doc.activeLayerId) });
+    const [curve] = doc.getCurves();
+    doc.apply({ type: 'updateCurve', id: curve.id, changes: { width: 9 } });
+    expect(lines()).toHaveLength(1);
+    expect(lines()[0].material.linewidth).toBe(9);
+    doc.apply({ type: 'updateCurve', id: curve.id, changes: { visible: false } });
+    expect(lines()[0].visible).toBe(false);
+    doc.apply([
+      { type: 'updateCurve', id: curve.id, changes: { visible: true } },
+      { type: 'setLayerVisible', id: doc.activeLayerId, visible: false },
+    ]);
+    expect(lines()[0].visible).toBe(false);
+    doc.apply({ type: 'setLayerVisible', id: doc.activeLayerId, visible: true });
+    expect(lines()[0].visible).toBe(true);
+    doc.apply({ type: 'removeCurves', ids: [curve.id] });
+    expect(lines()).toHaveLength(0);
+  });
+
+  it('shows the selected curve’s keys as handles and the Tapline draft as its own line', () => {
+    const { doc, views, lines, handles } = setup();
+    doc.apply({ type: 'addCurve', curve: curveInput(doc.activeLayerId) });
+    const [curve] = doc.getCurves();
+    const [keyHandles, draftHandles] = handles();
+    expect(keyHandles.visible).toBe(false);
+    views.setSelection(curve.id, 2);
+    expect(keyHandles.visible).toBe(true);
+    expect(keyHandles.geometry.getAttribute('position').count).toBe(4);
+    // The selected key is highlighted (yellow), the others white.
+    const colors = keyHandles.geometry.getAttribute('color');
+    expect([colors.getX(2), colors.getY(2), colors.getZ(2)]).not.toEqual([1, 1, 1]);
+    expect([colors.getX(0), colors.getY(0), colors.getZ(0)]).toEqual([1, 1, 1]);
+    doc.apply({ type: 'removeCurves', ids: [curve.id] });
+    expect(keyHandles.visible).toBe(false);
+
+    const { keys, points } = makeCurveGeometry(3);
+    views.setDraft(points, keys);
+    expect(lines()).toHaveLength(1);
+    expect(draftHandles.geometry.getAttribute('position').count).toBe(3);
+    views.setDraft(null, null);
+    expect(lines()).toHaveLength(0);
+    expect(draftHandles.visible).toBe(false);
+  });
+});
