@@ -28,6 +28,8 @@ export interface CurveSelection {
 export interface VectorToolView {
   setSelection(id: CurveId | null, key: number | null): void;
   setDraft(points: Float64Array | null, keys: Float64Array | null): void;
+  /** The curve a tap would select (under the cursor), shown highlighted; null for none. */
+  setHover(id: CurveId | null): void;
 }
 
 /** Tapline curves join their taps with straight lines laid on the surface, as in the paper's vector mode. */
@@ -214,9 +216,21 @@ export class VectorTool {
     return this.surface.closestPoint(p.x, p.y, p.z, Number.POSITIVE_INFINITY, this.projected);
   }
 
-  /** Rebuilds the Tapline preview towards a hover point (rubber band), or without one. */
+  /**
+   * The cursor moved (or left the surface): highlights the curve a tap would select, and rebuilds the
+   * Tapline preview towards the cursor (rubber band).
+   */
   hover(hit: SurfaceHit | null): void {
-    if (!this.isDrawingTapline || !this.draftCurve) return;
+    if (!this.isDrawingTapline || !this.draftCurve) {
+      let id: CurveId | null = null;
+      if (hit && !this.drag) {
+        const p = this.fromHit(hit, this.point);
+        id = this.curveNear(p, this.pickTolerance(hit))?.id ?? null;
+      }
+      this.view.setHover(id);
+      return;
+    }
+    this.view.setHover(null);
     if (!hit) {
       this.view.setDraft(this.draftCurve.points, Float64Array.from(this.draftKeys));
       return;

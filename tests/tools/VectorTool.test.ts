@@ -7,6 +7,7 @@ import { createSurfacePoint } from '../../src/core/surface/SurfaceQuery';
 import { KEY_STRIDE } from '../../src/core/vectorize/types';
 import { PointerSample } from '../../src/input/pointer';
 import { type LoadedModel, loadModel } from '../../src/scene/loading/loadModel';
+import { SurfaceHit } from '../../src/scene/picking/SurfacePicker';
 import { SurfaceProjector } from '../../src/scene/projection/SurfaceProjector';
 import { BvhSurfaceQuery } from '../../src/scene/surface/BvhSurfaceQuery';
 import { VectorTool } from '../../src/tools/VectorTool';
@@ -60,7 +61,12 @@ describe('VectorTool (Tapline and key-point editing)', () => {
     const history = new History(doc);
     const projector = new SurfaceProjector(model.meshes, model.root);
     const drafts: (Float64Array | null)[] = [];
-    const view = { setSelection: () => {}, setDraft: (points: Float64Array | null) => drafts.push(points) };
+    const hovered: (string | null)[] = [];
+    const view = {
+      setSelection: () => {},
+      setDraft: (points: Float64Array | null) => drafts.push(points),
+      setHover: (id: string | null) => hovered.push(id),
+    };
     const tool = new VectorTool(
       doc,
       history,
@@ -72,7 +78,7 @@ describe('VectorTool (Tapline and key-point editing)', () => {
       () => 0.02, // 2 cm pick tolerance
       () => {},
     );
-    return { doc, history, tool, pointer: new TestPointer(tool), drafts };
+    return { doc, history, tool, pointer: new TestPointer(tool), drafts, hovered, projector };
   }
 
   const distanceToSurface = (x: number, y: number, z: number) => {
@@ -206,5 +212,23 @@ describe('VectorTool (Tapline and key-point editing)', () => {
     expect(tool.moveKey(1, target)).toBe(true);
     const key = doc.getCurve(id)!.keys.subarray(KEY_STRIDE, KEY_STRIDE + 3);
     expect(distanceToSurface(key[0], key[1], key[2])).toBeLessThan(1e-9);
+  });
+
+  it('hovering a curve highlights what a tap would select', () => {
+    const { tool, pointer, hovered, projector } = setup();
+    pointer.tap(-0.6, 0.3);
+    pointer.tap(0.0, 0.3);
+    const id = tool.finishDraft()!;
+    const hit = new SurfaceHit();
+    const ray = pointer.sample.ray;
+    ray.origin.set(0, 0.6, 3);
+    ray.direction.set(-0.3, 0.3, 0.23).sub(ray.origin).normalize();
+    expect(projector.pick(ray, hit)).toBe(true);
+    tool.hover(hit);
+    expect(hovered.at(-1)).toBe(id);
+    ray.direction.set(-0.3, 0.7, 0.23).sub(ray.origin).normalize();
+    projector.pick(ray, hit);
+    tool.hover(hit);
+    expect(hovered.at(-1)).toBeNull();
   });
 });

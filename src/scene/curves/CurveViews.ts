@@ -25,6 +25,8 @@ import { KEY_STRIDE } from '../../core/vectorize/types';
 const LINE_DEPTH_BIAS = 0.003;
 /** Handles sit a little in front of their line. */
 const HANDLE_DEPTH_BIAS = 0.006;
+/** A hovered curve is drawn this much wider, CSS pixels. */
+const HOVER_EXTRA_WIDTH = 2.5;
 /** Handle diameter, CSS pixels. */
 const HANDLE_SIZE = 11;
 const SELECTED_KEY_COLOR = new Color(0xffd400);
@@ -66,6 +68,7 @@ export class CurveViews {
   private draft: Line2 | null = null;
   private readonly draftHandles: Points;
   private selected: { id: CurveId; key: number | null } | null = null;
+  private hovered: CurveId | null = null;
   private readonly unsubscribe: () => void;
   private width = 1;
   private height = 1;
@@ -120,6 +123,17 @@ export class CurveViews {
     this.refreshHandles();
   }
 
+  /** Highlights the curve under the cursor (a tap would select it): drawn a little wider. */
+  setHover(id: CurveId | null): void {
+    if (id === this.hovered) return;
+    const previous = this.hovered ? this.views.get(this.hovered) : undefined;
+    this.hovered = id;
+    if (previous) previous.material.linewidth = previous.record.width;
+    const view = id ? this.views.get(id) : undefined;
+    if (view) view.material.linewidth = view.record.width + HOVER_EXTRA_WIDTH;
+    this.requestRender();
+  }
+
   /** The Tapline in progress: its on-surface points (model space, xyz) and keys, or null when none. */
   setDraft(points: Float64Array | null, keys: Float64Array | null): void {
     if (this.draft) {
@@ -159,7 +173,7 @@ export class CurveViews {
     }
     view.record = record;
     view.material.color.setRGB(record.color[0], record.color[1], record.color[2], 'srgb');
-    view.material.linewidth = record.width;
+    view.material.linewidth = record.width + (record.id === this.hovered ? HOVER_EXTRA_WIDTH : 0);
     if (view.line) {
       this.group.remove(view.line);
       view.line.geometry.dispose();

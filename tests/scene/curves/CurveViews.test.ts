@@ -31,12 +31,16 @@ describe('CurveViews', () => {
     expect(start.count).toBe(geometry.points.length / 3 - 1);
   });
 
-  it('follows updates, removals, hidden curves and hidden layers', () => {
-    const { doc, lines } = setup();
+  it('follows updates, removals, hidden curves and hidden layers; highlights the hovered curve', () => {
+    const { doc, lines, views } = setup();
     doc.apply({ type: 'addCurve', curve: curveInput(doc.activeLayerId) });
     const [curve] = doc.getCurves();
     doc.apply({ type: 'updateCurve', id: curve.id, changes: { width: 9 } });
     expect(lines()).toHaveLength(1);
+    expect(lines()[0].material.linewidth).toBe(9);
+    views.setHover(curve.id);
+    expect(lines()[0].material.linewidth).toBe(11.5);
+    views.setHover(null);
     expect(lines()[0].material.linewidth).toBe(9);
     doc.apply({ type: 'updateCurve', id: curve.id, changes: { visible: false } });
     expect(lines()[0].visible).toBe(false);
