@@ -6,7 +6,7 @@ import type { CurveRecord, Rgb } from '../core/document/records';
 import type { Gesture, History } from '../core/history/History';
 import { createSurfacePoint, type SurfacePoint, type SurfaceQuery } from '../core/surface/SurfaceQuery';
 import type { Smoothing } from '../core/vectorize/options';
-import { KEY_STRIDE } from '../core/vectorize/types';
+import { KEY_STRIDE, writeKey } from '../core/vectorize/types';
 import type { PointerSample } from '../input/pointer';
 import { SurfaceHit } from '../scene/picking/SurfacePicker';
 import type { SurfaceProjector } from '../scene/projection/SurfaceProjector';
@@ -47,7 +47,10 @@ const TAPLINE_SMOOTHING: Smoothing = 'none';
  */
 export class VectorTool {
   selection: CurveSelection | null = null;
-  private draftKeys: number[] = [];
+  /** The Tapline's keys so far (stride KEY_STRIDE); records copy what they keep, so it is passed as is. */
+  private draftKeys: Float64Array = new Float64Array(0);
+  /** The rubber band's two keys: the last tap and the cursor. */
+  private readonly bandKeys = new Float64Array(2 * KEY_STRIDE);
   private draftCurve: BuiltCurve | null = null;
   private drag: { curveId: CurveId; key: number; gesture: Gesture; built: BuiltCurve } | null = null;
   private readonly hit = new SurfaceHit();
@@ -105,7 +108,7 @@ export class VectorTool {
   /** Ends the Tapline as an open curve (a single tap makes a one-point curve). */
   finishDraft(closed = false): CurveId | null {
     if (!this.isDrawingTapline) return null;
-    const keys = Float64Array.from(this.draftKeys);
+    const keys = this.draftKeys;
     const count = keys.length / KEY_STRIDE;
     const isClosed = closed && count >= 3;
     const built = buildCurve(keys, isClosed, TAPLINE_SMOOTHING, this.surface, this.modelDiagonal);
@@ -132,7 +135,7 @@ export class VectorTool {
   }
 
   cancelDraft(): void {
-    this.draftKeys = [];
+    this.draftKeys = new Float64Array(0);
     this.draftCurve = null;
     this.view.setDraft(null, null);
     this.changed();
@@ -232,20 +235,14 @@ export class VectorTool {
     }
     this.view.setHover(null);
     if (!hit) {
-      this.view.setDraft(this.draftCurve.points, Float64Array.from(this.draftKeys));
+      this.view.setDraft(this.draftCurve.points, this.draftKeys);
       return;
     }
     // The last segment to the cursor, laid on the surface like the others.
-    const keys = Float64Array.from(this.draftKeys);
-    const lastKey = keys.subarray(keys.length - KEY_STRIDE);
-    this.fromHit(hit, this.point);
-    const band = buildCurve(
-      Float64Array.of(...lastKey, ...keyFields(this.point)),
-      false,
-      TAPLINE_SMOOTHING,
-      this.surface,
-      this.modelDiagonal,
-    );
+    const keys = this.draftKeys;
+    this.bandKeys.set(keys.subarray(keys.length - KEY_STRIDE));
+    writeKey(this.bandKeys, 1, this.fromHit(hit, this.point));
+    const band = buildCurve(this.bandKeys, false, TAPLINE_SMOOTHING, this.surface, this.modelDiagonal);
     const joined = new Float64Array(this.draftCurve.points.length + band.points.length - 3);
     joined.set(this.draftCurve.points);
     joined.set(band.points.subarray(3), this.draftCurve.points.length);
@@ -264,7 +261,7 @@ export class VectorTool {
     this.fromHit(this.hit, this.point);
     const p = this.point;
     if (this.isDrawingTapline) {
-      const first = nearestKey(Float64Array.from(this.draftKeys.slice(0, KEY_STRIDE)), p.x, p.y, p.z);
+      const first = nearestKey(this.draftKeys.subarray(0, KEY_STRIDE), p.x, p.y, p.z);
       if (this.draftKeyCount >= 3 && first.distance <= tolerance) this.finishDraft(true);
       else this.addDraftKey(p);
       return;
@@ -305,15 +302,9 @@ export class VectorTool {
   }
 
   private addDraftKey(p: SurfacePoint): void {
-    this.draftKeys.push(...keyFields(p));
-    this.draftCurve = buildCurve(
-      Float64Array.from(this.draftKeys),
-      false,
-      TAPLINE_SMOOTHING,
-      this.surface,
-      this.modelDiagonal,
-    );
-    this.view.setDraft(this.draftCurve.points, Float64Array.from(this.draftKeys));
+    this.draftKeys = insertKey(this.draftKeys, this.draftKeyCount, p);
+    this.draftCurve = buildCurve(this.draftKeys, false, TAPLINE_SMOOTHING, this.surface, this.modelDiagonal);
+    this.view.setDraft(this.draftCurve.points, this.draftKeys);
     this.changed();
   }
 
@@ -376,8 +367,4 @@ export class VectorTool {
     out.face = hit.faceIndex;
     return out;
   }
-}
-
-function keyFields(p: SurfacePoint): number[] {
-  return [p.x, p.y, p.z, p.nx, p.ny, p.nz, p.mesh, p.face];
 }

@@ -1,7 +1,7 @@
 import { eraseFromCurve } from '../core/curves/eraseCurve';
 import type { DocOp, DrawingDocument } from '../core/document/DrawingDocument';
-import { S, SAMPLE_STRIDE } from '../core/document/samples';
 import type { SurfaceQuery } from '../core/surface/SurfaceQuery';
+import { strokeInputFromSamples } from '../core/vectorize/strokeInput';
 
 /**
  * The eraser's changes to curves: every visible curve on a visible layer that the eraser stroke touches is
@@ -13,9 +13,7 @@ export function curveEraseOps(
   radius: number,
   surface: SurfaceQuery,
 ): DocOp[] {
-  const n = samples.length / SAMPLE_STRIDE;
-  const path = new Float64Array(n * 3);
-  for (let i = 0; i < n; i++) for (let c = 0; c < 3; c++) path[i * 3 + c] = samples[i * SAMPLE_STRIDE + S.px + c];
+  const path = strokeInputFromSamples(samples).points;
   const ops: DocOp[] = [];
   for (const curve of doc.getCurves()) {
     if (!curve.visible || !doc.getLayer(curve.layerId)?.visible) continue;
