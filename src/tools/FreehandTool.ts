@@ -4,7 +4,7 @@ import type { StrokeId } from '../core/document/ids';
 import type { ProjectionMode, Rgb } from '../core/document/records';
 import { SampleBuffer } from '../core/document/samples';
 import { STAMP_FLOATS, writeStrokeStamps } from '../core/paint/strokeStamps';
-import type { PointerSample } from '../input/pointer';
+import type { PointerDevice, PointerSample } from '../input/pointer';
 import type { PaintEngine } from '../scene/painting/PaintEngine';
 import type { PaintSync } from '../scene/painting/PaintSync';
 import { SurfaceHit } from '../scene/picking/SurfacePicker';
@@ -17,7 +17,13 @@ export interface BrushSettings {
   color: Rgb;
   /** Brush sphere radius, model units. */
   radius: number;
+  /** Projection of screen pointers (mouse, pen, touch): the ray is where the user looks and points. */
   projection: ProjectionMode;
+  /**
+   * Projection of XR controllers and hands, whose pointer is a tracked pen tip in space: mimicry
+   * follows the surface with it (the paper). @default 'mimicry'
+   */
+  xrProjection?: ProjectionMode;
   /** The eraser: strokes remove paint where the brush touches instead of adding it. @default false */
   erase?: boolean;
 }
@@ -102,24 +108,30 @@ export class FreehandTool {
 
   /** Sends this frame's new stamps to the GPU; call once per frame before rendering. */
   frame(): void {
+    const paint = this.paint;
+    if (!paint) return;
     const s = this.samples;
-    if (s && this.paint && s.length > this.stampedUpTo) {
+    // One batch: three's GL state is given back once, after the stamps and the composite.
+    paint.beginBatch();
+    if (s && s.length > this.stampedUpTo) {
       const layer = this.doc.activeLayerId;
       while (this.stampedUpTo < s.length) {
         const to = Math.min(s.length, this.stampedUpTo + FRAME_STAMPS);
         const n = writeStrokeStamps(s.raw, this.stampedUpTo, to, this.style, this.stamps, 0);
-        this.paint.stamp(layer, this.stamps, n);
+        paint.stamp(layer, this.stamps, n);
         this.stampedUpTo = to;
       }
     }
-    this.paint?.flush();
+    paint.flush();
+    paint.endBatch();
   }
 
   private startStroke(sample: PointerSample): void {
     const settings = this.settings();
-    if (!this.projector.beginStroke(settings.projection, sample.ray, this.hit, sample.penTip)) return;
+    const method = projectionFor(settings, sample.device);
+    if (!this.projector.beginStroke(method, sample.ray, this.hit, sample.penTip)) return;
     this.style = { color: settings.color, radius: settings.radius, erase: settings.erase ?? false };
-    this.method = settings.projection;
+    this.method = method;
     this.device = sample.device;
     this.samples = new SampleBuffer(2048);
     this.strokeStartMs = sample.timeMs;
@@ -203,4 +215,11 @@ export class FreehandTool {
     // The live paint of the cancelled stroke is not in the document: rebuild the layer without it.
     this.paintSync?.repaintLayer(this.doc.activeLayerId);
   }
+}
+
+/** The projection a stroke of `device` uses: the brush's XR method for XR input, its screen method otherwise. */
+export function projectionFor(settings: BrushSettings, device: PointerDevice): ProjectionMode {
+  return device === 'xr-controller' || device === 'xr-hand'
+    ? (settings.xrProjection ?? 'mimicry')
+    : settings.projection;
 }

@@ -61,9 +61,21 @@ export class DrawingController {
   session: ModelSession | null = null;
   /** Called with the brush radius (model units) whenever it changes, for the cursor. */
   onBrushRadius: (radius: number) => void = () => {};
-  readonly brush: BrushSettings = { color: [0.95, 0.12, 0.1], radius: 0.01, projection: 'spraycan' };
+  /** Spraycan for screen pointers, mimicry for XR (issue 3's defaults); the panel's toggle sets the screen one. */
+  readonly brush: BrushSettings = {
+    color: [0.95, 0.12, 0.1],
+    radius: 0.01,
+    projection: 'spraycan',
+    xrProjection: 'mimicry',
+  };
   /** The eraser's brush: its own size, the freehand projection. */
-  readonly eraserBrush: BrushSettings = { color: [0, 0, 0], radius: 0.02, projection: 'spraycan', erase: true };
+  readonly eraserBrush: BrushSettings = {
+    color: [0, 0, 0],
+    radius: 0.02,
+    projection: 'spraycan',
+    xrProjection: 'mimicry',
+    erase: true,
+  };
   readonly curveStyle: CurveStyle = { color: [0.1, 0.85, 0.3], width: DEFAULT_CURVE_WIDTH };
   toolMode: ToolMode = 'freehand';
   /** Called when the tool changes (the cursor's colour follows). */

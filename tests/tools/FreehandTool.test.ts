@@ -6,7 +6,7 @@ import { S, SAMPLE_STRIDE } from '../../src/core/document/samples';
 import { PointerSample } from '../../src/input/pointer';
 import { type LoadedModel, loadModel } from '../../src/scene/loading/loadModel';
 import { SurfaceProjector } from '../../src/scene/projection/SurfaceProjector';
-import { type BrushSettings, FreehandTool } from '../../src/tools/FreehandTool';
+import { type BrushSettings, FreehandTool, projectionFor } from '../../src/tools/FreehandTool';
 import { nodeServices } from '../helpers/nodeServices';
 
 /** Drives the tool like the mouse adapter does: rays from a camera in front of the rock. */
@@ -93,6 +93,24 @@ describe('FreehandTool', () => {
       expect(s.samples[o + S.pz]).toBeGreaterThan(0.18);
       expect(Math.hypot(s.samples[o + S.nx], s.samples[o + S.ny], s.samples[o + S.nz])).toBeCloseTo(1, 6);
     }
+  });
+
+  it('projects screen pointers by the brush projection and XR input by mimicry unless set otherwise', () => {
+    const { doc, pointer } = setup({ projection: 'spraycan' });
+    const draw = (device: PointerSample['device']) => {
+      pointer.sample.device = device;
+      pointer.down(-0.5, 0.5).move(-0.45, 0.5).move(-0.4, 0.5).up();
+      return doc.getStrokes().at(-1)!;
+    };
+    expect(draw('mouse').projection).toBe('spraycan');
+    expect(draw('pen').projection).toBe('spraycan');
+    const xr = draw('xr-controller');
+    expect([xr.projection, xr.device]).toEqual(['mimicry', 'xr-controller']);
+    expect(draw('xr-hand').projection).toBe('mimicry');
+    expect(projectionFor({ color: [0, 0, 0], radius: 1, projection: 'mimicry' }, 'touch')).toBe('mimicry');
+    expect(
+      projectionFor({ color: [0, 0, 0], radius: 1, projection: 'mimicry', xrProjection: 'spraycan' }, 'xr-hand'),
+    ).toBe('spraycan');
   });
 
   it('fills gaps of fast moves along the surface: no two samples farther apart than half the radius', () => {

@@ -143,6 +143,12 @@ export class PaintEngine {
   private savedTarget: WebGLRenderTarget | null = null;
   private savedAutoClear = true;
   private savedXr = false;
+  /** Three's state saved while raw passes draw (see saveRawState), and whether a batch is open. */
+  private rawStateSaved = false;
+  private rawSavedTarget: WebGLRenderTarget | null = null;
+  private rawSavedVertexArray: WebGLVertexArrayObject | null = null;
+  private inBatch = false;
+  private readonly gl: WebGL2RenderingContext;
   private readonly unsubscribeRestore: () => void;
   drawCalls = 0;
   /**
@@ -167,6 +173,7 @@ export class PaintEngine {
       blendSrcAlpha: OneFactor,
       blendDstAlpha: OneMinusSrcAlphaFactor,
     } as const;
+    this.gl = renderer.getContext() as WebGL2RenderingContext;
     this.stampPass = new RawStampPass(
       renderer,
       RAW_VERTEX_HEADER + uvSpaceVert,
@@ -315,8 +322,6 @@ export class PaintEngine {
   stamp(layerId: string, stamps: Float32Array | Float64Array, count: number): void {
     if (this.touches.length < count) this.touches = new Uint8Array(count * 2);
     const touches = this.touches;
-    // Three's render target, restored after the raw draws (which bind theirs through its state cache).
-    let previous: WebGLRenderTarget | null | undefined;
     for (const s of this.surfaces) {
       // Which stamps reach this mesh: tested once, then reused by the triangle search and the draw.
       let first = -1;
@@ -326,7 +331,7 @@ export class PaintEngine {
       }
       if (first < 0) continue;
       if (!this.collectNearby(s, stamps, first, count)) continue;
-      if (previous === undefined) previous = this.renderer.getRenderTarget();
+      this.saveRawState();
       const target = this.layerTarget(s, layerId);
       // Batches of up to STAMPS_PER_DRAW; a change between painting and erasing starts a new one
       // (a draw has one blend state), so mixed calls keep their order.
@@ -349,7 +354,42 @@ export class PaintEngine {
       if (n > 0) this.drawStamps(s, target, n, erase);
       this.queue(s);
     }
-    if (previous !== undefined) this.renderer.setRenderTarget(previous);
+    if (!this.inBatch) this.restoreRawState();
+  }
+
+  /**
+   * Starts a batch of {@link stamp} and {@link flush} calls (a frame's paint submit): between them
+   * the raw passes leave their framebuffer and vertex array bound, and {@link endBatch} gives three
+   * its own back once, instead of after every call. Nothing may render with three in between.
+   */
+  beginBatch(): void {
+    this.inBatch = true;
+  }
+
+  endBatch(): void {
+    this.inBatch = false;
+    this.restoreRawState();
+  }
+
+  /** Remembers three's render target and vertex array before the first raw draw changes them. */
+  private saveRawState(): void {
+    if (this.rawStateSaved) return;
+    this.rawStateSaved = true;
+    this.rawSavedTarget = this.renderer.getRenderTarget();
+    this.rawSavedVertexArray = this.gl.getParameter(this.gl.VERTEX_ARRAY_BINDING) as WebGLVertexArrayObject | null;
+  }
+
+  /**
+   * Rebinds what the raw passes changed: three's vertex array (three assumes its own stays bound
+   * between its draws) and its render target (framebuffer, viewport, scissor).
+   */
+  private restoreRawState(): void {
+    if (!this.rawStateSaved) return;
+    this.rawStateSaved = false;
+    if (!this.gl.isContextLost()) this.gl.bindVertexArray(this.rawSavedVertexArray);
+    this.renderer.setRenderTarget(this.rawSavedTarget);
+    this.rawSavedTarget = null;
+    this.rawSavedVertexArray = null;
   }
 
   /**
@@ -448,11 +488,10 @@ export class PaintEngine {
   /** Recomposites the meshes painted since the last call. Call once per frame, before rendering. */
   flush(): void {
     if (this.dirty.length === 0) return;
-    const previous = this.renderer.getRenderTarget();
+    this.saveRawState();
     for (let k = 0; k < this.dirty.length; k++) this.display(this.dirty[k]);
     this.dirty.length = 0;
-    // Rebinds what the raw display pass changed (framebuffer, viewport, scissor).
-    this.renderer.setRenderTarget(previous);
+    if (!this.inBatch) this.restoreRawState();
   }
 
   /** Composites and dilates the painted UV rectangle (plus the dilation reach) of one mesh. */
@@ -493,6 +532,7 @@ export class PaintEngine {
       visible[0] = temp.texture;
     }
     // The target's framebuffer, viewport and scissor, through three's state cache.
+    this.saveRawState();
     bindTarget(this.renderer, s.display, _scissor.set(x0, y0, x1 - x0, y1 - y0));
     if (this.displayPass.draw(visible, s.mask.texture, 1 / s.size)) this.drawCalls++;
   }
@@ -600,6 +640,8 @@ export class PaintEngine {
    */
   private beginPasses(): void {
     const renderer = this.renderer;
+    // Three draws now: it must find its own vertex array and target bound.
+    this.restoreRawState();
     this.savedTarget = renderer.getRenderTarget();
     this.savedAutoClear = renderer.autoClear;
     this.savedXr = renderer.xr.enabled;

@@ -42,8 +42,9 @@ export class RawDisplayPass {
   }
 
   /**
-   * Draws into the bound render target (bound with rawGl's bindTarget, scissor included).
-   * False when the context is lost.
+   * Draws into the bound render target (bound with rawGl's bindTarget, scissor included). Leaves
+   * its vertex array bound: the caller restores three's (PaintEngine.restoreRawState). False when
+   * the context is lost.
    */
   draw(layers: readonly Texture[], islandMask: Texture, texelSize: number): boolean {
     const gl = this.gl;
@@ -59,10 +60,8 @@ export class RawDisplayPass {
     }
     this.bindTexture(0, islandMask);
     for (let i = 0; i < layers.length; i++) this.bindTexture(i + 1, layers[i]);
-    const previous = gl.getParameter(gl.VERTEX_ARRAY_BINDING) as WebGLVertexArrayObject | null;
     gl.bindVertexArray(vao);
     gl.drawArrays(gl.TRIANGLES, 0, 3);
-    gl.bindVertexArray(previous);
     return true;
   }
 

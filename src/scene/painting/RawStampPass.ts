@@ -157,7 +157,8 @@ export class RawStampPass {
   /**
    * Draws `count` stamps (STAMP_DATA_FLOATS floats each in `data`, at most STAMPS_PER_DRAW) over
    * the surface's triangles into `target`, painting or erasing. False when the context is lost.
-   * The caller restores three's render target afterwards (renderer.setRenderTarget(previous)).
+   * Leaves its vertex array bound: the caller restores three's vertex array and render target
+   * afterwards (PaintEngine.restoreRawState), once for all the raw draws of a frame.
    */
   draw(surface: StampSurface, target: WebGLRenderTarget, data: Float32Array, count: number, erase: boolean): boolean {
     const gl = this.gl;
@@ -179,8 +180,6 @@ export class RawStampPass {
     }
     gl.uniform1i(this.countLocation, count);
     gl.uniform4fv(this.stampsLocation, data, 0, count * STAMP_DATA_FLOATS);
-    // Three's vertex array stays bound between its renders, and it assumes so: bound again below.
-    const previous = gl.getParameter(gl.VERTEX_ARRAY_BINDING) as WebGLVertexArrayObject | null;
     gl.bindVertexArray(buffers.vao);
     if (buffers.version !== surface.indexVersion) this.update(surface, buffers);
     if (buffers.indexBuffer) gl.drawElements(gl.TRIANGLES, triangles.count * 3, gl.UNSIGNED_INT, 0);
@@ -199,7 +198,6 @@ export class RawStampPass {
       for (let i = 0; i < triangles.rangeCount; i++)
         gl.drawElements(gl.TRIANGLES, buffers.counts[i], buffers.indexType, buffers.offsets[i]);
     }
-    gl.bindVertexArray(previous);
     return true;
   }
 

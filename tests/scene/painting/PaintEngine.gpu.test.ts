@@ -2,7 +2,8 @@
  * The PaintEngine on a real GPU: Chromium with software WebGL (SwiftShader) runs
  * gpu/paintEngineHarness.ts, served by Vite's dev server, and these tests read the layer back.
  * A 1 × 1 plane (UV = xy + 0.5, normal +Z), brush radius 0.1 unless said: paint lands at the UV
- * of its model point, covers the brush and nothing beyond; erase stamps remove paint only where
+ * of its model point, covers the brush and nothing beyond; a frame's batch leaves three able to render;
+ * erase stamps remove paint only where
  * their brush covers; mixed paint/erase stamps of one call apply in order; context loss is survived.
  * Skipped where no Chromium exists (like the browser benches).
  */
@@ -108,6 +109,30 @@ function paintTests(getPage: () => Page): void {
       [0, 255, 0, 255],
     ]);
     expect(await page.evaluate(() => (window as Win).paintHarness!.displayTexel(0, 0.2))).toEqual([0, 0, 0, 0]);
+  });
+
+  it("a frame's batch (stamps + composite) gives three its GL state back: the plane renders with its paint", async () => {
+    await clear();
+    const rgba = await page.evaluate(
+      (points) =>
+        (window as Win).paintHarness!.batchThenRender(
+          [{ a: [-0.3, 0, 0], b: [0.3, 0, 0], radius: 0.1, color: [0, 1, 0] }],
+          points,
+        ),
+      [
+        [0, 0],
+        [0.25, 0.02],
+        [0, 0.3],
+        [-0.45, -0.4],
+      ] as [number, number][],
+    );
+    // Painted green on the stroke; the plane's own white elsewhere (the blue clear colour nowhere).
+    expect(rgba).toEqual([
+      [0, 255, 0, 255],
+      [0, 255, 0, 255],
+      [255, 255, 255, 255],
+      [255, 255, 255, 255],
+    ]);
   });
 
   it('does not paint faces turned away from the brush', async () => {

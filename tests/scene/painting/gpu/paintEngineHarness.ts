@@ -3,7 +3,7 @@
  * PaintEngine on a real WebGL2 context, over a 1 × 1 plane in the XY plane (normal +Z) whose UV
  * is (x + 0.5, y + 0.5), so a model-space point's texel is known in closed form.
  */
-import { Group, Mesh, MeshBasicMaterial, PlaneGeometry, WebGLRenderer } from 'three';
+import { Group, Mesh, MeshBasicMaterial, OrthographicCamera, PlaneGeometry, Scene, WebGLRenderer } from 'three';
 import { MeshBVH } from 'three-mesh-bvh';
 import { S, SAMPLE_STRIDE } from '../../../../src/core/document/samples';
 import { STAMP_FLOATS, writeStrokeStamps } from '../../../../src/core/paint/strokeStamps';
@@ -25,6 +25,12 @@ export interface HarnessStamp {
 export interface PaintHarness {
   /** Stamps all of them in one PaintEngine.stamp call (in order). */
   stamp(stamps: HarnessStamp[]): void;
+  /**
+   * A frame as the app draws it: three renders the plane, then the stamps and the composite run as
+   * one batch (beginBatch … endBatch), then three renders again. Returns the canvas RGBA at the
+   * model points after that second render.
+   */
+  batchThenRender(stamps: HarnessStamp[], points: [number, number][]): [number, number, number, number][];
   /** Layer alpha (0..255) at model points on the plane. */
   alphas(points: [number, number][]): number[];
   /** Layer RGBA at a model point. */
@@ -54,31 +60,66 @@ const engine = new PaintEngine(renderer, [mesh], root, 256 * 256, drawRanges);
 engine.setLayers([{ id: LAYER, visible: true }]);
 engine.flush();
 
+// The plane seen head-on, filling the canvas: model point (x, y) is at canvas pixel ((x + 0.5) w, (y + 0.5) h).
+const scene = new Scene();
+scene.add(root);
+const camera = new OrthographicCamera(-0.5, 0.5, 0.5, -0.5, 0.1, 10);
+camera.position.set(0, 0, 1);
+camera.lookAt(0, 0, 0);
+
 const samples = new Float64Array(2 * SAMPLE_STRIDE);
 const out = new Float32Array(256 * STAMP_FLOATS);
 const errors: string[] = [];
 window.addEventListener('error', (e) => errors.push(String(e.message)));
 
+/** Writes the harness stamps into `out`; returns their count. */
+function writeStamps(stamps: HarnessStamp[]): number {
+  let n = 0;
+  for (const s of stamps) {
+    const normal = s.normal ?? [0, 0, 1];
+    for (let k = 0; k < 2; k++) {
+      const o = k * SAMPLE_STRIDE;
+      const p = k === 0 ? s.a : s.b;
+      samples[o + S.px] = p[0];
+      samples[o + S.py] = p[1];
+      samples[o + S.pz] = p[2];
+      samples[o + S.nx] = normal[0];
+      samples[o + S.ny] = normal[1];
+      samples[o + S.nz] = normal[2];
+    }
+    const style = { color: s.color ?? [1, 0, 0], radius: s.radius, opacity: s.opacity, erase: s.erase };
+    n += writeStrokeStamps(samples, 1, 2, style, out, n);
+  }
+  return n;
+}
+
 const harness: PaintHarness = {
   stamp(stamps) {
-    let n = 0;
-    for (const s of stamps) {
-      const normal = s.normal ?? [0, 0, 1];
-      for (let k = 0; k < 2; k++) {
-        const o = k * SAMPLE_STRIDE;
-        const p = k === 0 ? s.a : s.b;
-        samples[o + S.px] = p[0];
-        samples[o + S.py] = p[1];
-        samples[o + S.pz] = p[2];
-        samples[o + S.nx] = normal[0];
-        samples[o + S.ny] = normal[1];
-        samples[o + S.nz] = normal[2];
-      }
-      const style = { color: s.color ?? [1, 0, 0], radius: s.radius, opacity: s.opacity, erase: s.erase };
-      n += writeStrokeStamps(samples, 1, 2, style, out, n);
-    }
-    engine.stamp(LAYER, out, n);
+    engine.stamp(LAYER, out, writeStamps(stamps));
     engine.flush();
+  },
+  batchThenRender(stamps, points) {
+    renderer.setClearColor(0x0000ff, 1);
+    renderer.render(scene, camera);
+    engine.beginBatch();
+    engine.stamp(LAYER, out, writeStamps(stamps));
+    engine.flush();
+    engine.endBatch();
+    renderer.render(scene, camera);
+    const gl = renderer.getContext();
+    const pixel = new Uint8Array(4);
+    return points.map(([x, y]) => {
+      gl.readPixels(
+        Math.floor((x + 0.5) * canvas.width),
+        Math.floor((y + 0.5) * canvas.height),
+        1,
+        1,
+        gl.RGBA,
+        gl.UNSIGNED_BYTE,
+        pixel,
+      );
+      return [pixel[0], pixel[1], pixel[2], pixel[3]] as [number, number, number, number];
+    });
   },
   alphas(points) {
     return points.map(([x, y]) => harness.texel(x, y)[3]);
