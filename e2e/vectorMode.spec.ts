@@ -171,9 +171,12 @@ test.describe('vector mode: vectorize, edit, erase, Tapline', () => {
     expect(square.keyCount).toBe(4);
     expect(square.smoothing).toBe('none');
     expect(square.length).toBeGreaterThan(0.78);
-    expect(square.area!).toBeGreaterThan(0.036);
-    expect(square.area!).toBeLessThan(0.046);
-    await expect(page.getByTestId('curve-measure')).toContainText('area');
+    // The area is measured in the vectorize worker: null until it answers.
+    await expect.poll(async () => (await curveOf(page, square.id)).area).not.toBeNull();
+    const area = (await curveOf(page, square.id)).area!;
+    expect(area).toBeGreaterThan(0.036);
+    expect(area).toBeLessThan(0.046);
+    await expect(page.getByTestId('curve-measure')).toContainText(/area \d+\.\d+ m²/);
     expect(await offSurface(page, square.id)).toBeLessThan(1e-4 * D);
 
     expect(errors).toEqual([]);

@@ -65,6 +65,7 @@ async function start(): Promise<void> {
   // Vectorization runs in a worker holding a copy of the model's surface, sent once per load.
   const vectorizer = new VectorizeController(drawing, shell);
   drawing.curveActions.vectorizeStroke = (id) => vectorizer.vectorizeStroke(id);
+  drawing.curveActions.measureArea = (id, points) => vectorizer.measureArea(id, points);
   models.onModelChanged = (model) => {
     drawing.setModel(model);
     // After the drawing: the vectorizer reads strokes from the new model's document.

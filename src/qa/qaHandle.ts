@@ -100,7 +100,7 @@ export interface QACurve {
   sourceStrokeId: string | null;
   /** Along the surface, model units. */
   length: number;
-  /** Enclosed surface area of a closed curve, model units²; null for open curves. */
+  /** Enclosed surface area of a closed curve, model units²; null for open curves, and until the worker measured it. */
   area: number | null;
 }
 

@@ -2,6 +2,8 @@
  * What the app does with curves beyond drawing them: the Vectorize action (worker results → curves, one undo
  * step, with the bitmap policy), showing/hiding/removing the paint of vectorized strokes, and measurements
  * (length, enclosed area; cached per record, since records never change) for the selection panel and QA.
+ * The area costs tens of ms on big meshes, so it is measured in the vectorize worker; the main thread
+ * measures it only when there is no worker (Node) or the worker could not.
  */
 import { keyIndexOf } from '../core/curves/keyIndex';
 import { curveLength, enclosedArea } from '../core/curves/measure';
@@ -25,12 +27,42 @@ export interface CurveSession {
   model: { units: 'm' | null };
 }
 
+/** A closed curve's enclosed area: 0 with `error` when it cannot be measured. */
+export interface AreaMeasure {
+  area: number;
+  error?: string;
+}
+
+/** A curve's measurements, model units; `area` is null for open curves and until the area is measured. */
+export interface CurveMeasure {
+  length: number;
+  area: number | null;
+  areaError?: string;
+  /** Why `area` is null for a closed curve: the worker is measuring it, or (main thread) a drag is on. */
+  areaPending?: 'measuring' | 'after the drag';
+}
+
+/**
+ * The area of one record against one surface (a record outlives a model switch: its document is kept).
+ * `measured` is null while the worker measures; `inWorker` false means measure on the main thread.
+ */
+interface AreaEntry {
+  surface: SurfaceQuery;
+  measured: AreaMeasure | null;
+  inWorker: boolean;
+}
+
 export class CurveActions {
   bitmapPolicy: BitmapPolicy = 'keep';
   /** Vectorizes one stroke of the current document in the worker (set by the composition root). */
   vectorizeStroke: ((id: StrokeId) => Promise<VectorCurve | null>) | null = null;
+  /**
+   * Measures a closed curve's enclosed area off the main thread (set by the composition root); resolves
+   * null when a newer request for the same curve replaced this one, rejects when the worker cannot.
+   */
+  measureArea: ((id: CurveId, points: Float64Array) => Promise<AreaMeasure | null>) | null = null;
   private vectorizing = false;
-  private readonly areaCache = new WeakMap<CurveRecord, { area: number; error?: string }>();
+  private readonly areaCache = new WeakMap<CurveRecord, AreaEntry>();
 
   constructor(
     private readonly session: () => CurveSession | null,
@@ -132,28 +164,79 @@ export class CurveActions {
     };
   }
 
-  /** Length and (closed curves) enclosed area, model units; the area is cached per record. */
-  measure(curve: CurveRecord): { length: number; area: number | null; areaError?: string } {
+  /**
+   * Length and (closed curves) enclosed area, model units. The area is cached per record and surface; until
+   * the worker answers it is null (`areaPending`), and the answer refreshes the panel.
+   */
+  measure(curve: CurveRecord): CurveMeasure {
+    const length = curveLength(curve.points);
     const s = this.session();
-    let area: { area: number; error?: string } | undefined;
-    if (curve.closed && s) {
-      area = this.areaCache.get(curve);
-      // The area costs tens of ms on big meshes: not on every frame of a drag, once it ends.
-      if (!area && s.vector.isDragging)
-        return { length: curveLength(curve.points), area: null, areaError: 'after the drag' };
-      if (!area) {
-        area = enclosedArea(curve.points, s.surface);
-        this.areaCache.set(curve, area);
-      }
-    }
-    return { length: curveLength(curve.points), area: area ? area.area : null, areaError: area?.error };
+    if (!curve.closed || !s) return { length, area: null };
+    const entry = this.areaEntry(s, curve);
+    if (entry.measured) return { length, area: entry.measured.area, areaError: entry.measured.error };
+    if (entry.inWorker) return { length, area: null, areaPending: 'measuring' };
+    // The main thread measures only without a worker, and not on every frame of a drag: once it ends.
+    if (s.vector.isDragging) return { length, area: null, areaPending: 'after the drag' };
+    entry.measured = enclosedAreaOf(curve, s.surface);
+    return { length, area: entry.measured.area, areaError: entry.measured.error };
+  }
+
+  /** The record's cache entry for the session's surface; a new one asks the worker, when there is one. */
+  private areaEntry(s: CurveSession, curve: CurveRecord): AreaEntry {
+    const cached = this.areaCache.get(curve);
+    if (cached?.surface === s.surface) return cached;
+    const entry: AreaEntry = { surface: s.surface, measured: null, inWorker: !!this.measureArea };
+    this.areaCache.set(curve, entry);
+    if (this.measureArea) this.measureInWorker(this.measureArea, curve, entry);
+    return entry;
+  }
+
+  private measureInWorker(
+    measureArea: NonNullable<CurveActions['measureArea']>,
+    curve: CurveRecord,
+    entry: AreaEntry,
+  ): void {
+    // Answers for an entry the cache no longer holds (its record's surface changed) are dropped.
+    const current = () => this.areaCache.get(curve) === entry;
+    // Only the current model's panel shows an answer: an old model's stays in the cache, unshown.
+    const refresh = () => {
+      if (this.session()?.surface === entry.surface) this.changed();
+    };
+    measureArea(curve.id, curve.points).then(
+      (measured) => {
+        if (!current()) return;
+        entry.inWorker = false;
+        // Superseded: a newer record of the curve is being measured; this one is asked again if shown again.
+        if (!measured) this.areaCache.delete(curve);
+        else {
+          entry.measured = pickArea(measured);
+          refresh();
+        }
+      },
+      () => {
+        if (!current()) return;
+        // The worker could not: the main thread measures it on the refresh.
+        entry.inWorker = false;
+        refresh();
+      },
+    );
   }
 
   private areaText(s: CurveSession, curve: CurveRecord): string {
     const m = this.measure(curve);
-    if (m.areaError === 'after the drag') return 'measured after the drag';
+    if (m.areaPending === 'measuring') return 'measuring…';
+    if (m.areaPending === 'after the drag') return 'measured after the drag';
     return m.areaError ? `not measurable (${m.areaError})` : formatArea(m.area ?? 0, s.model.units);
   }
+}
+
+/** The area and error of a measurement, without what else it carries. */
+function pickArea({ area, error }: AreaMeasure): AreaMeasure {
+  return error === undefined ? { area } : { area, error };
+}
+
+function enclosedAreaOf(curve: CurveRecord, surface: SurfaceQuery): AreaMeasure {
+  return pickArea(enclosedArea(curve.points, surface));
 }
 
 /** Paint strokes that show (visible, on a visible layer) and have no curve yet: what Vectorize converts. */

@@ -7,7 +7,7 @@ import type { VectorCurve } from '../core/vectorize/types';
 import { resolveSettings } from '../core/vectorize/vectorizeStroke';
 import type { LoadedModel } from '../scene/loading/loadModel';
 import { type SerializedSurfaces, serializeSurfaces, surfaceEntriesOf } from '../scene/surface/BvhSurfaceQuery';
-import { VectorizeClient, type VectorizeOutcome } from '../workers/VectorizeClient';
+import { type AreaOutcome, VectorizeClient, type VectorizeOutcome } from '../workers/VectorizeClient';
 import type { AppShell } from './AppShell';
 import type { DrawingController } from './DrawingController';
 
@@ -94,15 +94,27 @@ export class VectorizeController {
     const job = this.client.vectorize(`${surface.key}/${strokeId}`, input, { ...settings }, surface.diagonal);
     return job.catch((error: unknown) => {
       const text = error instanceof Error ? error.message : String(error);
-      if (this.surface === surface && /crashed|is not loaded in the worker/.test(text)) {
-        // The worker lost the surface (a crash restarts it empty): send it again with the next job.
-        surface.ready = false;
-        surface.sent = false;
-      }
+      this.forgetLostSurface(surface, error);
       const message = `Vectorizing stroke "${strokeId}" failed: ${sentence(text)} Nothing drawn was changed.`;
       this.shell.showMessage('error', message);
       console.warn(message);
       throw new Error(message);
+    });
+  }
+
+  /**
+   * The area the closed curve `curveId` of the current drawing encloses, measured in the worker on a copy
+   * of `points`. Resolves null when a newer job for the same curve (or another model) replaced this one.
+   * Rejects when the worker cannot measure (no surface, a crash): the caller measures on the main thread.
+   */
+  measureArea(curveId: string, points: Float64Array): Promise<AreaOutcome> {
+    const surface = this.surface;
+    if (!surface || this.drawing.session?.model !== surface.model)
+      return Promise.reject(new Error('Vectorize worker: the current model is not in the worker.'));
+    if (!surface.sent) this.sendSurface(surface);
+    return this.client.measureArea(`${surface.key}/${curveId}`, points).catch((error: unknown) => {
+      this.forgetLostSurface(surface, error);
+      throw error;
     });
   }
 
@@ -135,6 +147,14 @@ export class VectorizeController {
         this.reportSurfaceFailure(surface, error);
       },
     );
+  }
+
+  /** After a failed job: when the worker lost the surface (a crash restarts it empty), the next job resends it. */
+  private forgetLostSurface(surface: SurfaceState, error: unknown): void {
+    const text = error instanceof Error ? error.message : String(error);
+    if (this.surface !== surface || !/crashed|is not loaded in the worker/.test(text)) return;
+    surface.ready = false;
+    surface.sent = false;
   }
 
   private reportSurfaceFailure(surface: SurfaceState, error: unknown): void {

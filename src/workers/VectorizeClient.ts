@@ -1,17 +1,22 @@
 import type { VectorizeSettings } from '../core/vectorize/options';
 import type { StrokeInput, VectorCurve } from '../core/vectorize/types';
-import { SUPERSEDED, type VectorizeRequest, type VectorizeResult } from './vectorizeJob';
+import { type AreaMeasure, SUPERSEDED, type VectorizeRequest, type VectorizeResult } from './vectorizeJob';
 import { WorkerClient } from './WorkerClient';
 
 /** A vectorized stroke, or null when a newer job for the same stroke replaced this one. */
 export type VectorizeOutcome = { curve: VectorCurve; workerMilliseconds: number } | null;
 
+/** A closed curve's enclosed area, or null when a newer job for the same curve replaced this one. */
+export type AreaOutcome = (AreaMeasure & { workerMilliseconds: number }) | null;
+
 /**
  * Main-thread side of the vectorize worker. Send the model's surface once (`setSurface`), then vectorize
- * strokes; a newer job for the same stroke key supersedes older ones, which resolve to null.
+ * strokes and measure closed curves; a newer job for the same stroke (or curve) key supersedes older ones,
+ * which resolve to null, as do jobs sent before another model's surface.
  */
 export class VectorizeClient<SurfacePayload> {
   private readonly client: WorkerClient<VectorizeRequest<SurfacePayload>, VectorizeResult>;
+  /** The token of the newest job per supersession key ("stroke:…", "area:…"). */
   private readonly latestJob = new Map<string, number>();
   private nextToken = 1;
   private modelKey = '';
@@ -30,37 +35,74 @@ export class VectorizeClient<SurfacePayload> {
     return ready.then(() => {});
   }
 
+  /** Vectorizes a stroke; the input's buffers are transferred (the caller passes a copy). */
   async vectorize(
     strokeKey: string,
     input: StrokeInput,
     settings: Partial<VectorizeSettings>,
     modelDiagonal: number,
   ): Promise<VectorizeOutcome> {
-    const token = this.nextToken++;
-    this.latestJob.set(strokeKey, token);
     const transfer = [input.points.buffer, input.rayDirections?.buffer, input.normals?.buffer].filter(
       (b): b is ArrayBuffer => b instanceof ArrayBuffer,
     );
-    await this.surfaceReady;
-    try {
-      const result = await this.client.run(
-        { kind: 'vectorize', modelKey: this.modelKey, strokeKey, input, settings, modelDiagonal },
-        transfer,
-      );
-      if (result.kind !== 'curve' || this.latestJob.get(strokeKey) !== token) return null;
-      this.latestJob.delete(strokeKey);
-      return { curve: result.curve, workerMilliseconds: result.milliseconds };
-    } catch (error) {
-      // A job a newer one (or a new model's surface) replaced is dropped, whatever it failed with: a queued
-      // job of the previous model fails in the worker with "not loaded", which is no news to its caller.
-      if (error instanceof Error && error.message === SUPERSEDED) return null;
-      if (this.latestJob.get(strokeKey) !== token) return null;
-      this.latestJob.delete(strokeKey);
-      throw error;
-    }
+    const result = await this.runLatest(`stroke:${strokeKey}`, transfer, (modelKey) => ({
+      kind: 'vectorize',
+      modelKey,
+      strokeKey,
+      input,
+      settings,
+      modelDiagonal,
+    }));
+    return result?.kind === 'curve' ? { curve: result.curve, workerMilliseconds: result.milliseconds } : null;
+  }
+
+  /** The area a closed curve encloses, measured in the worker on a copy of `points` (left untouched). */
+  async measureArea(curveKey: string, points: Float64Array): Promise<AreaOutcome> {
+    const copy = points.slice();
+    const result = await this.runLatest(`area:${curveKey}`, [copy.buffer], (modelKey) => ({
+      kind: 'area',
+      modelKey,
+      curveKey,
+      points: copy,
+    }));
+    if (result?.kind !== 'area') return null;
+    const { area, error, milliseconds } = result;
+    return error === undefined
+      ? { area, workerMilliseconds: milliseconds }
+      : { area, error, workerMilliseconds: milliseconds };
   }
 
   dispose(): void {
     this.client.dispose();
+  }
+
+  /**
+   * Runs a job once the surface is in, and resolves null unless it is still the newest job for `key`
+   * (of this model: a new surface forgets every key). The request is built after the wait, for the model
+   * current then.
+   */
+  private async runLatest(
+    key: string,
+    transfer: Transferable[],
+    request: (modelKey: string) => VectorizeRequest<SurfacePayload>,
+  ): Promise<VectorizeResult | null> {
+    const token = this.nextToken++;
+    this.latestJob.set(key, token);
+    await this.surfaceReady;
+    // Replaced while waiting for the surface: not worth sending.
+    if (this.latestJob.get(key) !== token) return null;
+    try {
+      const result = await this.client.run(request(this.modelKey), transfer);
+      if (this.latestJob.get(key) !== token) return null;
+      this.latestJob.delete(key);
+      return result;
+    } catch (error) {
+      // A job a newer one (or a new model's surface) replaced is dropped, whatever it failed with: a queued
+      // job of the previous model fails in the worker with "not loaded", which is no news to its caller.
+      if (error instanceof Error && error.message === SUPERSEDED) return null;
+      if (this.latestJob.get(key) !== token) return null;
+      this.latestJob.delete(key);
+      throw error;
+    }
   }
 }

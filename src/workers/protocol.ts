@@ -12,7 +12,8 @@ export interface WorkerRequest<Request> {
   request: Request;
 }
 
-interface WorkerScope {
+/** What a worker's global scope offers its job loop (a fake one in Node tests). */
+export interface WorkerScope {
   onmessage: ((event: MessageEvent) => void) | null;
   postMessage(message: unknown, transfer?: Transferable[]): void;
 }

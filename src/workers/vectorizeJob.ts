@@ -1,11 +1,14 @@
 /**
  * The vectorize worker's logic, apart from the worker shell so that Node tests run it directly. The worker
- * holds the current model's surface (BVHs sent once per model) and answers vectorize jobs against it.
+ * holds the current model's surface (BVHs sent once per model) and answers jobs against it: vectorizing a
+ * stroke, and measuring the area a closed curve encloses (tens of ms on a big mesh: off the main thread).
  */
+import { enclosedArea } from '../core/curves/measure';
 import type { SurfaceQuery } from '../core/surface/SurfaceQuery';
 import type { VectorizeSettings } from '../core/vectorize/options';
 import type { StrokeInput, VectorCurve } from '../core/vectorize/types';
 import { vectorizeStroke } from '../core/vectorize/vectorizeStroke';
+import type { WorkerReply, WorkerRequest, WorkerScope } from './protocol';
 
 export type VectorizeRequest<SurfacePayload> =
   | { kind: 'surface'; modelKey: string; payload: SurfacePayload }
@@ -17,14 +20,29 @@ export type VectorizeRequest<SurfacePayload> =
       input: StrokeInput;
       settings: Partial<VectorizeSettings>;
       modelDiagonal: number;
+    }
+  | {
+      kind: 'area';
+      modelKey: string;
+      /** Jobs for the same curve supersede each other (a dragged key point re-measures every frame). */
+      curveKey: string;
+      /** The closed curve's dense points, xyz stride 3 (a copy: its buffer is transferred). */
+      points: Float64Array;
     };
+
+/** A closed curve's enclosed area, as {@link enclosedArea} gives it: 0 with `error` when not measurable. */
+export interface AreaMeasure {
+  area: number;
+  error?: string;
+}
 
 export type VectorizeResult =
   | { kind: 'surface'; modelKey: string; milliseconds: number }
-  | { kind: 'curve'; strokeKey: string; curve: VectorCurve; milliseconds: number };
+  | { kind: 'curve'; strokeKey: string; curve: VectorCurve; milliseconds: number }
+  | ({ kind: 'area'; curveKey: string; milliseconds: number } & AreaMeasure);
 
-/** Thrown for a job a newer one for the same stroke replaced; the client drops it silently. */
-export const SUPERSEDED = 'vectorize: superseded by a newer job for the same stroke';
+/** Thrown for a job a newer one for the same stroke or curve replaced; the client drops it silently. */
+export const SUPERSEDED = 'vectorize: superseded by a newer job for the same stroke or curve';
 
 export class VectorizeService<SurfacePayload> {
   private modelKey = '';
@@ -34,23 +52,82 @@ export class VectorizeService<SurfacePayload> {
 
   handle(request: VectorizeRequest<SurfacePayload>): { result: VectorizeResult; transfer: Transferable[] } {
     const started = performance.now();
+    const milliseconds = () => performance.now() - started;
     if (request.kind === 'surface') {
       // One model at a time: the previous model's BVHs are released.
       this.surface = null;
       this.surface = this.openSurface(request.payload);
       this.modelKey = request.modelKey;
+      return { result: { kind: 'surface', modelKey: request.modelKey, milliseconds: milliseconds() }, transfer: [] };
+    }
+    const surface = this.surfaceOf(request.modelKey);
+    if (request.kind === 'area') {
+      const { area, error } = enclosedArea(request.points, surface);
+      const measured: AreaMeasure = error === undefined ? { area } : { area, error };
       return {
-        result: { kind: 'surface', modelKey: request.modelKey, milliseconds: performance.now() - started },
+        result: { kind: 'area', curveKey: request.curveKey, ...measured, milliseconds: milliseconds() },
         transfer: [],
       };
     }
-    if (!this.surface || request.modelKey !== this.modelKey) {
-      throw new Error(`vectorize: the surface of "${request.modelKey}" is not loaded in the worker`);
-    }
-    const curve = vectorizeStroke(request.input, this.surface, request.settings, request.modelDiagonal);
+    const curve = vectorizeStroke(request.input, surface, request.settings, request.modelDiagonal);
     return {
-      result: { kind: 'curve', strokeKey: request.strokeKey, curve, milliseconds: performance.now() - started },
+      result: { kind: 'curve', strokeKey: request.strokeKey, curve, milliseconds: milliseconds() },
       transfer: [curve.keys.buffer, curve.curve.buffer],
     };
   }
+
+  private surfaceOf(modelKey: string): SurfaceQuery {
+    if (!this.surface || modelKey !== this.modelKey)
+      throw new Error(`vectorize: the surface of "${modelKey}" is not loaded in the worker`);
+    return this.surface;
+  }
+}
+
+/** What makes two jobs interchangeable (the newer one supersedes); null for jobs that always run. */
+function supersessionKey(request: VectorizeRequest<unknown>): string | null {
+  if (request.kind === 'vectorize') return `stroke:${request.strokeKey}`;
+  if (request.kind === 'area') return `area:${request.curveKey}`;
+  return null;
+}
+
+/**
+ * The worker's job loop. Jobs queue up while one runs; before running a job we look ahead, so that of
+ * several queued jobs for the same stroke or curve (a key point dragged, redone every frame) only the
+ * newest runs; the others are answered with {@link SUPERSEDED}.
+ */
+export function serveVectorizeJobs<SurfacePayload>(
+  scope: WorkerScope,
+  service: VectorizeService<SurfacePayload>,
+): void {
+  type Job = WorkerRequest<VectorizeRequest<SurfacePayload>>;
+  const queue: Job[] = [];
+  let draining = false;
+
+  const drain = (): void => {
+    const job = queue.shift();
+    if (!job) {
+      draining = false;
+      return;
+    }
+    const { jobId, request } = job;
+    try {
+      const key = supersessionKey(request);
+      if (key !== null && queue.some((later) => supersessionKey(later.request) === key)) throw new Error(SUPERSEDED);
+      const { result, transfer } = service.handle(request);
+      scope.postMessage({ jobId, kind: 'done', result } satisfies WorkerReply<VectorizeResult>, transfer);
+    } catch (error) {
+      const message = error instanceof Error ? error.message : String(error);
+      scope.postMessage({ jobId, kind: 'error', message } satisfies WorkerReply<VectorizeResult>);
+    }
+    // Yield between jobs so newly arrived messages join the queue before the next look-ahead.
+    setTimeout(drain, 0);
+  };
+
+  scope.onmessage = (event: MessageEvent<Job>) => {
+    queue.push(event.data);
+    if (!draining) {
+      draining = true;
+      setTimeout(drain, 0);
+    }
+  };
 }

@@ -1,0 +1,197 @@
+import { describe, expect, it } from 'vitest';
+import { enclosedArea } from '../../src/core/curves/measure';
+import type { CurveId } from '../../src/core/document/ids';
+import type { CurveRecord } from '../../src/core/document/records';
+import { PlaneSurface } from '../../src/core/surface/analyticSurfaces';
+import type { SurfaceQuery } from '../../src/core/surface/SurfaceQuery';
+import { type AreaMeasure, CurveActions, type CurveSession } from '../../src/ui/CurveActions';
+
+const square = new Float64Array([0, 0, 0, 0.2, 0, 0, 0.2, 0.2, 0, 0, 0.2, 0, 0, 0, 0]);
+const bowTie = new Float64Array([0, 0, 0, 3, 2, 0, 3, 0, 0, 0, 1, 0]);
+const flat = () => new PlaneSurface({ point: [0, 0, 0], normal: [0, 0, 1] });
+
+function closedCurve(points: Float64Array, id = 'curve-1'): CurveRecord {
+  return Object.freeze({
+    typeName: 'curve',
+    id: id as CurveId,
+    closed: true,
+    points,
+    keys: new Float64Array(0),
+    color: [0, 1, 0],
+    width: 1,
+    smoothing: 'none',
+  }) as unknown as CurveRecord;
+}
+
+/** A session of just what the measurements and the selection panel read; `selected` is the selected curve. */
+function fakeSession(surface: SurfaceQuery, selected: () => CurveRecord | null, dragging = () => false): CurveSession {
+  const doc = { getStrokes: () => [], getCurves: () => [], curveCount: 1 };
+  const vector = { selectedCurve: selected, selection: null, draftKeyCount: 0, isDragging: false };
+  Object.defineProperty(vector, 'isDragging', { get: dragging });
+  return { doc, vector, surface, diagonal: 1, model: { units: 'm' } } as unknown as CurveSession;
+}
+
+/** A worker stand-in: each request waits until the test answers it. */
+function fakeWorker() {
+  const requests: {
+    id: CurveId;
+    points: Float64Array;
+    answer: (m: AreaMeasure | null) => void;
+    fail: (e: Error) => void;
+  }[] = [];
+  const measureArea = (id: CurveId, points: Float64Array) =>
+    new Promise<AreaMeasure | null>((answer, fail) => requests.push({ id, points, answer, fail }));
+  return { requests, measureArea };
+}
+
+const settle = () => new Promise((resolve) => setTimeout(resolve, 0));
+
+describe('CurveActions.measure', () => {
+  it('without a worker, measures on the main thread once per record, but not during a drag', () => {
+    let dragging = true;
+    const curve = closedCurve(square);
+    const session = fakeSession(
+      flat(),
+      () => curve,
+      () => dragging,
+    );
+    const actions = new CurveActions(
+      () => session,
+      () => ({ color: [0, 0, 0], width: 1 }),
+      () => {},
+    );
+    expect(actions.measure(curve)).toMatchObject({ area: null, areaPending: 'after the drag' });
+    expect(actions.panelState(session).selected?.area).toBe('measured after the drag');
+    dragging = false;
+    const measured = actions.measure(curve);
+    expect(measured.area).toBe(enclosedArea(square, session.surface).area);
+    expect(measured.area).toBeCloseTo(0.04, 9);
+    expect(actions.panelState(session).selected?.area).toBe('0.0400 m²');
+  });
+
+  it('shows "measuring…" until the worker answers, then the value, refreshing the panel once', async () => {
+    const worker = fakeWorker();
+    const curve = closedCurve(square);
+    const session = fakeSession(flat(), () => curve);
+    let refreshes = 0;
+    const actions = new CurveActions(
+      () => session,
+      () => ({ color: [0, 0, 0], width: 1 }),
+      () => refreshes++,
+    );
+    actions.measureArea = worker.measureArea;
+    expect(actions.measure(curve)).toMatchObject({ area: null, areaPending: 'measuring' });
+    expect(actions.panelState(session).selected?.area).toBe('measuring…');
+    expect(worker.requests).toHaveLength(1);
+    expect(worker.requests[0].id).toBe('curve-1');
+    expect(worker.requests[0].points).toBe(square);
+    worker.requests[0].answer({ area: 0.04 });
+    await settle();
+    expect(refreshes).toBe(1);
+    expect(actions.measure(curve)).toEqual({ length: expect.closeTo(0.8, 9), area: 0.04, areaError: undefined });
+    expect(actions.panelState(session).selected?.area).toBe('0.0400 m²');
+    // An unchanged record is measured once.
+    expect(worker.requests).toHaveLength(1);
+  });
+
+  it("shows the worker's error as not measurable", async () => {
+    const worker = fakeWorker();
+    const curve = closedCurve(bowTie);
+    const session = fakeSession(flat(), () => curve);
+    const actions = new CurveActions(
+      () => session,
+      () => ({ color: [0, 0, 0], width: 1 }),
+      () => {},
+    );
+    actions.measureArea = worker.measureArea;
+    actions.measure(curve);
+    const error = 'the loop crosses itself over its best-fit plane';
+    worker.requests[0].answer({ area: 0, error });
+    await settle();
+    expect(actions.measure(curve)).toMatchObject({ area: 0, areaError: error });
+    expect(actions.panelState(session).selected?.area).toBe(`not measurable (${error})`);
+  });
+
+  it('asks again for a record whose request was superseded, when it is shown again', async () => {
+    const worker = fakeWorker();
+    const before = closedCurve(square);
+    const after = closedCurve(square.map((v) => v * 2));
+    const session = fakeSession(flat(), () => before);
+    let refreshes = 0;
+    const actions = new CurveActions(
+      () => session,
+      () => ({ color: [0, 0, 0], width: 1 }),
+      () => refreshes++,
+    );
+    actions.measureArea = worker.measureArea;
+    actions.measure(before);
+    actions.measure(after);
+    worker.requests[0].answer(null);
+    worker.requests[1].answer({ area: 0.16 });
+    await settle();
+    expect(refreshes).toBe(1);
+    expect(actions.measure(after).area).toBe(0.16);
+    // Undo back to the first record: measured anew.
+    expect(actions.measure(before).areaPending).toBe('measuring');
+    expect(worker.requests).toHaveLength(3);
+  });
+
+  it('measures on the main thread when the worker fails', async () => {
+    const worker = fakeWorker();
+    const curve = closedCurve(square);
+    const session = fakeSession(flat(), () => curve);
+    let refreshes = 0;
+    const actions = new CurveActions(
+      () => session,
+      () => ({ color: [0, 0, 0], width: 1 }),
+      () => refreshes++,
+    );
+    actions.measureArea = worker.measureArea;
+    actions.measure(curve);
+    worker.requests[0].fail(new Error('Vectorize worker crashed'));
+    await settle();
+    expect(refreshes).toBe(1);
+    expect(actions.measure(curve).area).toBeCloseTo(0.04, 9);
+    expect(worker.requests).toHaveLength(1);
+  });
+
+  it("never shows an old model's answer for the new model", async () => {
+    const worker = fakeWorker();
+    const curve = closedCurve(square);
+    const first = fakeSession(flat(), () => curve);
+    // The same document (its records) with the model loaded again: another surface.
+    const second = fakeSession(flat(), () => curve);
+    let session = first;
+    let refreshes = 0;
+    const actions = new CurveActions(
+      () => session,
+      () => ({ color: [0, 0, 0], width: 1 }),
+      () => refreshes++,
+    );
+    actions.measureArea = worker.measureArea;
+    actions.measure(curve);
+    session = second;
+    expect(actions.measure(curve).areaPending).toBe('measuring');
+    worker.requests[0].answer({ area: 123 });
+    await settle();
+    expect(refreshes).toBe(0);
+    expect(actions.measure(curve).areaPending).toBe('measuring');
+    worker.requests[1].answer({ area: 0.04 });
+    await settle();
+    expect(refreshes).toBe(1);
+    expect(actions.measure(curve).area).toBe(0.04);
+  });
+
+  it('reports open curves with no area and asks nothing', () => {
+    const worker = fakeWorker();
+    const open = { ...closedCurve(square), closed: false } as CurveRecord;
+    const actions = new CurveActions(
+      () => fakeSession(flat(), () => open),
+      () => ({ color: [0, 0, 0], width: 1 }),
+      () => {},
+    );
+    actions.measureArea = worker.measureArea;
+    expect(actions.measure(open)).toEqual({ length: expect.closeTo(0.8, 9), area: null });
+    expect(worker.requests).toHaveLength(0);
+  });
+});
