@@ -17,6 +17,7 @@
  * unmeasured stroke under the DevTools CPU profiler and logs where main-thread time went.
  */
 import { existsSync, readFileSync } from 'node:fs';
+import { writeFile } from 'node:fs/promises';
 import { SourceMap, type SourceMapPayload } from 'node:module';
 import { join } from 'node:path';
 import type { Page } from '@playwright/test';
@@ -36,6 +37,7 @@ import {
   writeRockGlb,
 } from './browserHarness';
 import { type CpuProfile, summarizeProfile } from './cpuProfile';
+import { type GlFloor, glFloorPage, measureGlFloor } from './glFloor';
 
 type Vec3 = [number, number, number];
 type Method = 'spraycan' | 'mimicry';
@@ -47,6 +49,8 @@ const TO: Vec3 = [0.6, 0.45, 0.23];
 /** The profiled stroke runs parallel, lower, so it paints fresh texels too. */
 const PROFILE_OFFSET_Y = -0.15;
 const STEPS = 40;
+/** The machine-floor page (glFloor.ts), written into the served build. */
+const FLOOR_PAGE = 'bench/gl-floor.html';
 /** A 4M load slower than this falls back to the 1M rock (the brief: "a reasonable time"). */
 const LOAD_BUDGET_MS = 180_000;
 /** Any single frame slower than this means rendering stalled. */
@@ -85,6 +89,15 @@ interface StrokeRun {
   profile?: { summary: ReturnType<typeof summarizeProfile>; breakdown: Breakdown };
 }
 
+interface Measured {
+  runs: Map<Method, StrokeRun>;
+  /** The machine floor (glFloor.ts): idle, and under software-GL frames about as slow as the app's. */
+  floor: { idle: GlFloor; loaded: GlFloor };
+}
+
+/** Tiny triangles per frame of the loaded floor page: about a second of SwiftShader per frame here. */
+const FLOOR_LOAD_TRIANGLES = 1_000_000;
+
 export function entries(options: BenchOptions): BenchEntry[] {
   const wanted = options.quick ? ROCK_1M : ROCK_4M;
   const meta: Record<string, unknown> = {
@@ -93,8 +106,22 @@ export function entries(options: BenchOptions): BenchEntry[] {
     pacing: 'one mouse move per rendered frame',
     loadBudgetS: LOAD_BUDGET_MS / 1000,
   };
-  const runs = once(() => measure(wanted, meta, options));
-  return METHODS.map((method, i) => {
+  const measured = once(() => measure(wanted, meta, options));
+  const runs = async () => (await measured()).runs;
+  const floor = (which: 'idle' | 'loaded'): BenchEntry => {
+    const floorMeta: Record<string, unknown> = {};
+    return {
+      name: `browser: paint floor, one minimal WebGL draw into a render target as a frame's first GL work, ${which === 'idle' ? 'idle page' : '1M-triangle frames'}`,
+      unit: 'ms',
+      meta: floorMeta,
+      async run() {
+        const f = (await measured()).floor[which];
+        Object.assign(floorMeta, { calls: f.calls, frames: f.frames, repeatedInOneTaskUs: round1(f.repeatedUs) });
+        return [f.firstInFrameUs / 1000];
+      },
+    };
+  };
+  const methods = METHODS.map((method, i) => {
     const entryMeta: Record<string, unknown> = i === 0 ? meta : {};
     return {
       name: `browser: paint submit per frame, ${method}, rock ${wanted.label}`,
@@ -122,15 +149,13 @@ export function entries(options: BenchOptions): BenchEntry[] {
       },
     };
   });
+  return [...methods, floor('idle'), floor('loaded')];
 }
 
-async function measure(
-  wanted: RockModel,
-  meta: Record<string, unknown>,
-  options: BenchOptions,
-): Promise<Map<Method, StrokeRun>> {
+async function measure(wanted: RockModel, meta: Record<string, unknown>, options: BenchOptions): Promise<Measured> {
   const beforeServe = async (app: BuiltApp) => {
     const { triangles, glbMiB } = await writeRockGlb(app, wanted.path, wanted.targetTriangles, options.log);
+    await writeFile(join(app.outDir, FLOOR_PAGE), glFloorPage());
     meta.glbMiB = glbMiB;
     return `GLB of ${triangles.toLocaleString('en-US')} triangles, ${glbMiB} MiB at /${wanted.path}`;
   };
@@ -171,7 +196,20 @@ async function measure(
         }
       }
       meta.model = `rock ${model.label}`;
-      return results;
+      // The same browser, a page with nothing but the smallest stamp-like GL sequence per frame.
+      const floorOf = async (loadTriangles: number) => {
+        const context = await app.browser.newContext({ viewport: { width: 900, height: 640 } });
+        const url = new URL(FLOOR_PAGE, app.base).href;
+        const f = await measureGlFloor(await context.newPage(), url, loadTriangles).finally(() => context.close());
+        options.log(
+          `paint floor (${loadTriangles ? `${loadTriangles.toLocaleString('en-US')} triangles per frame` : 'idle'}): ` +
+            `${f.calls} GL calls, one draw into a render target: ${round1(f.firstInFrameUs)} µs as a frame's first GL work, ` +
+            `${round1(f.repeatedUs)} µs repeated in one task`,
+        );
+        return f;
+      };
+      const floor = { idle: await floorOf(0), loaded: await floorOf(FLOOR_LOAD_TRIANGLES) };
+      return { runs: results, floor };
     },
     { headers: CROSS_ORIGIN_ISOLATION },
   );
