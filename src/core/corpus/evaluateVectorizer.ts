@@ -6,6 +6,7 @@
  */
 import { computeStrokeMetrics, type MetricsSummary, type StrokeMetrics, summarizeMetrics } from '../metrics';
 import { deviationStats } from '../metrics/deviation';
+import { curveToFreehandOnSurface } from '../metrics/onSurfaceDeviation';
 import { angleStats, DEFAULT_RESAMPLE_STEP_FRACTION, resamplePolyline } from '../metrics/smoothness';
 import { createSurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
 import type { VectorizeSettings } from '../vectorize/options';
@@ -21,6 +22,12 @@ export interface VectorizerScore {
   freehandToIntendedPctD: number;
   /** Largest distance of any curve vertex from the surface, % of D. */
   offSurfaceMaxPctD: number;
+  /**
+   * Curve → freehand with the freehand's chords laid onto the surface (metrics/onSurfaceDeviation.ts): the
+   * largest over strokes of the per-stroke max, and the mean of the per-stroke means, % of D.
+   */
+  curveToFreehandOnSurfaceMaxPctD: number;
+  curveToFreehandOnSurfaceMeanPctD: number;
   /** Mean over strokes of the mean turning angle after resampling at one step: curve and intended path, degrees. */
   curveResampledAngleDeg: number;
   intendedResampledAngleDeg: number;
@@ -42,6 +49,8 @@ export function evaluateVectorizer(
   let curveToIntended = 0;
   let freehandToIntended = 0;
   let offSurface = 0;
+  let onSurfaceMax = 0;
+  let onSurfaceMean = 0;
   let curveAngle = 0;
   let intendedAngle = 0;
   let agree = 0;
@@ -73,6 +82,15 @@ export function evaluateVectorizer(
       modelDiagonal,
       stroke.closed,
     ).meanPctD;
+    const onSurfaceDeviation = curveToFreehandOnSurface(
+      curve.curve,
+      stroke.freehand,
+      surface,
+      curve.closed,
+      modelDiagonal,
+    );
+    onSurfaceMax = Math.max(onSurfaceMax, onSurfaceDeviation.maxPctD);
+    onSurfaceMean += onSurfaceDeviation.meanPctD;
     for (let i = 0; i < curve.curve.length; i += 3) {
       const [x, y, z] = [curve.curve[i], curve.curve[i + 1], curve.curve[i + 2]];
       surface.closestPoint(x, y, z, Infinity, onSurface);
@@ -89,6 +107,8 @@ export function evaluateVectorizer(
     curveToIntendedPctD: curveToIntended / n,
     freehandToIntendedPctD: freehandToIntended / n,
     offSurfaceMaxPctD: (offSurface / modelDiagonal) * 100,
+    curveToFreehandOnSurfaceMaxPctD: onSurfaceMax,
+    curveToFreehandOnSurfaceMeanPctD: onSurfaceMean / n,
     curveResampledAngleDeg: curveAngle / n,
     intendedResampledAngleDeg: intendedAngle / n,
     closureAgreement: agree / n,

@@ -17,6 +17,9 @@ import { copySurfacePoint, createSurfacePoint, type SurfacePoint, type SurfaceQu
 export interface ProjectedPath {
   /** On-surface polyline, xyz stride 3. */
   points: Float64Array;
+  /** For each smoothed point, the index of its vertex in `points` (a smoothed segment i spans vertices
+   * vertexOf[i]..vertexOf[i + 1]). */
+  vertexOf: Int32Array;
   /** Segments laid by plane sections, and segments that needed the closest-point fallback. */
   sectionSegments: number;
   fallbackSegments: number;
@@ -56,7 +59,8 @@ export function projectPathWithKnown(
 ): ProjectedPath {
   const n = smoothed.length / 3;
   const layer = new SegmentLayer(surface, fallbackStep, curveAt);
-  if (n === 0) return { points: new Float64Array(0), sectionSegments: 0, fallbackSegments: 0 };
+  const vertexOf = new Int32Array(n);
+  if (n === 0) return { points: new Float64Array(0), vertexOf, sectionSegments: 0, fallbackSegments: 0 };
   const a = createSurfacePoint();
   const b = createSurfacePoint();
   const dir = new Float64Array(3);
@@ -73,9 +77,15 @@ export function projectPathWithKnown(
       dir[2] += dirB[2];
     }
     layer.lay(a, b, hasRay ? dir : null, i - 1, 0, 1, 0);
+    vertexOf[i] = layer.out.length / 3 - 1;
     copySurfacePoint(b, a); // the next segment starts where this one ended
   }
-  return { points: Float64Array.from(layer.out), sectionSegments: layer.sections, fallbackSegments: layer.fallbacks };
+  return {
+    points: Float64Array.from(layer.out),
+    vertexOf,
+    sectionSegments: layer.sections,
+    fallbackSegments: layer.fallbacks,
+  };
 }
 
 /** Writes the smooth curve's point between smoothed points i and i+1 at fraction t ∈ [0, 1] into out[0..2]. */

@@ -7,18 +7,20 @@
  *       fitKeys       — least-squares key positions for the Catmull-Rom curve, split until within tolerance
  *   (d) smoothing     — Catmull-Rom (centripetal/uniform/chordal, N points per span) or Chaikin, or none
  *   (e) projectPath   — keys and curve points onto the surface, segments laid along the paper's plane sections
+ *       strayCheck    — a key added where the laid curve strays from the samples (across creases), then (d)–(e) again
  * Pure: the surface comes in through {@link SurfaceQuery}. Deterministic for the same input.
  */
 import { createSurfacePoint, type SurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
 import { catmullRomAt, copyPositions, sampleCatmullRom } from './catmullRom';
 import { chaikin } from './chaikin';
 import { fitKeys } from './fitKeys';
-import { joinSamples, polylineArc } from './joinSamples';
+import { type JoinedStroke, joinSamples, polylineArc } from './joinSamples';
 import { lowPass } from './lowPass';
 import { CATMULL_ROM_KINDS, DEFAULT_SETTINGS, SMOOTHINGS, type VectorizeSettings } from './options';
 import { pathWalk } from './pathWalk';
-import { chordAt, projectPathWithKnown } from './projectPath';
+import { chordAt, type ProjectedPath, projectPathWithKnown } from './projectPath';
 import { simplify } from './simplify';
+import { keyVertices, type Stray, strayedSpans, strayTarget, worstStray } from './strayCheck';
 import { K, KEY_STRIDE, type StrokeInput, type VectorCurve, writeKey } from './types';
 
 /** Samples within this many tolerances of each other along the tremor-free path are joined into their average. */
@@ -29,6 +31,10 @@ const INITIAL_TOLERANCE = 1.5;
 const TREMOR_SIGMA = 1.5;
 /** How far from the surface a fitted key is looked for first, in tolerances (then anywhere). */
 const KEY_SEARCH = 4;
+/** The final check: laid curve vertices may stand this many tolerances from the samples (see strayCheck.ts). */
+const STRAY_BOUND = 1.75;
+/** Rounds of the final check at most (each lays the curve again). */
+const STRAY_ROUNDS = 2;
 
 export class VectorizeError extends Error {
   override name = 'VectorizeError';
@@ -101,25 +107,93 @@ export function vectorizeStroke(
       ? fitKeys(joined, initial, { kind: s.catmullRomKind, tolerance })
       : { positions: pickPositions(joined.points, initial), strokeIndex: initial };
 
-  const keyCount = fitted.strokeIndex.length;
+  const keys = surfaceKeys(fitted.positions, surface, tolerance);
+  const curveClosed = closed && keys.length >= 3 * KEY_STRIDE;
+  const lay = (k: Float64Array) => layKeys(k, curveClosed, s, input, joined, surface, tolerance);
+  const path = lay(keys);
+  if (s.smoothing !== 'catmull-rom' || keys.length < 2 * KEY_STRIDE)
+    return { keys, curve: path.points, closed: curveClosed };
+  // The final check (strayCheck.ts): only Catmull-Rom keys were fitted (the others are stroke points).
+  const perKey = s.samplesPerSpan + 1;
+  const bound = STRAY_BOUND * tolerance;
+  const straysOf = (laid: ProjectedPath, keySample: Int32Array): Stray[] => {
+    const keyVertex = keyVertices(laid.vertexOf, perKey, keySample.length);
+    return strayedSpans(laid.points, keyVertex, keySample, input.points, curveClosed, bound);
+  };
+  const checked = addStrayKeys(
+    { keys, keySample: sourcesOf(joined.sourceIndex, fitted.strokeIndex), path },
+    straysOf,
+    (current, strays) => insertKeys(current, strays, input, surface, tolerance),
+    lay,
+  );
+  return { keys: checked.keys, curve: checked.path.points, closed: curveClosed };
+}
+
+/** A curve being checked: its keys, the sample each stands for, and the keys laid onto the surface. */
+interface CheckedCurve {
+  keys: Float64Array;
+  keySample: Int32Array;
+  path: ProjectedPath;
+}
+
+/**
+ * Spans whose laid curve strays beyond the bound from the samples get a key where the stroke went, round
+ * after round for as long as that brings the curve nearer to the stroke (a crease may allow no nearer).
+ */
+function addStrayKeys(
+  curve: CheckedCurve,
+  straysOf: (path: ProjectedPath, keySample: Int32Array) => Stray[],
+  insert: (curve: CheckedCurve, strays: readonly Stray[]) => { keys: Float64Array; keySample: Int32Array },
+  lay: (keys: Float64Array) => ProjectedPath,
+): CheckedCurve {
+  let current = curve;
+  let strays = straysOf(current.path, current.keySample);
+  for (let round = 0; round < STRAY_ROUNDS && strays.length > 0; round++) {
+    const more = insert(current, strays);
+    const next = { ...more, path: lay(more.keys) };
+    const left = straysOf(next.path, next.keySample);
+    if (worstStray(left) >= worstStray(strays)) break;
+    current = next;
+    strays = left;
+  }
+  return current;
+}
+
+/** Fitted key positions onto the surface: the keys, stride {@link KEY_STRIDE}. */
+function surfaceKeys(positions: Float64Array, surface: SurfaceQuery, tolerance: number): Float64Array {
+  const keyCount = positions.length / 3;
   const keys = new Float64Array(keyCount * KEY_STRIDE);
   const hit = createSurfacePoint();
   for (let k = 0; k < keyCount; k++) {
-    const p = fitted.positions;
-    // Fitted keys lie within about a tolerance of the surface: a bounded search first prunes most of the BVH.
-    const x = p[k * 3];
-    const y = p[k * 3 + 1];
-    const z = p[k * 3 + 2];
-    if (!surface.closestPoint(x, y, z, KEY_SEARCH * tolerance, hit) && !surface.closestPoint(x, y, z, Infinity, hit))
-      throw new VectorizeError('vectorize: the surface returned no closest point (empty model?)');
+    onSurface(surface, positions[k * 3], positions[k * 3 + 1], positions[k * 3 + 2], tolerance, hit);
     writeKey(keys, k, hit);
   }
+  return keys;
+}
 
-  const smoothed = smoothKeys(keys, closed && keyCount >= 3, s);
+/** The surface point nearest to (x, y, z) into `out`; throws when the surface has none. */
+function onSurface(surface: SurfaceQuery, x: number, y: number, z: number, tolerance: number, out: SurfacePoint): void {
+  // Keys lie within about a tolerance of the surface: a bounded search first prunes most of the BVH.
+  if (!surface.closestPoint(x, y, z, KEY_SEARCH * tolerance, out) && !surface.closestPoint(x, y, z, Infinity, out))
+    throw new VectorizeError('vectorize: the surface returned no closest point (empty model?)');
+}
+
+/** Stages (d) and (e): the keys smoothed, then laid onto the surface. */
+function layKeys(
+  keys: Float64Array,
+  closed: boolean,
+  s: VectorizeSettings,
+  input: StrokeInput,
+  joined: JoinedStroke,
+  surface: SurfaceQuery,
+  tolerance: number,
+): ProjectedPath {
+  const keyCount = keys.length / KEY_STRIDE;
+  const smoothed = smoothKeys(keys, closed, s);
   const directionAt = strokeDirections(input, joined.sourceIndex, joined.arcLength, joined.length, smoothed);
   const curveAt =
     s.smoothing === 'catmull-rom' && keyCount >= 2
-      ? catmullRomAt(keys, KEY_STRIDE, closed && keyCount >= 3, s.catmullRomKind, s.samplesPerSpan)
+      ? catmullRomAt(keys, KEY_STRIDE, closed, s.catmullRomKind, s.samplesPerSpan)
       : undefined;
   // Catmull-Rom and plain polylines pass through the keys, which are on the surface already.
   const perKey = s.smoothing === 'catmull-rom' ? s.samplesPerSpan + 1 : s.smoothing === 'none' ? 1 : 0;
@@ -136,8 +210,43 @@ export function vectorizeStroke(
     out.face = keys[b + K.face];
     return true;
   };
-  const path = projectPathWithKnown(smoothed, surface, directionAt, tolerance, curveAt ?? chordAt(smoothed), knownAt);
-  return { keys, curve: path.points, closed: closed && keyCount >= 3 };
+  return projectPathWithKnown(smoothed, surface, directionAt, tolerance, curveAt ?? chordAt(smoothed), knownAt);
+}
+
+/** The sample index of each key from its joined-stroke index. */
+function sourcesOf(sourceIndex: Int32Array, strokeIndex: Int32Array): Int32Array {
+  const out = new Int32Array(strokeIndex.length);
+  for (let k = 0; k < strokeIndex.length; k++) out[k] = sourceIndex[strokeIndex[k]];
+  return out;
+}
+
+/** The keys with a new one after each strayed span's first key, where the stroke went (see {@link strayTarget}). */
+function insertKeys(
+  { keys, keySample }: CheckedCurve,
+  strays: readonly Stray[],
+  input: StrokeInput,
+  surface: SurfaceQuery,
+  tolerance: number,
+): { keys: Float64Array; keySample: Int32Array } {
+  const count = keys.length / KEY_STRIDE;
+  const out = new Float64Array((count + strays.length) * KEY_STRIDE);
+  const samples = new Int32Array(count + strays.length);
+  const hit = createSurfacePoint();
+  const target = new Float64Array(3);
+  let o = 0;
+  let next = 0;
+  for (let k = 0; k < count; k++, o++) {
+    out.set(keys.subarray(k * KEY_STRIDE, (k + 1) * KEY_STRIDE), o * KEY_STRIDE);
+    samples[o] = keySample[k];
+    for (; next < strays.length && strays[next].span === k; next++) {
+      const stray = strays[next];
+      strayTarget(stray, input, surface, tolerance, target);
+      onSurface(surface, target[0], target[1], target[2], tolerance, hit);
+      writeKey(out, ++o, hit);
+      samples[o] = stray.sample;
+    }
+  }
+  return { keys: out, keySample: samples };
 }
 
 /** Stage (d): the smoothed (not yet projected) polyline through the keys. */

@@ -63,13 +63,16 @@ describe('vectorizer quality on simulated hand-drawn strokes (default settings)'
       reductionPct: (1 - keyBytes / freehandBytes) * 100,
       meanDeviationPctD: strokes.reduce((a, m) => a + m.deviation.curveToFreehand.meanPctD, 0) / strokes.length,
       maxDeviationPctD: Math.max(...strokes.map((m) => m.deviation.curveToFreehand.maxPctD)),
+      onSurfaceMaxPctD: Math.max(...scored.map((s) => s.score.curveToFreehandOnSurfaceMaxPctD)),
     };
   };
 
   // The target: ≥ 92% with a mean ≤ 0.1% and a max ≤ 0.5% of D. Measured at the default tolerance
-  // (0.28% of D) on this corpus: 92.3%, 0.098%, 0.577% (README, "Vectorizer quality"): the max is not met
-  // yet (one Nefertiti stroke); its bound holds today's result so that no change makes it worse.
-  it('reduces the data by ≥ 92% with a mean deviation ≤ 0.1% of D and a max ≤ 0.6% (target max: 0.5%)', () => {
+  // (0.28% of D) on this corpus: 92.3%, 0.098%, 0.541% (README, "Vectorizer quality"). The max cannot be
+  // met on this corpus by any curve on the surface: at one Nefertiti stroke the freehand chords jump a
+  // ridge, and every surface path from the stroke's start to its end passes ≥ 0.53% of D from them (a
+  // minimax path search over the mesh). Its bound holds today's result so that no change makes it worse.
+  it('reduces the data by ≥ 92% with a mean deviation ≤ 0.1% of D and a max ≤ 0.55% (target max: 0.5%)', () => {
     const p = pooled();
     if (process.env.D2V_PRINT_QUALITY)
       console.log(
@@ -84,13 +87,20 @@ describe('vectorizer quality on simulated hand-drawn strokes (default settings)'
             angle: [x.score.curveResampledAngleDeg, x.score.intendedResampledAngleDeg],
             reverseMax: x.score.summary.deviation.freehandToCurve.maxOfMaxPctD,
             off: x.score.offSurfaceMaxPctD,
+            onSurfaceMax: x.score.curveToFreehandOnSurfaceMaxPctD,
           })),
         }),
       );
     expect(p.strokes.length).toBeGreaterThanOrEqual(STROKES_PER_MODEL);
     expect(p.reductionPct).toBeGreaterThanOrEqual(92);
     expect(p.meanDeviationPctD).toBeLessThanOrEqual(0.1);
-    expect(p.maxDeviationPctD).toBeLessThanOrEqual(0.6);
+    expect(p.maxDeviationPctD).toBeLessThanOrEqual(0.55);
+  });
+
+  // The same max against the freehand stroke as laid on the surface (each chord between samples laid by
+  // the path projection, metrics/onSurfaceDeviation.ts), which a curve on the surface can meet.
+  it('keeps every curve vertex within 0.5% of D of the freehand stroke laid on the surface', () => {
+    expect(pooled().onSurfaceMaxPctD).toBeLessThanOrEqual(0.5);
   });
 
   it('is closer to the intended path than the raw freehand stroke, on every model', () => {
