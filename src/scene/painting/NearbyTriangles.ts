@@ -1,17 +1,20 @@
 import type { BufferAttribute, InterleavedBufferAttribute } from 'three';
 import type { MeshBVH } from 'three-mesh-bvh';
-
-/** three-mesh-bvh's packed node layout (core/Constants.js, core/utils/nodeBufferUtils.js). */
-const UINT32_PER_NODE = 8;
-const LEAF_FLAG = 0xffff;
+import {
+  isLeaf,
+  leafCount,
+  leafOffset,
+  leftChild,
+  type PackedNodes,
+  packedNodesOf,
+  rightChild,
+} from '../surface/packedBvh';
 
 /** Triangles per UV-bounds group, about: the UV rectangle is kept per subtree of this size, not per vertex. */
 const GROUP_TRIANGLES = 64;
 
-interface PackedRoot {
-  f32: Float32Array;
-  u32: Uint32Array;
-  u16: Uint16Array;
+/** One root's node views (see packedBvh.ts for the layout), with its UV-bounds groups. */
+interface PackedRoot extends PackedNodes {
   /** Nodes (uint32 offsets, ascending) whose subtree UV bounds are kept, and the bounds (u0 v0 u1 v1 each). */
   groupNodes: Uint32Array;
   groupBounds: Float32Array;
@@ -73,17 +76,10 @@ export class NearbyTriangles {
     const plain =
       !(uv as InterleavedBufferAttribute).isInterleavedBufferAttribute && !uv.normalized && uv.itemSize === 2;
     this.uvArray = plain ? (uv.array as ArrayLike<number>) : null;
-    const roots = (bvh as unknown as { _roots: ArrayBuffer[] })._roots;
     const triangles = source.length / 3;
     this.groupDepth = Math.max(0, Math.round(Math.log2(triangles / GROUP_TRIANGLES)));
-    this.roots = roots.map((buffer) => {
-      const root = {
-        f32: new Float32Array(buffer),
-        u32: new Uint32Array(buffer),
-        u16: new Uint16Array(buffer),
-        groupNodes: new Uint32Array(0),
-        groupBounds: new Float32Array(0),
-      };
+    this.roots = packedNodesOf(bvh).map((nodes) => {
+      const root = { ...nodes, groupNodes: new Uint32Array(0), groupBounds: new Float32Array(0) };
       this.buildGroups(root);
       return root;
     });
@@ -128,7 +124,7 @@ export class NearbyTriangles {
     maxY: number,
     maxZ: number,
   ): void {
-    const { f32, u32, u16 } = root;
+    const f32 = root.f32;
     const groupDepth = this.groupDepth;
     let stack = this.stack;
     let depths = this.depths;
@@ -147,11 +143,10 @@ export class NearbyTriangles {
         f32[n32 + 5] < minZ
       )
         continue;
-      const n16 = 2 * n32;
-      const leaf = u16[n16 + 15] === LEAF_FLAG;
+      const leaf = isLeaf(root, n32);
       if (depth === groupDepth || (leaf && depth < groupDepth)) this.addGroupBounds(root, n32);
       if (leaf) {
-        this.addLeaf(u32[n32 + 6], u16[n16 + 14]);
+        this.addLeaf(leafOffset(root, n32), leafCount(root, n32));
         continue;
       }
       if (top + 2 > stack.length) {
@@ -162,11 +157,11 @@ export class NearbyTriangles {
         grownDepths.set(depths);
         this.depths = depths = grownDepths;
       }
-      // Right child (stored relative to the parent), then left: the left is visited first.
+      // Right child, then left: the left is visited first.
       depths[top] = depth + 1;
-      stack[top++] = n32 + u32[n32 + 6] * UINT32_PER_NODE;
+      stack[top++] = rightChild(root, n32);
       depths[top] = depth + 1;
-      stack[top++] = n32 + UINT32_PER_NODE;
+      stack[top++] = leftChild(n32);
     }
   }
 
@@ -194,24 +189,22 @@ export class NearbyTriangles {
    * order, and the UV bounds of each one's triangles (a subtree's triangles are one run).
    */
   private buildGroups(root: PackedRoot): void {
-    const { u32, u16 } = root;
-    const isLeaf = (n32: number) => u16[2 * n32 + 15] === LEAF_FLAG;
     const nodes: number[] = [];
     const bounds: number[] = [];
     const stack: number[] = [0, 0];
     while (stack.length > 0) {
       const depth = stack.pop()!;
       const n32 = stack.pop()!;
-      if (depth < this.groupDepth && !isLeaf(n32)) {
-        stack.push(n32 + u32[n32 + 6] * UINT32_PER_NODE, depth + 1, n32 + UINT32_PER_NODE, depth + 1);
+      if (depth < this.groupDepth && !isLeaf(root, n32)) {
+        stack.push(rightChild(root, n32), depth + 1, leftChild(n32), depth + 1);
         continue;
       }
       let first = n32;
-      while (!isLeaf(first)) first += UINT32_PER_NODE;
+      while (!isLeaf(root, first)) first = leftChild(first);
       let last = n32;
-      while (!isLeaf(last)) last += u32[last + 6] * UINT32_PER_NODE;
+      while (!isLeaf(root, last)) last = rightChild(root, last);
       nodes.push(n32);
-      this.uvBounds(u32[first + 6], u32[last + 6] + u16[2 * last + 14], bounds);
+      this.uvBounds(leafOffset(root, first), leafOffset(root, last) + leafCount(root, last), bounds);
     }
     root.groupNodes = Uint32Array.from(nodes);
     root.groupBounds = Float32Array.from(bounds);

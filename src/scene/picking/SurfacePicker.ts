@@ -1,5 +1,7 @@
-import { type Box3, DoubleSide, Matrix3, Matrix4, type Mesh, type Object3D, Ray, Vector2, Vector3 } from 'three';
+import { type Box3, Matrix3, Matrix4, type Mesh, type Object3D, type Ray, Vector2, Vector3 } from 'three';
 import type { MeshBVH } from 'three-mesh-bvh';
+import { type FaceReaders, faceReadersOf, normalizeInPlace, sampleFace } from '../surface/faceAttributes';
+import { BvhHit, PackedBvh, RayQuery } from '../surface/packedBvh';
 
 /** The first surface point along a ray. Vectors are owned by the hit and reused between picks. */
 export class SurfaceHit {
@@ -34,22 +36,26 @@ export class SurfaceHit {
 
 interface PickTarget {
   mesh: Mesh;
-  bvh: MeshBVH;
+  bvh: PackedBvh;
   localBox: Box3;
+  faces: FaceReaders;
   worldToLocal: Matrix4;
   localToModel: Matrix4;
   normalToWorld: Matrix3;
   normalToModel: Matrix3;
 }
 
-const _localRay = new Ray();
+const _query = new RayQuery(); // near 0, far ∞
+const _localRay = _query.ray;
 const _v = new Vector3();
+const _n = new Vector3();
+const _hit = new BvhHit();
 
 /**
- * First-hit surface picking over every mesh of a model with three-mesh-bvh. Back faces count,
- * because scans are open shells seen from both sides. Call {@link updateTransforms} after the
- * model moves; picking itself reuses its scratch objects (three-mesh-bvh still allocates one
- * small result per mesh that is hit).
+ * First-hit surface picking over every mesh of a model, on their three-mesh-bvh BVHs. Back faces
+ * count, because scans are open shells seen from both sides. Call {@link updateTransforms} after
+ * the model moves; picking itself allocates nothing ({@link PackedBvh}'s traversal, scratch
+ * objects reused, vertex data read from the typed arrays).
  */
 export class SurfacePicker {
   private readonly targets: PickTarget[];
@@ -64,8 +70,9 @@ export class SurfacePicker {
       if (!mesh.geometry.boundingBox) mesh.geometry.computeBoundingBox();
       return {
         mesh,
-        bvh,
+        bvh: new PackedBvh(bvh),
         localBox: mesh.geometry.boundingBox!.clone(),
+        faces: faceReadersOf(mesh.geometry),
         worldToLocal: new Matrix4(),
         localToModel: new Matrix4(),
         normalToWorld: new Matrix3(),
@@ -97,26 +104,26 @@ export class SurfacePicker {
       const t = this.targets[i];
       _localRay.copy(rayWorld).applyMatrix4(t.worldToLocal);
       if (!_localRay.intersectsBox(t.localBox)) continue;
-      const hit = t.bvh.raycastFirst(_localRay, DoubleSide, 0, Infinity);
-      if (!hit) continue;
-      _v.copy(hit.point).applyMatrix4(t.mesh.matrixWorld);
-      const distance = _v.distanceTo(rayWorld.origin);
+      if (!t.bvh.raycastFirst(_query, _hit)) continue;
+      _v.copy(_hit.point).applyMatrix4(t.mesh.matrixWorld);
+      const o = rayWorld.origin;
+      const distance = Math.sqrt((_v.x - o.x) ** 2 + (_v.y - o.y) ** 2 + (_v.z - o.z) ** 2);
       if (distance >= best) continue;
       best = distance;
       out.meshIndex = i;
-      out.faceIndex = hit.faceIndex ?? -1;
+      out.faceIndex = _hit.faceIndex;
       out.distance = distance;
       out.pointWorld.copy(_v);
-      out.pointModel.copy(hit.point).applyMatrix4(t.localToModel);
-      const faceNormal = hit.face!.normal;
-      out.normalWorld.copy(faceNormal).applyMatrix3(t.normalToWorld).normalize();
-      out.normalModel.copy(faceNormal).applyMatrix3(t.normalToModel).normalize();
+      out.pointModel.copy(_hit.point).applyMatrix4(t.localToModel);
+      out.hasUV = sampleFace(t.faces, _hit.faceIndex, _hit.point, _n, out.uv);
+      out.normalWorld.copy(_n).applyMatrix3(t.normalToWorld);
+      normalizeInPlace(out.normalWorld);
+      out.normalModel.copy(_n).applyMatrix3(t.normalToModel);
+      normalizeInPlace(out.normalModel);
       if (out.normalWorld.dot(rayWorld.direction) > 0) {
         out.normalWorld.negate();
         out.normalModel.negate();
       }
-      out.hasUV = Boolean(hit.uv);
-      if (hit.uv) out.uv.copy(hit.uv);
     }
     return best < Infinity;
   }

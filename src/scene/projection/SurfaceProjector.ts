@@ -1,17 +1,8 @@
-import {
-  type Box3,
-  type BufferAttribute,
-  type InterleavedBufferAttribute,
-  MathUtils,
-  Matrix3,
-  Matrix4,
-  type Mesh,
-  type Object3D,
-  type Ray,
-  Vector3,
-} from 'three';
-import type { HitPointInfo, MeshBVH } from 'three-mesh-bvh';
+import { type Box3, Matrix3, Matrix4, type Mesh, type Object3D, type Ray, Vector3 } from 'three';
+import type { MeshBVH } from 'three-mesh-bvh';
 import { type SurfaceHit, SurfacePicker } from '../picking/SurfacePicker';
+import { type FaceReaders, faceReadersOf, normalizeInPlace, sampleFace } from '../surface/faceAttributes';
+import { BvhHit, ClosestPointQuery, PackedBvh } from '../surface/packedBvh';
 
 /**
  * How a stroke follows the pointer:
@@ -32,62 +23,11 @@ export interface SurfaceProjectorOptions {
   maxJump?: number;
 }
 
-type Attribute = BufferAttribute | InterleavedBufferAttribute;
-
-/**
- * Direct reads of a vertex attribute (plain or interleaved, normalized or not). The hot path reads
- * the typed array itself: BufferAttribute.getX & co. are shared by every attribute type, so V8 does
- * not inline them there and boxes each number they return (an allocation per read).
- */
-interface AttributeReader {
-  /** The BufferAttribute or InterleavedBuffer whose `array` holds the data (read per call). */
-  source: { array: ArrayLike<number> };
-  stride: number;
-  offset: number;
-  /** Multiplier of normalized integer data (1 otherwise), and whether it is signed (clamped to −1). */
-  scale: number;
-  signed: boolean;
-}
-
-function attributeReader(attribute: Attribute | undefined): AttributeReader | null {
-  if (!attribute) return null;
-  const interleaved = (attribute as InterleavedBufferAttribute).isInterleavedBufferAttribute === true;
-  const source = interleaved ? (attribute as InterleavedBufferAttribute).data : (attribute as BufferAttribute);
-  const array = source.array as ArrayLike<number>;
-  const normalized = attribute.normalized && !(array instanceof Float32Array || array instanceof Float64Array);
-  return {
-    source: source as { array: ArrayLike<number> },
-    stride: interleaved ? (attribute as InterleavedBufferAttribute).data.stride : attribute.itemSize,
-    offset: interleaved ? (attribute as InterleavedBufferAttribute).offset : 0,
-    scale: normalized ? MathUtils.denormalize(1, array as Int16Array) : 1,
-    signed: normalized && (array instanceof Int8Array || array instanceof Int16Array || array instanceof Int32Array),
-  };
-}
-
-/** Reads `width` components of vertices i0, i1, i2 into `out` (vertex-major). */
-function gather(r: AttributeReader, i0: number, i1: number, i2: number, width: number, out: Float64Array): void {
-  const array = r.source.array;
-  for (let v = 0; v < 3; v++) {
-    const base = (v === 0 ? i0 : v === 1 ? i1 : i2) * r.stride + r.offset;
-    for (let c = 0; c < width; c++) {
-      let x = array[base + c];
-      if (r.scale !== 1) {
-        x *= r.scale;
-        if (r.signed && x < -1) x = -1;
-      }
-      out[v * width + c] = x;
-    }
-  }
-}
-
 interface ProjectTarget {
   mesh: Mesh;
-  bvh: MeshBVH;
+  bvh: PackedBvh;
   localBox: Box3;
-  position: AttributeReader;
-  uv: AttributeReader | null;
-  /** Vertex normals, only used as the fallback normal of a degenerate triangle. */
-  normal: AttributeReader | null;
+  faces: FaceReaders;
   localToWorld: Matrix4;
   worldToLocal: Matrix4;
   localToModel: Matrix4;
@@ -98,14 +38,13 @@ interface ProjectTarget {
 }
 
 // Scratch, shared by every projector (single-threaded; no method re-enters another).
-const _local = new Vector3();
+const _query = new ClosestPointQuery();
+const _local = _query.point;
 const _world = new Vector3();
 const _bestLocal = new Vector3();
 const _bestWorld = new Vector3();
 const _n = new Vector3();
-const _tri = new Float64Array(9);
-const _triUV = new Float64Array(6);
-const _info: HitPointInfo = { point: new Vector3(), distance: 0, faceIndex: 0 };
+const _closest = new BvhHit();
 
 /**
  * Per-frame projection of a pointer onto the model surface, for freehand drawing. Holds one
@@ -114,10 +53,9 @@ const _info: HitPointInfo = { point: new Vector3(), distance: 0, faceIndex: 0 };
  *
  * Nothing here allocates per call: all scratch objects are preallocated, the per-mesh matrices
  * are computed in the constructor and in {@link updateTransforms} (call it after the model moves),
- * and vertex data is read from the typed arrays directly. three-mesh-bvh 0.9 itself allocates per
- * query, short-lived garbage that grows with the nodes and triangles it visits (typed-array views
- * per traversal, closures per node, a boxed number per vertex coordinate read through
- * BufferAttribute.getX, and raycastFirst's result): about 1–3 KB per query on a scan.
+ * and vertex data is read from the typed arrays directly. The BVH queries are {@link PackedBvh}'s,
+ * which walk three-mesh-bvh's node buffers without allocating (three-mesh-bvh's own allocate
+ * 1–8 KB per query); a mesh with interleaved or normalized positions falls back to three-mesh-bvh.
  *
  * Closest-point queries run in each mesh's local frame and compare distances in world space; with
  * a non-uniform scale in a mesh's transform the local closest point is only an approximation of
@@ -163,11 +101,9 @@ export class SurfaceProjector {
       if (!geometry.boundingBox) geometry.computeBoundingBox();
       return {
         mesh,
-        bvh,
+        bvh: new PackedBvh(bvh),
         localBox: geometry.boundingBox!.clone(),
-        position: attributeReader(geometry.getAttribute('position') as Attribute)!,
-        uv: attributeReader(geometry.getAttribute('uv') as Attribute | undefined),
-        normal: attributeReader(geometry.getAttribute('normal') as Attribute | undefined),
+        faces: faceReadersOf(geometry),
         localToWorld: new Matrix4(),
         worldToLocal: new Matrix4(),
         localToModel: new Matrix4(),
@@ -261,9 +197,9 @@ export class SurfaceProjector {
       const by = Math.max(min.y - _local.y, 0, _local.y - max.y);
       const bz = Math.max(min.z - _local.z, 0, _local.z - max.z);
       if (bx * bx + by * by + bz * bz > localMax * localMax) continue;
-      const info = t.bvh.closestPointToPoint(_local, _info, 0, localMax);
-      if (!info) continue;
-      _world.copy(info.point).applyMatrix4(t.localToWorld);
+      _query.maxDistance = localMax;
+      if (!t.bvh.closestPoint(_query, _closest)) continue;
+      _world.copy(_closest.point).applyMatrix4(t.localToWorld);
       const dx = _world.x - pointWorld.x;
       const dy = _world.y - pointWorld.y;
       const dz = _world.z - pointWorld.z;
@@ -271,8 +207,8 @@ export class SurfaceProjector {
       if (bestMesh >= 0 ? distance >= best : distance > best) continue;
       best = distance;
       bestMesh = i;
-      bestFace = info.faceIndex;
-      _bestLocal.copy(info.point);
+      bestFace = _closest.faceIndex;
+      _bestLocal.copy(_closest.point);
       _bestWorld.copy(_world);
     }
     if (bestMesh < 0) return false;
@@ -404,81 +340,11 @@ export class SurfaceProjector {
 
   /** Normal (geometric, unit) and barycentric UV of face `face` at the local point `p`. */
   private fillFace(t: ProjectTarget, face: number, p: Vector3, out: SurfaceHit): void {
-    const index = t.mesh.geometry.index;
-    let ia = 3 * face;
-    let ib = ia + 1;
-    let ic = ia + 2;
-    if (index) {
-      const indices = index.array;
-      ia = indices[ia];
-      ib = indices[ib];
-      ic = indices[ic];
-    }
-    const v = _tri;
-    gather(t.position, ia, ib, ic, 3, v);
-    const e1x = v[3] - v[0];
-    const e1y = v[4] - v[1];
-    const e1z = v[5] - v[2];
-    const e2x = v[6] - v[0];
-    const e2y = v[7] - v[1];
-    const e2z = v[8] - v[2];
-    const epx = p.x - v[0];
-    const epy = p.y - v[1];
-    const epz = p.z - v[2];
-    const d00 = e1x * e1x + e1y * e1y + e1z * e1z;
-    const d01 = e1x * e2x + e1y * e2y + e1z * e2z;
-    const d11 = e2x * e2x + e2y * e2y + e2z * e2z;
-    const d20 = epx * e1x + epy * e1y + epz * e1z;
-    const d21 = epx * e2x + epy * e2y + epz * e2z;
-    const denom = d00 * d11 - d01 * d01;
-    // sin² of the triangle's angle at a below 1e-20: no usable plane, weights and normal from vertex a.
-    const degenerate = !(denom > 1e-20 * d00 * d11);
-    let wb = 0;
-    let wc = 0;
-    if (degenerate) {
-      _n.set(0, 0, 1);
-      if (t.normal) {
-        gather(t.normal, ia, ia, ia, 3, v);
-        if (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] > 0) {
-          _n.x = v[0];
-          _n.y = v[1];
-          _n.z = v[2];
-        }
-      }
-    } else {
-      wb = (d11 * d20 - d01 * d21) / denom;
-      wc = (d00 * d21 - d01 * d20) / denom;
-      _n.x = e1y * e2z - e1z * e2y;
-      _n.y = e1z * e2x - e1x * e2z;
-      _n.z = e1x * e2y - e1y * e2x;
-    }
-    const wa = 1 - wb - wc;
+    out.hasUV = sampleFace(t.faces, face, p, _n, out.uv);
     out.normalWorld.copy(_n).applyMatrix3(t.normalToWorld);
     normalizeInPlace(out.normalWorld);
     out.normalModel.copy(_n).applyMatrix3(t.normalToModel);
     normalizeInPlace(out.normalModel);
-    if (t.uv) {
-      const w = _triUV;
-      gather(t.uv, ia, ib, ic, 2, w);
-      out.uv.x = wa * w[0] + wb * w[2] + wc * w[4];
-      out.uv.y = wa * w[1] + wb * w[3] + wc * w[5];
-      out.hasUV = true;
-    } else {
-      out.uv.set(0, 0);
-      out.hasUV = false;
-    }
-  }
-}
-
-/** Scales v to unit length; a zero or non-finite vector becomes (0, 0, 1). */
-function normalizeInPlace(v: Vector3): void {
-  const length = Math.sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
-  if (length > 0 && length < Infinity) {
-    v.x /= length;
-    v.y /= length;
-    v.z /= length;
-  } else {
-    v.set(0, 0, 1);
   }
 }
 

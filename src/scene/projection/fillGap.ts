@@ -56,12 +56,12 @@ export function fillGap(
   _n0.copy(from.normalWorld);
   _n1.copy(to.normalWorld);
   _prevNormal.copy(_n0);
-  const total = _q.distanceTo(_e);
+  const total = distanceBetween(_q, _e);
   if (!Number.isFinite(total)) return false;
   const tolerance = step * 1e-9;
   let emitted = 0;
   for (;;) {
-    const dist = _q.distanceTo(_e);
+    const dist = distanceBetween(_q, _e);
     if (dist <= step) return true;
     if (emitted >= maxPoints) return false;
     let stride = dist / Math.ceil(dist / step - 1e-9);
@@ -71,12 +71,12 @@ export function fillGap(
         .multiplyScalar(stride / dist)
         .add(_q);
       if (!projector.closestPoint(_r, _hit, 2 * stride)) continue;
-      if (_hit.pointWorld.distanceTo(_q) > step + tolerance) continue;
-      accepted = _hit.pointWorld.distanceTo(_e) < dist - tolerance;
+      if (distanceBetween(_hit.pointWorld, _q) > step + tolerance) continue;
+      accepted = distanceBetween(_hit.pointWorld, _e) < dist - tolerance;
     }
     if (!accepted) return false;
     // Orientation: the endpoint normals blended by progress; the previous normal if they cancel.
-    const s = total > 0 ? Math.min(1, Math.max(0, 1 - _hit.pointWorld.distanceTo(_e) / total)) : 0;
+    const s = total > 0 ? Math.min(1, Math.max(0, 1 - distanceBetween(_hit.pointWorld, _e) / total)) : 0;
     _facing
       .copy(_n0)
       .multiplyScalar(1 - s)
@@ -88,4 +88,16 @@ export function fillGap(
     emitted++;
     emit(_hit);
   }
+}
+
+/**
+ * |a − b|, one flat function: three's Vector3.distanceTo calls distanceToSquared, two levels V8 did not
+ * inline here, and a fractional number returned from a call that is not inlined is boxed (16 bytes per
+ * filled point).
+ */
+function distanceBetween(a: Vector3, b: Vector3): number {
+  const dx = a.x - b.x;
+  const dy = a.y - b.y;
+  const dz = a.z - b.z;
+  return Math.sqrt(dx * dx + dy * dy + dz * dz);
 }

@@ -2,16 +2,15 @@ import {
   Box3,
   BufferAttribute,
   BufferGeometry,
-  DoubleSide,
   type InterleavedBufferAttribute,
   MathUtils,
   Matrix4,
   type Object3D,
-  Ray,
 } from 'three';
 import { MeshBVH, type SerializedBVH, type ShapecastCallbacks } from 'three-mesh-bvh';
 import type { SurfacePoint, SurfaceQuery } from '../../core/surface/SurfaceQuery';
 import type { LoadedModel } from '../loading/loadModel';
+import { BvhHit, ClosestPointQuery, PackedBvh, RayQuery } from './packedBvh';
 
 /**
  * {@link SurfaceQuery} over three-mesh-bvh BVHs: the adapter the app (main thread), the surface worker and
@@ -30,8 +29,9 @@ import type { LoadedModel } from '../loading/loadModel';
  *
  * Allocation: our own code creates no arrays or objects per query once its scratch arrays have grown to
  * the largest section seen (sectionPath takes one typed-array view when it matches crossings by position).
- * three-mesh-bvh 0.9 itself allocates small short-lived garbage per query (callback objects, typed-array
- * views per traversal, raycastFirst's result). Not re-entrant: queries share per-instance scratch state.
+ * closestPoint and raycast traverse the BVHs with {@link PackedBvh}, which allocates nothing; sectionPath
+ * still uses three-mesh-bvh's shapecast, which allocates small short-lived garbage per query (callback
+ * objects, typed-array views per traversal). Not re-entrant: queries share per-instance scratch state.
  *
  * sectionPath walks from a's triangle to b's across shared edges (a per-mesh triangle adjacency, built on
  * the first section: ≈ 0.2–0.3 s and 12 bytes per triangle at 1M triangles), so its cost follows the
@@ -192,8 +192,9 @@ interface Surface {
   localPerModel: number;
   /** About one float32 rounding of the stored coordinates, in model units: the mesh's position noise. */
   noise: number;
+  /** closestPoint's and raycast's allocation-free traversals of `bvh`. */
+  packed: PackedBvh;
   sectionCallbacks: ShapecastCallbacks;
-  closestCallbacks: ShapecastCallbacks;
   /**
    * Per triangle edge (3t + e, edge e from corner e to corner e + 1): the edge across it as 3t′ + e′, or
    * {@link NO_NEIGHBOUR} / {@link MANY_NEIGHBOURS}. Built on the first walked section; null when the mesh
@@ -219,17 +220,10 @@ export class BvhSurfaceQuery implements SurfaceQuery {
   readonly sectionCounts = { walked: 0, cut: 0 };
 
   // Query scratch.
-  private readonly ray = new Ray();
-  // closestPoint: the current mesh's query point (local frame) and the nearest triangle point so far.
-  private nearX = 0;
-  private nearY = 0;
-  private nearZ = 0;
-  private nearMax2 = Infinity;
-  private nearBest2 = Infinity;
-  private nearFace = -1;
-  private nearPX = 0;
-  private nearPY = 0;
-  private nearPZ = 0;
+  private readonly rayQuery = new RayQuery();
+  private readonly closestQuery = new ClosestPointQuery();
+  /** closestPoint's and raycast's result in the current mesh (local frame). */
+  private readonly localHit = new BvhHit();
   private readonly tri = new Float64Array(9);
   private readonly triIds = new Int32Array(3);
   private readonly normal = new Float64Array(3);
@@ -375,15 +369,7 @@ export class BvhSurfaceQuery implements SurfaceQuery {
       localPerModel,
       noise,
       adjacency: undefined,
-      closestCallbacks: {
-        boundsTraverseOrder: (b: Box3) => this.boxDistance2(b),
-        intersectsBounds: (_b: Box3, _leaf: boolean, score: number | undefined) =>
-          (score as number) < this.nearBest2 && (score as number) < this.nearMax2,
-        intersectsRange: (offset: number, count: number) => {
-          this.closestInRange(surface, offset, count);
-          return false;
-        },
-      },
+      packed: new PackedBvh(bvh),
       sectionCallbacks: {
         intersectsBounds: (b: Box3) => this.sectionBoundsTest(b),
         intersectsRange: (offset: number, count: number) => {
@@ -411,20 +397,19 @@ export class BvhSurfaceQuery implements SurfaceQuery {
     for (let i = 0; i < this.surfaces.length; i++) {
       const s = this.surfaces[i];
       const f = s.toLocal;
-      // three-mesh-bvh's closestPointToPoint, with the triangles read straight from the arrays.
-      this.nearX = f[0] * x + f[4] * y + f[8] * z + f[12];
-      this.nearY = f[1] * x + f[5] * y + f[9] * z + f[13];
-      this.nearZ = f[2] * x + f[6] * y + f[10] * z + f[14];
-      const max = best * s.localPerModel;
-      this.nearMax2 = max * max;
-      this.nearBest2 = Infinity;
-      this.nearFace = -1;
-      s.bvh.shapecast(s.closestCallbacks);
-      if (this.nearFace < 0) continue;
+      const query = this.closestQuery;
+      query.point.set(
+        f[0] * x + f[4] * y + f[8] * z + f[12],
+        f[1] * x + f[5] * y + f[9] * z + f[13],
+        f[2] * x + f[6] * y + f[10] * z + f[14],
+      );
+      query.maxDistance = best * s.localPerModel;
+      const hit = this.localHit;
+      if (!s.packed.closestPoint(query, hit)) continue;
       const e = s.toModel;
-      const lx = this.nearPX;
-      const ly = this.nearPY;
-      const lz = this.nearPZ;
+      const lx = hit.point.x;
+      const ly = hit.point.y;
+      const lz = hit.point.z;
       const px = e[0] * lx + e[4] * ly + e[8] * lz + e[12];
       const py = e[1] * lx + e[5] * ly + e[9] * lz + e[13];
       const pz = e[2] * lx + e[6] * ly + e[10] * lz + e[14];
@@ -433,7 +418,7 @@ export class BvhSurfaceQuery implements SurfaceQuery {
       found = true;
       best = d;
       bestMesh = i;
-      bestFace = this.nearFace;
+      bestFace = hit.faceIndex;
       bx = px;
       by = py;
       bz = pz;
@@ -449,110 +434,6 @@ export class BvhSurfaceQuery implements SurfaceQuery {
     out.mesh = bestMesh;
     out.face = bestFace;
     return true;
-  }
-
-  /** Squared distance from the closest-point query to a BVH node's box (its traversal order). */
-  private boxDistance2(box: Box3): number {
-    const cx = Math.max(box.min.x, Math.min(box.max.x, this.nearX));
-    const cy = Math.max(box.min.y, Math.min(box.max.y, this.nearY));
-    const cz = Math.max(box.min.z, Math.min(box.max.z, this.nearZ));
-    const dx = cx - this.nearX;
-    const dy = cy - this.nearY;
-    const dz = cz - this.nearZ;
-    return dx * dx + dy * dy + dz * dz;
-  }
-
-  /**
-   * The closest point of each triangle of a BVH leaf range to the query, keeping the nearest (three's
-   * Triangle.closestPointToPoint, Ericson's Voronoi-region method, computed in the same order).
-   */
-  private closestInRange(s: Surface, offset: number, count: number): void {
-    const bvh = s.bvh;
-    const indirect = bvh.indirect;
-    const v = this.tri;
-    const px = this.nearX;
-    const py = this.nearY;
-    const pz = this.nearZ;
-    for (let i = offset, end = offset + count; i < end; i++) {
-      const face = indirect ? bvh.resolveTriangleIndex(i) : i;
-      this.loadTriangle(s, face);
-      const ax = v[0];
-      const ay = v[1];
-      const az = v[2];
-      const abx = v[3] - ax;
-      const aby = v[4] - ay;
-      const abz = v[5] - az;
-      const acx = v[6] - ax;
-      const acy = v[7] - ay;
-      const acz = v[8] - az;
-      const apx = px - ax;
-      const apy = py - ay;
-      const apz = pz - az;
-      const d1 = abx * apx + aby * apy + abz * apz;
-      const d2 = acx * apx + acy * apy + acz * apz;
-      let qx: number;
-      let qy: number;
-      let qz: number;
-      const bpx = px - v[3];
-      const bpy = py - v[4];
-      const bpz = pz - v[5];
-      const d3 = abx * bpx + aby * bpy + abz * bpz;
-      const d4 = acx * bpx + acy * bpy + acz * bpz;
-      const vc = d1 * d4 - d3 * d2;
-      const cpx = px - v[6];
-      const cpy = py - v[7];
-      const cpz = pz - v[8];
-      const d5 = abx * cpx + aby * cpy + abz * cpz;
-      const d6 = acx * cpx + acy * cpy + acz * cpz;
-      const vb = d5 * d2 - d1 * d6;
-      const va = d3 * d6 - d5 * d4;
-      if (d1 <= 0 && d2 <= 0) {
-        qx = ax; // vertex a
-        qy = ay;
-        qz = az;
-      } else if (d3 >= 0 && d4 <= d3) {
-        qx = v[3]; // vertex b
-        qy = v[4];
-        qz = v[5];
-      } else if (vc <= 0 && d1 >= 0 && d3 <= 0 && d1 - d3 > 0) {
-        const t = d1 / (d1 - d3); // edge ab
-        qx = ax + abx * t;
-        qy = ay + aby * t;
-        qz = az + abz * t;
-      } else if (d6 >= 0 && d5 <= d6) {
-        qx = v[6]; // vertex c
-        qy = v[7];
-        qz = v[8];
-      } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-        const t = d2 / (d2 - d6); // edge ac
-        qx = ax + acx * t;
-        qy = ay + acy * t;
-        qz = az + acz * t;
-      } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
-        const t = (d4 - d3) / (d4 - d3 + (d5 - d6)); // edge bc
-        qx = v[3] + (v[6] - v[3]) * t;
-        qy = v[4] + (v[7] - v[4]) * t;
-        qz = v[5] + (v[8] - v[5]) * t;
-      } else {
-        const denom = 1 / (va + vb + vc); // inside
-        const tb = vb * denom;
-        const tc = vc * denom;
-        qx = ax + abx * tb + acx * tc;
-        qy = ay + aby * tb + acy * tc;
-        qz = az + abz * tb + acz * tc;
-      }
-      const dx = px - qx;
-      const dy = py - qy;
-      const dz = pz - qz;
-      const d = dx * dx + dy * dy + dz * dz;
-      if (d < this.nearBest2) {
-        this.nearBest2 = d;
-        this.nearFace = face;
-        this.nearPX = qx;
-        this.nearPY = qy;
-        this.nearPZ = qz;
-      }
-    }
   }
 
   /**
@@ -580,7 +461,8 @@ export class BvhSurfaceQuery implements SurfaceQuery {
     let bestMesh = -1;
     let bestFace = -1;
     let bestT = 0;
-    const ray = this.ray;
+    const query = this.rayQuery;
+    const ray = query.ray;
     for (let i = 0; i < this.surfaces.length; i++) {
       const s = this.surfaces[i];
       const f = s.toLocal;
@@ -595,8 +477,9 @@ export class BvhSurfaceQuery implements SurfaceQuery {
       // An affine map scales distances along one line uniformly: local t = model t · stretch, exactly.
       const stretch = Math.sqrt(lx * lx + ly * ly + lz * lz);
       ray.direction.set(lx / stretch, ly / stretch, lz / stretch);
-      const hit = s.bvh.raycastFirst(ray, DoubleSide, 0, best * stretch);
-      if (!hit || hit.faceIndex == null) continue;
+      query.far = best * stretch;
+      const hit = this.localHit;
+      if (!s.packed.raycastFirst(query, hit)) continue;
       const t = hit.distance / stretch;
       if (t > best || (found && t === best)) continue;
       found = true;
