@@ -2,6 +2,8 @@
  * Every bench module, in the order they run. A module exports `entries(options): BenchEntry[]`
  * (see bench.ts); add new ones here.
  */
+
+import * as baselines from './baselines.bench';
 import type { BenchEntry, BenchOptions } from './bench';
 import * as browserLoad from './browserLoad.bench';
 import * as curves from './curves.bench';
@@ -14,6 +16,7 @@ const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [
   surface,
   projection,
   vectorize,
+  baselines,
   curves,
   browserLoad,
   paintFrame,

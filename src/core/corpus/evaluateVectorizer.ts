@@ -10,7 +10,7 @@ import { curveToFreehandOnSurface } from '../metrics/onSurfaceDeviation';
 import { angleStats, DEFAULT_RESAMPLE_STEP_FRACTION, resamplePolyline } from '../metrics/smoothness';
 import { createSurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
 import type { VectorizeSettings } from '../vectorize/options';
-import type { VectorCurve } from '../vectorize/types';
+import type { StrokeInput, VectorCurve } from '../vectorize/types';
 import { vectorizeStroke } from '../vectorize/vectorizeStroke';
 import type { SimulatedStroke } from './generateCorpus';
 
@@ -39,11 +39,24 @@ export interface VectorizerScore {
   perStroke: StrokeMetrics[];
 }
 
+/** Scores our vectorizer with `settings` on the corpus; see {@link evaluateCurves}. */
 export function evaluateVectorizer(
   corpus: readonly SimulatedStroke[],
   surface: SurfaceQuery,
   modelDiagonal: number,
   settings: Partial<VectorizeSettings> = {},
+): VectorizerScore {
+  return evaluateCurves(corpus, surface, modelDiagonal, (input) =>
+    vectorizeStroke(input, surface, settings, modelDiagonal),
+  );
+}
+
+/** Scores any vectorizer (ours, a baseline) on the corpus, with the same metrics. */
+export function evaluateCurves(
+  corpus: readonly SimulatedStroke[],
+  surface: SurfaceQuery,
+  modelDiagonal: number,
+  vectorize: (input: StrokeInput) => VectorCurve,
 ): VectorizerScore {
   const perStroke: StrokeMetrics[] = [];
   let curveToIntended = 0;
@@ -60,7 +73,7 @@ export function evaluateVectorizer(
   const step = DEFAULT_RESAMPLE_STEP_FRACTION * modelDiagonal;
   for (const stroke of corpus) {
     const started = performance.now();
-    const curve: VectorCurve = vectorizeStroke(stroke.freehand, surface, settings, modelDiagonal);
+    const curve = vectorize(stroke.freehand);
     milliseconds += performance.now() - started;
     freehandPointCount += stroke.freehand.points.length / 3;
     perStroke.push(

@@ -5,21 +5,19 @@
  * On Nefertiti stroke sim-0010 the closest-point projection of the trembling hand makes a sample jump back
  * along the stroke, and the freehand chords around it cross a ridge. A bottleneck path search over the
  * surface (tests/helpers/deviationFloor.ts) finds the least possible "largest distance to the freehand
- * polyline" of any surface path from the stroke's first point to its last. The corpus and seed are the
- * quality test's (quality.test.ts).
+ * polyline" of any surface path from the stroke's first point to its last. The corpus is the quality test's
+ * (tests/helpers/qualityCorpus.ts).
  */
 
 import { Vector3 } from 'three';
 import { describe, expect, it } from 'vitest';
 import { loadModelFile } from '../../../src/cli/loadModelFile';
-import { generateCorpus } from '../../../src/core/corpus';
 import { evaluateVectorizer } from '../../../src/core/corpus/evaluateVectorizer';
 import { BvhSurfaceQuery, surfaceEntriesOf } from '../../../src/scene/surface/BvhSurfaceQuery';
 import { deviationFloor } from '../../helpers/deviationFloor';
+import { qualityCorpusOf } from '../../helpers/qualityCorpus';
 import { sharedModelPath, sharedModels } from '../../helpers/sharedModels';
 
-const SEED = 20_261_213;
-const STROKES = 24;
 const FILE = 'nefertiti-lowres/nefertiti-lowres.obj';
 const STROKE = 'sim-0010';
 /** Sampling step and reach of the search, fractions of D. */
@@ -32,7 +30,7 @@ describe.skipIf(!available && !process.env.CI)('the max-deviation floor of the q
   it(`no surface path between the ends of Nefertiti ${STROKE} stays within 0.5% of D of its freehand polyline`, async () => {
     const { model, diagonal: D } = await loadModelFile(sharedModelPath(FILE));
     const surface = BvhSurfaceQuery.fromModel(model);
-    const corpus = generateCorpus({ seed: SEED, surface, bounds: model.bounds, modelDiagonal: D, count: STROKES });
+    const corpus = qualityCorpusOf({ name: FILE, surface, bounds: model.bounds, diagonal: D, triangleCount: 0 });
     const stroke = corpus.find((s) => s.id === STROKE);
     expect(stroke?.closed).toBe(false);
     const polyline = stroke!.freehand.points;

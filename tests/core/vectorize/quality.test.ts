@@ -8,50 +8,20 @@
  * that stays on the surface is that far from the chords somewhere (see README, "Vectorizer quality").
  */
 import { beforeAll, describe, expect, it } from 'vitest';
-import { generateCorpus } from '../../../src/core/corpus';
 import { evaluateVectorizer, type VectorizerScore } from '../../../src/core/corpus/evaluateVectorizer';
-import { sharedModelPath, sharedModels } from '../../helpers/sharedModels';
-import { loadTestSurface, rockSlabSurface, type TestSurface } from '../../helpers/surfaces';
-
-const SEED = 20_261_213;
-const STROKES_PER_MODEL = 24;
-/** Scans held to the targets, by file (those with textures are loaded without them). */
-const TARGET_SCANS = [
-  'stanford-bunny/stanford-bunny.obj',
-  'nefertiti-lowres/nefertiti-lowres.obj',
-  'lee-perry-smith-head/LeePerrySmith.glb',
-  'demosthenes-photoscan/demosthenes-low-res.obj',
-  'mars-landform-terrain/mars_terrain_lod3_merged.glb',
-];
+import { loadQualityCorpus, STROKES_PER_MODEL } from '../../helpers/qualityCorpus';
+import type { TestSurface } from '../../helpers/surfaces';
 
 interface Scored {
   surface: TestSurface;
   score: VectorizerScore;
 }
 
-async function score(surface: TestSurface): Promise<Scored> {
-  const corpus = generateCorpus({
-    seed: SEED,
-    surface: surface.surface,
-    bounds: surface.bounds,
-    modelDiagonal: surface.diagonal,
-    count: STROKES_PER_MODEL,
-  });
-  return { surface, score: evaluateVectorizer(corpus, surface.surface, surface.diagonal) };
-}
-
 describe('vectorizer quality on simulated hand-drawn strokes (default settings)', () => {
   const scored: Scored[] = [];
   beforeAll(async () => {
-    scored.push(await score(await rockSlabSurface()));
-    const available = new Set(sharedModels().map((m) => m.file));
-    for (const file of TARGET_SCANS) {
-      if (!available.has(file)) {
-        if (process.env.CI) throw new Error(`shared scan ${file} is missing`);
-        continue;
-      }
-      scored.push(await score(await loadTestSurface(sharedModelPath(file))));
-    }
+    for (const { surface, corpus } of await loadQualityCorpus())
+      scored.push({ surface, score: evaluateVectorizer(corpus, surface.surface, surface.diagonal) });
   }, 600_000);
 
   const pooled = () => {
