@@ -1,15 +1,8 @@
-import {
-  Box3,
-  BufferAttribute,
-  BufferGeometry,
-  type InterleavedBufferAttribute,
-  MathUtils,
-  Matrix4,
-  type Object3D,
-} from 'three';
+import { Box3, BufferAttribute, BufferGeometry, Matrix4, type Object3D } from 'three';
 import { MeshBVH, type SerializedBVH, type ShapecastCallbacks } from 'three-mesh-bvh';
 import type { SurfacePoint, SurfaceQuery } from '../../core/surface/SurfaceQuery';
 import type { LoadedModel } from '../loading/loadModel';
+import { type AttributeReader, attributeReader } from './faceAttributes';
 import { BvhHit, ClosestPointQuery, PackedBvh, RayQuery } from './packedBvh';
 
 /**
@@ -148,37 +141,17 @@ function plainPositions(geometry: BufferGeometry): Float32Array {
   return out;
 }
 
-/** Direct reads of the position attribute (plain or interleaved, normalized or not), no boxing accessors. */
-interface PositionView {
-  /** The BufferAttribute or InterleavedBuffer whose `array` holds the data (read per call). */
-  source: { array: ArrayLike<number> };
-  stride: number;
-  offset: number;
-  /** Multiplier of normalized integer data (1 otherwise), and whether it is signed (clamped to −1). */
-  scale: number;
-  signed: boolean;
-}
-
-function positionView(geometry: BufferGeometry, i: number): PositionView {
-  const attribute = geometry.getAttribute('position') as BufferAttribute | InterleavedBufferAttribute | undefined;
-  if (!attribute) throw new Error(`BvhSurfaceQuery: mesh ${i} has no position attribute.`);
-  const interleaved = (attribute as InterleavedBufferAttribute).isInterleavedBufferAttribute === true;
-  const source = interleaved ? (attribute as InterleavedBufferAttribute).data : (attribute as BufferAttribute);
-  const array = source.array as ArrayLike<number>;
-  const normalized = attribute.normalized && !(array instanceof Float32Array || array instanceof Float64Array);
-  return {
-    source: source as { array: ArrayLike<number> },
-    stride: interleaved ? (attribute as InterleavedBufferAttribute).data.stride : attribute.itemSize,
-    offset: interleaved ? (attribute as InterleavedBufferAttribute).offset : 0,
-    scale: normalized ? MathUtils.denormalize(1, array as Int16Array) : 1,
-    signed: normalized && (array instanceof Int8Array || array instanceof Int16Array || array instanceof Int32Array),
-  };
+/** Direct reads of the position attribute (faceAttributes.ts: plain or interleaved, normalized or not). */
+function positionView(geometry: BufferGeometry, i: number): AttributeReader {
+  const reader = attributeReader(geometry.getAttribute('position'));
+  if (!reader) throw new Error(`BvhSurfaceQuery: mesh ${i} has no position attribute.`);
+  return reader;
 }
 
 interface Surface {
   geometry: BufferGeometry;
   bvh: MeshBVH;
-  positions: PositionView;
+  positions: AttributeReader;
   triangleCount: number;
   /** Added to vertex indices to make them unique across meshes (edge keys). */
   vertexOffset: number;
