@@ -111,19 +111,22 @@ export class FreehandTool {
     const paint = this.paint;
     if (!paint) return;
     const s = this.samples;
-    // One batch: three's GL state is given back once, after the stamps and the composite.
+    // One batch: three's GL state is given back once, after the stamps and the composite (also on a throw).
     paint.beginBatch();
-    if (s && s.length > this.stampedUpTo) {
-      const layer = this.doc.activeLayerId;
-      while (this.stampedUpTo < s.length) {
-        const to = Math.min(s.length, this.stampedUpTo + FRAME_STAMPS);
-        const n = writeStrokeStamps(s.raw, this.stampedUpTo, to, this.style, this.stamps, 0);
-        paint.stamp(layer, this.stamps, n);
-        this.stampedUpTo = to;
+    try {
+      if (s && s.length > this.stampedUpTo) {
+        const layer = this.doc.activeLayerId;
+        while (this.stampedUpTo < s.length) {
+          const to = Math.min(s.length, this.stampedUpTo + FRAME_STAMPS);
+          const n = writeStrokeStamps(s.raw, this.stampedUpTo, to, this.style, this.stamps, 0);
+          paint.stamp(layer, this.stamps, n);
+          this.stampedUpTo = to;
+        }
       }
+      paint.flush();
+    } finally {
+      paint.endBatch();
     }
-    paint.flush();
-    paint.endBatch();
   }
 
   private startStroke(sample: PointerSample): void {
