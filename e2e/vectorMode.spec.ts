@@ -245,4 +245,41 @@ test.describe('vector mode: vectorize, edit, erase, Tapline', () => {
     expect((await qaState(page)).curves.map((c) => c.id)).toEqual([again.id]);
     expect(errors).toEqual([]);
   });
+
+  test('Tapline lines join exactly at a key point (snapping); S turns snapping off', async ({ page }) => {
+    const errors = collectErrors(page);
+    await openApp(page);
+    await page.getByTestId('tool-vector').click();
+    await expect(page.getByTestId('snap-keys')).toBeChecked();
+    const tap = async (p: Vec3) => {
+      const at = await screenOf(page, p);
+      await page.mouse.click(at.x, at.y);
+    };
+    /** A two-point Tapline, finished with Enter and deselected with Escape; returns its id. */
+    const line = async (from: Vec3, to: Vec3): Promise<string> => {
+      const before = (await qaState(page)).curves.map((c) => c.id);
+      await tap(from);
+      await tap(to);
+      await page.keyboard.press('Enter');
+      await page.keyboard.press('Escape');
+      const state = await qaState(page);
+      expect(state.selection).toBeNull();
+      return state.curves.find((c) => !before.includes(c.id))!.id;
+    };
+    const a = await line([-0.6, 0.2, 0.24], [-0.3, 0.3, 0.24]);
+    const aEnd = keyAt(await curveOf(page, a), 1);
+    // Ending 5 mm beside A's end (within the pick tolerance of ~9 px): the key is A's, exactly.
+    const b = await line([0.2, 0.5, 0.24], [aEnd[0] + 0.005, aEnd[1], 0.24]);
+    expect(keyAt(await curveOf(page, b), 1)).toEqual(aEnd);
+
+    await page.keyboard.press('s');
+    await expect(page.getByTestId('snap-keys')).not.toBeChecked();
+    expect((await qaState(page)).snapToKeys).toBe(false);
+    const c = await line([0.2, 0.1, 0.24], [aEnd[0] + 0.005, aEnd[1], 0.24]);
+    const cEnd = keyAt(await curveOf(page, c), 1);
+    expect(Math.hypot(cEnd[0] - aEnd[0], cEnd[1] - aEnd[1], cEnd[2] - aEnd[2])).toBeGreaterThan(0.003);
+    await page.getByTestId('snap-keys').check();
+    expect((await qaState(page)).snapToKeys).toBe(true);
+    expect(errors).toEqual([]);
+  });
 });

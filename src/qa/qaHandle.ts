@@ -127,6 +127,8 @@ export interface QAState {
   selection: { curveId: string; key: number | null } | null;
   /** Points of the Tapline being drawn (0: none). */
   draftKeys: number;
+  /** Whether vector-mode taps and dragged keys snap to other curves' key points. */
+  snapToKeys: boolean;
   modelScale: number;
   /** Undo and redo steps of the current model's document. */
   history: { undo: number; redo: number };
@@ -325,6 +327,7 @@ export function installQAHandle(deps: {
           ? { curveId: drawing.vectorTool.selection.curveId, key: drawing.vectorTool.selection.key }
           : null,
         draftKeys: drawing.vectorTool?.draftKeyCount ?? 0,
+        snapToKeys: drawing.snapsToKeys,
         modelScale: viewer.modelScale,
         history: { undo: drawing.session?.history.undoCount ?? 0, redo: drawing.session?.history.redoCount ?? 0 },
         messages: shell.log.slice(-20),

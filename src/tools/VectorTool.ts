@@ -6,7 +6,7 @@ import type { CurveRecord, Rgb } from '../core/document/records';
 import type { Gesture, History } from '../core/history/History';
 import { createSurfacePoint, type SurfacePoint, type SurfaceQuery } from '../core/surface/SurfaceQuery';
 import type { Smoothing } from '../core/vectorize/options';
-import { KEY_STRIDE, writeKey } from '../core/vectorize/types';
+import { K, KEY_STRIDE, writeKey } from '../core/vectorize/types';
 import type { PointerSample } from '../input/pointer';
 import { SurfaceHit } from '../scene/picking/SurfacePicker';
 import type { SurfaceProjector } from '../scene/projection/SurfaceProjector';
@@ -42,7 +42,8 @@ const TAPLINE_SMOOTHING: Smoothing = 'none';
  * - tap a curve to select it: its key points show as handles; drag a handle along the surface (the curve
  *   re-smooths and re-projects live, one undo step per drag); tap the selected curve between handles to
  *   insert a key point there; {@link deleteSelection} removes the selected key point or the curve;
- * - tap empty surface to deselect.
+ * - tap empty surface to deselect;
+ * - Tapline taps and dragged keys snap to the key points of other visible curves nearby ({@link snapToKeys}).
  * Every document change goes through `doc.apply`, so undo covers it; the selection is not in the document.
  */
 export class VectorTool {
@@ -57,6 +58,11 @@ export class VectorTool {
   private readonly point = createSurfacePoint();
   /** Curves made by this tool (the QA handle reads it). */
   lastCurveId: CurveId | null = null;
+  /**
+   * Whether a Tapline tap or a dragged key near a key point of another visible curve takes that key's exact
+   * place (so fault lines join exactly); within the pick tolerance. On by default, as in CAD tools.
+   */
+  snapToKeys = true;
 
   constructor(
     private readonly doc: DrawingDocument,
@@ -241,7 +247,10 @@ export class VectorTool {
     // The last segment to the cursor, laid on the surface like the others.
     const keys = this.draftKeys;
     this.bandKeys.set(keys.subarray(keys.length - KEY_STRIDE));
-    writeKey(this.bandKeys, 1, this.fromHit(hit, this.point));
+    // The band ends where a tap would put the point: snapped, if it would snap.
+    const end = this.fromHit(hit, this.point);
+    this.snap(end, this.pickTolerance(hit), null);
+    writeKey(this.bandKeys, 1, end);
     const band = buildCurve(this.bandKeys, false, TAPLINE_SMOOTHING, this.surface, this.modelDiagonal);
     const joined = new Float64Array(this.draftCurve.points.length + band.points.length - 3);
     joined.set(this.draftCurve.points);
@@ -263,7 +272,10 @@ export class VectorTool {
     if (this.isDrawingTapline) {
       const first = nearestKey(this.draftKeys.subarray(0, KEY_STRIDE), p.x, p.y, p.z);
       if (this.draftKeyCount >= 3 && first.distance <= tolerance) this.finishDraft(true);
-      else this.addDraftKey(p);
+      else {
+        this.snap(p, tolerance, null);
+        this.addDraftKey(p);
+      }
       return;
     }
     const selected = this.selectedCurve();
@@ -284,6 +296,37 @@ export class VectorTool {
     if (picked) this.select({ curveId: picked.id, key: null });
     else if (selected) this.select(null);
     else this.addDraftKey(p);
+  }
+
+  /**
+   * With {@link snapToKeys}: moves p onto the nearest key point of a visible curve (not `except`) within
+   * the tolerance, copying the key exactly (position, normal, mesh, face). Whether it snapped.
+   */
+  private snap(p: SurfacePoint, tolerance: number, except: CurveId | null): boolean {
+    if (!this.snapToKeys) return false;
+    let source: Float64Array | null = null;
+    let index = -1;
+    let bestDistance = tolerance;
+    for (const curve of this.doc.getCurves()) {
+      if (curve.id === except || !curve.visible || !this.doc.getLayer(curve.layerId)?.visible) continue;
+      const near = nearestKey(curve.keys, p.x, p.y, p.z);
+      if (near.index >= 0 && near.distance <= bestDistance) {
+        source = curve.keys;
+        index = near.index;
+        bestDistance = near.distance;
+      }
+    }
+    if (!source) return false;
+    const b = index * KEY_STRIDE;
+    p.x = source[b + K.x];
+    p.y = source[b + K.y];
+    p.z = source[b + K.z];
+    p.nx = source[b + K.nx];
+    p.ny = source[b + K.ny];
+    p.nz = source[b + K.nz];
+    p.mesh = source[b + K.mesh];
+    p.face = source[b + K.face];
+    return true;
   }
 
   /** The visible curve nearest to p within the tolerance (topmost layer first on ties). */
@@ -319,6 +362,7 @@ export class VectorTool {
     const curve = this.doc.getCurve(drag.curveId);
     if (!curve) return;
     this.fromHit(this.hit, this.point);
+    this.snap(this.point, this.pickTolerance(this.hit), curve.id);
     const keys = replaceKey(curve.keys, drag.key, this.point);
     // Only the spans the key shapes are laid again: live at any curve length.
     drag.built = rebuildAround(

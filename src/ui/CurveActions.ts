@@ -134,8 +134,8 @@ export class CurveActions {
     else doc.apply({ type: 'setStrokesVisible', ids, visible: policy === 'keep' });
   }
 
-  /** The vector panel's state, but the display scale. */
-  panelState(s: CurveSession): Omit<VectorPanelState, 'modelScale'> {
+  /** The vector panel's state, but the display scale and snapping (the controller's). */
+  panelState(s: CurveSession): Omit<VectorPanelState, 'modelScale' | 'snapToKeys'> {
     return {
       vectorizable: vectorizableStrokes(s.doc).length,
       vectorizing: this.vectorizing,

@@ -77,6 +77,8 @@ export class DrawingController {
     erase: true,
   };
   readonly curveStyle: CurveStyle = { color: [0.1, 0.85, 0.3], width: DEFAULT_CURVE_WIDTH };
+  /** Vector mode snaps taps and dragged keys to other curves' key points (S toggles); kept across models. */
+  private snapToKeys = true;
   toolMode: ToolMode = 'freehand';
   /** Called when the tool changes (the cursor's colour follows). */
   onToolMode: (mode: ToolMode) => void = () => {};
@@ -148,6 +150,7 @@ export class DrawingController {
       deleteKey: () => this.session?.vector.deleteSelection(),
       deleteCurve: () => this.deleteSelectedCurve(),
       setModelScale: (scale) => this.setModelScale(scale),
+      setSnapToKeys: (on) => this.setSnapToKeys(on),
     });
   }
 
@@ -226,6 +229,7 @@ export class DrawingController {
         requestRender();
       },
     );
+    vector.snapToKeys = this.snapToKeys;
     this.session = {
       model,
       doc,
@@ -303,8 +307,20 @@ export class DrawingController {
     else if (key === 'b' || key === 'B') this.setToolMode('freehand');
     else if (key === 'v') this.setToolMode('vector');
     else if (key === 'e' || key === 'E') this.setToolMode('eraser');
+    else if ((key === 's' || key === 'S') && !e.shiftKey) this.setSnapToKeys(!this.snapToKeys);
     else return false;
     return true;
+  }
+
+  /** Whether vector-mode taps and dragged keys snap to other curves' key points. */
+  get snapsToKeys(): boolean {
+    return this.snapToKeys;
+  }
+
+  setSnapToKeys(on: boolean): void {
+    this.snapToKeys = on;
+    if (this.session) this.session.vector.snapToKeys = on;
+    this.refresh();
   }
 
   /** Sets the model's display scale (curves and paint live in model space and scale exactly). */
@@ -391,7 +407,11 @@ export class DrawingController {
       canRedo: s.history.canRedo && !this.isBusy,
     };
     this.panel.render(state);
-    this.vectorPanel.render({ ...this.curveActions.panelState(s), modelScale: this.viewer.modelScale });
+    this.vectorPanel.render({
+      ...this.curveActions.panelState(s),
+      modelScale: this.viewer.modelScale,
+      snapToKeys: this.snapToKeys,
+    });
   }
 
   private bannerText(s: ModelSession): string {

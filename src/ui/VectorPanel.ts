@@ -1,6 +1,6 @@
 /**
  * The vector side of the panel: the Vectorize action with what to do with the bitmap, the Tapline
- * controls, the selected curve (measurements, colour, width, open/closed, smoothing, delete), and the
+ * controls and key-point snapping, the selected curve (measurements, colour, width, open/closed, smoothing, delete), and the
  * model's display scale. Plain DOM with stable `data-testid`s, redrawn from state; intents go out through
  * callbacks.
  */
@@ -35,6 +35,7 @@ export interface VectorPanelState {
   selected: SelectedCurveState | null;
   curveCount: number;
   modelScale: number;
+  snapToKeys: boolean;
 }
 
 export interface VectorPanelIntents {
@@ -51,6 +52,7 @@ export interface VectorPanelIntents {
   deleteKey(): void;
   deleteCurve(): void;
   setModelScale(scale: number): void;
+  setSnapToKeys(on: boolean): void;
 }
 
 /** The scale slider spans 1/10× … 10×, logarithmically. */
@@ -84,6 +86,8 @@ export class VectorPanel {
         <button type="button" data-testid="vectorized-hide" data-policy="hide">Hide</button>
         <button type="button" data-testid="vectorized-remove" data-policy="remove">Remove</button>
       </div>
+      <label class="row" title="Tapline taps and dragged key points join the key points of other curves nearby (S)">Snap to key points
+        <input type="checkbox" data-testid="snap-keys" /></label>
       <div class="actions" data-testid="tapline-controls" hidden>
         <span data-testid="tapline-status"></span>
         <button type="button" data-testid="tapline-finish" title="Finish as an open curve (Enter)">Finish</button>
@@ -133,6 +137,8 @@ export class VectorPanel {
     closed.addEventListener('change', () => intents.setClosed(closed.checked));
     q('delete-key').addEventListener('click', () => intents.deleteKey());
     q('delete-curve').addEventListener('click', () => intents.deleteCurve());
+    const snap = q<HTMLInputElement>('snap-keys');
+    snap.addEventListener('change', () => intents.setSnapToKeys(snap.checked));
     const scale = q<HTMLInputElement>('model-scale');
     scale.addEventListener('input', () => intents.setModelScale(SCALE_RANGE ** Number(scale.value)));
   }
@@ -150,6 +156,7 @@ export class VectorPanel {
     q('tapline-controls').hidden = s.draftKeys === 0;
     q('tapline-status').textContent = `Tapline: ${s.draftKeys} point${s.draftKeys === 1 ? '' : 's'}`;
     q<HTMLButtonElement>('tapline-close').disabled = s.draftKeys < 3;
+    q<HTMLInputElement>('snap-keys').checked = s.snapToKeys;
     const sel = s.selected;
     q('curve-selection').hidden = sel === null;
     if (sel) {

@@ -1,6 +1,6 @@
 import { beforeAll, describe, expect, it } from 'vitest';
 import { DrawingDocument } from '../../src/core/document/DrawingDocument';
-import { createIdFactory } from '../../src/core/document/ids';
+import { type CurveId, createIdFactory } from '../../src/core/document/ids';
 import { History } from '../../src/core/history/History';
 import { boundsDiagonal } from '../../src/core/model/inspectMesh';
 import { createSurfacePoint } from '../../src/core/surface/SurfaceQuery';
@@ -230,5 +230,41 @@ describe('VectorTool (Tapline and key-point editing)', () => {
     projector.pick(ray, hit);
     tool.hover(hit);
     expect(hovered.at(-1)).toBeNull();
+  });
+
+  it("Tapline taps and dragged keys snap exactly to other curves' key points nearby; off, they do not", () => {
+    const { doc, tool, pointer } = setup();
+    const keyOf = (id: CurveId, k: number) =>
+      Array.from(doc.getCurve(id)!.keys.subarray(k * KEY_STRIDE, (k + 1) * KEY_STRIDE));
+    pointer.tap(-0.6, 0.3);
+    pointer.tap(-0.3, 0.35);
+    const a = tool.finishDraft()!;
+    tool.select(null);
+    // A second line ending a few millimetres from A's second key (within the 2 cm tolerance) ends on it.
+    pointer.tap(0.2, 0.6);
+    pointer.tap(-0.297, 0.352);
+    const b = tool.finishDraft()!;
+    expect(keyOf(b, 1)).toEqual(keyOf(a, 1));
+    tool.select(null);
+    // Off: the tap stays where it was.
+    tool.snapToKeys = false;
+    pointer.tap(0.2, 0.2);
+    pointer.tap(-0.297, 0.352);
+    const c = tool.finishDraft()!;
+    const [cx, cy, cz] = keyOf(c, 1);
+    const [ax, ay, az] = keyOf(a, 1);
+    const apart = Math.hypot(cx - ax, cy - ay, cz - az);
+    expect(apart).toBeGreaterThan(1e-4);
+    expect(apart).toBeLessThan(0.02);
+    // On again: dragging C's end near A's first key drops it on that key; C's own keys never attract it.
+    tool.snapToKeys = true;
+    tool.select({ curveId: c, key: null });
+    pointer.drag([
+      [-0.297, 0.352],
+      [-0.45, 0.32],
+      [-0.597, 0.302],
+    ]);
+    expect(keyOf(c, 1)).toEqual(keyOf(a, 0));
+    expect(keyOf(c, 0)).not.toEqual(keyOf(a, 0));
   });
 });
