@@ -6,7 +6,7 @@ import type { CurveRecord, Rgb } from '../core/document/records';
 import type { Gesture, History } from '../core/history/History';
 import { createSurfacePoint, type SurfacePoint, type SurfaceQuery } from '../core/surface/SurfaceQuery';
 import type { Smoothing } from '../core/vectorize/options';
-import { K, KEY_STRIDE, writeKey } from '../core/vectorize/types';
+import { KEY_STRIDE, readKey, writeKey } from '../core/vectorize/types';
 import type { PointerSample } from '../input/pointer';
 import { SurfaceHit } from '../scene/picking/SurfacePicker';
 import type { SurfaceProjector } from '../scene/projection/SurfaceProjector';
@@ -317,15 +317,7 @@ export class VectorTool {
       }
     }
     if (!source) return false;
-    const b = index * KEY_STRIDE;
-    p.x = source[b + K.x];
-    p.y = source[b + K.y];
-    p.z = source[b + K.z];
-    p.nx = source[b + K.nx];
-    p.ny = source[b + K.ny];
-    p.nz = source[b + K.nz];
-    p.mesh = source[b + K.mesh];
-    p.face = source[b + K.face];
+    readKey(source, index, p);
     return true;
   }
 

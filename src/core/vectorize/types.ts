@@ -35,6 +35,20 @@ export function writeKey(keys: Float64Array, index: number, point: SurfacePoint)
   keys[b + K.face] = point.face;
 }
 
+/** Reads key slot `index` of `keys` into a surface point (the inverse of {@link writeKey}). */
+export function readKey(keys: Float64Array, index: number, out: SurfacePoint): SurfacePoint {
+  const b = index * KEY_STRIDE;
+  out.x = keys[b + K.x];
+  out.y = keys[b + K.y];
+  out.z = keys[b + K.z];
+  out.nx = keys[b + K.nx];
+  out.ny = keys[b + K.ny];
+  out.nz = keys[b + K.nz];
+  out.mesh = keys[b + K.mesh];
+  out.face = keys[b + K.face];
+  return out;
+}
+
 export interface VectorCurve {
   /** Keys, stride {@link KEY_STRIDE}. A closed curve does not repeat its first key at the end. */
   keys: Float64Array;

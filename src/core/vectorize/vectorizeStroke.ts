@@ -21,7 +21,7 @@ import { pathWalk } from './pathWalk';
 import { chordAt, type ProjectedPath, projectPathWithKnown } from './projectPath';
 import { simplify } from './simplify';
 import { keyVertices, type Stray, strayedSpans, strayTarget, worstStray } from './strayCheck';
-import { K, KEY_STRIDE, type StrokeInput, type VectorCurve, writeKey } from './types';
+import { KEY_STRIDE, readKey, type StrokeInput, type VectorCurve, writeKey } from './types';
 
 /** Samples within this many tolerances of each other along the tremor-free path are joined into their average. */
 const BIN_LENGTH = 0.25;
@@ -199,15 +199,7 @@ function layKeys(
   const perKey = s.smoothing === 'catmull-rom' ? s.samplesPerSpan + 1 : s.smoothing === 'none' ? 1 : 0;
   const knownAt = (i: number, out: SurfacePoint): boolean => {
     if (perKey === 0 || i % perKey !== 0 || keyCount < 2) return false;
-    const b = ((i / perKey) % keyCount) * KEY_STRIDE; // a closed curve's last point is its first key
-    out.x = keys[b + K.x];
-    out.y = keys[b + K.y];
-    out.z = keys[b + K.z];
-    out.nx = keys[b + K.nx];
-    out.ny = keys[b + K.ny];
-    out.nz = keys[b + K.nz];
-    out.mesh = keys[b + K.mesh];
-    out.face = keys[b + K.face];
+    readKey(keys, (i / perKey) % keyCount, out); // a closed curve's last point is its first key
     return true;
   };
   return projectPathWithKnown(smoothed, surface, directionAt, tolerance, curveAt ?? chordAt(smoothed), knownAt);
