@@ -229,12 +229,26 @@ test.describe('vector mode: vectorize, edit, erase, Tapline', () => {
     await expect.poll(async () => (await qaState(page)).mode).toBe('eraser');
     await page.evaluate(() => window.draw2vector!.setEraserRadius(0.03));
     const mid = keyAt(again, Math.floor(again.keyCount / 2));
-    await dragThrough(
-      page,
-      [await screenOf(page, [mid[0], mid[1] + 0.12, mid[2]]), await screenOf(page, [mid[0], mid[1] - 0.12, mid[2]])],
-      10,
-    );
+    const kept = keyAt(again, 0);
+    const red = async (p: Vec3) => {
+      const at = await screenOf(page, p);
+      const px = await page.evaluate(({ x, y }) => window.draw2vector!.readPixel(x, y), at);
+      return px[0] > 150 && px[1] < 110;
+    };
+    expect(await red(mid)).toBe(true);
+    const from = await screenOf(page, [mid[0], mid[1] + 0.12, mid[2]]);
+    const to = await screenOf(page, [mid[0], mid[1] - 0.12, mid[2]]);
+    await page.mouse.move(from.x, from.y);
+    await page.mouse.down();
+    await page.mouse.move(to.x, to.y, { steps: 10 });
+    // While the eraser is still down, the curve already shows cut where it passed (the document is not
+    // changed until the stroke ends): its middle is gone, its first key still drawn.
+    await expect.poll(() => red(mid)).toBe(false);
+    expect(await red(kept)).toBe(true);
+    expect((await qaState(page)).curves.map((c) => c.id)).toEqual([again.id]);
+    await page.mouse.up();
     await page.waitForFunction(() => window.draw2vector!.state().curves.length === 2);
+    expect(await red(mid)).toBe(false);
     const pieces = (await qaState(page)).curves;
     expect(pieces.map((c) => c.id)).not.toContain(again.id);
     expect(pieces.every((c) => !c.closed && c.sourceStrokeId === null)).toBe(true);

@@ -77,6 +77,11 @@ export class FreehandTool {
   }
 
   /** The stroke's latest surface point while drawing (the cursor sits there: with mimicry it is not under the ray). */
+  /** The samples of the stroke being drawn (read-only, valid until the next sample), or null. */
+  get liveSamples(): SampleBuffer | null {
+    return this.samples;
+  }
+
   get strokeHead(): SurfaceHit | null {
     return this.samples ? this.last : null;
   }

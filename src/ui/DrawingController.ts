@@ -15,6 +15,7 @@ import { SurfaceProjector } from '../scene/projection/SurfaceProjector';
 import { BvhSurfaceQuery } from '../scene/surface/BvhSurfaceQuery';
 import type { Viewer } from '../scene/Viewer';
 import { curveEraseOps } from '../tools/curveEraser';
+import { EraserCurvePreview } from '../tools/eraserPreview';
 import { type BrushSettings, FreehandTool } from '../tools/FreehandTool';
 import { type CurveStyle, VectorTool } from '../tools/VectorTool';
 import type { AppShell } from './AppShell';
@@ -45,6 +46,8 @@ interface ModelSession {
   eraser: FreehandTool;
   vector: VectorTool;
   curves: CurveViews;
+  /** What the eraser stroke being drawn will leave of the curves, shown live. */
+  erasePreview: EraserCurvePreview;
   /** The model's surface on the main thread (live curve editing), model space. */
   surface: BvhSurfaceQuery;
   projector: SurfaceProjector;
@@ -240,6 +243,7 @@ export class DrawingController {
       eraser,
       vector,
       curves,
+      erasePreview: new EraserCurvePreview(doc, curves),
       surface,
       projector,
       diagonal,
@@ -373,6 +377,8 @@ export class DrawingController {
     (session.eraser.isDrawing ? session.eraser : session.tool).frame();
     // CPU cost of the paint submit while drawing (the QA handle reports it; benches read it).
     if (drawing) this.frameStats.record(performance.now() - t0, session.paint.drawCalls - calls);
+    // The curves under the eraser show what it will leave of them, as the paint goes.
+    session.erasePreview.frame(session.eraser.liveSamples, this.eraserBrush.radius);
     // The renderer's cached size (CSS px): reading the canvas's clientWidth here could force a layout.
     const size = this.viewer.renderer.getSize(this.viewport);
     session.curves.setViewport(size.x || 1, size.y || 1, this.viewer.renderer.getPixelRatio());

@@ -67,7 +67,7 @@ export function eraseFromCurve(
 }
 
 /** A kept stretch of the curve in its global parameter u = segment + t (closed: u may pass the end). */
-interface Run {
+export interface Run {
   u0: number;
   u1: number;
   cutStart: boolean;
@@ -79,17 +79,33 @@ interface Run {
  * Flat array: lo0, hi0, lo1, hi1, …
  */
 function erasedIntervals(points: Float64Array, eraser: Float64Array, radius: number): number[] {
+  return mergeIntervals(rawErasedIntervals(points, eraser, radius, 0, []));
+}
+
+/**
+ * Appends to `raw` the (unmerged) intervals of u that the eraser's capsules from `firstCapsule` on erase:
+ * capsule j joins eraser points j and j + 1 (a one-point eraser is one ball). Returns `raw`. A live
+ * preview passes only the capsules added since its last call (erasePreview.ts).
+ */
+export function rawErasedIntervals(
+  points: Float64Array,
+  eraser: Float64Array,
+  radius: number,
+  firstCapsule: number,
+  raw: number[],
+): number[] {
   const n = points.length / 3;
   const m = eraser.length / 3;
-  // The eraser's bounds, grown by the radius, reject most of the curve at once.
-  const box = bounds(eraser, radius);
-  const raw: number[] = [];
+  if (m === 0) return raw;
+  const from = Math.max(0, firstCapsule);
+  // The new capsules' bounds, grown by the radius, reject most of the curve at once.
+  const box = bounds(eraser.subarray(from * 3), radius);
   const interval = new Float64Array(2);
   const capsules = m === 1 ? 1 : m - 1;
   for (let i = 0; i + 1 < n; i++) {
     const a = i * 3;
     if (!segmentMeetsBox(points, a, box)) continue;
-    for (let j = 0; j < capsules; j++) {
+    for (let j = from; j < capsules; j++) {
       // Capsule j: from eraser point j to j + 1 (a one-point eraser is a ball).
       const e = j * 3;
       const f = m === 1 ? e : e + 3;
@@ -97,10 +113,11 @@ function erasedIntervals(points: Float64Array, eraser: Float64Array, radius: num
       if (segmentInCapsule(points, a, eraser, e, f, radius, interval)) raw.push(i + interval[0], i + interval[1]);
     }
   }
-  return mergeIntervals(raw);
+  return raw;
 }
 
-function mergeIntervals(raw: number[]): number[] {
+/** Sorts and merges raw intervals (flat lo, hi pairs) into disjoint ones of positive length. */
+export function mergeIntervals(raw: number[]): number[] {
   const count = raw.length / 2;
   const order = Array.from({ length: count }, (_, k) => k).sort((p, q) => raw[2 * p] - raw[2 * q]);
   const merged: number[] = [];
@@ -119,7 +136,7 @@ function mergeIntervals(raw: number[]): number[] {
 }
 
 /** The stretches between erased intervals. Open curves keep their uncut ends; closed ones wrap around. */
-function keptRuns(erased: number[], nSeg: number, closed: boolean): Run[] {
+export function keptRuns(erased: number[], nSeg: number, closed: boolean): Run[] {
   const runs: Run[] = [];
   const count = erased.length / 2;
   if (closed) {

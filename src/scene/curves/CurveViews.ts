@@ -69,6 +69,9 @@ export class CurveViews {
   private readonly draftHandles: Points;
   private selected: { id: CurveId; key: number | null } | null = null;
   private hovered: CurveId | null = null;
+  /** The eraser preview's lines, and the curves they stand in for (hidden meanwhile). */
+  private readonly previewLines: Line2[] = [];
+  private readonly previewed = new Set<CurveId>();
   private readonly unsubscribe: () => void;
   private width = 1;
   private height = 1;
@@ -134,6 +137,33 @@ export class CurveViews {
     this.requestRender();
   }
 
+  /**
+   * The vector eraser's live preview: each curve in `kept` shows only those polylines (model space, xyz)
+   * in its own colour and width, instead of its line; null shows every curve as the document has it.
+   */
+  setErasePreview(kept: ReadonlyMap<CurveId, readonly Float64Array[]> | null): void {
+    for (const line of this.previewLines) {
+      this.group.remove(line);
+      line.geometry.dispose();
+    }
+    this.previewLines.length = 0;
+    this.previewed.clear();
+    for (const [id, pieces] of kept ?? []) {
+      const view = this.views.get(id);
+      if (!view) continue;
+      this.previewed.add(id);
+      for (const piece of pieces) {
+        const geometry = new LineGeometry();
+        geometry.setPositions(this.relative(piece, 3));
+        const line = new Line2(geometry, view.material);
+        line.renderOrder = 1;
+        this.previewLines.push(line);
+        this.group.add(line);
+      }
+    }
+    this.refreshVisibility();
+  }
+
   /** The Tapline in progress: its on-surface points (model space, xyz) and keys, or null when none. */
   setDraft(points: Float64Array | null, keys: Float64Array | null): void {
     if (this.draft) {
@@ -154,6 +184,7 @@ export class CurveViews {
 
   dispose(): void {
     this.unsubscribe();
+    this.setErasePreview(null);
     for (const id of [...this.views.keys()]) this.drop(id);
     this.handles.geometry.dispose();
     this.handleMaterial.dispose();
@@ -211,7 +242,10 @@ export class CurveViews {
 
   private applyVisibility(view: CurveView): void {
     if (view.line)
-      view.line.visible = view.record.visible && (this.doc.getLayer(view.record.layerId)?.visible ?? false);
+      view.line.visible =
+        view.record.visible &&
+        (this.doc.getLayer(view.record.layerId)?.visible ?? false) &&
+        !this.previewed.has(view.record.id);
   }
 
   private refreshHandles(): void {

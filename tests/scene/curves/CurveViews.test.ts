@@ -79,4 +79,36 @@ describe('CurveViews', () => {
     expect(lines()).toHaveLength(0);
     expect(draftHandles.visible).toBe(false);
   });
+
+  it('the eraser preview shows a curve as its kept pieces, in its own material, until cleared', () => {
+    const { doc, views, lines } = setup();
+    doc.apply({ type: 'addCurve', curve: curveInput(doc.activeLayerId, { width: 4 }) });
+    doc.apply({ type: 'addCurve', curve: curveInput(doc.activeLayerId, { width: 6 }) });
+    const [a, b] = doc.getCurves();
+    const pieces = [new Float64Array([0, 0, 0, 1, 0, 0]), new Float64Array([2, 0, 0, 3, 0, 0, 4, 0, 0])];
+    views.setErasePreview(new Map([[a.id, pieces]]));
+    const shown = lines().filter((l) => l.visible);
+    // b as it is, and a's two pieces in a's material (a's own line hidden).
+    expect(shown).toHaveLength(3);
+    expect(shown.filter((l) => l.name === b.id)).toHaveLength(1);
+    const previewLines = shown.filter((l) => l.name !== b.id);
+    expect(previewLines.map((l) => l.material.linewidth)).toEqual([4, 4]);
+    expect(previewLines.map((l) => l.geometry.getAttribute('instanceStart').count)).toEqual([1, 2]);
+    expect(previewLines[1].geometry.getAttribute('instanceStart').getX(1)).toBeCloseTo(3 - ORIGIN[0], 6);
+    // A curve erased completely shows nothing; clearing brings every curve back as the document has it.
+    views.setErasePreview(new Map([[a.id, []]]));
+    expect(
+      lines()
+        .filter((l) => l.visible)
+        .map((l) => l.name),
+    ).toEqual([b.id]);
+    views.setErasePreview(null);
+    expect(
+      lines()
+        .filter((l) => l.visible)
+        .map((l) => l.name)
+        .sort(),
+    ).toEqual([a.id, b.id].sort());
+    expect(lines()).toHaveLength(2);
+  });
 });
