@@ -13,6 +13,15 @@ function curve(id: string, xyz: number[], closed: boolean) {
   return { id, keys, ...buildCurve(keys, closed, 'catmull-rom', plane, 20) };
 }
 
+/** Same polylines, point for point, to 1e-9. */
+function expectSamePolylines(actual: number[][], expected: number[][]): void {
+  expect(actual.length).toBe(expected.length);
+  for (let k = 0; k < actual.length; k++) {
+    expect(actual[k].length).toBe(expected[k].length);
+    for (let i = 0; i < actual[k].length; i++) expect(actual[k][i]).toBeCloseTo(expected[k][i], 9);
+  }
+}
+
 /** The eraser's first n points of a stroke, xyz. */
 const upTo = (stroke: number[], n: number) => new Float64Array(stroke.slice(0, n * 3));
 
@@ -39,12 +48,10 @@ describe('ErasePreview (what the eraser will leave, while it is drawn)', () => {
       const committed = eraseFromCurve(c, new Float64Array(stroke), 0.3, plane)!.pieces.map((p) =>
         Array.from(p.points),
       );
-      const kept = preview.kept(c.id)!.map((p) => Array.from(p));
-      expect(kept.length).toBe(committed.length);
-      kept.forEach((points, k) => {
-        expect(points.length).toBe(committed[k].length);
-        points.forEach((v, i) => expect(v).toBeCloseTo(committed[k][i], 9));
-      });
+      expectSamePolylines(
+        preview.kept(c.id)!.map((p) => Array.from(p)),
+        committed,
+      );
     }
   });
 
@@ -67,8 +74,7 @@ describe('ErasePreview (what the eraser will leave, while it is drawn)', () => {
       }
       const committed = cut.pieces.map((p) => Array.from(p.points));
       const shown = kept!.map((p) => Array.from(p));
-      expect(shown.length).toBe(committed.length);
-      shown.forEach((points, k) => points.forEach((v, i) => expect(v).toBeCloseTo(committed[k][i], 9)));
+      expectSamePolylines(shown, committed);
     }
   });
 
