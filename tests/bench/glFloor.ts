@@ -3,8 +3,10 @@
  * issues the smallest GL sequence a stamp pass needs — bind a render target, viewport, program,
  * vertex array, one 1 KB uniform array (64 vec4, as the stamp pass uploads), one multi-draw of a
  * single triangle into a 16 × 16 corner, and the state given back (vertex array, program, canvas
- * framebuffer, viewport): 11 calls — once per requestAnimationFrame, for {@link FRAMES} frames, timed with
- * performance.now() (the page is served cross-origin isolated: 5 µs ticks).
+ * framebuffer, viewport): 10 calls; on every other frame also a composite pass that reads the stamped
+ * texture into a second target (15 calls: a paint submit's shape, stamps then composite) — as the first
+ * GL work of each requestAnimationFrame, timed with performance.now() (the page is served cross-origin
+ * isolated: 5 µs ticks).
  *
  * Two figures: the sequence as the first GL work of a frame (what the app's submit is), and the
  * same sequence repeated within one task (the cost of the calls themselves, warm). With
@@ -20,12 +22,16 @@ const LOADED_FRAMES = 40;
 const REPEATS = 20;
 
 export interface GlFloor {
-  /** Median µs of the sequence as a frame's first GL work. */
+  /** Median µs of the one-pass sequence (the stamps) as a frame's first GL work. */
   firstInFrameUs: number;
   /** Median µs of one sequence repeated {@link REPEATS} times in one task. */
   repeatedUs: number;
-  /** GL calls in the sequence. */
+  /** The same for the two-pass sequence: the stamps, then a composite reading them (a paint submit's shape). */
+  twoPassFirstInFrameUs: number;
+  twoPassRepeatedUs: number;
+  /** GL calls in the sequences. */
   calls: number;
+  twoPassCalls: number;
   frames: number;
 }
 
@@ -88,6 +94,20 @@ const PAGE_SCRIPT = `
   gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
   gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, texture, 0);
   gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+  // The composite's target and program: it reads the stamped texture, as the display pass reads a layer.
+  const displayTexture = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_2D, displayTexture);
+  gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA8, 1024, 1024);
+  gl.bindTexture(gl.TEXTURE_2D, null);
+  const displayFramebuffer = gl.createFramebuffer();
+  gl.bindFramebuffer(gl.FRAMEBUFFER, displayFramebuffer);
+  gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, displayTexture, 0);
+  gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+  const composite = gl.createProgram();
+  gl.attachShader(composite, shader(gl.VERTEX_SHADER, '#version 300 es\\nin vec2 p; void main() { gl_Position = vec4(p, 0, 1); }'));
+  gl.attachShader(composite, shader(gl.FRAGMENT_SHADER,
+    '#version 300 es\\nprecision highp float; uniform sampler2D layer; out vec4 o; void main() { o = texelFetch(layer, ivec2(gl_FragCoord.xy), 0); }'));
+  gl.linkProgram(composite);
   const multiDraw = gl.getExtension('WEBGL_multi_draw');
   const stamps = new Float32Array(256);
   const counts = new Int32Array([3]);
@@ -108,7 +128,8 @@ const PAGE_SCRIPT = `
     gl.vertexAttribPointer(0, 2, gl.FLOAT, false, 0, 0);
     gl.bindVertexArray(null);
   }
-  const submit = () => {
+  // One pass (10 calls): the stamps. Two passes (15 calls): then the composite into the display texture.
+  const submit = (twoPasses) => {
     gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
     gl.viewport(0, 0, 16, 16);
     gl.useProgram(program);
@@ -116,22 +137,31 @@ const PAGE_SCRIPT = `
     stamps[0] = Math.random();
     gl.uniform4fv(stampsLocation, stamps);
     multiDraw.multiDrawElementsWEBGL(gl.TRIANGLES, counts, 0, gl.UNSIGNED_INT, offsets, 0, 1);
+    if (twoPasses) {
+      gl.bindFramebuffer(gl.FRAMEBUFFER, displayFramebuffer);
+      gl.useProgram(composite);
+      gl.bindTexture(gl.TEXTURE_2D, texture);
+      gl.drawArrays(gl.TRIANGLES, 0, 3);
+      gl.bindTexture(gl.TEXTURE_2D, null);
+    }
     gl.bindVertexArray(null);
     gl.useProgram(null);
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);
     gl.viewport(0, 0, canvas.width, canvas.height);
   };
-  const first = [];
-  const repeated = [];
+  // Odd frames submit one pass, even frames two: each frame's first GL work is one of them.
+  const first = [[], []];
+  const repeated = [[], []];
   const median = (xs) => xs.slice().sort((a, b) => a - b)[xs.length >> 1];
   let frame = 0;
   const tick = () => {
+    const two = frame % 2;
     let t = performance.now();
-    submit();
-    first.push(performance.now() - t);
+    submit(two === 1);
+    first[two].push(performance.now() - t);
     t = performance.now();
-    for (let i = 0; i < repeats; i++) submit();
-    repeated.push((performance.now() - t) / repeats);
+    for (let i = 0; i < repeats; i++) submit(two === 1);
+    repeated[two].push((performance.now() - t) / repeats);
     // Something to show, like an app's frame.
     gl.clearColor(0.2, 0.2, 0.2, 1);
     gl.clear(gl.COLOR_BUFFER_BIT);
@@ -143,10 +173,13 @@ const PAGE_SCRIPT = `
     }
     if (++frame < frames) requestAnimationFrame(tick);
     else window.glFloor = {
-      firstInFrameUs: median(first.slice(5)) * 1000,
-      repeatedUs: median(repeated.slice(5)) * 1000,
-      calls: 11,
-      frames: frames - 5,
+      firstInFrameUs: median(first[0].slice(3)) * 1000,
+      repeatedUs: median(repeated[0].slice(3)) * 1000,
+      twoPassFirstInFrameUs: median(first[1].slice(3)) * 1000,
+      twoPassRepeatedUs: median(repeated[1].slice(3)) * 1000,
+      calls: 10,
+      twoPassCalls: 15,
+      frames: frames - 6,
     };
   };
   requestAnimationFrame(tick);

@@ -111,13 +111,18 @@ export function entries(options: BenchOptions): BenchEntry[] {
   const floor = (which: 'idle' | 'loaded'): BenchEntry => {
     const floorMeta: Record<string, unknown> = {};
     return {
-      name: `browser: paint floor, one minimal WebGL draw into a render target as a frame's first GL work, ${which === 'idle' ? 'idle page' : '1M-triangle frames'}`,
+      name: `browser: paint floor, minimal stamp + composite submit as a frame's first GL work, ${which === 'idle' ? 'idle page' : '1M-triangle frames'}`,
       unit: 'ms',
       meta: floorMeta,
       async run() {
         const f = (await measured()).floor[which];
-        Object.assign(floorMeta, { calls: f.calls, frames: f.frames, repeatedInOneTaskUs: round1(f.repeatedUs) });
-        return [f.firstInFrameUs / 1000];
+        Object.assign(floorMeta, {
+          calls: f.twoPassCalls,
+          frames: f.frames,
+          repeatedInOneTaskUs: round1(f.twoPassRepeatedUs),
+          stampOnly: { calls: f.calls, firstInFrameUs: round1(f.firstInFrameUs), repeatedUs: round1(f.repeatedUs) },
+        });
+        return [f.twoPassFirstInFrameUs / 1000];
       },
     };
   };
@@ -202,9 +207,10 @@ async function measure(wanted: RockModel, meta: Record<string, unknown>, options
         const url = new URL(FLOOR_PAGE, app.base).href;
         const f = await measureGlFloor(await context.newPage(), url, loadTriangles).finally(() => context.close());
         options.log(
-          `paint floor (${loadTriangles ? `${loadTriangles.toLocaleString('en-US')} triangles per frame` : 'idle'}): ` +
-            `${f.calls} GL calls, one draw into a render target: ${round1(f.firstInFrameUs)} µs as a frame's first GL work, ` +
-            `${round1(f.repeatedUs)} µs repeated in one task`,
+          `paint floor (${loadTriangles ? `${loadTriangles.toLocaleString('en-US')} triangles per frame` : 'idle'}), ` +
+            `as a frame's first GL work / repeated in one task: stamps only (${f.calls} GL calls) ` +
+            `${round1(f.firstInFrameUs)} / ${round1(f.repeatedUs)} µs, stamps + composite (${f.twoPassCalls} calls) ` +
+            `${round1(f.twoPassFirstInFrameUs)} / ${round1(f.twoPassRepeatedUs)} µs`,
         );
         return f;
       };
