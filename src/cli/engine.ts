@@ -4,6 +4,8 @@
  */
 export {
   computeStrokeMetrics,
+  curveToFreehandOnSurface,
+  type DeviationStats,
   type MetricsSummary,
   reductionPct,
   type StrokeMetrics,

@@ -3,7 +3,15 @@ import { coordinateDecimals } from '../core/csv/numberFormat';
 import { parseStrokesCsv } from '../core/csv/parseStrokesCsv';
 import type { CsvStroke, ParsedStrokesCsv } from '../core/csv/strokesCsvFormat';
 import type { MetricsArgs } from './args';
-import { computeStrokeMetrics, type MetricsSummary, type StrokeMetrics, summarizeMetrics } from './engine';
+import {
+  BvhSurfaceQuery,
+  computeStrokeMetrics,
+  curveToFreehandOnSurface,
+  type DeviationStats,
+  type MetricsSummary,
+  type StrokeMetrics,
+  summarizeMetrics,
+} from './engine';
 import { CliError, errorText } from './errors';
 import { readTextFile } from './files';
 import type { CliOutput } from './io';
@@ -46,23 +54,37 @@ export async function metricsCommand(args: MetricsArgs, io: CliOutput): Promise<
     throw new CliError(`${args.vector}: no stroke has both freehand rows (in ${args.freehand}) and vector rows`);
   }
 
-  const diagonal = await findDiagonal(args, pairs, io);
+  const { diagonal, surface } = await findDiagonal(args, pairs, io);
   const decimals = coordinateDecimals(diagonal.value);
-  const strokes = pairs.map((p) => {
+  const strokes: CliStrokeMetrics[] = pairs.map((p) => {
     const v = p.vector.vector!;
-    const input = { strokeId: p.id, freehand: p.freehand.freehand!.points, keys: keyRecordsOf(v), curve: v.curve };
+    const f = p.freehand.freehand!;
+    const input = { strokeId: p.id, freehand: f.points, keys: keyRecordsOf(v), curve: v.curve };
     try {
-      return computeStrokeMetrics({ ...input, closed: v.closed }, { modelDiagonal: diagonal.value, decimals });
+      const metrics = computeStrokeMetrics({ ...input, closed: v.closed }, { modelDiagonal: diagonal.value, decimals });
+      if (!surface) return metrics;
+      // With the model: also the deviation from the freehand stroke as laid on its surface (no chord sag).
+      const freehand = { points: f.points, rayDirections: f.rayDirections };
+      const onSurface = curveToFreehandOnSurface(v.curve, freehand, surface, v.closed, diagonal.value);
+      return { ...metrics, deviationOnSurface: onSurface };
     } catch (error) {
       throw new CliError(`${args.vector}: stroke "${p.id}": the metrics could not be computed (${errorText(error)})`);
     }
   });
   const total = summarizeMetrics(strokes);
+  const totalOnSurface = surface ? summarizeOnSurface(strokes) : undefined;
 
   if (args.json) {
     io.out(
       JSON.stringify(
-        { freehandFile: args.freehand, vectorFile: args.vector, diagonal, decimals, strokes, total },
+        {
+          freehandFile: args.freehand,
+          vectorFile: args.vector,
+          diagonal,
+          decimals,
+          strokes,
+          total: totalOnSurface ? { ...total, deviationOnSurface: totalOnSurface } : total,
+        },
         null,
         2,
       ),
@@ -83,15 +105,33 @@ async function readStrokes(path: string): Promise<ParsedStrokesCsv> {
   return parseStrokesCsv(await readTextFile(path), path);
 }
 
+/** A stroke's metrics, with (when --model is given) the deviation from its freehand stroke laid on the surface. */
+type CliStrokeMetrics = StrokeMetrics & { deviationOnSurface?: DeviationStats };
+
+/** The on-surface deviation over strokes: mean of the means, max of the maxima (model units and % of D). */
+function summarizeOnSurface(strokes: CliStrokeMetrics[]) {
+  const all = strokes.map((m) => m.deviationOnSurface!);
+  return {
+    meanOfMeans: all.reduce((a, d) => a + d.mean, 0) / all.length,
+    meanOfMeansPctD: all.reduce((a, d) => a + d.meanPctD, 0) / all.length,
+    maxOfMax: Math.max(...all.map((d) => d.max)),
+    maxOfMaxPctD: Math.max(...all.map((d) => d.maxPctD)),
+  };
+}
+
+/** D, from the model (whose surface then comes along) or from the points. */
 async function findDiagonal(
   args: MetricsArgs,
   pairs: { freehand: CsvStroke; vector: CsvStroke }[],
   io: CliOutput,
-): Promise<DiagonalSource> {
+): Promise<{ diagonal: DiagonalSource; surface: BvhSurfaceQuery | null }> {
   if (args.model) {
     const { model, diagonal, warnings } = await loadModelFile(args.model);
     for (const warning of warnings) io.err(`warning: ${warning}`);
-    return { value: diagonal, from: 'model', model: args.model, units: model.units };
+    return {
+      diagonal: { value: diagonal, from: 'model', model: args.model, units: model.units },
+      surface: BvhSurfaceQuery.fromModel(model),
+    };
   }
   const min = [Infinity, Infinity, Infinity];
   const max = [-Infinity, -Infinity, -Infinity];
@@ -110,14 +150,14 @@ async function findDiagonal(
   if (!(value > 0)) {
     throw new CliError(`${args.freehand}: all points are at one place, so they give no diagonal: add --model <file>`);
   }
-  return { value, from: 'points', model: null, units: null };
+  return { diagonal: { value, from: 'points', model: null, units: null }, surface: null };
 }
 
 /**
  * The metrics as three tables, one row per stroke and a total row: data size, deviation of the curve from
  * the freehand stroke, smoothness. The JSON output (--json) has every field.
  */
-export function metricsTables(strokes: StrokeMetrics[], total: MetricsSummary, units: string): string {
+export function metricsTables(strokes: CliStrokeMetrics[], total: MetricsSummary, units: string): string {
   const f = formatValue;
   const size = strokes[0]?.dataSize.decimals;
   const dataSize = renderTable(
@@ -205,6 +245,14 @@ export function metricsTables(strokes: StrokeMetrics[], total: MetricsSummary, u
     ],
   );
   const step = strokes[0]?.smoothness.resampleStep;
+  const onSurface = strokes.every((m) => m.deviationOnSurface)
+    ? [
+        '',
+        'Deviation on the surface (--model): distance of each curve vertex from the freehand stroke laid on the',
+        "model's surface (its chords follow the surface, as the paint does)",
+        onSurfaceTable(strokes, units),
+      ]
+    : [];
   return [
     `Data size: bytes of the minimal CSV rows at ${size} decimals; reduction = 1 − key bytes / freehand bytes`,
     dataSize,
@@ -213,11 +261,27 @@ export function metricsTables(strokes: StrokeMetrics[], total: MetricsSummary, u
     'Deviation: distance of each curve vertex from the freehand stroke; Hausdorff both ways',
     '(all strokes: mean of means, max of maxima, mean of stds; Hausdorff: the largest)',
     deviation,
+    ...onSurface,
     '',
     `Smoothness: turning angles (degrees) after resampling both polylines every ${f(step)} ${units}`,
     '(all strokes: mean of means, mean of stds, max of maxima; lower is smoother)',
     smoothness,
   ].join('\n');
+}
+
+function onSurfaceTable(strokes: CliStrokeMetrics[], units: string): string {
+  const f = formatValue;
+  const t = summarizeOnSurface(strokes);
+  return renderTable(
+    ['stroke', `mean (${units})`, `max (${units})`, 'mean % D', 'max % D'],
+    [
+      ...strokes.map((m) => {
+        const d = m.deviationOnSurface!;
+        return [m.strokeId, f(d.mean), f(d.max), f(d.meanPctD), f(d.maxPctD)];
+      }),
+      ['all strokes', f(t.meanOfMeans), f(t.maxOfMax), f(t.meanOfMeansPctD), f(t.maxOfMaxPctD)],
+    ],
+  );
 }
 
 function sum(values: number[]): number {

@@ -272,8 +272,9 @@ describe('draw2vector: vectorize and metrics on a generated model', () => {
         strokeId: string;
         dataSize: { reductionPct: number };
         deviation: { curveToFreehand: { maxPctD: number } };
+        deviationOnSurface: { meanPctD: number; maxPctD: number };
       }[];
-      total: { strokeCount: number; dataSize: { reductionPct: number } };
+      total: { strokeCount: number; dataSize: { reductionPct: number }; deviationOnSurface: { maxOfMaxPctD: number } };
     };
     expect(json.diagonal.from).toBe('model');
     expect(json.diagonal.model).toBe(model);
@@ -284,7 +285,18 @@ describe('draw2vector: vectorize and metrics on a generated model', () => {
       expect(s.dataSize.reductionPct).toBeGreaterThan(50);
       // Within a few tolerances (0.2 % of D) of the freehand stroke.
       expect(s.deviation.curveToFreehand.maxPctD).toBeLessThan(1);
+      // With the model, also from the freehand stroke laid on its surface.
+      expect(s.deviationOnSurface.maxPctD).toBeGreaterThan(0);
+      expect(s.deviationOnSurface.maxPctD).toBeLessThan(1);
+      expect(s.deviationOnSurface.meanPctD).toBeLessThanOrEqual(s.deviationOnSurface.maxPctD);
     }
+    expect(json.total.deviationOnSurface.maxOfMaxPctD).toBe(
+      Math.max(...json.strokes.map((s) => s.deviationOnSurface.maxPctD)),
+    );
+    const withModel = cli('metrics', '--freehand', out, '--vector', out, '--model', model);
+    expect(withModel.status).toBe(0);
+    expect(withModel.stdout).toMatch(/^Deviation on the surface \(--model\)/m);
+    expect(withModel.stdout).toMatch(/^stroke +mean \(units\) +max \(units\) +mean % D +max % D$/m);
 
     // Tables, freehand and vector from different files, the diagonal from the points.
     const t = cli('metrics', '--freehand', input, '--vector', out);
@@ -298,6 +310,7 @@ describe('draw2vector: vectorize and metrics on a generated model', () => {
       /^stroke +mean \(units\) +max \(units\) +std \(units\) +mean % D +max % D +std % D +Hausdorff % D$/m,
     );
     expect(t.stdout).toMatch(/^stroke +freehand mean ° +freehand std ° +freehand max ° +curve mean °/m);
+    expect(t.stdout).not.toMatch(/Deviation on the surface/);
     expect(t.stdout).toMatch(/^all strokes +[\d.]+ +[\d.]+ +[\d.]+ +[\d.]+/m);
   });
 });
