@@ -308,7 +308,7 @@ export class VectorTool {
     let index = -1;
     let bestDistance = tolerance;
     for (const curve of this.doc.getCurves()) {
-      if (curve.id === except || !curve.visible || !this.doc.getLayer(curve.layerId)?.visible) continue;
+      if (curve.id === except || !this.doc.isShown(curve)) continue;
       const near = nearestKey(curve.keys, p.x, p.y, p.z);
       if (near.index >= 0 && near.distance <= bestDistance) {
         source = curve.keys;
@@ -326,7 +326,7 @@ export class VectorTool {
     let best: CurveRecord | null = null;
     let bestDistance = tolerance;
     for (const curve of this.doc.getCurves()) {
-      if (!curve.visible || !this.doc.getLayer(curve.layerId)?.visible) continue;
+      if (!this.doc.isShown(curve)) continue;
       const near = nearestOnCurve(curve.points, curve.keyIndex, curve.closed, p.x, p.y, p.z);
       if (near.distance <= bestDistance) {
         best = curve;

@@ -16,7 +16,7 @@ export function curveEraseOps(
   const path = strokeInputFromSamples(samples).points;
   const ops: DocOp[] = [];
   for (const curve of doc.getCurves()) {
-    if (!curve.visible || !doc.getLayer(curve.layerId)?.visible) continue;
+    if (!doc.isShown(curve)) continue;
     const cut = eraseFromCurve(curve, path, radius, surface);
     if (!cut) continue;
     ops.push({ type: 'removeCurves', ids: [curve.id] });

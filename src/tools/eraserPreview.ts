@@ -36,7 +36,7 @@ export class EraserCurvePreview {
     const n = samples.length;
     if (n === this.count) return;
     this.append(samples, n);
-    const curves = this.doc.getCurves().filter((c) => c.visible && this.doc.getLayer(c.layerId)?.visible === true);
+    const curves = this.doc.getCurves().filter((c) => this.doc.isShown(c));
     const grown = this.preview!.update(curves, this.points.subarray(0, this.count * 3));
     if (grown.length === 0) return;
     for (const id of grown) this.kept.set(id as CurveId, this.preview!.kept(id) ?? []);

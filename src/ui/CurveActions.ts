@@ -242,9 +242,7 @@ function enclosedAreaOf(curve: CurveRecord, surface: SurfaceQuery): AreaMeasure 
 /** Paint strokes that show (visible, on a visible layer) and have no curve yet: what Vectorize converts. */
 function vectorizableStrokes(doc: DrawingDocument) {
   const vectorized = new Set(doc.getCurves().map((c) => c.sourceStrokeId));
-  return doc
-    .getStrokes()
-    .filter((st) => !st.erase && st.visible && doc.getLayer(st.layerId)?.visible && !vectorized.has(st.id));
+  return doc.getStrokes().filter((st) => !st.erase && doc.isShown(st) && !vectorized.has(st.id));
 }
 
 /** Strokes that still exist and have a curve vectorized from them. */

@@ -189,6 +189,11 @@ export class DrawingDocument {
     return record?.typeName === 'curve' ? record : undefined;
   }
 
+  /** Whether a stroke or curve shows: it is visible and so is its layer. */
+  isShown(record: { visible: boolean; layerId: LayerId }): boolean {
+    return record.visible && this.getLayer(record.layerId)?.visible === true;
+  }
+
   getRecord(id: DocId): DocRecord | undefined {
     return this.records.get(id);
   }

@@ -241,11 +241,7 @@ export class CurveViews {
   }
 
   private applyVisibility(view: CurveView): void {
-    if (view.line)
-      view.line.visible =
-        view.record.visible &&
-        (this.doc.getLayer(view.record.layerId)?.visible ?? false) &&
-        !this.previewed.has(view.record.id);
+    if (view.line) view.line.visible = this.doc.isShown(view.record) && !this.previewed.has(view.record.id);
   }
 
   private refreshHandles(): void {
