@@ -17,7 +17,7 @@ import {
   WebGLRenderer,
 } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { boundsDiagonal } from '../core/model/inspectMesh';
+import { boundsCenter, boundsDiagonal } from '../core/model/inspectMesh';
 import type { LoadedModel } from './loading/loadModel';
 
 const _ndc = new Vector2();
@@ -129,14 +129,10 @@ export class Viewer {
   /** Re-centres for display (keeps world coordinates small: float32 precision on the GPU), at the display scale. */
   private placePivot(): void {
     if (!this.model) return;
-    const b = this.model.bounds;
+    const [cx, cy, cz] = boundsCenter(this.model.bounds);
     const s = this.scale;
     this.modelPivot.scale.setScalar(s);
-    this.modelPivot.position.set(
-      (-s * (b.min[0] + b.max[0])) / 2,
-      (-s * (b.min[1] + b.max[1])) / 2,
-      (-s * (b.min[2] + b.max[2])) / 2,
-    );
+    this.modelPivot.position.set(-s * cx, -s * cy, -s * cz);
     this.modelPivot.updateMatrixWorld(true);
   }
 

@@ -3,7 +3,7 @@ import { DrawingDocument } from '../core/document/DrawingDocument';
 import type { LayerId } from '../core/document/ids';
 import type { ProjectionMode, Rgb } from '../core/document/records';
 import { History } from '../core/history/History';
-import { boundsDiagonal } from '../core/model/inspectMesh';
+import { boundsCenter, boundsDiagonal } from '../core/model/inspectMesh';
 import type { Smoothing } from '../core/vectorize/options';
 import type { PointerSample } from '../input/pointer';
 import { CurveViews } from '../scene/curves/CurveViews';
@@ -214,9 +214,7 @@ export class DrawingController {
     const surface = BvhSurfaceQuery.fromModel(model, { sectionWalk: false });
     // The eraser cuts the curves it touches in the same undo step as its paint stroke.
     eraser.finishOps = (samples, radius) => curveEraseOps(doc, samples, radius, surface);
-    const b = model.bounds;
-    const centre = [(b.min[0] + b.max[0]) / 2, (b.min[1] + b.max[1]) / 2, (b.min[2] + b.max[2]) / 2] as const;
-    const curves = new CurveViews(doc, centre, requestRender);
+    const curves = new CurveViews(doc, boundsCenter(model.bounds), requestRender);
     model.root.add(curves.group);
     const vector = new VectorTool(
       doc,

@@ -120,6 +120,10 @@ export function unionBounds(a: Bounds3 | null, b: Bounds3 | null): Bounds3 | nul
   };
 }
 
+export function boundsCenter(b: Bounds3): [number, number, number] {
+  return [(b.min[0] + b.max[0]) / 2, (b.min[1] + b.max[1]) / 2, (b.min[2] + b.max[2]) / 2];
+}
+
 export function boundsSize(b: Bounds3): [number, number, number] {
   return [b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]];
 }
