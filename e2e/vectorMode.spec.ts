@@ -210,6 +210,9 @@ test.describe('vector mode: vectorize, edit, erase, Tapline', () => {
       const k = keyAt(again, Math.floor(again.keyCount / 2));
       const at = await screenOf(page, k);
       expect(at.inView).toBe(true);
+      // The cursor's picker follows the scale: the surface under the key's pixel is at the key.
+      const under = await page.evaluate(({ x, y }) => window.draw2vector!.screenToSurface(x, y), at);
+      expect(Math.hypot(under!.point[0] - k[0], under!.point[1] - k[1], under!.point[2] - k[2])).toBeLessThan(0.01);
       const px = await page.evaluate(({ x, y }) => window.draw2vector!.readPixel(x, y), at);
       expect(px[0], `pixel ${px} at scale ${scale}`).toBeGreaterThan(150);
       expect(px[1]).toBeLessThan(110);

@@ -48,7 +48,10 @@ async function start(): Promise<void> {
   viewer.beforeRender = () => {
     drawing.frame();
     const head = drawing.strokeHead;
-    const isOnSurface = pointer.inside && !!models.picker?.pick(viewer.rayFromClient(pointer.x, pointer.y, ray), hit);
+    // While a stroke is drawn the cursor sits on its head: no pick needed, except for vector mode's hover.
+    const needsPick = !head || drawing.toolMode === 'vector';
+    const isOnSurface =
+      needsPick && pointer.inside && !!models.picker?.pick(viewer.rayFromClient(pointer.x, pointer.y, ray), hit);
     if (head) cursor.showAt(head);
     else if (isOnSurface) cursor.showAt(hit);
     else cursor.hide();
@@ -56,6 +59,8 @@ async function start(): Promise<void> {
     if (drawing.toolMode === 'vector') drawing.vectorTool?.hover(isOnSurface ? hit : null);
   };
 
+  // The cursor's picker caches each mesh's world transform: a new display scale moves the meshes.
+  drawing.onModelScale = () => models.picker?.updateTransforms();
   // Brush sizes are in model units; the cursor lives in world space, scaled with the model.
   drawing.onBrushRadius = (radius) => {
     cursor.setRadius(radius * viewer.modelScale);

@@ -163,7 +163,9 @@ export class FreehandTool {
     if (this.last.pointModel.distanceTo(this.hit.pointModel) > this.style.radius) {
       this.pendingTime = t;
       this.pendingPressure = sample.pressure;
-      fillGap(this.projector, this.last, this.hit, this.style.radius / 2, this.emitFilled);
+      // fillGap walks in world space; the brush radius is in model units.
+      const step = (this.style.radius / 2) * this.projector.worldPerModel;
+      fillGap(this.projector, this.last, this.hit, step, this.emitFilled);
     }
     writeSample(samples, this.hit, this.rayOrigin, this.rayDir, t, sample.pressure, false);
     this.last.copy(this.hit);

@@ -130,6 +130,37 @@ describe('FreehandTool', () => {
     expect(filled).toBeGreaterThan(100);
   });
 
+  it('fills gaps at half the radius in model units whatever the display scale', () => {
+    for (const scale of [0.5, 2]) {
+      model.root.scale.setScalar(scale);
+      model.root.updateMatrixWorld(true);
+      try {
+        const { doc, pointer } = setup({ radius: 0.008 });
+        pointer
+          .down(-0.8 * scale, 0.3 * scale)
+          .move(0, 0.9 * scale)
+          .move(0.8 * scale, 0.3 * scale)
+          .up();
+        const s = doc.getStrokes()[0].samples;
+        let worst = 0;
+        for (let o = SAMPLE_STRIDE; o < s.length; o += SAMPLE_STRIDE)
+          worst = Math.max(
+            worst,
+            Math.hypot(
+              s[o] - s[o - SAMPLE_STRIDE],
+              s[o + 1] - s[o + 1 - SAMPLE_STRIDE],
+              s[o + 2] - s[o + 2 - SAMPLE_STRIDE],
+            ),
+          );
+        expect(worst, `scale ${scale}`).toBeLessThanOrEqual(0.004 * 1.001);
+        expect(worst, `scale ${scale}`).toBeGreaterThan(0.003);
+      } finally {
+        model.root.scale.setScalar(1);
+        model.root.updateMatrixWorld(true);
+      }
+    }
+  });
+
   it('ends the stroke when the ray leaves the model, and starts a new one when it comes back', () => {
     const { doc, pointer } = setup();
     pointer.down(-0.5, 0.5).move(-0.4, 0.5).move(-3, 0.5).move(-3.2, 0.5).move(0.2, 0.5).move(0.3, 0.5).up();

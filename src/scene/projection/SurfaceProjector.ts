@@ -74,6 +74,8 @@ export class SurfaceProjector {
 
   private readonly targets: ProjectTarget[];
   private readonly modelInverse = new Matrix4();
+  /** World units per model unit (the display scale): converts model-space lengths for world-space queries. */
+  worldPerModel = 1;
   private searchLimit = Infinity;
 
   // Stroke state.
@@ -140,6 +142,7 @@ export class SurfaceProjector {
   updateTransforms(): void {
     this.picker.updateTransforms(); // also updates the model root's world matrices
     this.modelInverse.copy(this.modelRoot.matrixWorld).invert();
+    this.worldPerModel = this.modelRoot.matrixWorld.getMaxScaleOnAxis();
     for (const t of this.targets) {
       t.localToWorld.copy(t.mesh.matrixWorld);
       t.worldToLocal.copy(t.mesh.matrixWorld).invert();
