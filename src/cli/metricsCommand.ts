@@ -64,8 +64,7 @@ export async function metricsCommand(args: MetricsArgs, io: CliOutput): Promise<
       const metrics = computeStrokeMetrics({ ...input, closed: v.closed }, { modelDiagonal: diagonal.value, decimals });
       if (!surface) return metrics;
       // With the model: also the deviation from the freehand stroke as laid on its surface (no chord sag).
-      const freehand = { points: f.points, rayDirections: f.rayDirections };
-      const onSurface = curveToFreehandOnSurface(v.curve, freehand, surface, v.closed, diagonal.value);
+      const onSurface = curveToFreehandOnSurface(v.curve, f, surface, v.closed, diagonal.value);
       return { ...metrics, deviationOnSurface: onSurface };
     } catch (error) {
       throw new CliError(`${args.vector}: stroke "${p.id}": the metrics could not be computed (${errorText(error)})`);
@@ -98,7 +97,7 @@ export async function metricsCommand(args: MetricsArgs, io: CliOutput): Promise<
       : `D = ${formatValue(diagonal.value)} model units: the bounding-box diagonal of all the points (no --model given)`,
   );
   io.out('');
-  io.out(metricsTables(strokes, total, units));
+  io.out(metricsTables(strokes, total, units, totalOnSurface));
 }
 
 async function readStrokes(path: string): Promise<ParsedStrokesCsv> {
@@ -107,6 +106,8 @@ async function readStrokes(path: string): Promise<ParsedStrokesCsv> {
 
 /** A stroke's metrics, with (when --model is given) the deviation from its freehand stroke laid on the surface. */
 type CliStrokeMetrics = StrokeMetrics & { deviationOnSurface?: DeviationStats };
+
+type OnSurfaceSummary = ReturnType<typeof summarizeOnSurface>;
 
 /** The on-surface deviation over strokes: mean of the means, max of the maxima (model units and % of D). */
 function summarizeOnSurface(strokes: CliStrokeMetrics[]) {
@@ -157,7 +158,12 @@ async function findDiagonal(
  * The metrics as three tables, one row per stroke and a total row: data size, deviation of the curve from
  * the freehand stroke, smoothness. The JSON output (--json) has every field.
  */
-export function metricsTables(strokes: CliStrokeMetrics[], total: MetricsSummary, units: string): string {
+export function metricsTables(
+  strokes: CliStrokeMetrics[],
+  total: MetricsSummary,
+  units: string,
+  totalOnSurface?: OnSurfaceSummary,
+): string {
   const f = formatValue;
   const size = strokes[0]?.dataSize.decimals;
   const dataSize = renderTable(
@@ -245,12 +251,12 @@ export function metricsTables(strokes: CliStrokeMetrics[], total: MetricsSummary
     ],
   );
   const step = strokes[0]?.smoothness.resampleStep;
-  const onSurface = strokes.every((m) => m.deviationOnSurface)
+  const onSurface = totalOnSurface
     ? [
         '',
         'Deviation on the surface (--model): distance of each curve vertex from the freehand stroke laid on the',
         "model's surface (its chords follow the surface, as the paint does)",
-        onSurfaceTable(strokes, units),
+        onSurfaceTable(strokes, totalOnSurface, units),
       ]
     : [];
   return [
@@ -269,9 +275,8 @@ export function metricsTables(strokes: CliStrokeMetrics[], total: MetricsSummary
   ].join('\n');
 }
 
-function onSurfaceTable(strokes: CliStrokeMetrics[], units: string): string {
+function onSurfaceTable(strokes: CliStrokeMetrics[], t: OnSurfaceSummary, units: string): string {
   const f = formatValue;
-  const t = summarizeOnSurface(strokes);
   return renderTable(
     ['stroke', `mean (${units})`, `max (${units})`, 'mean % D', 'max % D'],
     [

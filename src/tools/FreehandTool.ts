@@ -76,12 +76,12 @@ export class FreehandTool {
     return this.samples !== null;
   }
 
-  /** The stroke's latest surface point while drawing (the cursor sits there: with mimicry it is not under the ray). */
   /** The samples of the stroke being drawn (read-only, valid until the next sample), or null. */
   get liveSamples(): SampleBuffer | null {
     return this.samples;
   }
 
+  /** The stroke's latest surface point while drawing (the cursor sits there: with mimicry it is not under the ray). */
   get strokeHead(): SurfaceHit | null {
     return this.samples ? this.last : null;
   }

@@ -10,6 +10,7 @@
 import { createSurfacePoint, type SurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
 import { KEY_STRIDE } from '../vectorize/types';
 import { writeKey } from './editKeys';
+import { curveLength } from './measure';
 
 export interface ErasableCurve {
   /** Keys, stride {@link KEY_STRIDE}. */
@@ -79,12 +80,12 @@ export interface Run {
  * Flat array: lo0, hi0, lo1, hi1, …
  */
 function erasedIntervals(points: Float64Array, eraser: Float64Array, radius: number): number[] {
-  return mergeIntervals(rawErasedIntervals(points, eraser, radius, 0, []));
+  return mergeIntervals(rawErasedIntervals(points, eraser, radius, 0));
 }
 
 /**
- * Appends to `raw` the (unmerged) intervals of u that the eraser's capsules from `firstCapsule` on erase:
- * capsule j joins eraser points j and j + 1 (a one-point eraser is one ball). Returns `raw`. A live
+ * The (unmerged) intervals of u that the eraser's capsules from `firstCapsule` on erase, as lo, hi pairs:
+ * capsule j joins eraser points j and j + 1 (a one-point eraser is one ball). A live
  * preview passes only the capsules added since its last call (erasePreview.ts).
  */
 export function rawErasedIntervals(
@@ -92,8 +93,8 @@ export function rawErasedIntervals(
   eraser: Float64Array,
   radius: number,
   firstCapsule: number,
-  raw: number[],
 ): number[] {
+  const raw: number[] = [];
   const n = points.length / 3;
   const m = eraser.length / 3;
   if (m === 0) return raw;
@@ -204,7 +205,7 @@ class PieceBuilder {
       out[o++] = this.hit.y;
       out[o++] = this.hit.z;
     }
-    if (polylineLength(out) < this.minLength) return null;
+    if (curveLength(out) < this.minLength) return null;
 
     // Keys: the cut keys and the original keys whose points are inside the run.
     const inside: number[] = [];
@@ -425,11 +426,4 @@ function distanceToPolyline(line: Float64Array, x: number, y: number, z: number)
     if (d < best) best = d;
   }
   return best;
-}
-
-function polylineLength(points: Float64Array): number {
-  let length = 0;
-  for (let i = 3; i < points.length; i += 3)
-    length += Math.hypot(points[i] - points[i - 3], points[i + 1] - points[i - 2], points[i + 2] - points[i - 1]);
-  return length;
 }

@@ -43,21 +43,16 @@ export class ErasePreview {
     this.measured = m;
     const grown: string[] = [];
     for (const curve of curves) {
-      const raw = rawErasedIntervals(curve.points, eraser, this.radius, firstCapsule, []);
-      if (raw.length === 0) continue;
       const known = this.erased.get(curve.id);
       if (known && known.points !== curve.points) continue; // changed under the stroke: ignore it
+      const raw = rawErasedIntervals(curve.points, eraser, this.radius, firstCapsule);
+      if (raw.length === 0) continue;
       const intervals = mergeIntervals(known ? [...known.intervals, ...raw] : raw);
       if (intervals.length === 0) continue;
       this.erased.set(curve.id, { points: curve.points, closed: curve.closed, intervals });
       grown.push(curve.id);
     }
     return grown;
-  }
-
-  /** Ids of the curves the eraser has touched so far. */
-  get touched(): string[] {
-    return [...this.erased.keys()];
   }
 
   /**

@@ -14,7 +14,7 @@ export function catmullRomAlpha(kind: CatmullRomKind): number {
 }
 
 /** Knot spacing |b − a|^α, kept above a tiny floor so coincident keys do not divide by zero. */
-function knotStep(points: Float64Array, stride: number, a: number, b: number, alpha: number): number {
+export function knotStep(points: Float64Array, stride: number, a: number, b: number, alpha: number): number {
   const dx = points[b * stride] - points[a * stride];
   const dy = points[b * stride + 1] - points[a * stride + 1];
   const dz = points[b * stride + 2] - points[a * stride + 2];
@@ -34,22 +34,6 @@ export function spanKeys(s: number, count: number, closed: boolean, out: Int32Ar
     const k = s - 1 + m;
     out[m] = closed ? ((k % count) + count) % count : k < 0 ? -1 : k >= count ? count : k;
   }
-}
-
-/**
- * The knot steps of every span, |K_{s+1} − K_s|^α, into `out` (length ≥ span count). Computing them once per
- * curve keeps `pow` out of per-point loops.
- */
-export function knotSteps(
-  keys: Float64Array,
-  stride: number,
-  count: number,
-  closed: boolean,
-  alpha: number,
-  out: Float64Array,
-): void {
-  for (let s = 0, spans = spanCount(count, closed); s < spans; s++)
-    out[s] = knotStep(keys, stride, s, (s + 1) % count, alpha);
 }
 
 const _keys = new Int32Array(4);
@@ -78,25 +62,6 @@ export function spanWeights(
   _steps[0] = _keys[0] < 0 ? _steps[1] : knotStep(keys, stride, _keys[0], _keys[1], alpha);
   _steps[2] = _keys[3] >= count ? _steps[1] : knotStep(keys, stride, _keys[2], _keys[3], alpha);
   weightsFromSteps(count, _steps[0], _steps[1], _steps[2], u, outKeys, outWeights);
-}
-
-/** {@link spanWeights} with the knot steps precomputed by {@link knotSteps}. */
-export function spanWeightsFromSteps(
-  steps: Float64Array,
-  count: number,
-  closed: boolean,
-  s: number,
-  u: number,
-  outKeys: Int32Array,
-  outWeights: Float64Array,
-): void {
-  spanKeys(s, count, closed, _keys);
-  const spans = spanCount(count, closed);
-  // Phantom keys have no position yet: give their knot step the step of the span next to them.
-  const h1 = steps[s];
-  const h0 = _keys[0] < 0 ? h1 : steps[(s - 1 + spans) % spans];
-  const h2 = _keys[3] >= count ? h1 : steps[(s + 1) % spans];
-  weightsFromSteps(count, h0, h1, h2, u, outKeys, outWeights);
 }
 
 /** Barry–Goldman on weights, for the keys in `_keys` (set by the caller) and knot steps h0, h1, h2. */

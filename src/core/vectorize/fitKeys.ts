@@ -16,7 +16,7 @@
  * of tolerance, starting with the merged one. Units: model units.
  */
 import { pointSegmentDistanceSq } from '../metrics/polylineDistance';
-import { catmullRomAlpha, spanCount } from './catmullRom';
+import { catmullRomAlpha, knotStep, spanCount } from './catmullRom';
 import type { JoinedStroke } from './joinSamples';
 import type { CatmullRomKind } from './options';
 
@@ -285,7 +285,7 @@ class Fitter {
     this.spanWindow(from - 1, to + 1, spans);
     for (let q = 0, start = this.winStart, m = this.winCount; q < m; q++) {
       const s = start + q < spans ? start + q : start + q - spans;
-      steps[s] = knotStep(positions, s, s + 1 < count ? s + 1 : 0, alpha);
+      steps[s] = knotStep(positions, 3, s, s + 1 < count ? s + 1 : 0, alpha);
     }
     const knot = this.knot;
     this.spanWindow(from, to, spans);
@@ -883,17 +883,6 @@ const MOMENTS = 19;
 
 /** Numbers per span in Fitter.knot: h0, h1, h2, 1/h0, 1/h1, 1/h2, 1/(h0 + h1), 1/(h1 + h2). */
 const KNOT = 8;
-
-/** Knot spacing |b − a|^α between keys a and b (xyz stride 3), above a tiny floor (as in catmullRom.ts). */
-function knotStep(points: Float64Array, a: number, b: number, alpha: number): number {
-  const dx = points[b * 3] - points[a * 3];
-  const dy = points[b * 3 + 1] - points[a * 3 + 1];
-  const dz = points[b * 3 + 2] - points[a * 3 + 2];
-  const d2 = dx * dx + dy * dy + dz * dz;
-  const step =
-    alpha === 0 ? 1 : alpha === 0.5 ? Math.sqrt(Math.sqrt(d2)) : alpha === 1 ? Math.sqrt(d2) : d2 ** (alpha / 2);
-  return step > 1e-12 ? step : 1e-12;
-}
 
 /** Solves the m × m system in place by Gaussian elimination with partial pivoting, 3 right-hand sides (stride 3). */
 function solveDense(a: Float64Array, b: Float64Array, m: number): boolean {

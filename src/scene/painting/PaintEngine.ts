@@ -33,7 +33,7 @@ import fullscreenVert from '../../../shaders/fullscreen.vert.glsl?raw';
 import islandMaskFrag from '../../../shaders/islandMask.frag.glsl?raw';
 import stampFrag from '../../../shaders/paintStamp.frag.glsl?raw';
 import uvSpaceVert from '../../../shaders/uvSpace.vert.glsl?raw';
-import { STAMP_FLOATS, STAMP_OPACITY, STAMP_RADIUS } from '../../core/paint/strokeStamps';
+import { isEraseStamp, STAMP_FLOATS, STAMP_RADIUS, stampOpacity } from '../../core/paint/strokeStamps';
 import { NearbyTriangles } from './NearbyTriangles';
 import { RawDisplayPass } from './RawDisplayPass';
 import { RawStampPass, STAMP_DATA_FLOATS, STAMPS_PER_DRAW } from './RawStampPass';
@@ -339,7 +339,7 @@ export class PaintEngine {
       let erase = false;
       for (let i = first; i < count; i++) {
         if (!touches[i]) continue;
-        const eraseStamp = stamps[i * STAMP_STRIDE + STAMP_OPACITY] < 0;
+        const eraseStamp = isEraseStamp(stamps, i);
         if (n > 0 && eraseStamp !== erase) {
           this.drawStamps(s, target, n, erase);
           n = 0;
@@ -488,7 +488,7 @@ export class PaintEngine {
   /** Recomposites the meshes painted since the last call. Call once per frame, before rendering. */
   flush(): void {
     if (this.dirty.length === 0) return;
-    this.saveRawState();
+    // display() saves three's state before its raw pass (after a >8-layer blend, three drew meanwhile).
     for (let k = 0; k < this.dirty.length; k++) this.display(this.dirty[k]);
     this.dirty.length = 0;
     if (!this.inBatch) this.restoreRawState();
@@ -623,7 +623,7 @@ export class PaintEngine {
     d[k + 9] = stamps[o + 8];
     d[k + 10] = stamps[o + 9];
     // Erase stamps carry their strength negated; the blend state, not the sign, makes them erase.
-    d[k + 11] = Math.abs(stamps[o + STAMP_OPACITY]);
+    d[k + 11] = stampOpacity(stamps, i);
     d[k + 12] = stamps[o + 11];
     d[k + 13] = stamps[o + 12];
     d[k + 14] = stamps[o + 13];

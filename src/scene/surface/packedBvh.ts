@@ -20,7 +20,7 @@ import type { HitPointInfo, MeshBVH } from 'three-mesh-bvh';
  *   node, in nodes, and word 7 the axis it was split along.
  */
 
-export const UINT32_PER_NODE = 8;
+const UINT32_PER_NODE = 8;
 const LEAF_FLAG = 0xffff;
 
 /** Views of one root's node buffer (word offsets `n32` index `f32`/`u32`; `u16` takes 2 · n32). */
@@ -61,7 +61,7 @@ export function rightChild(nodes: PackedNodes, n32: number): number {
 }
 
 /** 0, 1, 2 for x, y, z. */
-export function splitAxis(nodes: PackedNodes, n32: number): number {
+function splitAxis(nodes: PackedNodes, n32: number): number {
   return nodes.u32[n32 + 7];
 }
 
