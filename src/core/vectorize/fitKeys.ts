@@ -35,12 +35,6 @@ export interface FitOptions {
   tolerance: number;
   /** Rounds of fit + split. @default 16 */
   maxRounds?: number;
-  /**
-   * Parameter correction (Hoschek 1988): after each fit, give each stroke point the parameter of its nearest
-   * curve point instead of its arc-length fraction and fit again. Twice the solves; on the corpus it changes
-   * the mean deviation by ~2% and the key count not at all, so it is off by default. @default false
-   */
-  correctParameters?: boolean;
   /** Passes of the merge step at most. @default 3 */
   mergePasses?: number;
 }
@@ -78,10 +72,6 @@ export function fitKeys(stroke: JoinedStroke, initialKeys: Int32Array, options: 
   while (round < maxRounds) {
     round++;
     positions = fitter.solve(keyIdx, positions);
-    if (options.correctParameters ?? false) {
-      fitter.correctParameters(keyIdx, positions);
-      positions = fitter.solve(keyIdx, positions, false);
-    }
     const splits = fitter.spansToSplit(keyIdx, positions);
     converged = splits.length === 0;
     if (converged || round === maxRounds) break;
@@ -199,7 +189,6 @@ class Fitter {
   private knot = new Float64Array(0);
   private localOf = new Int32Array(0);
   private readonly keys4 = new Int32Array(4);
-  private readonly w4 = new Float64Array(4);
   private readonly dense = new Float64Array((CHECK_STEPS + 1) * 3);
   /** Per span start (stroke index): the moments of {@link spanMoments}, and the span end they are for. */
   private readonly moments: Float64Array;
@@ -305,62 +294,6 @@ class Fitter {
       knot[b + 6] = 1 / (h0 + h1);
       knot[b + 7] = 1 / (h1 + h2);
     }
-  }
-
-  /**
-   * The weights of the four keys around span s at local parameter u ∈ [0, 1] into keys4/w4: Barry–Goldman
-   * on weights (three linear blends, then two, then one), phantom keys folded onto the keys they are
-   * reflected from (K₋₁ = 2K₀ − K₁, K_n = 2K_{n−1} − K_{n−2}). Needs {@link prepareKnots} for span s.
-   */
-  private weights(count: number, s: number, u: number): void {
-    const k = this.knot;
-    const b = s * KNOT;
-    const h0 = k[b];
-    const h1 = k[b + 1];
-    const h2 = k[b + 2];
-    const t = u * h1;
-    const a1p0 = -t * k[b + 3];
-    const a1p1 = (t + h0) * k[b + 3];
-    const a2p1 = (h1 - t) * k[b + 4]; // also the last blend's first factor
-    const a2p2 = t * k[b + 4]; // and its second
-    const a3p2 = (h1 + h2 - t) * k[b + 5];
-    const a3p3 = (t - h1) * k[b + 5];
-    const b1a1 = (h1 - t) * k[b + 6];
-    const b1a2 = (t + h0) * k[b + 6];
-    const b2a2 = (h1 + h2 - t) * k[b + 7];
-    const b2a3 = t * k[b + 7];
-    let w0 = a2p1 * b1a1 * a1p0;
-    let w1 = a2p1 * (b1a1 * a1p1 + b1a2 * a2p1) + a2p2 * b2a2 * a2p1;
-    let w2 = a2p1 * b1a2 * a2p2 + a2p2 * (b2a2 * a2p2 + b2a3 * a3p2);
-    let w3 = a2p2 * b2a3 * a3p3;
-    const keys4 = this.keys4;
-    const k1 = s;
-    const k2 = s + 1 < count ? s + 1 : 0;
-    let k0 = s > 0 ? s - 1 : count - 1;
-    let k3 = k2 + 1 < count ? k2 + 1 : 0;
-    if (!this.closed) {
-      if (s === 0) {
-        k0 = k1;
-        w1 += 2 * w0;
-        w2 -= w0;
-        w0 = 0;
-      }
-      if (s + 2 >= count) {
-        k3 = k2;
-        w2 += 2 * w3;
-        w1 -= w3;
-        w3 = 0;
-      }
-    }
-    keys4[0] = k0;
-    keys4[1] = k1;
-    keys4[2] = k2;
-    keys4[3] = k3;
-    const w4 = this.w4;
-    w4[0] = w0;
-    w4[1] = w1;
-    w4[2] = w2;
-    w4[3] = w3;
   }
 
   /**
@@ -551,8 +484,8 @@ class Fitter {
 
   /**
    * Span s's four key weights as cubics in u (this.poly: key a's coefficients of u⁰..u³ at 4a..4a + 3) and
-   * its keys into keys4, phantoms folded as in {@link weights}. Every blend of the Barry–Goldman pyramid is
-   * linear in u (see {@link weights}); with knot steps h0, h1, h2: A = h1/h0, B = h1/h2, C0 = h1/(h0 + h1),
+   * its keys into keys4, phantom keys folded onto the keys they are reflected from (K₋₁ = 2K₀ − K₁,
+   * K_n = 2K_{n−1} − K_{n−2}). Every blend of the Barry–Goldman pyramid is linear in u; with knot steps h0, h1, h2: A = h1/h0, B = h1/h2, C0 = h1/(h0 + h1),
    * C1 = h0/(h0 + h1), E = h1/(h1 + h2). Needs {@link prepareKnots} for span s.
    */
   private weightPolynomials(count: number, s: number): void {
@@ -612,20 +545,17 @@ class Fitter {
     }
   }
 
-  /**
-   * Least-squares key positions for the knots of `current`, with the stroke points assigned to spans by
-   * arc length, or (`reassign` false) keeping the parameters of {@link correctParameters}.
-   */
-  solve(keyIdx: number[], current: Float64Array, reassign = true): Float64Array {
+  /** Least-squares key positions for the knots of `current`, with the stroke points assigned to spans by arc length. */
+  solve(keyIdx: number[], current: Float64Array): Float64Array {
     const { points, closed } = this.stroke;
-    const { n, keys4, w4 } = this;
+    const { n, keys4 } = this;
     const count = keyIdx.length;
-    if (reassign) this.assign(keyIdx);
+    this.assign(keyIdx);
     this.prepareKnots(current, count, 0, Infinity);
     const matrix = new Float64Array(count * BAND);
     const rhs = new Float64Array(count * 3);
-    // At arc-length parameters, from the spans' (cached) moments; corrected parameters point by point.
-    for (let s = 0, spans = reassign ? spanCount(count, closed) : 0; s < spans; s++) {
+    // At arc-length parameters, from the spans' (cached) moments.
+    for (let s = 0, spans = spanCount(count, closed); s < spans; s++) {
       this.spanGram(this.spanMoments(keyIdx, s), count, s);
       const { gram, proj } = this;
       for (let a = 0; a < 4; a++) {
@@ -634,21 +564,6 @@ class Fitter {
         rhs[ka * 3 + 1] += proj[a * 3 + 1];
         rhs[ka * 3 + 2] += proj[a * 3 + 2];
         for (let b = 0; b < 4; b++) matrix[ka * BAND + bandSlot(ka, keys4[b], count)] += gram[a * 4 + b];
-      }
-    }
-    for (let j = 0; j < (reassign ? 0 : n); j++) {
-      this.weights(count, this.span[j], this.param[j]);
-      const px = points[j * 3];
-      const py = points[j * 3 + 1];
-      const pz = points[j * 3 + 2];
-      for (let a = 0; a < 4; a++) {
-        const wa = w4[a];
-        if (wa === 0) continue;
-        const ka = keys4[a];
-        rhs[ka * 3] += wa * px;
-        rhs[ka * 3 + 1] += wa * py;
-        rhs[ka * 3 + 2] += wa * pz;
-        for (let b = 0; b < 4; b++) if (w4[b] !== 0) matrix[ka * BAND + bandSlot(ka, keys4[b], count)] += wa * w4[b];
       }
     }
     // A whisper of regularisation towards the current keys keeps the system positive definite.
@@ -676,35 +591,6 @@ class Fitter {
     const scratch = new Float64Array(count * 6);
     for (let c = 0; c < 3; c++) conjugateGradient(matrix, count, rhs, c, out, scratch);
     return out;
-  }
-
-  /** Moves every stroke point's parameter to that of its nearest point on its span's curve. */
-  correctParameters(keyIdx: number[], positions: Float64Array): void {
-    const { points } = this.stroke;
-    const { n, dense } = this;
-    const count = keyIdx.length;
-    const spans = spanCount(count, this.closed);
-    this.prepareKnots(positions, count, 0, Infinity);
-    for (let s = 0; s < spans; s++) {
-      const first = this.first(keyIdx, s);
-      const end = this.end(keyIdx, s);
-      for (let j = 0; j <= CHECK_STEPS; j++) this.evaluate(positions, count, s, j / CHECK_STEPS, j);
-      // Keys keep their parameters (0 at the span's first point); the rest move along the curve.
-      for (let i = first + 1; i < end; i++) {
-        const p = (i % n) * 3;
-        let best = Infinity;
-        let bestU = this.param[i % n];
-        for (let j = 0; j < CHECK_STEPS; j++) {
-          const t = segmentParameter(points[p], points[p + 1], points[p + 2], dense, j * 3);
-          const d = segmentDistance2(points[p], points[p + 1], points[p + 2], dense, j * 3, dense, j * 3 + 3);
-          if (d < best) {
-            best = d;
-            bestU = (j + t) / CHECK_STEPS;
-          }
-        }
-        this.param[i % n] = bestU;
-      }
-    }
   }
 
   /**
@@ -822,23 +708,6 @@ class Fitter {
     }
   }
 
-  private evaluate(keys: Float64Array, count: number, s: number, u: number, slot: number): void {
-    const { keys4, w4 } = this;
-    this.weights(count, s, u);
-    let x = 0;
-    let y = 0;
-    let z = 0;
-    for (let m = 0; m < 4; m++) {
-      const b = keys4[m] * 3;
-      x += w4[m] * keys[b];
-      y += w4[m] * keys[b + 1];
-      z += w4[m] * keys[b + 2];
-    }
-    this.dense[slot * 3] = x;
-    this.dense[slot * 3 + 1] = y;
-    this.dense[slot * 3 + 2] = z;
-  }
-
   /**
    * Squared distance from a stroke point to the span's checked curve polyline, or any value ≤ the reverse
    * tolerance² when it is within it (all the caller asks): the segment at its own parameter first, then
@@ -937,16 +806,6 @@ function strokeSegments2(
     a = b;
   }
   return best;
-}
-
-/** The parameter t ∈ [0, 1] of the point of segment d[a..a+2]–d[a+3..a+5] nearest to (x, y, z). */
-function segmentParameter(x: number, y: number, z: number, d: Float64Array, a: number): number {
-  const ex = d[a + 3] - d[a];
-  const ey = d[a + 4] - d[a + 1];
-  const ez = d[a + 5] - d[a + 2];
-  const len2 = ex * ex + ey * ey + ez * ez;
-  const t = len2 > 0 ? ((x - d[a]) * ex + (y - d[a + 1]) * ey + (z - d[a + 2]) * ez) / len2 : 0;
-  return t < 0 ? 0 : t > 1 ? 1 : t;
 }
 
 /** Squared distance from (x, y, z) to the segment a–b, a and b read at offsets of their arrays. */
