@@ -32,6 +32,16 @@ export interface VectorToolView {
   setHover(id: CurveId | null): void;
 }
 
+/**
+ * A pick tolerance in model units (what {@link VectorTool} takes) that looks the same at any distance and display
+ * scale: `spread` world units per world unit of distance from the ray's origin, at the hit's distance (world),
+ * divided by the world length of a model unit (SurfaceProjector.worldPerModel). On screen, spread =
+ * pixels · 2·tan(fov / 2) / viewport height; in XR, the tangent of a fixed angle.
+ */
+export function pickToleranceAt(hit: SurfaceHit, spread: number, worldPerModel: number): number {
+  return (hit.distance * spread) / worldPerModel;
+}
+
 /** Tapline curves join their taps with straight lines laid on the surface, as in the paper's vector mode. */
 const TAPLINE_SMOOTHING: Smoothing = 'none';
 

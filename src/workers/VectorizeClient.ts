@@ -1,6 +1,13 @@
 import type { VectorizeSettings } from '../core/vectorize/options';
 import type { StrokeInput, VectorCurve } from '../core/vectorize/types';
-import { type AreaMeasure, SUPERSEDED, type VectorizeRequest, type VectorizeResult } from './vectorizeJob';
+import {
+  type AreaMeasure,
+  areaMeasure,
+  SUPERSEDED,
+  supersessionKey,
+  type VectorizeRequest,
+  type VectorizeResult,
+} from './vectorizeJob';
 import { WorkerClient } from './WorkerClient';
 
 /** A vectorized stroke, or null when a newer job for the same stroke replaced this one. */
@@ -16,7 +23,7 @@ export type AreaOutcome = (AreaMeasure & { workerMilliseconds: number }) | null;
  */
 export class VectorizeClient<SurfacePayload> {
   private readonly client: WorkerClient<VectorizeRequest<SurfacePayload>, VectorizeResult>;
-  /** The token of the newest job per supersession key ("stroke:…", "area:…"). */
+  /** The token of the newest job per supersession key (the worker's {@link supersessionKey}). */
   private readonly latestJob = new Map<string, number>();
   private nextToken = 1;
   private modelKey = '';
@@ -45,7 +52,8 @@ export class VectorizeClient<SurfacePayload> {
     const transfer = [input.points.buffer, input.rayDirections?.buffer, input.normals?.buffer].filter(
       (b): b is ArrayBuffer => b instanceof ArrayBuffer,
     );
-    const result = await this.runLatest(`stroke:${strokeKey}`, transfer, (modelKey) => ({
+    const key = supersessionKey({ kind: 'vectorize', strokeKey });
+    const result = await this.runLatest(key, transfer, (modelKey) => ({
       kind: 'vectorize',
       modelKey,
       strokeKey,
@@ -59,17 +67,15 @@ export class VectorizeClient<SurfacePayload> {
   /** The area a closed curve encloses, measured in the worker on a copy of `points` (left untouched). */
   async measureArea(curveKey: string, points: Float64Array): Promise<AreaOutcome> {
     const copy = points.slice();
-    const result = await this.runLatest(`area:${curveKey}`, [copy.buffer], (modelKey) => ({
+    const key = supersessionKey({ kind: 'area', curveKey });
+    const result = await this.runLatest(key, [copy.buffer], (modelKey) => ({
       kind: 'area',
       modelKey,
       curveKey,
       points: copy,
     }));
     if (result?.kind !== 'area') return null;
-    const { area, error, milliseconds } = result;
-    return error === undefined
-      ? { area, workerMilliseconds: milliseconds }
-      : { area, error, workerMilliseconds: milliseconds };
+    return { ...areaMeasure(result), workerMilliseconds: result.milliseconds };
   }
 
   dispose(): void {

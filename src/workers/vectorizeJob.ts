@@ -44,6 +44,26 @@ export type VectorizeResult =
 /** Thrown for a job a newer one for the same stroke or curve replaced; the client drops it silently. */
 export const SUPERSEDED = 'vectorize: superseded by a newer job for the same stroke or curve';
 
+/** The jobs a newer one can supersede: by the stroke or curve they are for. */
+type SupersedableJob = { kind: 'vectorize'; strokeKey: string } | { kind: 'area'; curveKey: string };
+
+/**
+ * What makes two jobs interchangeable (the newer one supersedes); null for jobs that always run. The client
+ * keeps its newest job per key and the worker skips queued jobs with a newer one of the same key: one rule.
+ */
+export function supersessionKey(request: SupersedableJob): string;
+export function supersessionKey(request: SupersedableJob | { kind: 'surface' }): string | null;
+export function supersessionKey(request: SupersedableJob | { kind: 'surface' }): string | null {
+  if (request.kind === 'vectorize') return `stroke:${request.strokeKey}`;
+  if (request.kind === 'area') return `area:${request.curveKey}`;
+  return null;
+}
+
+/** An {@link AreaMeasure} of `area` and `error`, without an `error` key when there is none. */
+export function areaMeasure({ area, error }: AreaMeasure): AreaMeasure {
+  return error === undefined ? { area } : { area, error };
+}
+
 export class VectorizeService<SurfacePayload> {
   private modelKey = '';
   private surface: SurfaceQuery | null = null;
@@ -62,8 +82,7 @@ export class VectorizeService<SurfacePayload> {
     }
     const surface = this.surfaceOf(request.modelKey);
     if (request.kind === 'area') {
-      const { area, error } = enclosedArea(request.points, surface);
-      const measured: AreaMeasure = error === undefined ? { area } : { area, error };
+      const measured = areaMeasure(enclosedArea(request.points, surface));
       return {
         result: { kind: 'area', curveKey: request.curveKey, ...measured, milliseconds: milliseconds() },
         transfer: [],
@@ -81,13 +100,6 @@ export class VectorizeService<SurfacePayload> {
       throw new Error(`vectorize: the surface of "${modelKey}" is not loaded in the worker`);
     return this.surface;
   }
-}
-
-/** What makes two jobs interchangeable (the newer one supersedes); null for jobs that always run. */
-function supersessionKey(request: VectorizeRequest<unknown>): string | null {
-  if (request.kind === 'vectorize') return `stroke:${request.strokeKey}`;
-  if (request.kind === 'area') return `area:${request.curveKey}`;
-  return null;
 }
 
 /**

@@ -2,7 +2,6 @@ import {
   Box3,
   type BufferAttribute,
   BufferGeometry,
-  CustomBlending,
   DoubleSide,
   Float32BufferAttribute,
   LinearFilter,
@@ -12,8 +11,6 @@ import {
   Mesh,
   NoBlending,
   type Object3D,
-  OneFactor,
-  OneMinusSrcAlphaFactor,
   OrthographicCamera,
   RawShaderMaterial,
   RGBAFormat,
@@ -34,6 +31,7 @@ import islandMaskFrag from '../../../shaders/islandMask.frag.glsl?raw';
 import stampFrag from '../../../shaders/paintStamp.frag.glsl?raw';
 import uvSpaceVert from '../../../shaders/uvSpace.vert.glsl?raw';
 import { isEraseStamp, STAMP_FLOATS, STAMP_RADIUS, stampOpacity } from '../../core/paint/strokeStamps';
+import { PREMULTIPLIED_OVER } from './blending';
 import { NearbyTriangles } from './NearbyTriangles';
 import { RawDisplayPass } from './RawDisplayPass';
 import { RawStampPass, STAMP_DATA_FLOATS, STAMPS_PER_DRAW } from './RawStampPass';
@@ -165,14 +163,6 @@ export class PaintEngine {
     /** Draw the triangles near the stamps as runs of each mesh's index when possible (false: tests of the fallback). */
     drawRanges = true,
   ) {
-    const premultipliedOver = {
-      transparent: true,
-      blending: CustomBlending,
-      blendSrc: OneFactor,
-      blendDst: OneMinusSrcAlphaFactor,
-      blendSrcAlpha: OneFactor,
-      blendDstAlpha: OneMinusSrcAlphaFactor,
-    } as const;
     this.gl = renderer.getContext() as WebGL2RenderingContext;
     this.stampPass = new RawStampPass(
       renderer,
@@ -191,7 +181,7 @@ export class PaintEngine {
     });
     this.blendMaterial = rawMaterial(fullscreenVert, compositeFrag, {
       uniforms: { layer: { value: null } },
-      ...premultipliedOver,
+      ...PREMULTIPLIED_OVER,
     });
     this.copyMaterial = rawMaterial(fullscreenVert, compositeFrag, {
       uniforms: { layer: { value: null } },

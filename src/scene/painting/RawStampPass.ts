@@ -4,15 +4,13 @@ import {
   DoubleSide,
   type Matrix3,
   Mesh,
-  OneFactor,
-  OneMinusSrcAlphaFactor,
   OrthographicCamera,
   RawShaderMaterial,
   type Vector3,
   type WebGLRenderer,
   type WebGLRenderTarget,
-  ZeroFactor,
 } from 'three';
+import { ERASE, PREMULTIPLIED_OVER } from './blending';
 import type { NearbyTriangles } from './NearbyTriangles';
 import { bindTarget, linkProgram, onContextRestored } from './rawGl';
 
@@ -105,28 +103,9 @@ export class RawStampPass {
   ) {
     this.gl = renderer.getContext() as WebGL2RenderingContext;
     this.multiDraw = this.gl.getExtension('WEBGL_multi_draw');
-    const common = {
-      side: DoubleSide,
-      depthTest: false,
-      depthWrite: false,
-      transparent: true,
-      blending: CustomBlending,
-    };
-    this.paintSettings = new RawShaderMaterial({
-      ...common,
-      blendSrc: OneFactor,
-      blendDst: OneMinusSrcAlphaFactor,
-      blendSrcAlpha: OneFactor,
-      blendDstAlpha: OneMinusSrcAlphaFactor,
-    });
-    // Erase: layer × (1 − coverage), colour and alpha alike (the layer is premultiplied).
-    this.eraseSettings = new RawShaderMaterial({
-      ...common,
-      blendSrc: ZeroFactor,
-      blendDst: OneMinusSrcAlphaFactor,
-      blendSrcAlpha: ZeroFactor,
-      blendDstAlpha: OneMinusSrcAlphaFactor,
-    });
+    const common = { side: DoubleSide, depthTest: false, depthWrite: false };
+    this.paintSettings = new RawShaderMaterial({ ...common, ...PREMULTIPLIED_OVER });
+    this.eraseSettings = new RawShaderMaterial({ ...common, ...ERASE });
     this.captureMaterial = new RawShaderMaterial({
       vertexShader,
       fragmentShader: fragmentHeader + CAPTURE_FRAGMENT,
@@ -136,6 +115,8 @@ export class RawStampPass {
         normalToModel: { value: null },
       },
       ...common,
+      transparent: true,
+      blending: CustomBlending,
     });
     this.captureMesh = new Mesh(undefined, this.captureMaterial);
     this.captureMesh.frustumCulled = false;

@@ -86,8 +86,12 @@ export class SurfacePicker {
     return this.targets.length;
   }
 
+  /**
+   * Re-reads the model's and meshes' world matrices. The model's ancestors are updated first: a placement set
+   * on its pivot (a display scale, an XR grab) that nothing has rendered yet is already seen.
+   */
   updateTransforms(): void {
-    this.modelRoot.updateMatrixWorld(true);
+    this.modelRoot.updateWorldMatrix(true, true);
     const modelInverse = new Matrix4().copy(this.modelRoot.matrixWorld).invert();
     for (const t of this.targets) {
       t.worldToLocal.copy(t.mesh.matrixWorld).invert();

@@ -1,8 +1,9 @@
-import { type Box3, Matrix3, Matrix4, type Mesh, type Object3D, type Ray, Vector3 } from 'three';
+import { Matrix3, Matrix4, type Mesh, type Object3D, type Ray, Vector3 } from 'three';
 import type { MeshBVH } from 'three-mesh-bvh';
 import { type SurfaceHit, SurfacePicker } from '../picking/SurfacePicker';
+import { ClosestMesh, ClosestOverMeshes } from '../surface/closestOverMeshes';
 import { type FaceReaders, faceReadersOf, normalizeInPlace, sampleFace } from '../surface/faceAttributes';
-import { BvhHit, ClosestPointQuery, PackedBvh } from '../surface/packedBvh';
+import { PackedBvh } from '../surface/packedBvh';
 
 /**
  * How a stroke follows the pointer:
@@ -18,33 +19,24 @@ export interface SurfaceProjectorOptions {
    * Mimicry only: the largest allowed distance, in world units, between the predicted point
    * r_i = q_{i−1} + Δp_i and the surface. Beyond it {@link SurfaceProjector.continueStroke} returns
    * false (the caller pauses the stroke). It also bounds the sample-to-sample jump beyond the pen's
-   * own motion: |q_i − q_{i−1}| ≤ |Δp_i| + maxJump. @default Infinity
+   * own motion: |q_i − q_{i−1}| ≤ |Δp_i| + maxJump. A length of the hand's motion, so it is not scaled with
+   * the display scale (SurfaceProjector.worldPerModel). @default Infinity
    */
   maxJump?: number;
 }
 
 interface ProjectTarget {
   mesh: Mesh;
-  bvh: PackedBvh;
-  localBox: Box3;
   faces: FaceReaders;
-  localToWorld: Matrix4;
-  worldToLocal: Matrix4;
   localToModel: Matrix4;
   normalToWorld: Matrix3;
   normalToModel: Matrix3;
-  /** Largest factor by which worldToLocal lengthens a vector: world distance → local distance bound. */
-  worldToLocalStretch: number;
 }
 
 // Scratch, shared by every projector (single-threaded; no method re-enters another).
-const _query = new ClosestPointQuery();
-const _local = _query.point;
-const _world = new Vector3();
-const _bestLocal = new Vector3();
-const _bestWorld = new Vector3();
+const _closest = new ClosestOverMeshes();
+const _worldToLocal = new Matrix4();
 const _n = new Vector3();
-const _closest = new BvhHit();
 
 /**
  * Per-frame projection of a pointer onto the model surface, for freehand drawing. Holds one
@@ -73,6 +65,8 @@ export class SurfaceProjector {
   maxJump: number;
 
   private readonly targets: ProjectTarget[];
+  /** The meshes as the closest-point search sees them: local ↔ world maps (same order as targets). */
+  private readonly closestMeshes: ClosestMesh[];
   private readonly modelInverse = new Matrix4();
   /** World units per model unit (the display scale): converts model-space lengths for world-space queries. */
   worldPerModel = 1;
@@ -96,24 +90,20 @@ export class SurfaceProjector {
   ) {
     this.maxJump = options.maxJump ?? Infinity;
     this.picker = new SurfacePicker(meshes, modelRoot);
-    this.targets = meshes.map((mesh) => {
+    this.closestMeshes = meshes.map((mesh) => {
       const geometry = mesh.geometry;
       const bvh = geometry.boundsTree as MeshBVH | undefined;
       if (!bvh) throw new Error(`SurfaceProjector: mesh "${mesh.name}" has no boundsTree.`);
       if (!geometry.boundingBox) geometry.computeBoundingBox();
-      return {
-        mesh,
-        bvh: new PackedBvh(bvh),
-        localBox: geometry.boundingBox!.clone(),
-        faces: faceReadersOf(geometry),
-        localToWorld: new Matrix4(),
-        worldToLocal: new Matrix4(),
-        localToModel: new Matrix4(),
-        normalToWorld: new Matrix3(),
-        normalToModel: new Matrix3(),
-        worldToLocalStretch: 1,
-      };
+      return new ClosestMesh(new PackedBvh(bvh), geometry.boundingBox!);
     });
+    this.targets = meshes.map((mesh) => ({
+      mesh,
+      faces: faceReadersOf(mesh.geometry),
+      localToModel: new Matrix4(),
+      normalToWorld: new Matrix3(),
+      normalToModel: new Matrix3(),
+    }));
     this.updateTransforms();
   }
 
@@ -140,16 +130,18 @@ export class SurfaceProjector {
 
   /** Re-reads the model's and meshes' world matrices; call after the model (or the display pivot) moves. */
   updateTransforms(): void {
-    this.picker.updateTransforms(); // also updates the model root's world matrices
+    this.picker.updateTransforms(); // also updates the world matrices of the model root and its ancestors
     this.modelInverse.copy(this.modelRoot.matrixWorld).invert();
     this.worldPerModel = this.modelRoot.matrixWorld.getMaxScaleOnAxis();
-    for (const t of this.targets) {
-      t.localToWorld.copy(t.mesh.matrixWorld);
-      t.worldToLocal.copy(t.mesh.matrixWorld).invert();
-      t.localToModel.multiplyMatrices(this.modelInverse, t.mesh.matrixWorld);
-      t.normalToWorld.getNormalMatrix(t.mesh.matrixWorld);
+    for (let i = 0; i < this.targets.length; i++) {
+      const t = this.targets[i];
+      const localToWorld = t.mesh.matrixWorld;
+      _worldToLocal.copy(localToWorld).invert();
+      // The stretch bounds world distance → local distance for the BVH search.
+      this.closestMeshes[i].setTransform(localToWorld.elements, _worldToLocal.elements, maxStretch(_worldToLocal));
+      t.localToModel.multiplyMatrices(this.modelInverse, localToWorld);
+      t.normalToWorld.getNormalMatrix(localToWorld);
       t.normalToModel.getNormalMatrix(t.localToModel);
-      t.worldToLocalStretch = maxStretch(t.worldToLocal);
     }
   }
 
@@ -184,44 +176,16 @@ export class SurfaceProjector {
    * boxes a fractional number passed to a call it does not inline, an allocation per call.
    */
   private closestWithinLimit(pointWorld: Vector3, out: SurfaceHit): boolean {
-    const maxDistance = this.searchLimit;
-    if (!finite3(pointWorld) || !(maxDistance >= 0)) return false;
-    let best = maxDistance;
-    let bestMesh = -1;
-    let bestFace = -1;
-    for (let i = 0; i < this.targets.length; i++) {
-      const t = this.targets[i];
-      _local.copy(pointWorld).applyMatrix4(t.worldToLocal);
-      const localMax = best > 0 ? best * t.worldToLocalStretch : 0;
-      // Outside the mesh's box by more than the bound: skip it without entering the BVH.
-      const min = t.localBox.min;
-      const max = t.localBox.max;
-      const bx = Math.max(min.x - _local.x, 0, _local.x - max.x);
-      const by = Math.max(min.y - _local.y, 0, _local.y - max.y);
-      const bz = Math.max(min.z - _local.z, 0, _local.z - max.z);
-      if (bx * bx + by * by + bz * bz > localMax * localMax) continue;
-      _query.maxDistance = localMax;
-      if (!t.bvh.closestPoint(_query, _closest)) continue;
-      _world.copy(_closest.point).applyMatrix4(t.localToWorld);
-      const dx = _world.x - pointWorld.x;
-      const dy = _world.y - pointWorld.y;
-      const dz = _world.z - pointWorld.z;
-      const distance = Math.sqrt(dx * dx + dy * dy + dz * dz);
-      if (bestMesh >= 0 ? distance >= best : distance > best) continue;
-      best = distance;
-      bestMesh = i;
-      bestFace = _closest.faceIndex;
-      _bestLocal.copy(_closest.point);
-      _bestWorld.copy(_world);
-    }
-    if (bestMesh < 0) return false;
-    const t = this.targets[bestMesh];
-    out.meshIndex = bestMesh;
-    out.faceIndex = bestFace;
-    out.distance = best;
-    out.pointWorld.copy(_bestWorld);
-    out.pointModel.copy(_bestLocal).applyMatrix4(t.localToModel);
-    this.fillFace(t, bestFace, _bestLocal, out);
+    _closest.point.copy(pointWorld);
+    _closest.maxDistance = this.searchLimit;
+    if (!_closest.search(this.closestMeshes)) return false;
+    const t = this.targets[_closest.mesh];
+    out.meshIndex = _closest.mesh;
+    out.faceIndex = _closest.face;
+    out.distance = _closest.distance;
+    out.pointWorld.copy(_closest.found);
+    out.pointModel.copy(_closest.local).applyMatrix4(t.localToModel);
+    this.fillFace(t, _closest.face, _closest.local, out);
     return true;
   }
 

@@ -62,7 +62,8 @@ export function fillGap(
   let emitted = 0;
   for (;;) {
     const dist = distanceBetween(_q, _e);
-    if (dist <= step) return true;
+    // Within one step, give or take rounding: a gap of a whole number of steps must not end in a point at `to`.
+    if (dist <= step + tolerance) return true;
     if (emitted >= maxPoints) return false;
     let stride = dist / Math.ceil(dist / step - 1e-9);
     let accepted = false;

@@ -2,8 +2,9 @@ import { Box3, BufferAttribute, BufferGeometry, Matrix4, type Object3D } from 't
 import { MeshBVH, type SerializedBVH, type ShapecastCallbacks } from 'three-mesh-bvh';
 import type { SurfacePoint, SurfaceQuery } from '../../core/surface/SurfaceQuery';
 import type { LoadedModel } from '../loading/loadModel';
+import { ClosestMesh, ClosestOverMeshes } from './closestOverMeshes';
 import { type AttributeReader, attributeReader } from './faceAttributes';
-import { BvhHit, ClosestPointQuery, PackedBvh, RayQuery } from './packedBvh';
+import { BvhHit, PackedBvh, RayQuery } from './packedBvh';
 
 /**
  * {@link SurfaceQuery} over three-mesh-bvh BVHs: the adapter the app (main thread), the surface worker and
@@ -161,12 +162,12 @@ interface Surface {
   toLocal: Float64Array;
   /** Normal matrix (inverse transpose of toModel's linear part), row-major 3×3. */
   normalMatrix: Float64Array;
-  /** Upper bound of how much toLocal lengthens a vector: model distance → local distance (exact if uniform). */
-  localPerModel: number;
   /** About one float32 rounding of the stored coordinates, in model units: the mesh's position noise. */
   noise: number;
   /** closestPoint's and raycast's allocation-free traversals of `bvh`. */
   packed: PackedBvh;
+  /** closestPoint's view of the mesh: `packed`, the local box, toModel and toLocal (the same arrays). */
+  closestMesh: ClosestMesh;
   sectionCallbacks: ShapecastCallbacks;
   /**
    * Per triangle edge (3t + e, edge e from corner e to corner e + 1): the edge across it as 3t′ + e′, or
@@ -186,6 +187,8 @@ const WALK_UNDECIDED = -2;
 /** A SurfaceQuery over one or more BVH-equipped meshes; see the module comment. */
 export class BvhSurfaceQuery implements SurfaceQuery {
   private readonly surfaces: Surface[];
+  /** Each surface's closestMesh, in order: what closestPoint searches. */
+  private readonly closestMeshes: ClosestMesh[];
   private readonly sectionSlack: number;
   private readonly maxSectionSteps: number;
   private readonly sectionWalk: boolean;
@@ -194,8 +197,8 @@ export class BvhSurfaceQuery implements SurfaceQuery {
 
   // Query scratch.
   private readonly rayQuery = new RayQuery();
-  private readonly closestQuery = new ClosestPointQuery();
-  /** closestPoint's and raycast's result in the current mesh (local frame). */
+  private readonly closest = new ClosestOverMeshes();
+  /** raycast's result in the current mesh (local frame). */
   private readonly localHit = new BvhHit();
   private readonly tri = new Float64Array(9);
   private readonly triIds = new Int32Array(3);
@@ -254,6 +257,7 @@ export class BvhSurfaceQuery implements SurfaceQuery {
       return s;
     });
     if (vertexOffset >= 2 ** 31) throw new Error('BvhSurfaceQuery: more than 2³¹ vertices in all.');
+    this.closestMeshes = this.surfaces.map((s) => s.closestMesh);
   }
 
   /** Over a loaded model's meshes, in model (root) space; mesh i is `model.meshes[i]`. */
@@ -330,19 +334,22 @@ export class BvhSurfaceQuery implements SurfaceQuery {
       maxLocal * stretch * 2 ** -24 + Math.max(Math.abs(e[12]), Math.abs(e[13]), Math.abs(e[14])) * 2 ** -52;
     const index = geometry.index;
     const triangleCount = Math.floor((index ? index.count : geometry.getAttribute('position').count) / 3);
+    const packed = new PackedBvh(bvh);
+    const closestMesh = new ClosestMesh(packed, box);
+    closestMesh.setTransform(toModel, toLocal, localPerModel);
     const surface: Surface = {
       geometry,
       bvh,
       positions: positionView(geometry, i),
       triangleCount,
       vertexOffset,
-      toModel,
-      toLocal,
+      toModel: closestMesh.fromLocal,
+      toLocal: closestMesh.toLocal,
       normalMatrix,
-      localPerModel,
       noise,
       adjacency: undefined,
-      packed: new PackedBvh(bvh),
+      packed,
+      closestMesh,
       sectionCallbacks: {
         intersectsBounds: (b: Box3) => this.sectionBoundsTest(b),
         intersectsRange: (offset: number, count: number) => {
@@ -359,53 +366,19 @@ export class BvhSurfaceQuery implements SurfaceQuery {
    * triangle's geometric normal. See the module comment for non-uniformly scaled meshes.
    */
   closestPoint(x: number, y: number, z: number, maxDistance: number, out: SurfacePoint): boolean {
-    if (!(Number.isFinite(x) && Number.isFinite(y) && Number.isFinite(z)) || !(maxDistance >= 0)) return false;
-    let best = maxDistance;
-    let found = false;
-    let bestMesh = -1;
-    let bestFace = -1;
-    let bx = 0;
-    let by = 0;
-    let bz = 0;
-    for (let i = 0; i < this.surfaces.length; i++) {
-      const s = this.surfaces[i];
-      const f = s.toLocal;
-      const query = this.closestQuery;
-      query.point.set(
-        f[0] * x + f[4] * y + f[8] * z + f[12],
-        f[1] * x + f[5] * y + f[9] * z + f[13],
-        f[2] * x + f[6] * y + f[10] * z + f[14],
-      );
-      query.maxDistance = best * s.localPerModel;
-      const hit = this.localHit;
-      if (!s.packed.closestPoint(query, hit)) continue;
-      const e = s.toModel;
-      const lx = hit.point.x;
-      const ly = hit.point.y;
-      const lz = hit.point.z;
-      const px = e[0] * lx + e[4] * ly + e[8] * lz + e[12];
-      const py = e[1] * lx + e[5] * ly + e[9] * lz + e[13];
-      const pz = e[2] * lx + e[6] * ly + e[10] * lz + e[14];
-      const d = Math.sqrt((px - x) ** 2 + (py - y) ** 2 + (pz - z) ** 2);
-      if (d > best || (found && d === best)) continue;
-      found = true;
-      best = d;
-      bestMesh = i;
-      bestFace = hit.faceIndex;
-      bx = px;
-      by = py;
-      bz = pz;
-    }
-    if (!found) return false;
-    this.faceNormal(this.surfaces[bestMesh], bestFace);
-    out.x = bx;
-    out.y = by;
-    out.z = bz;
+    const closest = this.closest;
+    closest.point.set(x, y, z);
+    closest.maxDistance = maxDistance;
+    if (!closest.search(this.closestMeshes)) return false;
+    this.faceNormal(this.surfaces[closest.mesh], closest.face);
+    out.x = closest.found.x;
+    out.y = closest.found.y;
+    out.z = closest.found.z;
     out.nx = this.normal[0];
     out.ny = this.normal[1];
     out.nz = this.normal[2];
-    out.mesh = bestMesh;
-    out.face = bestFace;
+    out.mesh = closest.mesh;
+    out.face = closest.face;
     return true;
   }
 

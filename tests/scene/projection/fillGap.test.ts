@@ -209,3 +209,23 @@ describe('fillGap across meshes', () => {
     for (const p of below.points) expect(p.normal.z).toBeCloseTo(-1, 9);
   });
 });
+
+describe('fillGap over a whole number of steps', () => {
+  it('emits k − 1 points for a gap of k steps, never one at the endpoint (rounding either way)', () => {
+    const plane = bvhMesh(new PlaneGeometry(4, 4, 8, 8));
+    const projector = new SurfaceProjector([plane], rootOf(plane));
+    const down = new Vector3(0, 0, -1);
+    const from = new SurfaceHit();
+    const to = new SurfaceHit();
+    for (const step of [0.01, 0.02, 0.05, 0.1, 0.3]) {
+      for (const k of [2, 3, 5, 7, 10]) {
+        expect(projector.pick(new Ray(new Vector3(-1.3, 0.1, 2), down), from)).toBe(true);
+        expect(projector.pick(new Ray(new Vector3(-1.3 + k * step, 0.1, 2), down), to)).toBe(true);
+        const { complete, points } = chain(projector, from, to, step);
+        expect(complete).toBe(true);
+        expect(points.length, `step ${step}, ${k} steps`).toBe(k + 1);
+        expect(points.at(-2)!.point.distanceTo(to.pointWorld), `step ${step}, ${k} steps`).toBeGreaterThan(step / 2);
+      }
+    }
+  });
+});
