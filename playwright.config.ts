@@ -4,13 +4,16 @@ import { defineConfig } from '@playwright/test';
 // Debian's Chromium where it exists (CI, our machines); Playwright's own browser elsewhere.
 const executablePath = process.env.CHROMIUM_PATH ?? (existsSync('/usr/bin/chromium') ? '/usr/bin/chromium' : undefined);
 const port = Number(process.env.E2E_PORT ?? 5173);
+// The XR specs always run against the production build (QA tests deployed URLs with ?xr=emulate).
+const xrPort = Number(process.env.E2E_XR_PORT ?? 4174);
 // E2E_BASE_URL=https://… tests a deployed build (no local server); E2E_PREVIEW=1 tests the
-// production build served by `vite preview`; by default the dev server.
+// production build served by `vite preview`; by default the dev server (XR specs: the build).
 const deployed = process.env.E2E_BASE_URL;
 const preview = Boolean(process.env.E2E_PREVIEW);
-const serverCommand = preview
-  ? `vite build --outDir dist-e2e && vite preview --outDir dist-e2e --port ${port} --strictPort --host 127.0.0.1`
-  : `vite --port ${port} --strictPort --host 127.0.0.1`;
+const buildAndPreview = (outDir: string, p: number) =>
+  `vite build --outDir ${outDir} --emptyOutDir && vite preview --outDir ${outDir} --port ${p} --strictPort --host 127.0.0.1`;
+const serverCommand = preview ? buildAndPreview('dist-e2e', port) : `vite --port ${port} --strictPort --host 127.0.0.1`;
+const xrSpecs = /xr[A-Za-z]*\.spec\.ts$/;
 
 export default defineConfig({
   testDir: 'e2e',
@@ -38,14 +41,27 @@ export default defineConfig({
       ],
     },
   },
+  projects: [
+    { name: 'desktop', testIgnore: xrSpecs },
+    { name: 'xr', testMatch: xrSpecs, use: { baseURL: deployed ?? `http://127.0.0.1:${xrPort}` } },
+  ],
   webServer: deployed
     ? undefined
-    : {
-        command: serverCommand,
-        url: `http://127.0.0.1:${port}`,
-        reuseExistingServer: !process.env.CI && !preview,
-        timeout: 120_000,
-        // Vite 8.4 keeps a dev lock; SIGINT lets it release before the next run.
-        gracefulShutdown: { signal: 'SIGINT', timeout: 5_000 },
-      },
+    : [
+        {
+          command: serverCommand,
+          url: `http://127.0.0.1:${port}`,
+          reuseExistingServer: !process.env.CI && !preview,
+          timeout: 120_000,
+          // Vite 8.4 keeps a dev lock; SIGINT lets it release before the next run.
+          gracefulShutdown: { signal: 'SIGINT', timeout: 5_000 },
+        },
+        {
+          command: buildAndPreview('dist-e2e-xr', xrPort),
+          url: `http://127.0.0.1:${xrPort}`,
+          reuseExistingServer: false,
+          timeout: 180_000,
+          gracefulShutdown: { signal: 'SIGINT', timeout: 5_000 },
+        },
+      ],
 });

@@ -14,10 +14,20 @@ import { DrawingController } from './ui/DrawingController';
 import { BUILT_IN_ENTRY, DEFAULT_MODEL_ID, type LibraryEntry, loadLibrary } from './ui/library';
 import { ModelController } from './ui/ModelController';
 import { VectorizeController } from './ui/VectorizeController';
+import { detectXrSupport, loadXrSettings, saveXrSettings } from './ui/xrSupport';
+import type { XrSessionController } from './xr/XrSessionController';
 
 const VERSION = '0.1.0';
 
 async function start(): Promise<void> {
+  // ?xr=emulate[&device=hololens2|quest3|visionpro] installs the emulated XR runtime (a lazy chunk, also in
+  // production builds so QA can test a deployed URL); ?xr=diag reports what a real headset offers. Both may be
+  // combined (?xr=emulate,diag). The emulator must be in place before the renderer or navigator.xr is touched.
+  const params = new URLSearchParams(location.search);
+  const xrParam = params.get('xr')?.split(',') ?? [];
+  if (xrParam.includes('emulate'))
+    await (await import('./xr/emulation')).installEmulator(params.get('device') ?? 'hololens2');
+  if (xrParam.includes('diag')) (await import('./xr/diag')).showDiagnostics(document.body);
   const shell = new AppShell(document.getElementById('app')!);
   const viewer = new Viewer(shell.canvas);
   const services = createBrowserServices(viewer.renderer);
@@ -46,12 +56,16 @@ async function start(): Promise<void> {
     (sample) => drawing.handlePointer(sample),
   );
   viewer.beforeRender = () => {
+    // In XR the session controller runs the frame's drawing work itself (viewer.xrFrame), with its own cursors.
+    if (viewer.inXr) return;
     drawing.frame();
     const head = drawing.strokeHead;
     // While a stroke is drawn the cursor sits on its head: no pick needed, except for vector mode's hover.
     const needsPick = !head || drawing.toolMode === 'vector';
+    // One main-thread picker serves the cursor and the drawing tools: the projector's.
+    const picker = drawing.session?.projector.picker;
     const isOnSurface =
-      needsPick && pointer.inside && !!models.picker?.pick(viewer.rayFromClient(pointer.x, pointer.y, ray), hit);
+      needsPick && pointer.inside && !!picker?.pick(viewer.rayFromClient(pointer.x, pointer.y, ray), hit);
     if (head) cursor.showAt(head);
     else if (isOnSurface) cursor.showAt(hit);
     else cursor.hide();
@@ -59,8 +73,6 @@ async function start(): Promise<void> {
     if (drawing.toolMode === 'vector') drawing.vectorTool?.hover(isOnSurface ? hit : null);
   };
 
-  // The cursor's picker caches each mesh's world transform: a new display scale moves the meshes.
-  drawing.onModelScale = () => models.picker?.updateTransforms();
   // Brush sizes are in model units; the cursor lives in world space, scaled with the model.
   drawing.onBrushRadius = (radius) => {
     cursor.setRadius(radius * viewer.modelScale);
@@ -71,11 +83,48 @@ async function start(): Promise<void> {
   const vectorizer = new VectorizeController(drawing, shell);
   drawing.curveActions.vectorizeStroke = (id) => vectorizer.vectorizeStroke(id);
   drawing.curveActions.measureArea = (id, points) => vectorizer.measureArea(id, points);
+  // XR: the buttons show where the browser offers a mode; the XR chunk loads as soon as one is offered, so that
+  // Enter AR/VR requests the session within the click's user activation.
+  const xrSettings = loadXrSettings();
+  shell.showXrSettings(xrSettings);
+  shell.onXrSettings = (settings) => {
+    Object.assign(xrSettings, settings);
+    saveXrSettings(xrSettings);
+  };
+  let xr: XrSessionController | null = null;
+  let xrLoading: Promise<XrSessionController> | null = null;
+  const loadXr = () => {
+    xrLoading ??= import('./xr/XrSessionController').then(({ XrSessionController }) => {
+      xr = new XrSessionController(viewer, drawing, models, xrSettings);
+      xr.onExit = () => {
+        shell.setXrPresenting(false);
+        cursor.hide();
+      };
+      return xr;
+    });
+    return xrLoading;
+  };
+  shell.onEnterXr = (mode) => {
+    void loadXr()
+      .then(async (controller) => {
+        cursor.hide();
+        await controller.enter(mode);
+        shell.setXrPresenting(true);
+      })
+      .catch((error) => shell.showMessage('error', `Could not enter ${mode}: ${(error as Error)?.message ?? error}`));
+  };
+  shell.onExitXr = () => void xr?.exit();
+  void detectXrSupport().then(({ ar, vr }) => {
+    shell.setXrSupport(ar, vr);
+    if (ar || vr) void loadXr();
+  });
+
   models.onModelChanged = (model) => {
     drawing.setModel(model);
     // After the drawing: the vectorizer reads strokes from the new model's document.
     vectorizer.setModel(model);
     cursor.hide();
+    xr?.onModelChanged();
   };
 
   let library: LibraryEntry[] = [BUILT_IN_ENTRY];
@@ -109,7 +158,17 @@ async function start(): Promise<void> {
   });
 
   let ready = false;
-  installQAHandle({ version: VERSION, viewer, shell, models, cursor, drawing, vectorizer, isReady: () => ready });
+  installQAHandle({
+    version: VERSION,
+    viewer,
+    shell,
+    models,
+    cursor,
+    drawing,
+    vectorizer,
+    isReady: () => ready,
+    xr: () => xr,
+  });
 
   const manifest = await loadLibrary(`${import.meta.env.BASE_URL}library.json`);
   library = manifest.entries;

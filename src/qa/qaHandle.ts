@@ -104,6 +104,74 @@ export interface QACurve {
   area: number | null;
 }
 
+/** One XR input source, as the XR controller sees it this frame (world = the XR reference space). */
+export interface QAXrSource {
+  key: number;
+  /** How it decides "pressed": hand-joints (pinch), hand-select (HoloLens 2), controller, transient, screen. */
+  kind: string;
+  targetRayMode: string;
+  handedness: string;
+  /** Whether `inputSource.hand` exists (false on HoloLens 2 Edge). */
+  hasJoints: boolean;
+  profiles: string[];
+  tracked: boolean;
+  pressed: boolean;
+  /** What its press went to: none, panel, handle, draw, grab. */
+  gesture: string;
+  pressure: number;
+  /** Index–thumb tip distance, metres (jointed hands). */
+  pinchDistance: number | null;
+  /** The (filtered) target ray, world. */
+  ray: { origin: number[]; direction: number[] };
+  penTip: number[] | null;
+  /** Where the ray meets the model, model space; null when it hits nothing or the panel first. */
+  cursor: number[] | null;
+}
+
+export interface QAXrState {
+  presenting: boolean;
+  mode: string | null;
+  blendMode: string | null;
+  /** The reference space the session uses: local-floor if granted, else local. */
+  referenceSpace: string | null;
+  enabledFeatures: string[];
+  sources: QAXrSource[];
+  panel: {
+    open: boolean;
+    visible: boolean;
+    menuButton: [number, number, number];
+    /** Every panel item with its world centre (aim a ray at `position` to press it). */
+    items: {
+      id: string;
+      label: string;
+      position: [number, number, number];
+      active: boolean;
+      disabled: boolean;
+      visible: boolean;
+    }[];
+  };
+  /** Manipulation handles (grab bar, corner scale handles), world centres. */
+  handles: { kind: 'grab' | 'scale'; position: [number, number, number] }[];
+  /** The model's placement in the world: bounding-box centre position, yaw, world per model unit, "1 : N". */
+  placement: {
+    position: number[];
+    yaw: number;
+    scale: number;
+    ratio: string;
+    /** The bounding-box centre in model space (what `position` places). */
+    center: [number, number, number];
+  } | null;
+  rayFilter: boolean;
+  settings: { framebufferScaleFactor: number; foveation: number };
+  brushColorHex: string;
+}
+
+/** What the lazily loaded XR controller tells the QA handle. */
+export interface XrQaProvider {
+  qaState(): QAXrState;
+  readonly frameStats: { summary(): QAState['paintFrames'] };
+}
+
 export interface QAState {
   /** True once the first load (default, ?model= or fallback) has finished, successfully or not. */
   ready: boolean;
@@ -134,6 +202,12 @@ export interface QAState {
   history: { undo: number; redo: number };
   messages: ShellMessage[];
   frameCount: number;
+  /** WebXR: what the browser offers, and the session's state once the XR module is loaded (null before). */
+  xr:
+    | (QAXrState & { supported: { ar: boolean; vr: boolean } })
+    | { presenting: false; supported: { ar: boolean; vr: boolean } };
+  /** The app's own time for its XR frame work (input → projection → stroke → paint submit → panel), ms. */
+  xrFrames: QAState['paintFrames'];
 }
 
 /**
@@ -180,6 +254,10 @@ export interface Draw2VectorHandle {
   curvePoints(id: string): number[] | null;
   /** Selects a curve (and key) as a tap would; null deselects. False when the curve does not exist. */
   selectCurve(id: string | null, key?: number | null): boolean;
+  /** World (the XR reference space, or the desktop scene) position of a model-space point. */
+  modelToWorld(point: [number, number, number]): [number, number, number] | null;
+  /** Model-space position of a world point. */
+  worldToModel(point: [number, number, number]): [number, number, number] | null;
   /** Eraser / model scale controls, as the panel sets them. */
   setEraserRadius(radius: number): void;
   setModelScale(scale: number): void;
@@ -212,6 +290,8 @@ function describeCurve(c: CurveRecord, drawing: DrawingController): QACurve {
   };
 }
 
+const EMPTY_FRAMES = { frames: 0, medianMs: 0, p95Ms: 0, maxMs: 0, meanDrawCalls: 0 };
+
 function countTextures(meshes: readonly Mesh[]): { textureCount: number; compressedTextureCount: number } {
   const textures = new Set<Texture>();
   for (const mesh of meshes) {
@@ -232,6 +312,8 @@ export function installQAHandle(deps: {
   drawing: DrawingController;
   vectorizer: VectorizeController;
   isReady: () => boolean;
+  /** The XR controller, once its chunk has loaded. */
+  xr: () => XrQaProvider | null;
 }): Draw2VectorHandle {
   const { viewer, shell, models, cursor, drawing, vectorizer } = deps;
   // surfaceDistance: one query per model, built on first use (the BVHs exist already).
@@ -332,16 +414,30 @@ export function installQAHandle(deps: {
         history: { undo: drawing.session?.history.undoCount ?? 0, redo: drawing.session?.history.redoCount ?? 0 },
         messages: shell.log.slice(-20),
         frameCount: viewer.frameCount,
+        xr: { ...(deps.xr()?.qaState() ?? { presenting: false as const }), supported: shell.xrSupport },
+        xrFrames: deps.xr()?.frameStats.summary() ?? EMPTY_FRAMES,
       };
+    },
+    modelToWorld(p) {
+      const w = modelToWorld(p);
+      return w ? [w.x, w.y, w.z] : null;
+    },
+    worldToModel(p) {
+      const m = models.model;
+      if (!m) return null;
+      m.root.updateMatrixWorld();
+      const v = new Vector3(p[0], p[1], p[2]).applyMatrix4(m.root.matrixWorld.clone().invert());
+      return [v.x, v.y, v.z];
     },
     modelToScreen(p) {
       const w = modelToWorld(p);
       return w ? viewer.clientFromWorld(w) : null;
     },
     screenToSurface(x, y) {
-      if (!models.picker) return null;
+      const picker = drawing.session?.projector.picker;
+      if (!picker) return null;
       viewer.camera.updateMatrixWorld();
-      if (!models.picker.pick(viewer.rayFromClient(x, y, ray), hit)) return null;
+      if (!picker.pick(viewer.rayFromClient(x, y, ray), hit)) return null;
       return {
         point: hit.pointModel.toArray() as [number, number, number],
         normal: hit.normalModel.toArray() as [number, number, number],

@@ -8,6 +8,7 @@ import {
   type Mesh,
   MOUSE,
   PerspectiveCamera,
+  type Quaternion,
   type Ray,
   Scene,
   SRGBColorSpace,
@@ -36,10 +37,17 @@ export class Viewer {
   readonly scene = new Scene();
   readonly camera = new PerspectiveCamera(45, 1, 0.01, 100);
   readonly controls: OrbitControls;
-  /** Parent of the model's root: its transform is the display transform (re-centring, later scale). */
+  /**
+   * Where the model stands in the world: identity on the desktop (the camera orbits the origin); in an
+   * immersive session its position, yaw and scale (the XR placement, which the user moves and scales).
+   */
+  readonly placement = new Group();
+  /** Parent of the model's root, under the placement: it re-centres the model and holds the desktop scale. */
   readonly modelPivot = new Group();
   /** Called once per rendered frame, before rendering (cursor updates hook in here). */
   beforeRender: () => void = () => {};
+  /** Called once per XR frame while a session is presenting, before {@link beforeRender} and the render. */
+  xrFrame: ((timeMs: number, frame: XRFrame) => void) | null = null;
 
   private model: LoadedModel | null = null;
   private scale = 1;
@@ -60,7 +68,8 @@ export class Viewer {
     // A head-light: scans are lit from the viewer's side wherever the user orbits.
     this.camera.add(this.light);
     this.light.position.set(-0.6, 0.8, 0.3);
-    this.scene.add(this.camera, this.modelPivot);
+    this.placement.add(this.modelPivot);
+    this.scene.add(this.camera, this.placement);
 
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.enableDamping = false;
@@ -75,7 +84,7 @@ export class Viewer {
 
     new ResizeObserver(() => this.resize()).observe(canvas);
     this.resize();
-    this.renderer.setAnimationLoop(() => this.tick());
+    this.renderer.setAnimationLoop((time, frame) => this.tick(time, frame));
   }
 
   get frameCount(): number {
@@ -99,9 +108,14 @@ export class Viewer {
     this.frameModel();
   }
 
-  /** World units per model unit (the display scale, 1 after a load). */
+  /** World units per model unit (the display scale: 1 after a load on the desktop; the XR placement's in XR). */
   get modelScale(): number {
-    return this.scale;
+    return this.inXr ? this.placement.scale.x : this.scale;
+  }
+
+  /** True while an immersive session presents: the camera is the headset's, the model stands at its placement. */
+  get inXr(): boolean {
+    return this.renderer.xr.isPresenting;
   }
 
   /**
@@ -111,6 +125,12 @@ export class Viewer {
    */
   setModelScale(scale: number): void {
     if (!(scale > 0) || !Number.isFinite(scale)) return;
+    if (this.inXr) {
+      // In XR the placement scales about the model's centre (the placement's origin); the headset is the camera.
+      this.placement.scale.setScalar(scale);
+      this.placement.updateMatrixWorld(true);
+      return;
+    }
     const ratio = scale / this.scale;
     this.scale = scale;
     this.placePivot();
@@ -133,12 +153,13 @@ export class Viewer {
     const s = this.scale;
     this.modelPivot.scale.setScalar(s);
     this.modelPivot.position.set(-s * cx, -s * cy, -s * cz);
-    this.modelPivot.updateMatrixWorld(true);
+    this.placement.updateMatrixWorld(true);
   }
 
   /** Points the camera at the whole model from the front, slightly above, fitting its box on screen. */
   frameModel(): void {
-    if (!this.model) return;
+    // In XR the headset is the camera: the placement frames the model.
+    if (!this.model || this.inXr) return;
     const b = this.model.bounds;
     const s = this.scale;
     const radius = Math.max((s * boundsDiagonal(b)) / 2, 1e-9);
@@ -211,6 +232,7 @@ export class Viewer {
   }
 
   private resize(): void {
+    if (this.inXr) return; // three sizes the XR framebuffer; the desktop size comes back on exit
     const w = this.canvas.clientWidth || 1;
     const h = this.canvas.clientHeight || 1;
     this.renderer.setSize(w, h, false);
@@ -220,7 +242,66 @@ export class Viewer {
     this.requestRender();
   }
 
-  private tick(): void {
+  /**
+   * Enters the XR view: the desktop camera and scale are kept for {@link exitXrView}; the model is re-centred
+   * at scale 1 under the placement, which the XR controller places. Depth range fits a room (metres).
+   */
+  enterXrView(): void {
+    this.desktopView = {
+      position: this.camera.position.clone(),
+      quaternion: this.camera.quaternion.clone(),
+      near: this.camera.near,
+      far: this.camera.far,
+      target: this.controls.target.clone(),
+      scale: this.scale,
+    };
+    this.controls.enabled = false;
+    this.scale = 1;
+    this.placePivot();
+    this.camera.near = 0.02;
+    this.camera.far = 200;
+    this.camera.updateProjectionMatrix();
+  }
+
+  /** Back to the desktop view as it was before {@link enterXrView}: camera, orbit target and model scale. */
+  exitXrView(): void {
+    const v = this.desktopView;
+    this.placement.position.set(0, 0, 0);
+    this.placement.quaternion.identity();
+    this.placement.scale.setScalar(1);
+    this.controls.enabled = true;
+    if (v) {
+      this.scale = v.scale;
+      this.placePivot();
+      this.camera.position.copy(v.position);
+      this.camera.quaternion.copy(v.quaternion);
+      this.camera.near = v.near;
+      this.camera.far = v.far;
+      this.controls.target.copy(v.target);
+    }
+    this.placement.updateMatrixWorld(true);
+    this.desktopView = null;
+    this.resize();
+    this.controls.update();
+    this.requestRender();
+  }
+
+  private desktopView: {
+    position: Vector3;
+    quaternion: Quaternion;
+    near: number;
+    far: number;
+    target: Vector3;
+    scale: number;
+  } | null = null;
+
+  private tick(time: number, frame?: XRFrame): void {
+    if (frame && this.renderer.xr.isPresenting) {
+      // A headset needs every frame rendered; the XR work (input, paint, panel) runs first.
+      this.xrFrame?.(time, frame);
+      this.renderNow();
+      return;
+    }
     if (this.paused || !this.needsRender) return;
     this.renderNow();
   }

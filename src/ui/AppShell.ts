@@ -20,6 +20,8 @@ export class AppShell {
   readonly fileInput: HTMLInputElement;
   readonly urlInput: HTMLInputElement;
   readonly log: ShellMessage[] = [];
+  /** What `isSessionSupported` said (false until checked). */
+  xrSupport = { ar: false, vr: false };
   /** Where side panels (drawing tools, layers) mount. */
   readonly panelHost: HTMLElement;
 
@@ -36,6 +38,10 @@ export class AppShell {
   onOpenUrl: (url: string) => void = () => {};
   onPickLibrary: (id: string) => void = () => {};
   onFrameModel: () => void = () => {};
+  onEnterXr: (mode: 'immersive-ar' | 'immersive-vr') => void = () => {};
+  onExitXr: () => void = () => {};
+  /** The XR rendering settings changed (framebuffer scale, foveation); applied at the next session. */
+  onXrSettings: (settings: { framebufferScaleFactor: number; foveation: number }) => void = () => {};
 
   constructor(host: HTMLElement) {
     host.innerHTML = `
@@ -53,6 +59,25 @@ export class AppShell {
           <button type="submit" data-testid="url-load">Load URL</button>
         </form>
         <button type="button" data-testid="frame-model" title="Frame the whole model (F)">Frame model</button>
+        <span class="xr-controls">
+          <button type="button" data-testid="xr-enter-ar" hidden title="Draw on the model in augmented reality (HoloLens 2, Quest)">Enter AR</button>
+          <button type="button" data-testid="xr-enter-vr" hidden title="Draw on the model in virtual reality">Enter VR</button>
+          <button type="button" data-testid="xr-exit" hidden>Exit XR</button>
+          <details class="xr-settings" data-testid="xr-settings" hidden>
+            <summary title="Rendering settings of immersive sessions">XR settings</summary>
+            <label class="field">Resolution
+              <select data-testid="xr-framebuffer-scale" aria-label="XR framebuffer scale">
+                <option value="1">100%</option><option value="0.9">90%</option><option value="0.8">80%</option>
+                <option value="0.7">70%</option><option value="0.5">50%</option>
+              </select>
+            </label>
+            <label class="field">Foveation
+              <select data-testid="xr-foveation" aria-label="XR fixed foveation">
+                <option value="0">off</option><option value="0.5">medium</option><option value="1">high</option>
+              </select>
+            </label>
+          </details>
+        </span>
       </header>
       <div class="workspace">
       <main class="viewport">
@@ -94,6 +119,18 @@ export class AppShell {
     });
     this.librarySelect.addEventListener('change', () => this.onPickLibrary(this.librarySelect.value));
     q<HTMLButtonElement>('frame-model').addEventListener('click', () => this.onFrameModel());
+    q<HTMLButtonElement>('xr-enter-ar').addEventListener('click', () => this.onEnterXr('immersive-ar'));
+    q<HTMLButtonElement>('xr-enter-vr').addEventListener('click', () => this.onEnterXr('immersive-vr'));
+    q<HTMLButtonElement>('xr-exit').addEventListener('click', () => this.onExitXr());
+    const scaleSelect = q<HTMLSelectElement>('xr-framebuffer-scale');
+    const foveationSelect = q<HTMLSelectElement>('xr-foveation');
+    const emitXrSettings = () =>
+      this.onXrSettings({
+        framebufferScaleFactor: Number(scaleSelect.value),
+        foveation: Number(foveationSelect.value),
+      });
+    scaleSelect.addEventListener('change', emitXrSettings);
+    foveationSelect.addEventListener('change', emitXrSettings);
     this.installDragAndDrop();
   }
 
@@ -114,6 +151,30 @@ export class AppShell {
     this.banner.textContent = text;
     this.banner.title = text;
     this.banner.dataset.mode = mode;
+  }
+
+  /** Shows the Enter AR / Enter VR buttons the browser supports (`isSessionSupported`), and the XR settings. */
+  setXrSupport(ar: boolean, vr: boolean): void {
+    this.xrSupport = { ar, vr };
+    const q = (id: string) => this.root.querySelector(`[data-testid="${id}"]`) as HTMLElement;
+    q('xr-enter-ar').hidden = !ar;
+    q('xr-enter-vr').hidden = !vr;
+    q('xr-settings').hidden = !(ar || vr);
+  }
+
+  /** While a session presents, the enter buttons give way to Exit XR. */
+  setXrPresenting(presenting: boolean): void {
+    const q = (id: string) => this.root.querySelector(`[data-testid="${id}"]`) as HTMLButtonElement;
+    q('xr-exit').hidden = !presenting;
+    q('xr-enter-ar').disabled = presenting;
+    q('xr-enter-vr').disabled = presenting;
+  }
+
+  /** Shows stored XR settings in the selects. */
+  showXrSettings(settings: { framebufferScaleFactor: number; foveation: number }): void {
+    const q = (id: string) => this.root.querySelector(`[data-testid="${id}"]`) as HTMLSelectElement;
+    q('xr-framebuffer-scale').value = String(settings.framebufferScaleFactor);
+    q('xr-foveation').value = String(settings.foveation);
   }
 
   setStatus(text: string): void {

@@ -5,6 +5,7 @@ import type { ProjectionMode, Rgb } from '../core/document/records';
 import { History } from '../core/history/History';
 import { boundsCenter, boundsDiagonal } from '../core/model/inspectMesh';
 import type { Smoothing } from '../core/vectorize/options';
+import { formatScaleRatio } from '../core/xr/placement';
 import type { PointerSample } from '../input/pointer';
 import { CurveViews } from '../scene/curves/CurveViews';
 import type { LoadedModel } from '../scene/loading/loadModel';
@@ -17,22 +18,35 @@ import type { Viewer } from '../scene/Viewer';
 import { curveEraseOps } from '../tools/curveEraser';
 import { EraserCurvePreview } from '../tools/eraserPreview';
 import { type BrushSettings, FreehandTool } from '../tools/FreehandTool';
-import { type CurveStyle, VectorTool } from '../tools/VectorTool';
+import { type CurveStyle, pickToleranceAt, VectorTool } from '../tools/VectorTool';
 import type { AppShell } from './AppShell';
 import { CurveActions } from './CurveActions';
 import { hexToRgb, rgbToHex } from './color';
-import { DrawingPanel, formatBrush, type PanelState } from './DrawingPanel';
-import { VectorPanel } from './VectorPanel';
+import { DrawingPanel, formatBrush, type PanelIntents, type PanelState } from './DrawingPanel';
+import { VectorPanel, type VectorPanelIntents, type VectorPanelState } from './VectorPanel';
 
 /** The tools of the palette. */
 export type ToolMode = 'freehand' | 'vector' | 'eraser';
-/** Pick tolerance for curves and handles, CSS pixels. */
+/** Pick tolerance for curves and handles, CSS pixels (desktop). */
 const PICK_PIXELS = 9;
+/** Pick tolerance in XR, radians (1.5°: about 3 cm at 1.2 m, above a hand ray's jitter after filtering). */
+export const PICK_ANGLE_RAD = (1.5 * Math.PI) / 180;
+/** Brush and eraser diameters the XR slider offers, world metres (0.5–5 cm), whatever the model's scale. */
+export const XR_BRUSH_DIAMETER_M: [number, number] = [0.005, 0.05];
 /** Line width of new curves, CSS pixels. */
 const DEFAULT_CURVE_WIDTH = 3;
 
+/** Vector mode's cursor radius as a fraction of the model's diagonal. */
+const VECTOR_CURSOR_FRACTION = 0.004;
 /** Default brush radius as a fraction of the model's bounding-box diagonal (≈ 9 mm on the 2.36 m rock). */
 const DEFAULT_RADIUS_FRACTION = 0.004;
+
+/** What the panels show, for the XR panel. */
+export interface DrawingState {
+  panel: PanelState;
+  vector: VectorPanelState;
+  banner: string;
+}
 
 /** Everything drawn on one model: its document, GPU paint, curve views and tools. */
 interface ModelSession {
@@ -97,13 +111,17 @@ export class DrawingController {
   private readonly documents = new Map<string, { doc: DrawingDocument; history: History }>();
   private readonly panel: DrawingPanel;
   private readonly vectorPanel: VectorPanel;
+  /** Every command of the panels, one implementation for the desktop panel, the XR panel and the QA handle. */
+  readonly intents: PanelIntents & VectorPanelIntents;
+  /** Called after every refresh with the panels' state (the XR panel mirrors it). */
+  readonly stateListeners = new Set<(state: DrawingState) => void>();
   private unsubscribeDoc: () => void = () => {};
 
   constructor(
     private readonly viewer: Viewer,
     private readonly shell: AppShell,
   ) {
-    this.panel = new DrawingPanel(shell.panelHost, {
+    this.intents = {
       setColor: (hex) => {
         this.brush.color = hexToRgb(hex);
         this.refresh();
@@ -114,7 +132,9 @@ export class DrawingController {
       },
       setTool: (mode) => this.setToolMode(mode),
       setProjection: (p) => {
-        this.brush.projection = p;
+        // The panel's method applies to the strokes being drawn: in XR the XR method, else the screen one.
+        if (this.viewer.inXr) this.brush.xrProjection = p;
+        else this.brush.projection = p;
         this.refresh();
       },
       clearLayer: () => this.session?.doc.apply({ type: 'clearLayer', layerId: this.session.doc.activeLayerId }),
@@ -136,8 +156,6 @@ export class DrawingController {
         this.session?.doc.apply({ type: 'setLayerVisible', id: id as LayerId, visible }),
       renameLayer: (id, name) => this.session?.doc.apply({ type: 'renameLayer', id: id as LayerId, name }),
       deleteLayer: (id) => this.session?.doc.apply({ type: 'removeLayer', id: id as LayerId }),
-    });
-    this.vectorPanel = new VectorPanel(this.panel.element, {
       vectorize: () => void this.curveActions.vectorize(),
       setBitmapPolicy: (policy) => {
         this.curveActions.bitmapPolicy = policy;
@@ -154,7 +172,9 @@ export class DrawingController {
       deleteCurve: () => this.deleteSelectedCurve(),
       setModelScale: (scale) => this.setModelScale(scale),
       setSnapToKeys: (on) => this.setSnapToKeys(on),
-    });
+    };
+    this.panel = new DrawingPanel(shell.panelHost, this.intents);
+    this.vectorPanel = new VectorPanel(this.panel.element, this.intents);
   }
 
   /** The brush the size slider edits: the eraser's in eraser mode, else the freehand brush. */
@@ -357,16 +377,24 @@ export class DrawingController {
     s.doc.apply({ type: 'updateCurve', id: curve.id, changes });
   }
 
-  /** A few pixels at the hit's distance, in model units. */
-  private pickTolerance(hit: SurfaceHit): number {
+  /**
+   * The pick tolerance at a hit, in model units: a few pixels at its distance on the desktop; an angle in XR,
+   * where a hand ray's jitter and the headset's resolution are angular.
+   */
+  pickTolerance(hit: SurfaceHit): number {
+    const worldPerModel = this.session?.projector.worldPerModel ?? this.viewer.modelScale;
+    if (this.viewer.inXr) return pickToleranceAt(hit, Math.tan(PICK_ANGLE_RAD), worldPerModel);
     const camera = this.viewer.camera;
     const height = this.viewer.canvas.clientHeight || 1;
-    const worldPerPixel = (2 * hit.distance * Math.tan((camera.fov * Math.PI) / 360)) / height;
-    return (PICK_PIXELS * worldPerPixel) / this.viewer.modelScale;
+    const radiansPerPixel = (2 * Math.tan((camera.fov * Math.PI) / 360)) / height;
+    return pickToleranceAt(hit, PICK_PIXELS * radiansPerPixel, worldPerModel);
   }
 
-  /** Per frame, before rendering: new stamps to the GPU, composites updated. */
-  frame(): void {
+  /**
+   * Per frame, before rendering: new stamps to the GPU, composites updated. `viewport` (pixels per view, and
+   * the pixel ratio for curve widths) overrides the canvas size: an XR layer's views are not the canvas.
+   */
+  frame(viewport?: { width: number; height: number; pixelRatio: number }): void {
     const session = this.session;
     if (!session) return;
     const drawing = session.tool.isDrawing || session.eraser.isDrawing;
@@ -377,6 +405,10 @@ export class DrawingController {
     if (drawing) this.frameStats.record(performance.now() - t0, session.paint.drawCalls - calls);
     // The curves under the eraser show what it will leave of them, as the paint goes.
     session.erasePreview.frame(session.eraser.liveSamples, this.eraserBrush.radius);
+    if (viewport) {
+      session.curves.setViewport(viewport.width, viewport.height, viewport.pixelRatio);
+      return;
+    }
     // The renderer's cached size (CSS px): reading the canvas's clientWidth here could force a layout.
     const size = this.viewer.renderer.getSize(this.viewport);
     session.curves.setViewport(size.x || 1, size.y || 1, this.viewer.renderer.getPixelRatio());
@@ -387,19 +419,51 @@ export class DrawingController {
   /** CPU milliseconds and draw calls of the per-frame paint submit, over the last frames drawn. */
   readonly frameStats = new FrameStats(600);
 
-  private refresh(): void {
+  /**
+   * The brush radius range, model units: relative to the model's size on the desktop; in XR a world range
+   * (0.5–5 cm across) converted at the display scale, so the brush stays hand-sized at any placement.
+   */
+  radiusRange(): [number, number] {
+    const s = this.session;
+    if (!s) return [0, 0];
+    if (!this.viewer.inXr) return s.radiusRange;
+    const perModel = this.viewer.modelScale;
+    return [XR_BRUSH_DIAMETER_M[0] / 2 / perModel, XR_BRUSH_DIAMETER_M[1] / 2 / perModel];
+  }
+
+  /**
+   * After the display scale or the view changed between desktop and XR: brush and eraser radii (model units in
+   * the document) are kept inside the range the slider offers at this scale.
+   */
+  fitBrushesToRange(): void {
+    const [lo, hi] = this.radiusRange();
+    if (!(hi > 0)) return;
+    for (const b of [this.brush, this.eraserBrush]) b.radius = Math.min(hi, Math.max(lo, b.radius));
+    this.refresh();
+  }
+
+  /** The cursor's radius, model units: the active brush's, or a small fixed marker in vector mode. */
+  cursorRadius(): number {
+    const s = this.session;
+    if (!s) return 0;
+    return this.toolMode === 'vector' ? s.diagonal * VECTOR_CURSOR_FRACTION : this.activeBrush.radius;
+  }
+
+  /** Re-reads state into the panels (after an external change such as the XR placement). */
+  refresh(): void {
     const s = this.session;
     if (!s) return;
     const brush = this.activeBrush;
-    this.onBrushRadius(this.toolMode === 'vector' ? s.diagonal * 0.004 : brush.radius);
+    const range = this.radiusRange();
+    this.onBrushRadius(this.cursorRadius());
     const units = s.model.units;
     this.shell.setBanner(this.bannerText(s), this.toolMode);
     const state: PanelState = {
       tool: this.toolMode,
       colorHex: rgbToHex(this.brush.color),
       radius: brush.radius,
-      radiusMin: s.radiusRange[0],
-      radiusMax: s.radiusRange[1],
+      radiusMin: range[0],
+      radiusMax: range[1],
       units,
       projection: this.brush.projection,
       layers: [...s.doc.getLayers()]
@@ -411,23 +475,32 @@ export class DrawingController {
       canRedo: s.history.canRedo && !this.isBusy,
     };
     this.panel.render(state);
-    this.vectorPanel.render({
+    const vector: VectorPanelState = {
       ...this.curveActions.panelState(s),
       modelScale: this.viewer.modelScale,
       snapToKeys: this.snapToKeys,
-    });
+    };
+    this.vectorPanel.render(vector);
+    if (this.stateListeners.size) {
+      const drawingState: DrawingState = { panel: state, vector, banner: this.bannerText(s) };
+      for (const listener of this.stateListeners) listener(drawingState);
+    }
   }
 
   private bannerText(s: ModelSession): string {
-    const units = s.model.units;
-    const scale = this.viewer.modelScale !== 1 ? ` · scale ${this.viewer.modelScale.toFixed(2)}×` : '';
+    const ms = this.viewer.modelScale;
+    const xr = this.viewer.inXr;
+    // In XR the scale is the placement's ratio ("1 : 215") and sizes are the brush's in the world (metres).
+    const scale = xr ? ` · ${formatScaleRatio(ms)}` : ms !== 1 ? ` · scale ${ms.toFixed(2)}×` : '';
+    const size = (radius: number) => (xr ? formatBrush(2 * radius * ms, 'm') : formatBrush(2 * radius, s.model.units));
     if (this.toolMode === 'vector') {
       const draft = s.vector.draftKeyCount;
       const what = draft ? `Tapline · ${draft} point${draft === 1 ? '' : 's'}` : 'tap: add point · tap a curve: edit';
       return `Vector · ${what}${scale}`;
     }
-    if (this.toolMode === 'eraser') return `Eraser · Ø ${formatBrush(2 * this.eraserBrush.radius, units)}${scale}`;
-    return `Freehand · brush Ø ${formatBrush(2 * this.brush.radius, units)} · ${projectionLabel(this.brush.projection)}${scale}`;
+    if (this.toolMode === 'eraser') return `Eraser · Ø ${size(this.eraserBrush.radius)}${scale}`;
+    const projection = xr ? (this.brush.xrProjection ?? 'mimicry') : this.brush.projection;
+    return `Freehand · brush Ø ${size(this.brush.radius)} · ${projectionLabel(projection)}${scale}`;
   }
 
   private disposeSession(): void {

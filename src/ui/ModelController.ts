@@ -7,7 +7,6 @@ import {
   type ModelLoaderServices,
   type ModelSource,
 } from '../scene/loading/loadModel';
-import { SurfacePicker } from '../scene/picking/SurfacePicker';
 import type { Viewer } from '../scene/Viewer';
 import type { AppShell } from './AppShell';
 
@@ -24,7 +23,6 @@ const STAGE_LABEL: Record<LoadStage, string> = {
  * it) in place and says why; a newer load supersedes one still running.
  */
 export class ModelController {
-  picker: SurfacePicker | null = null;
   loading = false;
   loadCount = 0;
   /** The library entry shown in the picker; null for a file or URL. */
@@ -55,7 +53,6 @@ export class ModelController {
       });
       if (generation !== this.generation) return false;
       this.viewer.setModel(model);
-      this.picker = new SurfacePicker(model.meshes, model.root);
       this.loadCount++;
       this.currentLibraryId = libraryId;
       this.shell.selectLibrary(libraryId);

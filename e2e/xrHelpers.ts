@@ -1,0 +1,131 @@
+import { expect, type Page } from '@playwright/test';
+import type { QAState, QAXrState } from '../src/qa/qaHandle';
+import { openApp } from './helpers';
+
+export type Vec3 = [number, number, number];
+export type Hand = 'left' | 'right';
+
+/** Opens the app with the emulated device and waits until the first model has loaded. */
+export async function openXrApp(page: Page, device: string, extraQuery = ''): Promise<QAState> {
+  return openApp(page, `?xr=emulate&device=${device}${extraQuery}`);
+}
+
+export async function xrState(page: Page): Promise<QAXrState> {
+  const state = await page.evaluate(() => window.draw2vector!.state().xr);
+  return state as QAXrState;
+}
+
+/** Lets the emulator run `n` XR frames (page callbacks included). */
+export async function frames(page: Page, n = 1): Promise<void> {
+  await page.evaluate((k) => window.__xrEmulator!.nextFrame(k), n);
+}
+
+/** Clicks Enter AR / Enter VR and waits until the session presents with the model placed. */
+export async function enterXr(page: Page, mode: 'ar' | 'vr'): Promise<QAXrState> {
+  await page.getByTestId(`xr-enter-${mode}`).click();
+  await page.waitForFunction(
+    () => {
+      const xr = window.draw2vector!.state().xr as QAXrState;
+      return xr.presenting && xr.placement !== null;
+    },
+    null,
+    { timeout: 60_000 },
+  );
+  await frames(page, 2);
+  return xrState(page);
+}
+
+/** The quaternion that turns −Z (a target ray at rest) towards `to` from `from`, keeping the ray's roll level. */
+export function lookRotation(from: Vec3, to: Vec3): { x: number; y: number; z: number; w: number } {
+  let dx = to[0] - from[0];
+  let dy = to[1] - from[1];
+  let dz = to[2] - from[2];
+  const len = Math.hypot(dx, dy, dz);
+  dx /= len;
+  dy /= len;
+  dz /= len;
+  // Yaw about +Y, then pitch about the local +X.
+  const yaw = Math.atan2(-dx, -dz);
+  const pitch = Math.asin(Math.max(-1, Math.min(1, dy)));
+  const cy = Math.cos(yaw / 2);
+  const sy = Math.sin(yaw / 2);
+  const cp = Math.cos(pitch / 2);
+  const sp = Math.sin(pitch / 2);
+  // q = qYaw * qPitch
+  return { x: cy * sp, y: sy * cp, z: -sy * sp, w: cy * cp };
+}
+
+/** Puts a hand's (or controller's) target ray at `origin`, pointing at `target` (world). */
+export async function aim(page: Page, hand: Hand, origin: Vec3, target: Vec3): Promise<void> {
+  const q = lookRotation(origin, target);
+  await page.evaluate(
+    ({ hand, origin, q }) => window.__xrEmulator!.setPose(hand, { x: origin[0], y: origin[1], z: origin[2] }, q),
+    { hand, origin, q },
+  );
+}
+
+/** The primary action (pinch for hands, trigger for controllers) at `value`, then `n` frames. */
+export async function press(page: Page, hand: Hand, value: number, n = 2): Promise<void> {
+  await page.evaluate(({ hand, value }) => window.__xrEmulator!.press(hand, value), { hand, value });
+  await frames(page, n);
+}
+
+export async function pinch(page: Page, hand: Hand, value: number, n = 2): Promise<void> {
+  await page.evaluate(({ hand, value }) => window.__xrEmulator!.pinch(hand, value), { hand, value });
+  await frames(page, n);
+}
+
+export async function modelToWorld(page: Page, p: Vec3): Promise<Vec3> {
+  return (await page.evaluate((q) => window.draw2vector!.modelToWorld(q), p)) as Vec3;
+}
+
+/** The world centre of a panel item (or the menu button with id 'xr-menu'). */
+export async function panelItemPosition(page: Page, id: string): Promise<Vec3> {
+  const xr = await xrState(page);
+  if (id === 'xr-menu') return xr.panel.menuButton;
+  const item = xr.panel.items.find((i) => i.id === id);
+  expect(item, `panel item ${id}`).toBeTruthy();
+  expect(item!.visible, `panel item ${id} visible`).toBe(true);
+  return item!.position;
+}
+
+/**
+ * Presses a panel item with a ray and an air tap / pinch / trigger, as a HoloLens 2 user does: the hand ray is
+ * aimed at the item from a point between the head and the panel, the press held for two frames, released.
+ */
+export async function pressPanelItem(page: Page, hand: Hand, id: string): Promise<void> {
+  const target = await panelItemPosition(page, id);
+  const head = await page.evaluate(() => window.__xrEmulator!.headPose().position);
+  const origin: Vec3 = [
+    head.x + (target[0] - head.x) * 0.4 + (hand === 'right' ? 0.05 : -0.05),
+    head.y + (target[1] - head.y) * 0.4 - 0.05,
+    head.z + (target[2] - head.z) * 0.4,
+  ];
+  await aim(page, hand, origin, target);
+  // visionOS: the transient pointer's ray starts along the gaze, so the user looks at the item and pinches.
+  await page.evaluate((t) => {
+    const emulator = window.__xrEmulator!;
+    if (emulator.profile.startsWith('visionpro')) emulator.gazeAt({ x: t[0], y: t[1], z: t[2] });
+  }, target);
+  await frames(page, 2);
+  await press(page, hand, 1, 2);
+  await press(page, hand, 0, 2);
+}
+
+/** A hand position 35 cm in front of the model's centre, towards the head, offset sideways by `side` metres. */
+export async function handBeforeModel(page: Page, side: number): Promise<{ origin: Vec3; centre: Vec3 }> {
+  const xr = await xrState(page);
+  const centre = xr.placement!.position as Vec3;
+  const head = await page.evaluate(() => window.__xrEmulator!.headPose().position);
+  const toHead: Vec3 = [head.x - centre[0], 0, head.z - centre[2]];
+  const l = Math.hypot(toHead[0], toHead[2]);
+  const dir: Vec3 = [toHead[0] / l, 0, toHead[2] / l];
+  // Sideways = dir × up.
+  const sideways: Vec3 = [-dir[2], 0, dir[0]];
+  const origin: Vec3 = [
+    centre[0] + dir[0] * 0.45 + sideways[0] * side,
+    centre[1] + 0.05,
+    centre[2] + dir[2] * 0.45 + sideways[2] * side,
+  ];
+  return { origin, centre };
+}

@@ -1,0 +1,588 @@
+import { Box3, Euler, Matrix4, Quaternion, Vector3 } from 'three';
+import { boundsCenter, boundsSize } from '../core/model/inspectMesh';
+import { formatScaleRatio, initialPlacement } from '../core/xr/placement';
+import { XrInputTracker, type XrSourceState } from '../input/xr/XrInputTracker';
+import type { QAXrSource, QAXrState, XrQaProvider } from '../qa/qaHandle';
+import { SurfaceHit } from '../scene/picking/SurfacePicker';
+import type { Viewer } from '../scene/Viewer';
+import { rgbToHex } from '../ui/color';
+import type { DrawingController, DrawingState } from '../ui/DrawingController';
+import { FrameStats } from '../ui/DrawingController';
+import type { ModelController } from '../ui/ModelController';
+import { createHandleHit, ModelHandles } from './handles/ModelHandles';
+import { createPanelHit, MENU_BUTTON_ID, PokeGate, XrPanel } from './panel/XrPanel';
+import { XrPointerRouter, type XrRouterTargets, type XrUiTarget } from './XrPointerRouter';
+import { XrPointerView } from './XrPointerViews';
+import { XR_STEP, XR_SWATCHES, xrItemStates, xrPanelRows, xrRowsSignature } from './xrPanelLayout';
+
+export type XrMode = 'immersive-ar' | 'immersive-vr';
+
+/** Rendering settings of immersive sessions (the desktop's XR settings; HoloLens 2 values in the README). */
+export interface XrRenderSettings {
+  /** WebXR framebuffer scale: 1 is the device's default resolution; lower is faster (GPU-bound headsets). */
+  framebufferScaleFactor: number;
+  /** Fixed foveation 0..1 where the device supports it (Quest); ignored elsewhere. */
+  foveation: number;
+}
+
+/** What the controller keeps per source: its visuals and this frame's hits. */
+interface SourceRoute {
+  view: XrPointerView;
+  /** Whether the ray's first hit this frame is the model surface (the cursor shows there). */
+  onSurface: boolean;
+  /** How far the ray is drawn: to its first hit (surface or panel). */
+  rayLength: number | undefined;
+  /** The UI under the ray this frame, nearer than the surface. */
+  ui: XrUiTarget | null;
+  readonly hit: SurfaceHit;
+}
+
+/** Haptic pulse on a panel press (controllers), strength 0..1 and milliseconds. */
+const PRESS_PULSE = { intensity: 0.6, durationMs: 25 };
+/** A jointed hand's pinch this close to a manipulation handle grabs it directly, metres. */
+const DIRECT_GRAB_REACH_M = 0.06;
+/** Where the panel stands relative to the head at placement: forward, left, down (metres), turned to face it. */
+const PANEL_OFFSET = { forward: 0.7, left: 0.25, down: 0.1 };
+/** The panel is wide and short: HoloLens 2 sees 43° × 29°, so 0.52 m × ~0.2 m fits at 0.7 m with a glance down. */
+const PANEL_WIDTH_M = 0.52;
+
+const _up = new Vector3(0, 1, 0);
+const _forward = new Vector3();
+const _v = new Vector3();
+const _q = new Quaternion();
+const _euler = new Euler();
+const _box = new Box3();
+const _m = new Matrix4();
+
+/**
+ * The immersive session: entering and leaving (reference-space negotiation, rendering settings, placement
+ * restored per model), and each XR frame: input → routing (panel, menu button, handles, drawing) → paint submit →
+ * panel. Every device feeds the drawing through the same {@link PointerSample} stream as the mouse; only one
+ * source draws at a time, and a second source's press does nothing then unless it lands on a handle.
+ *
+ * Lives in the lazily loaded XR chunk: the main bundle only checks `isSessionSupported` and imports this module
+ * when XR is offered.
+ */
+export class XrSessionController implements XrQaProvider {
+  readonly tracker = new XrInputTracker();
+  readonly panel: XrPanel;
+  readonly handles: ModelHandles;
+  /** The app's own time for its XR frame work (input → projection → stroke → paint submit → panel). */
+  readonly frameStats = new FrameStats(600);
+  readonly settings: XrRenderSettings;
+  session: XRSession | null = null;
+  mode: XrMode | null = null;
+  referenceSpaceType: XRReferenceSpaceType | null = null;
+  /** Called when the session has ended and the desktop view is back. */
+  onExit: () => void = () => {};
+
+  private readonly routes = new Map<XrSourceState, SourceRoute>();
+  private readonly freeViews: XrPointerView[] = [];
+  private readonly router: XrPointerRouter;
+  private placed = false;
+  private initial: { position: Vector3; quaternion: Quaternion; scale: number } | null = null;
+  /** The last placement per model source: re-entering restores it. */
+  private readonly lastPlacement = new Map<string, { position: Vector3; quaternion: Quaternion; scale: number }>();
+  private readonly panelHit = createPanelHit();
+  private readonly menuHit = createPanelHit();
+  private readonly poke = new PokeGate();
+  private readonly handleHit = createHandleHit();
+  private viewport = { width: 1, height: 1, pixelRatio: 1 };
+  private rowsSignature = '';
+  private lastState: DrawingState | null = null;
+  private readonly unsubscribe: () => void;
+
+  constructor(
+    private readonly viewer: Viewer,
+    private readonly drawing: DrawingController,
+    private readonly models: ModelController,
+    settings: XrRenderSettings,
+  ) {
+    this.settings = settings;
+    this.router = new XrPointerRouter(this.tracker, this.targets);
+    this.panel = new XrPanel([], { width: PANEL_WIDTH_M, labelWidth: 0.06 });
+    this.panel.object.name = 'xr-panel';
+    this.panel.object.visible = false;
+    this.panel.onPress = (id) => this.onPanelPress(id);
+    this.handles = new ModelHandles(viewer.placement, (out) => this.modelBoxInPlacement(out));
+    this.handles.object.visible = false;
+    this.handles.onChange = () => this.afterPlacementChange();
+    viewer.scene.add(this.panel.object, this.handles.object);
+    const listener = (state: DrawingState) => this.mirror(state);
+    drawing.stateListeners.add(listener);
+    this.unsubscribe = () => drawing.stateListeners.delete(listener);
+  }
+
+  get isPresenting(): boolean {
+    return this.session !== null;
+  }
+
+  /**
+   * Requests a session in `mode` (from a user gesture). `local-floor` and `hand-tracking` are optional: without
+   * `local-floor` the session uses `local`, which every immersive session grants.
+   */
+  async enter(mode: XrMode): Promise<void> {
+    if (this.session) return;
+    const xr = navigator.xr;
+    if (!xr) throw new Error('WebXR is not available in this browser.');
+    const session = await xr.requestSession(mode, { optionalFeatures: ['local-floor', 'hand-tracking'] });
+    try {
+      const renderer = this.viewer.renderer;
+      const floor = session.enabledFeatures
+        ? session.enabledFeatures.includes('local-floor')
+        : await session.requestReferenceSpace('local-floor').then(
+            () => true,
+            () => false,
+          );
+      this.referenceSpaceType = floor ? 'local-floor' : 'local';
+      renderer.xr.enabled = true;
+      renderer.xr.setReferenceSpaceType(this.referenceSpaceType);
+      renderer.xr.setFramebufferScaleFactor(this.settings.framebufferScaleFactor);
+      this.viewer.enterXrView();
+      await renderer.xr.setSession(session);
+      renderer.xr.setFoveation(this.settings.foveation);
+    } catch (error) {
+      this.viewer.exitXrView();
+      await session.end().catch(() => {});
+      throw error;
+    }
+    this.session = session;
+    this.mode = mode;
+    this.placed = false;
+    this.tracker.attach(session);
+    session.addEventListener('end', this.onSessionEnd);
+    session.addEventListener('visibilitychange', this.onVisibilityChange);
+    this.viewer.xrFrame = (time, frame) => this.frame(time, frame);
+    this.panel.object.visible = true;
+    this.handles.object.visible = true;
+    this.drawing.refresh();
+  }
+
+  /** Ends the session (the user's Exit); {@link onSessionEnd} does the rest, as for a system end. */
+  async exit(): Promise<void> {
+    await this.session?.end().catch(() => {});
+  }
+
+  dispose(): void {
+    this.unsubscribe();
+    this.panel.dispose();
+    this.handles.dispose();
+  }
+
+  /** A new model while presenting: placed anew in front of the user. */
+  onModelChanged(): void {
+    if (!this.session) return;
+    this.placed = false;
+    this.router.reset();
+  }
+
+  /** One XR frame, before rendering (Viewer.xrFrame). */
+  frame(timeMs: number, frame: XRFrame): void {
+    const t0 = performance.now();
+    const space = this.viewer.renderer.xr.getReferenceSpace();
+    if (!space) return;
+    if (!this.placed && !this.place(frame, space)) return;
+    this.tracker.update(frame, space, timeMs);
+    this.route();
+    this.drawing.frame(this.viewport);
+    this.panel.update(timeMs);
+    this.frameStats.record(performance.now() - t0, 0);
+  }
+
+  // ---- placement ----
+
+  /** Places the model (restored, or 1.2 m in front of the head) and the panel; false without a head pose yet. */
+  private place(frame: XRFrame, space: XRReferenceSpace): boolean {
+    const model = this.models.model;
+    const pose = frame.getViewerPose(space);
+    if (!pose || !model) return false;
+    const p = pose.transform.position;
+    const o = pose.transform.orientation;
+    _q.set(o.x, o.y, o.z, o.w);
+    _forward.set(0, 0, -1).applyQuaternion(_q);
+    const fresh = initialPlacement(boundsSize(model.bounds), [p.x, p.y, p.z], [_forward.x, _forward.y, _forward.z]);
+    this.initial = {
+      position: new Vector3(...fresh.position),
+      quaternion: new Quaternion().setFromAxisAngle(_up, fresh.yaw),
+      scale: fresh.scale,
+    };
+    const restored = this.lastPlacement.get(model.sourceLabel) ?? this.initial;
+    this.applyPlacement(restored);
+    this.placePanel(p.x, p.y, p.z);
+    // The views' size for screen-space curve widths: the layer's framebuffer, split between the views.
+    const layer = this.session?.renderState.baseLayer;
+    if (layer) {
+      const views = Math.max(1, pose.views.length);
+      const width = layer.framebufferWidth / views;
+      const height = layer.framebufferHeight;
+      this.viewport = { width, height, pixelRatio: Math.max(1, height / 720) };
+    }
+    this.placed = true;
+    return true;
+  }
+
+  private applyPlacement(p: { position: Vector3; quaternion: Quaternion; scale: number }): void {
+    const placement = this.viewer.placement;
+    placement.position.copy(p.position);
+    placement.quaternion.copy(p.quaternion);
+    this.viewer.setModelScale(p.scale);
+    this.afterPlacementChange();
+  }
+
+  /** After the model moved or scaled: picking re-reads transforms, brushes fit the new scale, the panel shows it. */
+  private afterPlacementChange(): void {
+    this.viewer.placement.updateMatrixWorld(true);
+    this.drawing.session?.projector.updateTransforms();
+    this.handles.updateLayout();
+    const model = this.models.model;
+    if (model) {
+      const placement = this.viewer.placement;
+      this.lastPlacement.set(model.sourceLabel, {
+        position: placement.position.clone(),
+        quaternion: placement.quaternion.clone(),
+        scale: placement.scale.x,
+      });
+    }
+    this.drawing.fitBrushesToRange();
+  }
+
+  private placePanel(hx: number, hy: number, hz: number): void {
+    // Forward and left of the head, horizontal; the panel turns to face the head.
+    const yaw = Math.atan2(-_forward.x, -_forward.z);
+    const fx = -Math.sin(yaw);
+    const fz = -Math.cos(yaw);
+    const o = this.panel.object;
+    o.position.set(
+      hx + fx * PANEL_OFFSET.forward + fz * PANEL_OFFSET.left,
+      hy - PANEL_OFFSET.down,
+      hz + fz * PANEL_OFFSET.forward - fx * PANEL_OFFSET.left,
+    );
+    _v.set(hx, o.position.y, hz).sub(o.position);
+    o.quaternion.setFromEuler(_euler.set(0, Math.atan2(_v.x, _v.z), 0));
+    // Tilt back a little: the panel sits below eye height.
+    o.rotateX(-0.25);
+    o.updateMatrixWorld(true);
+  }
+
+  private resetPlacement(): void {
+    if (this.initial) this.applyPlacement(this.initial);
+  }
+
+  /** The model's bounding box in the placement's frame (the handles turn and scale with the placement). */
+  private modelBoxInPlacement(out: Box3): Box3 {
+    const model = this.models.model;
+    if (!model) return out.makeEmpty();
+    const b = model.bounds;
+    _box.min.set(b.min[0], b.min[1], b.min[2]);
+    _box.max.set(b.max[0], b.max[1], b.max[2]);
+    this.viewer.placement.updateMatrixWorld(true);
+    _m.copy(this.viewer.placement.matrixWorld).invert().multiply(model.root.matrixWorld);
+    return out.copy(_box).applyMatrix4(_m);
+  }
+
+  // ---- routing ----
+
+  private route(): void {
+    const states = this.tracker.states;
+    let hoverHit: SurfaceHit | null = null;
+    for (let i = 0; i < states.length; i++) {
+      const st = states[i];
+      const r = this.routeOf(st);
+      this.hover(st, r);
+      if (r.onSurface && !hoverHit) hoverHit = r.hit;
+    }
+    this.router.route();
+    for (let i = 0; i < states.length; i++) {
+      const st = states[i];
+      const r = this.routeOf(st);
+      this.pokePanel(st);
+      this.show(st, r);
+      if (st.removed) this.dropRoute(st, r);
+    }
+    if (this.drawing.toolMode === 'vector' && !this.drawing.vectorTool?.isDragging)
+      this.drawing.vectorTool?.hover(hoverHit);
+  }
+
+  private routeOf(st: XrSourceState): SourceRoute {
+    let r = this.routes.get(st);
+    if (!r) {
+      const view = this.freeViews.pop() ?? new XrPointerView();
+      this.viewer.scene.add(view.object);
+      r = { view, onSurface: false, rayLength: undefined, ui: null, hit: new SurfaceHit() };
+      this.routes.set(st, r);
+    }
+    return r;
+  }
+
+  private dropRoute(st: XrSourceState, r: SourceRoute): void {
+    r.view.hideAll();
+    this.viewer.scene.remove(r.view.object);
+    this.freeViews.push(r.view);
+    this.routes.delete(st);
+    this.panel.setHover(st.key, null);
+    this.handles.setHover(st.key, null);
+    this.poke.reset(st.key);
+  }
+
+  /** What the ray points at: panel (hover highlight) or the model surface (cursor). */
+  private hover(st: XrSourceState, r: SourceRoute): void {
+    r.onSurface = false;
+    r.rayLength = undefined;
+    r.ui = null;
+    if (!st.tracked || this.router.gestureOf(st) === 'draw') {
+      this.panel.setHover(st.key, null);
+      this.handles.setHover(st.key, null);
+      return;
+    }
+    const onPanel = this.panel.hitTest(st.ray, this.panelHit);
+    const onMenu = this.panel.hitTestMenuButton(st.ray, this.menuHit);
+    const onHandle = this.handles.hitTest(st.ray, this.handleHit);
+    this.handles.setHover(st.key, onHandle ? this.handleHit.handle : null);
+    const uiDistance = Math.min(
+      onPanel ? this.panelHit.distance : Infinity,
+      onMenu ? this.menuHit.distance : Infinity,
+      onHandle ? this.handleHit.distance : Infinity,
+    );
+    this.panel.setHover(
+      st.key,
+      onMenu && this.menuHit.distance <= uiDistance ? MENU_BUTTON_ID : onPanel ? this.panelHit.itemId : null,
+    );
+    const picker = this.drawing.session?.projector.picker;
+    if (picker?.pick(st.ray, r.hit) && r.hit.distance < uiDistance) r.onSurface = true;
+    r.rayLength = r.onSurface ? r.hit.distance : uiDistance < Infinity ? uiDistance : undefined;
+    if (!r.onSurface && uiDistance < Infinity) {
+      // The nearest of the three; the hits stay in panelHit / menuHit / handleHit for the press.
+      r.ui =
+        onHandle && this.handleHit.distance === uiDistance
+          ? 'handle'
+          : onMenu && this.menuHit.distance === uiDistance
+            ? 'menu'
+            : 'panel';
+    }
+  }
+
+  // ---- what the router asks of the scene (XrRouterTargets) ----
+
+  private readonly targets: XrRouterTargets = {
+    uiUnderRay: (st) => this.routes.get(st)?.ui ?? null,
+    pressUi: (st, target) => {
+      this.panel.hitTest(st.ray, this.panelHit);
+      if (target === 'menu') this.panel.press(MENU_BUTTON_ID);
+      else if (this.panelHit.itemId) this.panel.press(this.panelHit.itemId);
+      this.pulse(st);
+    },
+    beginHandleDrag: (st) => {
+      if (!this.handles.hitTest(st.ray, this.handleHit)) return false;
+      return this.handles.beginRayDrag(
+        st.key,
+        this.handleHit.kind,
+        st.ray.origin,
+        st.ray.direction,
+        this.handleHit.point,
+      );
+    },
+    updateHandleDrag: (st) => this.handles.updateRayDrag(st.key, st.ray.origin, st.ray.direction),
+    isNearHandle: (st) => this.nearHandle(st.penTip),
+    beginDirectGrab: (st, useGrip) =>
+      useGrip
+        ? this.handles.beginDirectGrab(st.key, st.gripPosition, st.gripQuaternion)
+        : this.handles.beginDirectGrab(st.key, st.penTip, this.handQuaternion(st)),
+    updateDirectGrab: (st, useGrip) =>
+      useGrip
+        ? this.handles.updateDirectGrab(st.key, st.gripPosition, st.gripQuaternion)
+        : this.handles.updateDirectGrab(st.key, st.penTip, this.handQuaternion(st)),
+    endDrag: (st) => this.handles.endDrag(st.key),
+    claim: (sample) => this.drawing.claim(sample),
+    handlePointer: (sample) => this.drawing.handlePointer(sample),
+  };
+
+  /** Jointed hands press panel items by touching them with the index fingertip. */
+  private pokePanel(st: XrSourceState): void {
+    if (!st.hasIndexTip || this.router.drawingSource === st) return;
+    const item = this.poke.update(st.key, this.panel, st.indexTip, this.panelHit);
+    if (item) this.panel.press(item);
+  }
+
+  private show(st: XrSourceState, r: SourceRoute): void {
+    const view = r.view;
+    if (!st.tracked || st.removed) {
+      view.hideAll();
+      return;
+    }
+    view.setMode(this.drawing.toolMode);
+    const head = this.router.gestureOf(st) === 'draw' ? this.drawing.strokeHead : null;
+    const cursorHit = head ?? (r.onSurface ? r.hit : null);
+    view.showCursor(cursorHit, this.drawing.cursorRadius() * this.viewer.modelScale);
+    view.showRay(st.ray, r.rayLength);
+    view.showTip(st.kind === 'hand-joints' || st.kind === 'transient' ? st.penTip : null);
+    view.showBody(st.kind === 'controller' && st.hasGrip ? st.gripPosition : null, st.gripQuaternion);
+  }
+
+  /** Only at a press: whether a jointed hand's pinch is within reach of a handle. */
+  private nearHandle(point: Vector3): boolean {
+    for (const h of this.handles.handles()) {
+      if (_v.fromArray(h.position).distanceTo(point) <= DIRECT_GRAB_REACH_M) return true;
+    }
+    return false;
+  }
+
+  private handQuaternion(st: XrSourceState): Quaternion {
+    // Joint-tracked hands have no grip pose in three's sense; the ray's orientation turns with the hand.
+    return _q.setFromUnitVectors(_forward.set(0, 0, -1), st.ray.direction);
+  }
+
+  private pulse(st: XrSourceState): void {
+    const actuator = st.source.gamepad?.hapticActuators?.[0] as
+      | { pulse?: (value: number, ms: number) => Promise<boolean> }
+      | undefined;
+    void actuator?.pulse?.(PRESS_PULSE.intensity, PRESS_PULSE.durationMs)?.catch(() => {});
+  }
+
+  // ---- panel ----
+
+  private onPanelPress(id: string): void {
+    const d = this.drawing;
+    const intents = d.intents;
+    const state = this.lastState;
+    if (id === MENU_BUTTON_ID) return; // the panel toggled itself
+    if (id.startsWith('tool-')) intents.setTool(id.slice(5) as 'freehand' | 'vector' | 'eraser');
+    else if (id.startsWith('color-')) intents.setColor(XR_SWATCHES[Number(id.slice(6))] ?? XR_SWATCHES[0]);
+    else if (id === 'brush-smaller' || id === 'brush-larger') {
+      const [lo, hi] = d.radiusRange();
+      const r = (state?.panel.radius ?? lo) * (id === 'brush-larger' ? XR_STEP : 1 / XR_STEP);
+      intents.setRadius(Math.min(hi, Math.max(lo, r)));
+    } else if (id.startsWith('projection-')) intents.setProjection(id.slice(11) as 'spraycan' | 'mimicry');
+    else if (id === 'undo') intents.undo();
+    else if (id === 'redo') intents.redo();
+    else if (id === 'clear-layer') intents.clearLayer();
+    else if (id === 'vectorize') intents.vectorize();
+    else if (id === 'finish-curve') intents.finishDraft(false);
+    else if (id === 'snap') intents.setSnapToKeys(!d.snapsToKeys);
+    else if (id === 'layer-add') intents.addLayer();
+    else if (id.startsWith('layer-select-')) intents.selectLayer(id.slice(13));
+    else if (id.startsWith('layer-visible-')) {
+      const layerId = id.slice(14);
+      const layer = state?.panel.layers.find((l) => l.id === layerId);
+      if (layer) intents.setLayerVisible(layerId, !layer.visible);
+    } else if (id === 'scale-up' || id === 'scale-down') {
+      intents.setModelScale(this.viewer.modelScale * (id === 'scale-up' ? XR_STEP : 1 / XR_STEP));
+      this.afterPlacementChange();
+    } else if (id === 'scale-reset') this.resetPlacement();
+    else if (id === 'ray-filter') {
+      this.tracker.filterEnabled = !this.tracker.filterEnabled;
+      d.refresh();
+    } else if (id === 'close-panel') this.panel.setOpen(false);
+    else if (id === 'exit-xr') void this.exit();
+  }
+
+  /** Mirrors the drawing's state into the panel (rows rebuilt only when the layer list changes). */
+  private mirror(state: DrawingState): void {
+    this.lastState = state;
+    const signature = xrRowsSignature(state);
+    if (signature !== this.rowsSignature) {
+      this.rowsSignature = signature;
+      this.panel.setRows(xrPanelRows(state));
+    }
+    const scale = this.viewer.modelScale;
+    for (const [id, itemState] of xrItemStates(
+      state,
+      { rayFilter: this.tracker.filterEnabled, scale },
+      this.drawing.brush.xrProjection ?? 'mimicry',
+    ))
+      this.panel.setItemState(id, itemState);
+    const mode = state.panel.tool;
+    const color = mode === 'freehand' ? '#ff6b6b' : mode === 'vector' ? '#5cf08a' : '#f4f4f4';
+    this.panel.setBanner(state.banner, color);
+  }
+
+  // ---- session end ----
+
+  private readonly onVisibilityChange = () => {
+    // The system took over the display (a menu, the headset taken off): end strokes cleanly.
+    if (this.session?.visibilityState === 'hidden') this.releaseAll();
+  };
+
+  private readonly onSessionEnd = () => {
+    // Any stroke under way ends and is committed (its samples so far are the user's work).
+    this.releaseAll();
+    const session = this.session;
+    session?.removeEventListener('end', this.onSessionEnd);
+    session?.removeEventListener('visibilitychange', this.onVisibilityChange);
+    this.tracker.detach();
+    for (const r of this.routes.values()) {
+      r.view.hideAll();
+      this.viewer.scene.remove(r.view.object);
+      this.freeViews.push(r.view);
+    }
+    this.routes.clear();
+    this.session = null;
+    this.mode = null;
+    this.router.reset();
+    this.viewer.xrFrame = null;
+    this.panel.object.visible = false;
+    this.handles.object.visible = false;
+    this.viewer.exitXrView();
+    this.drawing.session?.projector.updateTransforms();
+    this.drawing.fitBrushesToRange();
+    this.drawing.refresh();
+    this.onExit();
+  };
+
+  private releaseAll(): void {
+    this.tracker.releaseAll();
+    this.router.route();
+  }
+
+  // ---- QA ----
+
+  qaState(): QAXrState {
+    const session = this.session;
+    const placement = this.viewer.placement;
+    _euler.setFromQuaternion(placement.quaternion, 'YXZ');
+    return {
+      presenting: !!session,
+      mode: this.mode,
+      blendMode: session?.environmentBlendMode ?? null,
+      referenceSpace: this.referenceSpaceType,
+      enabledFeatures: session?.enabledFeatures ? [...session.enabledFeatures] : [],
+      sources: this.tracker.states.map((st): QAXrSource => {
+        const route = this.routes.get(st);
+        return {
+          key: st.key,
+          kind: st.kind,
+          targetRayMode: st.source.targetRayMode,
+          handedness: st.handedness,
+          hasJoints: !!st.source.hand,
+          profiles: [...st.source.profiles],
+          tracked: st.tracked,
+          pressed: st.pressed,
+          gesture: this.router.gestureOf(st),
+          pressure: st.pressure,
+          pinchDistance: Number.isFinite(st.pinchDistance) ? st.pinchDistance : null,
+          ray: { origin: st.ray.origin.toArray(), direction: st.ray.direction.toArray() },
+          penTip: st.hasPenTip ? st.penTip.toArray() : null,
+          cursor: route?.onSurface ? route.hit.pointModel.toArray() : null,
+        };
+      }),
+      panel: {
+        open: this.panel.isOpen,
+        visible: this.panel.object.visible,
+        menuButton: this.panel.menuButtonPosition(),
+        items: this.panel.items(),
+      },
+      handles: this.handles.handles(),
+      placement: session
+        ? {
+            position: placement.position.toArray(),
+            yaw: _euler.y,
+            scale: this.viewer.modelScale,
+            ratio: formatScaleRatio(this.viewer.modelScale),
+            center: boundsCenter(this.models.model?.bounds ?? { min: [0, 0, 0], max: [0, 0, 0] }),
+          }
+        : null,
+      rayFilter: this.tracker.filterEnabled,
+      settings: { ...this.settings },
+      brushColorHex: rgbToHex(this.drawing.brush.color),
+    };
+  }
+}
