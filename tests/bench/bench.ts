@@ -1,3 +1,5 @@
+import { GCProfiler } from 'node:v8';
+
 /**
  * The benchmark registry's vocabulary. A bench module exports `entries(options)`: a list of
  * {@link BenchEntry}; `npm run bench` (tests/bench/run.mjs) runs them in order, prints a table and
@@ -47,3 +49,33 @@ export function median(samples: readonly number[]): number {
 export function collectGarbage(): void {
   (globalThis as { gc?: () => void }).gc?.();
 }
+
+/**
+ * Memory over one pass of `frames` frames: heapUsed growth before collecting (`heapGrowthBytes`;
+ * V8's own collections during the pass, counted in `gcRunsDuringFrames`, hide garbage from it),
+ * after a full collection (`heapRetainedBytes`, what the frames keep), and the bytes allocated per
+ * frame (`allocatedBytesPerFrame`: the growth plus what each collection during the pass freed,
+ * from node:v8's GCProfiler).
+ */
+export function measureHeap(pass: () => unknown, frames: number): Record<string, number | boolean> {
+  const exposed = typeof (globalThis as { gc?: unknown }).gc === 'function';
+  collectGarbage();
+  const profiler = new GCProfiler();
+  const before = process.memoryUsage().heapUsed;
+  profiler.start();
+  pass();
+  const after = process.memoryUsage().heapUsed;
+  const { statistics } = profiler.stop();
+  let freed = 0;
+  for (const s of statistics) freed += s.beforeGC.heapStatistics.usedHeapSize - s.afterGC.heapStatistics.usedHeapSize;
+  collectGarbage();
+  const retained = process.memoryUsage().heapUsed;
+  return {
+    gcExposed: exposed,
+    heapGrowthBytes: after - before,
+    gcRunsDuringFrames: statistics.length,
+    heapRetainedBytes: retained - before,
+    allocatedBytesPerFrame: Math.round((after - before + freed) / frames),
+  };
+}
+

@@ -276,8 +276,14 @@ async function measureOnPage(
   if (brush?.projection !== method) throw new Error(`projection is ${brush?.projection}, expected ${method}`);
 
   // Resume rendering (on demand: this renders one frame); it uploads the mesh and compiles shaders.
-  await page.evaluate(() => window.draw2vector!.setRenderingPaused(false));
-  const frame = await nextFrame(page, (await state(page)).frameCount);
+  // The count is read in the same task as the resume: read in a later evaluate, the resumed frame
+  // may already have rendered, and nothing would ask for the frame waited for.
+  const resumedAt = await page.evaluate(() => {
+    const count = window.draw2vector!.state().frameCount;
+    window.draw2vector!.setRenderingPaused(false);
+    return count;
+  });
+  const frame = await nextFrame(page, resumedAt);
   // SwiftShader would otherwise take both cores from the main thread mid-submit (see the harness).
   const gpuThreads = lowerGpuProcessPriority();
 
@@ -356,7 +362,7 @@ async function nextFrame(page: Page, after: number): Promise<number> {
       }),
     [after, FRAME_TIMEOUT_MS],
   );
-  if (count <= after) throw new Error(`no frame rendered within ${FRAME_TIMEOUT_MS / 1000} s`);
+  if (count <= after) throw new Error(`no frame after frame ${after} rendered within ${FRAME_TIMEOUT_MS / 1000} s`);
   return count;
 }
 

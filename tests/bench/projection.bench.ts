@@ -10,7 +10,6 @@
  * after collecting, and the bytes allocated per frame (see {@link measureHeap}). Our code allocates
  * nothing per frame; three-mesh-bvh does (typed-array views and callback objects per query).
  */
-import { GCProfiler } from 'node:v8';
 import { BufferAttribute, BufferGeometry, DoubleSide, Group, Mesh, MeshBasicMaterial, Ray, Vector3 } from 'three';
 import { MeshBVH } from 'three-mesh-bvh';
 import { SampleBuffer } from '../../src/core/document/samples';
@@ -19,7 +18,7 @@ import { SurfaceHit } from '../../src/scene/picking/SurfacePicker';
 import { fillGap } from '../../src/scene/projection/fillGap';
 import { type ProjectionMethod, SurfaceProjector } from '../../src/scene/projection/SurfaceProjector';
 import { writeSample } from '../../src/scene/projection/writeSample';
-import { type BenchEntry, type BenchOptions, collectGarbage, once } from './bench';
+import { type BenchEntry, type BenchOptions, collectGarbage, measureHeap, once } from './bench';
 import { rockFixture } from './fixtures';
 
 interface Plan {
@@ -240,35 +239,6 @@ export function entries(options: BenchOptions): BenchEntry[] {
     strokeEntry('mimicry-pen', 'mimicry (pen tip)'),
     gapEntry,
   ];
-}
-
-/**
- * Memory over one pass of `frames` frames: heapUsed growth before collecting (`heapGrowthBytes`;
- * V8's own collections during the pass, counted in `gcRunsDuringFrames`, hide garbage from it),
- * after a full collection (`heapRetainedBytes`, what the frames keep), and the bytes allocated per
- * frame (`allocatedBytesPerFrame`: the growth plus what each collection during the pass freed,
- * from node:v8's GCProfiler).
- */
-function measureHeap(pass: () => unknown, frames: number): Record<string, unknown> {
-  const exposed = typeof (globalThis as { gc?: unknown }).gc === 'function';
-  collectGarbage();
-  const profiler = new GCProfiler();
-  const before = process.memoryUsage().heapUsed;
-  profiler.start();
-  pass();
-  const after = process.memoryUsage().heapUsed;
-  const { statistics } = profiler.stop();
-  let freed = 0;
-  for (const s of statistics) freed += s.beforeGC.heapStatistics.usedHeapSize - s.afterGC.heapStatistics.usedHeapSize;
-  collectGarbage();
-  const retained = process.memoryUsage().heapUsed;
-  return {
-    gcExposed: exposed,
-    heapGrowthBytes: after - before,
-    gcRunsDuringFrames: statistics.length,
-    heapRetainedBytes: retained - before,
-    allocatedBytesPerFrame: Math.round((after - before + freed) / frames),
-  };
 }
 
 function round(x: number, digits: number): number {

@@ -11,10 +11,12 @@ import * as paintFrame from './paintFrame.bench';
 import * as projection from './projection.bench';
 import * as surface from './surface.bench';
 import * as vectorize from './vectorize.bench';
+import * as xrFrame from './xrFrame.bench';
 
 const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [
   surface,
   projection,
+  xrFrame,
   vectorize,
   baselines,
   curves,
