@@ -5,8 +5,11 @@ import { openApp } from './helpers';
 export type Vec3 = [number, number, number];
 export type Hand = 'left' | 'right';
 
-/** Opens the app with the emulated device and waits until the first model has loaded. */
-export async function openXrApp(page: Page, device: string, extraQuery = ''): Promise<QAState> {
+/**
+ * Opens the app with the emulated device on the light rock (24k triangles: software GL renders an XR frame of it
+ * in ~0.1 s, of the default rock in ~0.2 s) and waits until the model has loaded.
+ */
+export async function openXrApp(page: Page, device: string, extraQuery = '&model=rock-slab-lite'): Promise<QAState> {
   return openApp(page, `?xr=emulate&device=${device}${extraQuery}`);
 }
 
@@ -25,7 +28,7 @@ export async function enterXr(page: Page, mode: 'ar' | 'vr'): Promise<QAXrState>
   await page.getByTestId(`xr-enter-${mode}`).click();
   await page.waitForFunction(
     () => {
-      const xr = window.draw2vector!.state().xr as QAXrState;
+      const xr = window.draw2vector!.state().xr;
       return xr.presenting && xr.placement !== null;
     },
     null,
@@ -112,20 +115,25 @@ export async function pressPanelItem(page: Page, hand: Hand, id: string): Promis
   await press(page, hand, 0, 2);
 }
 
-/** A hand position 35 cm in front of the model's centre, towards the head, offset sideways by `side` metres. */
-export async function handBeforeModel(page: Page, side: number): Promise<{ origin: Vec3; centre: Vec3 }> {
+/**
+ * A hand 40 cm in front of the head, at head height, offset sideways by `side` metres, and a target on the model's
+ * front above its centre and offset the same way: rays from there pass above the panel (which stands low and to
+ * the left, 0.7 m ahead) and meet the model first.
+ */
+export async function handBeforeModel(page: Page, side: number): Promise<{ origin: Vec3; target: Vec3; centre: Vec3 }> {
   const xr = await xrState(page);
   const centre = xr.placement!.position as Vec3;
   const head = await page.evaluate(() => window.__xrEmulator!.headPose().position);
-  const toHead: Vec3 = [head.x - centre[0], 0, head.z - centre[2]];
-  const l = Math.hypot(toHead[0], toHead[2]);
-  const dir: Vec3 = [toHead[0] / l, 0, toHead[2] / l];
-  // Sideways = dir × up.
-  const sideways: Vec3 = [-dir[2], 0, dir[0]];
+  const toModel: Vec3 = [centre[0] - head.x, 0, centre[2] - head.z];
+  const l = Math.hypot(toModel[0], toModel[2]);
+  const dir: Vec3 = [toModel[0] / l, 0, toModel[2] / l];
+  // Right of the view direction = dir × up.
+  const right: Vec3 = [-dir[2], 0, dir[0]];
   const origin: Vec3 = [
-    centre[0] + dir[0] * 0.45 + sideways[0] * side,
-    centre[1] + 0.05,
-    centre[2] + dir[2] * 0.45 + sideways[2] * side,
+    head.x + dir[0] * 0.4 + right[0] * side,
+    head.y + 0.02,
+    head.z + dir[2] * 0.4 + right[2] * side,
   ];
-  return { origin, centre };
+  const target: Vec3 = [centre[0] + right[0] * side, centre[1] + 0.15, centre[2] + right[2] * side];
+  return { origin, target, centre };
 }

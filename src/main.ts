@@ -96,6 +96,11 @@ async function start(): Promise<void> {
   const loadXr = () => {
     xrLoading ??= import('./xr/XrSessionController').then(({ XrSessionController }) => {
       xr = new XrSessionController(viewer, drawing, models, xrSettings);
+      // The panel's "Next model": the library in order (a headset has no file picker in the scene).
+      xr.onNextModel = () => {
+        const i = library.findIndex((e) => e.id === models.currentLibraryId);
+        openEntry(library[(i + 1) % library.length].id);
+      };
       xr.onExit = () => {
         shell.setXrPresenting(false);
         cursor.hide();

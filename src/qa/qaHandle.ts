@@ -202,10 +202,8 @@ export interface QAState {
   history: { undo: number; redo: number };
   messages: ShellMessage[];
   frameCount: number;
-  /** WebXR: what the browser offers, and the session's state once the XR module is loaded (null before). */
-  xr:
-    | (QAXrState & { supported: { ar: boolean; vr: boolean } })
-    | { presenting: false; supported: { ar: boolean; vr: boolean } };
+  /** WebXR: what the browser offers (`supported`), and the session's state (empty until the XR module loads). */
+  xr: QAXrState & { supported: { ar: boolean; vr: boolean } };
   /** The app's own time for its XR frame work (input → projection → stroke → paint submit → panel), ms. */
   xrFrames: QAState['paintFrames'];
 }
@@ -291,6 +289,22 @@ function describeCurve(c: CurveRecord, drawing: DrawingController): QACurve {
 }
 
 const EMPTY_FRAMES = { frames: 0, medianMs: 0, p95Ms: 0, maxMs: 0, meanDrawCalls: 0 };
+
+/** The XR state before the XR module has loaded (the browser offers no immersive mode, or not yet checked). */
+const NO_XR: QAXrState = {
+  presenting: false,
+  mode: null,
+  blendMode: null,
+  referenceSpace: null,
+  enabledFeatures: [],
+  sources: [],
+  panel: { open: false, visible: false, menuButton: [0, 0, 0], items: [] },
+  handles: [],
+  placement: null,
+  rayFilter: true,
+  settings: { framebufferScaleFactor: 1, foveation: 0 },
+  brushColorHex: '',
+};
 
 function countTextures(meshes: readonly Mesh[]): { textureCount: number; compressedTextureCount: number } {
   const textures = new Set<Texture>();
@@ -414,7 +428,7 @@ export function installQAHandle(deps: {
         history: { undo: drawing.session?.history.undoCount ?? 0, redo: drawing.session?.history.redoCount ?? 0 },
         messages: shell.log.slice(-20),
         frameCount: viewer.frameCount,
-        xr: { ...(deps.xr()?.qaState() ?? { presenting: false as const }), supported: shell.xrSupport },
+        xr: { ...(deps.xr()?.qaState() ?? NO_XR), supported: shell.xrSupport },
         xrFrames: deps.xr()?.frameStats.summary() ?? EMPTY_FRAMES,
       };
     },

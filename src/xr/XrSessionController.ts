@@ -46,6 +46,10 @@ const PANEL_OFFSET = { forward: 0.7, left: 0.25, down: 0.1 };
 /** The panel is wide and short: HoloLens 2 sees 43° × 29°, so 0.52 m × ~0.2 m fits at 0.7 m with a glance down. */
 const PANEL_WIDTH_M = 0.52;
 
+/** The range of the model's largest extent in the world that scaling allows, metres. */
+const MIN_EXTENT_M = 0.05;
+const MAX_EXTENT_M = 20;
+
 const _up = new Vector3(0, 1, 0);
 const _forward = new Vector3();
 const _v = new Vector3();
@@ -75,6 +79,8 @@ export class XrSessionController implements XrQaProvider {
   referenceSpaceType: XRReferenceSpaceType | null = null;
   /** Called when the session has ended and the desktop view is back. */
   onExit: () => void = () => {};
+  /** The panel's "Next model": opens the next model of the library (placed anew in front of the user). */
+  onNextModel: () => void = () => {};
 
   private readonly routes = new Map<XrSourceState, SourceRoute>();
   private readonly freeViews: XrPointerView[] = [];
@@ -149,6 +155,8 @@ export class XrSessionController implements XrQaProvider {
     this.session = session;
     this.mode = mode;
     this.placed = false;
+    // Each session's frames are timed afresh (QA and the bench read one session's frames).
+    this.frameStats.reset();
     this.tracker.attach(session);
     session.addEventListener('end', this.onSessionEnd);
     session.addEventListener('visibilitychange', this.onVisibilityChange);
@@ -206,6 +214,10 @@ export class XrSessionController implements XrQaProvider {
       quaternion: new Quaternion().setFromAxisAngle(_up, fresh.yaw),
       scale: fresh.scale,
     };
+    // Scaling keeps the model's largest extent in the world between a hand's width and a large room.
+    const extent = Math.max(...boundsSize(model.bounds), 1e-12);
+    this.handles.minScale = MIN_EXTENT_M / extent;
+    this.handles.maxScale = MAX_EXTENT_M / extent;
     const restored = this.lastPlacement.get(model.sourceLabel) ?? this.initial;
     this.applyPlacement(restored);
     this.placePanel(p.x, p.y, p.z);
@@ -348,17 +360,13 @@ export class XrSessionController implements XrQaProvider {
       onMenu && this.menuHit.distance <= uiDistance ? MENU_BUTTON_ID : onPanel ? this.panelHit.itemId : null,
     );
     const picker = this.drawing.session?.projector.picker;
-    if (picker?.pick(st.ray, r.hit) && r.hit.distance < uiDistance) r.onSurface = true;
+    // Handles are drawn over the model (no depth test), so they win wherever the ray meets them; the panel and
+    // the menu button win when they are nearer than the surface.
+    const surfaceHit = !!picker?.pick(st.ray, r.hit);
+    if (onHandle) r.ui = 'handle';
+    else if (surfaceHit && r.hit.distance < uiDistance) r.onSurface = true;
+    else if (uiDistance < Infinity) r.ui = onMenu && this.menuHit.distance === uiDistance ? 'menu' : 'panel';
     r.rayLength = r.onSurface ? r.hit.distance : uiDistance < Infinity ? uiDistance : undefined;
-    if (!r.onSurface && uiDistance < Infinity) {
-      // The nearest of the three; the hits stay in panelHit / menuHit / handleHit for the press.
-      r.ui =
-        onHandle && this.handleHit.distance === uiDistance
-          ? 'handle'
-          : onMenu && this.menuHit.distance === uiDistance
-            ? 'menu'
-            : 'panel';
-    }
   }
 
   // ---- what the router asks of the scene (XrRouterTargets) ----
@@ -465,7 +473,8 @@ export class XrSessionController implements XrQaProvider {
       const layer = state?.panel.layers.find((l) => l.id === layerId);
       if (layer) intents.setLayerVisible(layerId, !layer.visible);
     } else if (id === 'scale-up' || id === 'scale-down') {
-      intents.setModelScale(this.viewer.modelScale * (id === 'scale-up' ? XR_STEP : 1 / XR_STEP));
+      const scale = this.viewer.modelScale * (id === 'scale-up' ? XR_STEP : 1 / XR_STEP);
+      intents.setModelScale(Math.min(this.handles.maxScale, Math.max(this.handles.minScale, scale)));
       this.afterPlacementChange();
     } else if (id === 'scale-reset') this.resetPlacement();
     else if (id === 'ray-filter') {
@@ -571,15 +580,16 @@ export class XrSessionController implements XrQaProvider {
         items: this.panel.items(),
       },
       handles: this.handles.handles(),
-      placement: session
-        ? {
-            position: placement.position.toArray(),
-            yaw: _euler.y,
-            scale: this.viewer.modelScale,
-            ratio: formatScaleRatio(this.viewer.modelScale),
-            center: boundsCenter(this.models.model?.bounds ?? { min: [0, 0, 0], max: [0, 0, 0] }),
-          }
-        : null,
+      placement:
+        session && this.placed
+          ? {
+              position: placement.position.toArray(),
+              yaw: _euler.y,
+              scale: this.viewer.modelScale,
+              ratio: formatScaleRatio(this.viewer.modelScale),
+              center: boundsCenter(this.models.model?.bounds ?? { min: [0, 0, 0], max: [0, 0, 0] }),
+            }
+          : null,
       rayFilter: this.tracker.filterEnabled,
       settings: { ...this.settings },
       brushColorHex: rgbToHex(this.drawing.brush.color),

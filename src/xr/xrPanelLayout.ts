@@ -78,6 +78,7 @@ export function xrPanelRows(state: DrawingState): PanelRow[] {
         { id: 'scale-value', label: '', kind: 'label', width: 1.2 },
         { id: 'scale-up', label: '+', width: 0.6 },
         { id: 'scale-reset', label: 'Reset' },
+        { id: 'model-next', label: 'Next model', width: 1.3 },
         { id: 'ray-filter', label: 'Ray filter', kind: 'toggle', width: 1.2 },
         { id: 'close-panel', label: 'Close' },
         { id: 'exit-xr', label: 'Exit XR' },

@@ -78,4 +78,3 @@ export function measureHeap(pass: () => unknown, frames: number): Record<string,
     allocatedBytesPerFrame: Math.round((after - before + freed) / frames),
   };
 }
-

@@ -12,6 +12,7 @@ import * as projection from './projection.bench';
 import * as surface from './surface.bench';
 import * as vectorize from './vectorize.bench';
 import * as xrFrame from './xrFrame.bench';
+import * as xrFrameBrowser from './xrFrameBrowser.bench';
 
 const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [
   surface,
@@ -22,6 +23,7 @@ const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [
   curves,
   browserLoad,
   paintFrame,
+  xrFrameBrowser,
 ];
 
 export function allEntries(options: BenchOptions): BenchEntry[] {

@@ -21,7 +21,7 @@ import { SurfaceProjector } from '../../src/scene/projection/SurfaceProjector';
 import { FreehandTool } from '../../src/tools/FreehandTool';
 import { createHandleHit, ModelHandles } from '../../src/xr/handles/ModelHandles';
 import { createPanelHit, XrPanel } from '../../src/xr/panel/XrPanel';
-import { type XrRouterTargets, XrPointerRouter } from '../../src/xr/XrPointerRouter';
+import { XrPointerRouter, type XrRouterTargets } from '../../src/xr/XrPointerRouter';
 import { type BenchEntry, type BenchOptions, collectGarbage, measureHeap, once } from './bench';
 import { rockFixture } from './fixtures';
 
@@ -107,9 +107,22 @@ export function entries(options: BenchOptions): BenchEntry[] {
         const projector = new SurfaceProjector([mesh], root);
         const doc = new DrawingDocument();
         const brush = { color: [1, 0, 0] as [number, number, number], radius: 0.008, projection: 'spraycan' as const };
-        const tool = new FreehandTool(doc, projector, null, null, () => brush, () => {});
+        const tool = new FreehandTool(
+          doc,
+          projector,
+          null,
+          null,
+          () => brush,
+          () => {},
+        );
         const panel = new XrPanel([
-          { label: 'Tool', items: [{ id: 'a', label: 'A' }, { id: 'b', label: 'B' }] },
+          {
+            label: 'Tool',
+            items: [
+              { id: 'a', label: 'A' },
+              { id: 'b', label: 'B' },
+            ],
+          },
           { label: 'Edit', items: [{ id: 'c', label: 'C' }] },
         ]);
         panel.object.position.set(-0.6, 1.3, 0.7);
@@ -220,7 +233,8 @@ export function entries(options: BenchOptions): BenchEntry[] {
         }
         meta.strokes = doc.getStrokes().length;
         meta.samplesPerStroke = Math.round(
-          doc.getStrokes().reduce((n, s) => n + s.samples.length / SAMPLE_STRIDE, 0) / Math.max(1, doc.getStrokes().length),
+          doc.getStrokes().reduce((n, s) => n + s.samples.length / SAMPLE_STRIDE, 0) /
+            Math.max(1, doc.getStrokes().length),
         );
         // Whole strokes: includes the stroke's own storage (a SampleBuffer per stroke, doubling as it grows) and
         // its commit to the document at release.

@@ -18,6 +18,11 @@ export interface OneEuroSettings {
   derivativeCutoffHz?: number;
 }
 
+/** The time of a sample, ms. An object, not a number argument: V8 boxes doubles passed to calls. */
+export interface OneEuroClock {
+  nowMs: number;
+}
+
 export class OneEuroFilter {
   readonly value: Float64Array;
   private readonly derivative: Float64Array;
@@ -38,10 +43,11 @@ export class OneEuroFilter {
   }
 
   /**
-   * Filters one sample (read from `input` at `offset`, `channels` values) taken at `timeMs`; the result is
+   * Filters one sample (read from `input` at `offset`, `channels` values) taken at `clock.nowMs`; the result is
    * in {@link value}. A sample at the same or an earlier time than the last one replaces nothing but the value.
    */
-  filter(input: ArrayLike<number>, timeMs: number, offset = 0): Float64Array {
+  filter(input: ArrayLike<number>, clock: OneEuroClock, offset = 0): Float64Array {
+    const timeMs = clock.nowMs;
     const n = this.channels;
     const v = this.value;
     const dt = (timeMs - this.lastTimeMs) / 1000;
@@ -53,20 +59,17 @@ export class OneEuroFilter {
     }
     this.lastTimeMs = timeMs;
     const d = this.derivative;
-    const ad = alpha(this.settings.derivativeCutoffHz ?? 1, dt);
+    // α = 1 / (1 + τ/dt), τ = 1 / (2π·cutoff); written out here (a helper's return value would be boxed).
+    const ad = 1 / (1 + 1 / (2 * Math.PI * (this.settings.derivativeCutoffHz ?? 1) * dt));
     let speed2 = 0;
     for (let i = 0; i < n; i++) {
       const raw = (input[offset + i] - v[i]) / dt;
       d[i] += ad * (raw - d[i]);
       speed2 += d[i] * d[i];
     }
-    const a = alpha(this.settings.minCutoffHz + this.settings.beta * Math.sqrt(speed2), dt);
+    const cutoff = this.settings.minCutoffHz + this.settings.beta * Math.sqrt(speed2);
+    const a = 1 / (1 + 1 / (2 * Math.PI * cutoff * dt));
     for (let i = 0; i < n; i++) v[i] += a * (input[offset + i] - v[i]);
     return v;
   }
-}
-
-function alpha(cutoffHz: number, dt: number): number {
-  const tau = 1 / (2 * Math.PI * cutoffHz);
-  return 1 / (1 + tau / dt);
 }

@@ -1,5 +1,5 @@
 import { Quaternion, Ray, Vector3 } from 'three';
-import { OneEuroFilter, type OneEuroSettings } from '../../core/math/oneEuro';
+import { type OneEuroClock, OneEuroFilter, type OneEuroSettings } from '../../core/math/oneEuro';
 
 /**
  * How a source decides "pressed":
@@ -88,7 +88,6 @@ export class XrSourceState {
 const _m = new Float64Array(3);
 const _tip = new Vector3();
 const _thumb = new Vector3();
-const _q = new Quaternion();
 
 /**
  * XR input over the raw WebXR API (not three's controller groups, whose slots follow arrival order): once per
@@ -105,6 +104,7 @@ export class XrInputTracker {
   private readonly bySource = new Map<XRInputSource, XrSourceState>();
   private session: XRSession | null = null;
   private frameNumber = 0;
+  private readonly clock: OneEuroClock = { nowMs: 0 };
 
   attach(session: XRSession): void {
     this.detach();
@@ -146,6 +146,8 @@ export class XrInputTracker {
 
   /** Refreshes every source from `frame` (poses in `space`, the world), at `timeMs`. */
   update(frame: XRFrame, space: XRReferenceSpace, timeMs: number): void {
+    // The frame's time is read from this field below, not passed on: V8 boxes doubles passed as arguments.
+    this.clock.nowMs = timeMs;
     const frameNumber = ++this.frameNumber;
     // Drop what was removed last frame (consumers have seen its release).
     for (let i = this.states.length - 1; i >= 0; i--) {
@@ -164,7 +166,7 @@ export class XrInputTracker {
         this.states.push(st);
       }
       st.seenFrame = frameNumber;
-      this.refresh(st, frame, space, timeMs);
+      this.refresh(st, frame, space);
     }
     for (const st of this.states) {
       if (st.seenFrame === frameNumber) continue;
@@ -184,7 +186,7 @@ export class XrInputTracker {
     return this.bySource.get(source);
   }
 
-  private refresh(st: XrSourceState, frame: XRFrame, space: XRReferenceSpace, timeMs: number): void {
+  private refresh(st: XrSourceState, frame: XRFrame, space: XRReferenceSpace): void {
     const source = st.source;
     st.handedness = source.handedness;
     st.kind = kindOf(source);
@@ -194,20 +196,24 @@ export class XrInputTracker {
     const wasTracked = st.tracked;
     st.tracked = !!rayPose;
     if (rayPose) {
+      // Component by component: V8 boxes doubles passed to calls it does not inline (Vector3.set and friends),
+      // and this runs for every source every frame.
       const p = rayPose.transform.position;
       const o = rayPose.transform.orientation;
-      st.rawRay.origin.set(p.x, p.y, p.z);
-      _q.set(o.x, o.y, o.z, o.w);
-      st.rawRay.direction.set(0, 0, -1).applyQuaternion(_q);
+      const origin = st.rawRay.origin;
+      origin.x = p.x;
+      origin.y = p.y;
+      origin.z = p.z;
+      rotateForward(o.x, o.y, o.z, o.w, st.rawRay.direction);
       if (!wasTracked) {
         st.originFilter.reset();
         st.directionFilter.reset();
       }
-      if (this.filterEnabled) filterRay(st, timeMs);
+      if (this.filterEnabled) filterRay(st, this.clock);
       else st.ray.copy(st.rawRay);
       st.lostSinceMs = Number.NaN;
     } else if (Number.isNaN(st.lostSinceMs)) {
-      st.lostSinceMs = timeMs;
+      st.lostSinceMs = this.clock.nowMs;
     }
 
     // Grip.
@@ -216,7 +222,10 @@ export class XrInputTracker {
     if (gripPose) {
       const p = gripPose.transform.position;
       const o = gripPose.transform.orientation;
-      st.gripPosition.set(p.x, p.y, p.z);
+      const g = st.gripPosition;
+      g.x = p.x;
+      g.y = p.y;
+      g.z = p.z;
       st.gripQuaternion.set(o.x, o.y, o.z, o.w);
     }
 
@@ -230,19 +239,29 @@ export class XrInputTracker {
       const ip = index && frame.getJointPose ? frame.getJointPose(index, space) : undefined;
       const tp = thumb && frame.getJointPose ? frame.getJointPose(thumb, space) : undefined;
       if (ip && tp) {
-        _tip.set(ip.transform.position.x, ip.transform.position.y, ip.transform.position.z);
-        _thumb.set(tp.transform.position.x, tp.transform.position.y, tp.transform.position.z);
+        const a = ip.transform.position;
+        const b = tp.transform.position;
+        _tip.x = a.x;
+        _tip.y = a.y;
+        _tip.z = a.z;
+        _thumb.x = b.x;
+        _thumb.y = b.y;
+        _thumb.z = b.z;
         st.indexTip.copy(_tip);
         st.hasIndexTip = true;
-        st.pinchDistance = _tip.distanceTo(_thumb);
+        const dx = a.x - b.x;
+        const dy = a.y - b.y;
+        const dz = a.z - b.z;
+        st.pinchDistance = Math.sqrt(dx * dx + dy * dy + dz * dz);
       }
     }
 
-    this.updatePressed(st, timeMs);
+    this.updatePressed(st);
     this.updatePenTip(st);
   }
 
-  private updatePressed(st: XrSourceState, timeMs: number): void {
+  private updatePressed(st: XrSourceState): void {
+    const timeMs = this.clock.nowMs;
     const wasPressed = st.pressed;
     const wasSqueezed = st.squeezed;
     let pressed: boolean;
@@ -252,7 +271,8 @@ export class XrInputTracker {
       if (Number.isFinite(st.pinchDistance)) {
         if (!pressed && st.pinchDistance <= PINCH_START_M) pressed = true;
         else if (pressed && st.pinchDistance > PINCH_RELEASE_M) pressed = false;
-        st.pressure = clamp01((PINCH_OPEN_M - st.pinchDistance) / (PINCH_OPEN_M - PINCH_CLOSED_M));
+        const strength = (PINCH_OPEN_M - st.pinchDistance) / (PINCH_OPEN_M - PINCH_CLOSED_M);
+        st.pressure = strength < 0 ? 0 : strength > 1 ? 1 : strength;
       }
       st.select.clear();
     } else {
@@ -279,7 +299,10 @@ export class XrInputTracker {
     st.hasPenTip = true;
     if (st.kind === 'hand-joints' && Number.isFinite(st.pinchDistance)) {
       // The midpoint of the tips: both close on it, so closing the pinch does not move the pen.
-      st.penTip.addVectors(_tip, _thumb).multiplyScalar(0.5);
+      const t = st.penTip;
+      t.x = (_tip.x + _thumb.x) * 0.5;
+      t.y = (_tip.y + _thumb.y) * 0.5;
+      t.z = (_tip.z + _thumb.z) * 0.5;
     } else if (st.kind === 'transient' && st.hasGrip) {
       st.penTip.copy(st.gripPosition);
     } else if (st.kind === 'controller' || st.kind === 'hand-select') {
@@ -369,19 +392,33 @@ function isHandProfile(profiles: readonly string[]): boolean {
   return false;
 }
 
-function filterRay(st: XrSourceState, timeMs: number): void {
+function filterRay(st: XrSourceState, clock: OneEuroClock): void {
   const o = st.rawRay.origin;
   _m[0] = o.x;
   _m[1] = o.y;
   _m[2] = o.z;
-  const fo = st.originFilter.filter(_m, timeMs);
-  st.ray.origin.set(fo[0], fo[1], fo[2]);
+  const fo = st.originFilter.filter(_m, clock);
+  const origin = st.ray.origin;
+  origin.x = fo[0];
+  origin.y = fo[1];
+  origin.z = fo[2];
   const d = st.rawRay.direction;
   _m[0] = d.x;
   _m[1] = d.y;
   _m[2] = d.z;
-  const fd = st.directionFilter.filter(_m, timeMs);
-  st.ray.direction.set(fd[0], fd[1], fd[2]).normalize();
+  const fd = st.directionFilter.filter(_m, clock);
+  const length = Math.sqrt(fd[0] * fd[0] + fd[1] * fd[1] + fd[2] * fd[2]) || 1;
+  const dir = st.ray.direction;
+  dir.x = fd[0] / length;
+  dir.y = fd[1] / length;
+  dir.z = fd[2] / length;
+}
+
+/** out = (0, 0, −1) rotated by the unit quaternion (x, y, z, w): a pose's forward, the target ray's direction. */
+function rotateForward(x: number, y: number, z: number, w: number, out: Vector3): void {
+  out.x = -2 * (x * z + w * y);
+  out.y = -2 * (y * z - w * x);
+  out.z = -(1 - 2 * (x * x + y * y));
 }
 
 function clamp01(x: number): number {

@@ -42,6 +42,8 @@ export function createEmulator(profile: EmulatorProfileName): XrEmulator {
       s.addEventListener('end', () => {
         if (session === s) session = null;
         shim?.onSessionEnd();
+        // No more frames will come: whoever waits for one continues (a test pressing "Exit XR" waits for frames).
+        for (const w of waiters.splice(0)) w.resolve(frameCount);
       });
     }
     shim?.onFrame(frame);
@@ -67,6 +69,7 @@ export function createEmulator(profile: EmulatorProfileName): XrEmulator {
       return frameCount;
     },
     nextFrame(frames = 1) {
+      if (!session) return Promise.resolve(frameCount);
       return new Promise((resolve) => waiters.push({ frame: frameCount + frames, resolve }));
     },
     get inputMode() {

@@ -64,7 +64,10 @@ export interface XrEmulator {
   readonly device: XRDevice;
   /** XR frames the emulator has started since installation. */
   readonly frameCount: number;
-  /** Resolves after `frames` more XR frames (default 1) have run, page callbacks included; gives frameCount. */
+  /**
+   * Resolves after `frames` more XR frames (default 1) have run, page callbacks included; gives frameCount. At once
+   * when no session runs, and when the session ends while waiting (no more frames will come).
+   */
   nextFrame(frames?: number): Promise<number>;
   /** The primary input: 'hand' on hololens2 and visionpro (fixed), 'controller' at first on quest3. */
   readonly inputMode: XrInputMode;

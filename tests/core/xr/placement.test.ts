@@ -34,14 +34,15 @@ describe('placement', () => {
 describe('OneEuroFilter', () => {
   it('passes the first sample, converges on a constant, and follows a fast ramp with little lag', () => {
     const f = new OneEuroFilter(1, { minCutoffHz: 1, beta: 10 });
-    expect(f.filter([5], 0)[0]).toBe(5);
-    for (let i = 1; i <= 120; i++) f.filter([1], i * 16.7);
+    const at = (nowMs: number) => ({ nowMs });
+    expect(f.filter([5], at(0))[0]).toBe(5);
+    for (let i = 1; i <= 120; i++) f.filter([1], at(i * 16.7));
     expect(f.value[0]).toBeCloseTo(1, 3);
     const slow = new OneEuroFilter(1, { minCutoffHz: 1, beta: 0 });
     const fast = new OneEuroFilter(1, { minCutoffHz: 1, beta: 10 });
     for (let i = 0; i <= 60; i++) {
-      slow.filter([i * 0.02], i * 16.7);
-      fast.filter([i * 0.02], i * 16.7);
+      slow.filter([i * 0.02], at(i * 16.7));
+      fast.filter([i * 0.02], at(i * 16.7));
     }
     const target = 60 * 0.02;
     expect(target - fast.value[0]).toBeLessThan((target - slow.value[0]) / 3);
