@@ -387,7 +387,8 @@ test.describe('XR: vector mode, eraser and models', () => {
     await page.waitForFunction(() => window.draw2vector!.state().curves.length === 1);
     const curve = (await qaState(page)).curves[0];
     expect(curve.keyCount).toBe(3);
-    expect(curve.length).toBeGreaterThan(0.25);
+    // The taps aim at the centre plane, 0.23 m behind the face: their hits lie ~0.21 m apart, not 0.3.
+    expect(curve.length).toBeGreaterThan(0.18);
 
     // The eraser: a stroke across the curve's middle splits it in two.
     await pressPanelItem(page, 'right', 'tool-eraser');

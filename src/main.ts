@@ -52,7 +52,8 @@ async function start(): Promise<void> {
   const drawing = new DrawingController(viewer, shell);
   attachMouseAdapter(
     viewer,
-    (sample) => drawing.claim(sample),
+    // In XR the headset's sources draw; a click on the page (the emulator's, a desktop beside) starts nothing.
+    (sample) => !viewer.inXr && drawing.claim(sample),
     (sample) => drawing.handlePointer(sample),
   );
   viewer.beforeRender = () => {
@@ -125,11 +126,12 @@ async function start(): Promise<void> {
   });
 
   models.onModelChanged = (model) => {
+    // First: gestures under way in XR end on the old model (drags end, a stroke is cancelled with its session).
+    xr?.onModelChanged();
     drawing.setModel(model);
     // After the drawing: the vectorizer reads strokes from the new model's document.
     vectorizer.setModel(model);
     cursor.hide();
-    xr?.onModelChanged();
   };
 
   let library: LibraryEntry[] = [BUILT_IN_ENTRY];

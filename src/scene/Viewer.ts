@@ -254,6 +254,7 @@ export class Viewer {
       far: this.camera.far,
       target: this.controls.target.clone(),
       scale: this.scale,
+      model: this.model,
     };
     this.controls.enabled = false;
     this.scale = 1;
@@ -270,6 +271,16 @@ export class Viewer {
     this.placement.quaternion.identity();
     this.placement.scale.setScalar(1);
     this.controls.enabled = true;
+    if (v && v.model !== this.model) {
+      // Another model was opened in XR: frame it anew rather than restore the old model's view.
+      this.scale = 1;
+      this.placePivot();
+      this.desktopView = null;
+      this.placement.updateMatrixWorld(true);
+      this.resize();
+      this.frameModel();
+      return;
+    }
     if (v) {
       this.scale = v.scale;
       this.placePivot();
@@ -293,6 +304,7 @@ export class Viewer {
     far: number;
     target: Vector3;
     scale: number;
+    model: LoadedModel | null;
   } | null = null;
 
   private tick(time: number, frame?: XRFrame): void {

@@ -72,8 +72,18 @@ export class XrPointerRouter {
     }
   }
 
-  /** Forgets every gesture (a new model: nothing under way refers to the old one). */
+  /**
+   * Ends every gesture (a new model: nothing under way may refer to the old one): drags end, a stroke is
+   * cancelled (its drawing session is being replaced).
+   */
   reset(): void {
+    for (const [st, gesture] of this.gestures) {
+      if (gesture === 'handle' || gesture === 'grab') this.targets.endDrag(st);
+      else if (gesture === 'draw') {
+        this.fill(st, 'cancel');
+        this.targets.handlePointer(this.sample);
+      }
+    }
     this.gestures.clear();
     this.drawer = null;
   }
@@ -133,13 +143,13 @@ export class XrPointerRouter {
 
   /** Controllers: the squeeze button grabs the model directly (two squeezes: a two-handed scale). */
   private squeeze(st: XrSourceState): void {
-    if (!st.hasGrip) return;
     const gesture = this.gestureOf(st);
-    if (st.justSqueezed && gesture === 'none') {
+    // Begin and follow need the grip's pose; the end never waits for it (a squeeze released untracked).
+    if (st.justSqueezed && gesture === 'none' && st.hasGrip) {
       if (this.targets.beginDirectGrab(st, true)) this.gestures.set(st, 'grab');
-    } else if (st.squeezed && gesture === 'grab') {
+    } else if (st.squeezed && gesture === 'grab' && st.hasGrip) {
       this.targets.updateDirectGrab(st, true);
-    } else if (st.justUnsqueezed && gesture === 'grab') {
+    } else if ((st.justUnsqueezed || st.removed) && gesture === 'grab') {
       this.targets.endDrag(st);
       this.gestures.set(st, 'none');
     }

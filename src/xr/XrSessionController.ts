@@ -85,6 +85,8 @@ export class XrSessionController implements XrQaProvider {
   private readonly routes = new Map<XrSourceState, SourceRoute>();
   private readonly freeViews: XrPointerView[] = [];
   private readonly router: XrPointerRouter;
+  /** The brush and eraser radii before entering: XR fits them to its world range, leaving gives them back. */
+  private desktopRadii: [number, number] | null = null;
   private placed = false;
   private initial: { position: Vector3; quaternion: Quaternion; scale: number } | null = null;
   /** The last placement per model source: re-entering restores it. */
@@ -110,7 +112,10 @@ export class XrSessionController implements XrQaProvider {
     this.panel.object.name = 'xr-panel';
     this.panel.object.visible = false;
     this.panel.onPress = (id) => this.onPanelPress(id);
-    this.handles = new ModelHandles(viewer.placement, (out) => this.modelBoxInPlacement(out));
+    // A one-hand direct grab keeps the model upright: a turning wrist must not tilt a rock face.
+    this.handles = new ModelHandles(viewer.placement, (out) => this.modelBoxInPlacement(out), {
+      uprightDirectGrab: true,
+    });
     this.handles.object.visible = false;
     this.handles.onChange = () => this.afterPlacementChange();
     viewer.scene.add(this.panel.object, this.handles.object);
@@ -128,7 +133,19 @@ export class XrSessionController implements XrQaProvider {
    * `local-floor` the session uses `local`, which every immersive session grants.
    */
   async enter(mode: XrMode): Promise<void> {
-    if (this.session) return;
+    // A second click while the first request is under way would be refused by the browser.
+    if (this.session || this.entering) return;
+    this.entering = true;
+    try {
+      await this.startSession(mode);
+    } finally {
+      this.entering = false;
+    }
+  }
+
+  private entering = false;
+
+  private async startSession(mode: XrMode): Promise<void> {
     const xr = navigator.xr;
     if (!xr) throw new Error('WebXR is not available in this browser.');
     const session = await xr.requestSession(mode, { optionalFeatures: ['local-floor', 'hand-tracking'] });
@@ -155,6 +172,7 @@ export class XrSessionController implements XrQaProvider {
     this.session = session;
     this.mode = mode;
     this.placed = false;
+    this.desktopRadii = [this.drawing.brush.radius, this.drawing.eraserBrush.radius];
     // Each session's frames are timed afresh (QA and the bench read one session's frames).
     this.frameStats.reset();
     this.tracker.attach(session);
@@ -179,9 +197,11 @@ export class XrSessionController implements XrQaProvider {
 
   /** A new model while presenting: placed anew in front of the user. */
   onModelChanged(): void {
+    this.router.reset();
+    this.handles.endAll();
     if (!this.session) return;
     this.placed = false;
-    this.router.reset();
+    this.desktopRadii = null; // the new model has its own default sizes
   }
 
   /** One XR frame, before rendering (Viewer.xrFrame). */
@@ -222,13 +242,15 @@ export class XrSessionController implements XrQaProvider {
     this.applyPlacement(restored);
     this.placePanel(p.x, p.y, p.z);
     // The views' size for screen-space curve widths: the layer's framebuffer, split between the views.
-    const layer = this.session?.renderState.baseLayer;
-    if (layer) {
-      const views = Math.max(1, pose.views.length);
-      const width = layer.framebufferWidth / views;
-      const height = layer.framebufferHeight;
-      this.viewport = { width, height, pixelRatio: Math.max(1, height / 720) };
-    }
+    // three uses a projection layer (one texture per view) where the browser offers WebXR Layers, else a
+    // WebGL layer split between the views.
+    const state = this.session?.renderState;
+    const projection = state?.layers?.[0] as { textureWidth?: number; textureHeight?: number } | undefined;
+    const layer = state?.baseLayer;
+    const views = Math.max(1, pose.views.length);
+    const width = projection?.textureWidth ?? (layer ? layer.framebufferWidth / views : 0);
+    const height = projection?.textureHeight ?? layer?.framebufferHeight ?? 0;
+    if (width > 0 && height > 0) this.viewport = { width, height, pixelRatio: Math.max(1, height / 720) };
     this.placed = true;
     return true;
   }
@@ -239,13 +261,21 @@ export class XrSessionController implements XrQaProvider {
     placement.quaternion.copy(p.quaternion);
     this.viewer.setModelScale(p.scale);
     this.afterPlacementChange();
+    this.commitPlacement();
   }
 
-  /** After the model moved or scaled: picking re-reads transforms, brushes fit the new scale, the panel shows it. */
+  /** After the model moved or scaled (every drag frame): picking re-reads transforms, the handles follow. */
   private afterPlacementChange(): void {
     this.viewer.placement.updateMatrixWorld(true);
     this.drawing.session?.projector.updateTransforms();
     this.handles.updateLayout();
+  }
+
+  /**
+   * When a placement change is done (a drag ends, a panel press): it is kept for re-entry, the brushes fit the
+   * new scale's range, and the panels show the new ratio.
+   */
+  private commitPlacement(): void {
     const model = this.models.model;
     if (model) {
       const placement = this.viewer.placement;
@@ -259,8 +289,9 @@ export class XrSessionController implements XrQaProvider {
   }
 
   private placePanel(hx: number, hy: number, hz: number): void {
-    // Forward and left of the head, horizontal; the panel turns to face the head.
-    const yaw = Math.atan2(-_forward.x, -_forward.z);
+    // Forward and left of the head, horizontal; the panel turns to face the head. Looking straight down: −Z.
+    const horizontal = Math.hypot(_forward.x, _forward.z) > 1e-6;
+    const yaw = horizontal ? Math.atan2(-_forward.x, -_forward.z) : 0;
     const fx = -Math.sin(yaw);
     const fz = -Math.cos(yaw);
     const o = this.panel.object;
@@ -363,8 +394,10 @@ export class XrSessionController implements XrQaProvider {
     // Handles are drawn over the model (no depth test), so they win wherever the ray meets them; the panel and
     // the menu button win when they are nearer than the surface.
     const surfaceHit = !!picker?.pick(st.ray, r.hit);
-    if (onHandle) r.ui = 'handle';
-    else if (surfaceHit && r.hit.distance < uiDistance) r.onSurface = true;
+    if (onHandle) {
+      r.ui = 'handle';
+      this.panel.setHover(st.key, null); // what lights up is what a press does
+    } else if (surfaceHit && r.hit.distance < uiDistance) r.onSurface = true;
     else if (uiDistance < Infinity) r.ui = onMenu && this.menuHit.distance === uiDistance ? 'menu' : 'panel';
     r.rayLength = r.onSurface ? r.hit.distance : uiDistance < Infinity ? uiDistance : undefined;
   }
@@ -375,9 +408,11 @@ export class XrSessionController implements XrQaProvider {
     uiUnderRay: (st) => this.routes.get(st)?.ui ?? null,
     pressUi: (st, target) => {
       this.panel.hitTest(st.ray, this.panelHit);
-      if (target === 'menu') this.panel.press(MENU_BUTTON_ID);
-      else if (this.panelHit.itemId) this.panel.press(this.panelHit.itemId);
-      this.pulse(st);
+      const pressed =
+        target === 'menu'
+          ? this.panel.press(MENU_BUTTON_ID)
+          : !!this.panelHit.itemId && this.panel.press(this.panelHit.itemId);
+      if (pressed) this.pulse(st);
     },
     beginHandleDrag: (st) => {
       if (!this.handles.hitTest(st.ray, this.handleHit)) return false;
@@ -399,14 +434,18 @@ export class XrSessionController implements XrQaProvider {
       useGrip
         ? this.handles.updateDirectGrab(st.key, st.gripPosition, st.gripQuaternion)
         : this.handles.updateDirectGrab(st.key, st.penTip, this.handQuaternion(st)),
-    endDrag: (st) => this.handles.endDrag(st.key),
+    endDrag: (st) => {
+      this.handles.endDrag(st.key);
+      this.commitPlacement();
+    },
     claim: (sample) => this.drawing.claim(sample),
     handlePointer: (sample) => this.drawing.handlePointer(sample),
   };
 
   /** Jointed hands press panel items by touching them with the index fingertip. */
   private pokePanel(st: XrSourceState): void {
-    if (!st.hasIndexTip || this.router.drawingSource === st) return;
+    // While a stroke is drawn nothing else starts (a poke on Next model would drop the stroke's session).
+    if (!st.hasIndexTip || this.router.drawingSource) return;
     const item = this.poke.update(st.key, this.panel, st.indexTip, this.panelHit);
     if (item) this.panel.press(item);
   }
@@ -435,7 +474,8 @@ export class XrSessionController implements XrQaProvider {
   }
 
   private handQuaternion(st: XrSourceState): Quaternion {
-    // Joint-tracked hands have no grip pose in three's sense; the ray's orientation turns with the hand.
+    // The hand's grip orientation where the runtime gives one, else the ray's (it turns with the hand).
+    if (st.hasGrip) return _q.copy(st.gripQuaternion);
     return _q.setFromUnitVectors(_forward.set(0, 0, -1), st.ray.direction);
   }
 
@@ -476,11 +516,13 @@ export class XrSessionController implements XrQaProvider {
       const scale = this.viewer.modelScale * (id === 'scale-up' ? XR_STEP : 1 / XR_STEP);
       intents.setModelScale(Math.min(this.handles.maxScale, Math.max(this.handles.minScale, scale)));
       this.afterPlacementChange();
+      this.commitPlacement();
     } else if (id === 'scale-reset') this.resetPlacement();
     else if (id === 'ray-filter') {
       this.tracker.filterEnabled = !this.tracker.filterEnabled;
       d.refresh();
-    } else if (id === 'close-panel') this.panel.setOpen(false);
+    } else if (id === 'model-next') this.onNextModel();
+    else if (id === 'close-panel') this.panel.setOpen(false);
     else if (id === 'exit-xr') void this.exit();
   }
 
@@ -518,12 +560,6 @@ export class XrSessionController implements XrQaProvider {
     session?.removeEventListener('end', this.onSessionEnd);
     session?.removeEventListener('visibilitychange', this.onVisibilityChange);
     this.tracker.detach();
-    for (const r of this.routes.values()) {
-      r.view.hideAll();
-      this.viewer.scene.remove(r.view.object);
-      this.freeViews.push(r.view);
-    }
-    this.routes.clear();
     this.session = null;
     this.mode = null;
     this.router.reset();
@@ -532,14 +568,19 @@ export class XrSessionController implements XrQaProvider {
     this.handles.object.visible = false;
     this.viewer.exitXrView();
     this.drawing.session?.projector.updateTransforms();
+    if (this.desktopRadii) [this.drawing.brush.radius, this.drawing.eraserBrush.radius] = this.desktopRadii;
+    this.desktopRadii = null;
     this.drawing.fitBrushesToRange();
     this.drawing.refresh();
     this.onExit();
   };
 
+  /** Ends every gesture now (session end, display hidden): strokes commit, drags end, visuals go. */
   private releaseAll(): void {
     this.tracker.releaseAll();
     this.router.route();
+    for (const [st, r] of this.routes) this.dropRoute(st, r);
+    this.handles.endAll();
   }
 
   // ---- QA ----

@@ -1,3 +1,4 @@
+import { Quaternion, Vector3 } from 'three';
 import { describe, expect, it } from 'vitest';
 import {
   EventButton,
@@ -241,5 +242,46 @@ describe('EventButton', () => {
     b.end();
     expect(b.consume(false)).toBe(true);
     expect(b.consume(true)).toBe(false);
+  });
+});
+
+describe('XrInputTracker: poses', () => {
+  it('turns a pose orientation into the ray direction as three does (−Z rotated), for turned and tilted poses', () => {
+    const hand = new FakeSource({ profiles: ['generic-hand'] });
+    const { tracker, step } = setup(hand);
+    tracker.filterEnabled = false;
+    for (const [x, y, z, angle] of [
+      [0, 1, 0, Math.PI / 2],
+      [1, 0, 0, 0.4],
+      [0.3, -0.8, 0.5, 2.1],
+    ]) {
+      const q = new Quaternion().setFromAxisAngle(new Vector3(x, y, z).normalize(), angle);
+      hand.targetRaySpace.set([0, 1.5, 0], [q.x, q.y, q.z, q.w]);
+      step();
+      const expected = new Vector3(0, 0, -1).applyQuaternion(q);
+      expect(tracker.states[0].ray.direction.distanceTo(expected)).toBeLessThan(1e-12);
+    }
+  });
+
+  it('an open hand closing to 21 mm does not start a pinch (only ≤ 15 mm does)', () => {
+    const hand = new FakeSource({ joints: true });
+    const { tracker, step } = setup(hand);
+    hand.pinch([0, 1.5, -0.4], 0.06);
+    step();
+    hand.pinch([0, 1.5, -0.4], 0.021);
+    step();
+    expect(tracker.states[0].pressed).toBe(false);
+  });
+
+  it('a pinching hand whose joints are lost is released after the grace period', () => {
+    const hand = new FakeSource({ joints: true });
+    const { tracker, step } = setup(hand);
+    hand.pinch([0, 1.5, -0.4], 0.004);
+    step();
+    expect(tracker.states[0].pressed).toBe(true);
+    hand.hand!.get('index-finger-tip')!.pose = null;
+    let released = false;
+    for (let i = 0; i < 10; i++) released ||= step().states[0].justReleased;
+    expect(released).toBe(true);
   });
 });

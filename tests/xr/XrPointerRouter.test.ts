@@ -211,4 +211,32 @@ describe('XrPointerRouter', () => {
     expect(targets.log).toEqual(['grab begin right pinch', 'grab move right', 'end right']);
     expect(targets.samples).toEqual([]);
   });
+
+  it('a squeeze released while the grip is untracked still ends the grab', () => {
+    const pad = new FakeSource({ gamepad: true, grip: true });
+    const { session, targets, step, router, tracker } = setup(pad);
+    step();
+    session.fire('squeezestart', pad);
+    step();
+    pad.gripSpace!.pose = null;
+    session.fire('squeezeend', pad);
+    step();
+    expect(targets.log.at(-1)).toBe('end right');
+    expect(router.gestureOf(tracker.states[0])).toBe('none');
+  });
+
+  it('reset (a new model) ends a drag under way and cancels a stroke under way', () => {
+    const left = hl2Hand('left');
+    const right = hl2Hand('right');
+    const { session, targets, step, keyOf, router } = setup(left, right);
+    step();
+    targets.ui.set(keyOf(left), 'handle');
+    session.fire('selectstart', left);
+    session.fire('selectstart', right);
+    step();
+    router.reset();
+    expect(targets.log).toEqual(['handle begin left', 'end left']);
+    expect(targets.samples.map((s) => s.phase)).toEqual(['down', 'cancel']);
+    expect(router.drawingSource).toBeNull();
+  });
 });

@@ -78,6 +78,7 @@ export class XrSourceState {
   readonly select = new EventButton();
   readonly squeeze = new EventButton();
   lostSinceMs = Number.NaN;
+  jointsLostSinceMs = Number.NaN;
   seenFrame = 0;
   readonly originFilter = new OneEuroFilter(3, RAY_ORIGIN_FILTER);
   readonly directionFilter = new OneEuroFilter(3, RAY_DIRECTION_FILTER);
@@ -282,6 +283,11 @@ export class XrInputTracker {
       st.pressure = trigger && trigger.value > 0 ? clamp01(trigger.value) : 0.5;
     }
     let squeezed = st.squeeze.consume(wasSqueezed);
+    // A jointed hand whose joints are lost (its ray may still be tracked) counts as lost for the pinch.
+    if (st.kind === 'hand-joints' && !Number.isFinite(st.pinchDistance)) {
+      if (Number.isNaN(st.jointsLostSinceMs)) st.jointsLostSinceMs = timeMs;
+      if (timeMs - st.jointsLostSinceMs >= LOST_TRACKING_RELEASE_MS) pressed = false;
+    } else st.jointsLostSinceMs = Number.NaN;
     // Lost tracking for longer than the grace period: release (the stroke so far is kept).
     if (!st.tracked && !Number.isNaN(st.lostSinceMs) && timeMs - st.lostSinceMs >= LOST_TRACKING_RELEASE_MS) {
       pressed = false;

@@ -319,7 +319,9 @@ export class ModelHandles {
     const h = handle ?? -1;
     const before = this.hover.get(sourceKey) ?? -1;
     if (before === h) return;
-    this.hover.set(sourceKey, h);
+    // No hover: forget the key (sources come and go; Vision Pro makes a new one per pinch).
+    if (h < 0) this.hover.delete(sourceKey);
+    else this.hover.set(sourceKey, h);
     if (before >= 0 && before < HANDLES) this.hoverCount[before]--;
     if (h >= 0 && h < HANDLES) this.hoverCount[h]++;
     this.refreshColors();
@@ -428,6 +430,17 @@ export class ModelHandles {
       ended = true;
     }
     if (!ended) return;
+    this.rebaseDirect();
+    this.refreshColors();
+  }
+
+  /** Ends every drag (the model changed, the session ended): the next press may start a new one. */
+  endAll(): void {
+    for (const d of this.drags) {
+      d.mode = 'none';
+      d.key = -1;
+      d.handle = -1;
+    }
     this.rebaseDirect();
     this.refreshColors();
   }

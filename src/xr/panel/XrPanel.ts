@@ -241,7 +241,9 @@ export class XrPanel {
   setHover(sourceKey: number, itemId: string | null): void {
     const before = this.hover.get(sourceKey) ?? null;
     if (before === itemId) return;
-    this.hover.set(sourceKey, itemId);
+    // No hover: forget the key (sources come and go; Vision Pro makes a new one per pinch).
+    if (itemId === null) this.hover.delete(sourceKey);
+    else this.hover.set(sourceKey, itemId);
     if (before === MENU_BUTTON_ID || itemId === MENU_BUTTON_ID) this.menuDirty = true;
     if ((before !== null && before !== MENU_BUTTON_ID) || (itemId !== null && itemId !== MENU_BUTTON_ID))
       this.bodyDirty = true;
