@@ -92,17 +92,24 @@ test.describe('XR: enter and leave', () => {
       const supported = (await qaState(page)).xr.supported;
       expect(supported).toEqual({ ar: modes.includes('ar' as never), vr: true });
       await expect(page.getByTestId('xr-enter-ar')).toBeVisible({ visible: modes.includes('ar' as never) });
-      for (const mode of modes) {
+      const entries = [...modes, modes[0]]; // the last entry checks that re-entering restores the placement
+      for (const [index, mode] of entries.entries()) {
         const xr = await enterXr(page, mode);
         await expectProfile(page, device);
         expect(xr.mode).toBe(`immersive-${mode}`);
         expect(xr.referenceSpace).toBe('local-floor');
-        // The rock (2 m) stands at 1:1, 1.2 m in front of the head.
-        expect(xr.placement!.ratio).toBe('1 : 1');
         const head = await page.evaluate(() => window.__xrEmulator!.headPose().position);
         const p = xr.placement!.position;
         expect(Math.hypot(p[0] - head.x, p[2] - head.z), JSON.stringify({ p, head, mode })).toBeCloseTo(1.2, 2);
         expect(xr.panel.visible).toBe(true);
+        if (index === 0) {
+          // The rock (2 m) stands at 1:1, 1.2 m in front of the head; scale it up once before leaving.
+          expect(xr.placement!.ratio).toBe('1 : 1');
+          await pressPanelItem(page, 'right', 'scale-up');
+          expect((await xrState(page)).placement!.scale).toBeCloseTo(1.25, 9);
+        } else {
+          expect(xr.placement!.scale, 'the last placement is restored').toBeCloseTo(1.25, 9);
+        }
         await pressPanelItem(page, 'right', 'exit-xr');
         await page.waitForFunction(() => !window.draw2vector!.state().xr.presenting);
       }
@@ -403,7 +410,7 @@ test.describe('XR: vector mode, eraser and models', () => {
     await waitForLoad(page, before.loadCount);
     await page.waitForFunction(() => window.draw2vector!.state().xr.placement !== null);
     const next = await qaState(page);
-    expect(next.model!.name).not.toBe(before.model!.name);
+    expect(next.model!.triangleCount).not.toBe(before.model!.triangleCount); // the 96k rock after the light one
     expect(next.xr.presenting).toBe(true);
     expect(next.xr.placement!.ratio).toBe('1 : 1');
     expect(errors).toEqual([]);

@@ -1,5 +1,6 @@
 import { expect, type Page } from '@playwright/test';
 import type { QAState, QAXrState } from '../src/qa/qaHandle';
+import { aimQuaternion } from '../tests/helpers/aimQuaternion';
 import { openApp } from './helpers';
 
 export type Vec3 = [number, number, number];
@@ -40,22 +41,9 @@ export async function enterXr(page: Page, mode: 'ar' | 'vr'): Promise<QAXrState>
 
 /** The quaternion that turns −Z (a target ray at rest) towards `to` from `from`, keeping the ray's roll level. */
 export function lookRotation(from: Vec3, to: Vec3): { x: number; y: number; z: number; w: number } {
-  let dx = to[0] - from[0];
-  let dy = to[1] - from[1];
-  let dz = to[2] - from[2];
-  const len = Math.hypot(dx, dy, dz);
-  dx /= len;
-  dy /= len;
-  dz /= len;
-  // Yaw about +Y, then pitch about the local +X.
-  const yaw = Math.atan2(-dx, -dz);
-  const pitch = Math.asin(Math.max(-1, Math.min(1, dy)));
-  const cy = Math.cos(yaw / 2);
-  const sy = Math.sin(yaw / 2);
-  const cp = Math.cos(pitch / 2);
-  const sp = Math.sin(pitch / 2);
-  // q = qYaw * qPitch
-  return { x: cy * sp, y: sy * cp, z: -sy * sp, w: cy * cp };
+  const d = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
+  const len = Math.hypot(d[0], d[1], d[2]);
+  return aimQuaternion(d[0] / len, d[1] / len, d[2] / len, { x: 0, y: 0, z: 0, w: 1 });
 }
 
 /** Puts a hand's (or controller's) target ray at `origin`, pointing at `target` (world). */

@@ -22,6 +22,7 @@ import { FreehandTool } from '../../src/tools/FreehandTool';
 import { createHandleHit, ModelHandles } from '../../src/xr/handles/ModelHandles';
 import { createPanelHit, XrPanel } from '../../src/xr/panel/XrPanel';
 import { XrPointerRouter, type XrRouterTargets } from '../../src/xr/XrPointerRouter';
+import { aimQuaternion } from '../helpers/aimQuaternion';
 import { type BenchEntry, type BenchOptions, collectGarbage, measureHeap, once } from './bench';
 import { rockFixture } from './fixtures';
 
@@ -52,21 +53,6 @@ function space(): FakeSpace {
 
 const _dir = new Vector3();
 const _q = { x: 0, y: 0, z: 0, w: 1 };
-
-/** Orientation turning −Z towards (dx, dy, dz) (unit): yaw then pitch, as a still hand aiming. */
-function aimQuaternion(dx: number, dy: number, dz: number) {
-  const yaw = Math.atan2(-dx, -dz);
-  const pitch = Math.asin(Math.max(-1, Math.min(1, dy)));
-  const cy = Math.cos(yaw / 2);
-  const sy = Math.sin(yaw / 2);
-  const cp = Math.cos(pitch / 2);
-  const sp = Math.sin(pitch / 2);
-  _q.x = cy * sp;
-  _q.y = sy * cp;
-  _q.z = -sy * sp;
-  _q.w = cy * cp;
-  return _q;
-}
 
 export function entries(options: BenchOptions): BenchEntry[] {
   const plan = options.quick ? QUICK : FULL;
@@ -184,14 +170,14 @@ export function entries(options: BenchOptions): BenchEntry[] {
         const tracker = new XrInputTracker();
         tracker.attach(session as unknown as XRSession);
         const router = new XrPointerRouter(tracker, targets, () => 0);
-        leftRay.pose.set(-0.3, 1.0, 1.0, aimQuaternion(0.3 / 1.1, -0.4 / 1.1, -0.85));
+        leftRay.pose.set(-0.3, 1.0, 1.0, aimQuaternion(0.3 / 1.1, -0.4 / 1.1, -0.85, _q));
 
         const target = new Vector3();
         const pen = new Vector3();
         let timeMs = 0;
-        /** One pass of frames: `mode` 'stroke' draws one stroke and releases it at the end, 'continue' keeps the
-         * pinch closed throughout (a stroke under way before and after), 'hover' never pinches. */
-        let mode: 'stroke' | 'continue' | 'hover' = 'stroke';
+        /** One pass of frames: `mode` 'stroke' draws one stroke and releases it at the end, 'hover' never
+         * pinches, 'harness' only moves the fake poses (what this bench itself allocates, to subtract). */
+        let mode: 'stroke' | 'hover' | 'harness' = 'stroke';
         const pass = () => {
           for (let i = 0; i < plan.frames; i++) {
             timeMs += 1000 / 60;
@@ -200,13 +186,14 @@ export function entries(options: BenchOptions): BenchEntry[] {
             target.set(0.7 * Math.sin(a), 0.55 + 0.3 * Math.sin(a * 1.7), FRONT_Z);
             pen.set(target.x, target.y + 0.05, target.z + 0.35);
             _dir.subVectors(target, pen).normalize();
-            rightRay.pose.set(pen.x, pen.y, pen.z, aimQuaternion(_dir.x, _dir.y, _dir.z));
+            rightRay.pose.set(pen.x, pen.y, pen.z, aimQuaternion(_dir.x, _dir.y, _dir.z, _q));
             // Pinched for the whole pass but its last frames: one long stroke per pass.
-            const pinched = mode === 'continue' || (mode === 'stroke' && i < plan.frames - 3);
+            const pinched = mode === 'stroke' && i < plan.frames - 3;
             const gap = pinched ? 0.004 : 0.05;
             index.pose.set(pen.x + gap / 2, pen.y, pen.z);
             thumb.pose.set(pen.x - gap / 2, pen.y, pen.z);
 
+            if (mode === 'harness') continue;
             tracker.update(frame, refSpace, timeMs);
             router.route();
             const states = tracker.states;
@@ -240,22 +227,12 @@ export function entries(options: BenchOptions): BenchEntry[] {
         // its commit to the document at release.
         const whole = measureHeap(pass, plan.frames);
         meta.wholeStrokeBytesPerFrame = whole.allocatedBytesPerFrame;
-        // Mid-stroke frames: the same, without start and commit; the buffer's doubling is subtracted.
-        mode = 'continue';
-        pass();
-        const capacityBefore = tool.liveSamples!.raw.byteLength;
-        const mid = measureHeap(pass, plan.frames);
-        const capacityAfter = tool.liveSamples!.raw.byteLength;
-        const growth = capacityAfter > capacityBefore ? capacityAfter : 0;
-        meta.midStrokeBufferGrowthBytes = growth;
-        meta.midStrokeBytesPerFrame = Math.round(
-          ((mid.allocatedBytesPerFrame as number) * plan.frames - growth) / plan.frames,
-        );
-        mode = 'stroke';
-        pass();
         mode = 'hover';
         pass();
         meta.hoverBytesPerFrame = measureHeap(pass, plan.frames).allocatedBytesPerFrame;
+        mode = 'harness';
+        pass();
+        meta.harnessBytesPerFrame = measureHeap(pass, plan.frames).allocatedBytesPerFrame;
         mode = 'stroke';
         return samples;
       },

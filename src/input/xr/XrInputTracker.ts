@@ -134,15 +134,7 @@ export class XrInputTracker {
    * `justReleased` once, so a stroke under way ends cleanly and is kept.
    */
   releaseAll(): void {
-    for (const st of this.states) {
-      st.justPressed = false;
-      st.justReleased = st.pressed;
-      st.pressed = false;
-      st.justSqueezed = false;
-      st.justUnsqueezed = st.squeezed;
-      st.squeezed = false;
-      st.removed = true;
-    }
+    for (const st of this.states) markGone(st);
   }
 
   /** Refreshes every source from `frame` (poses in `space`, the world), at `timeMs`. */
@@ -172,13 +164,7 @@ export class XrInputTracker {
     for (const st of this.states) {
       if (st.seenFrame === frameNumber) continue;
       // Disconnected, or a transient pointer's pinch released: a release, then gone.
-      st.justPressed = false;
-      st.justReleased = st.pressed;
-      st.pressed = false;
-      st.justSqueezed = false;
-      st.justUnsqueezed = st.squeezed;
-      st.squeezed = false;
-      st.removed = true;
+      markGone(st);
     }
   }
 
@@ -382,6 +368,17 @@ export class EventButton {
     this.ends = 0;
     return pressed;
   }
+}
+
+/** Released (consumers see `justReleased` once) and removed at the next update. */
+function markGone(st: XrSourceState): void {
+  st.justPressed = false;
+  st.justReleased = st.pressed;
+  st.pressed = false;
+  st.justSqueezed = false;
+  st.justUnsqueezed = st.squeezed;
+  st.squeezed = false;
+  st.removed = true;
 }
 
 function kindOf(source: XRInputSource): XrSourceKind {
