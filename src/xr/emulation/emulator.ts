@@ -3,17 +3,19 @@
  * shims, and implements the {@link XrEmulator} QA handle.
  */
 import { P_DEVICE, XRDevice, type XRFrame, type XRSession } from 'iwer';
-import type { EmulatorProfileName, Handedness, Quat, Vec3, XrEmulator, XrInputMode, XrInputSummary } from './index';
 import { installJointlessHands, setGrasp } from './jointlessHands';
 import { installNaturalInput, type NaturalInput } from './naturalInput';
 import { profileSpec } from './profiles';
-
-/** A profile's per-frame behaviour, run right after IWER has applied the frame's input (see createEmulator). */
-export interface FrameShim {
-  onFrame(frame: XRFrame): void;
-  /** The session ended: forget pressed state without firing events. */
-  onSessionEnd(): void;
-}
+import type {
+  EmulatorProfileName,
+  FrameShim,
+  Handedness,
+  Quat,
+  Vec3,
+  XrEmulator,
+  XrInputMode,
+  XrInputSummary,
+} from './types';
 
 export function createEmulator(profile: EmulatorProfileName): XrEmulator {
   const spec = profileSpec(profile);

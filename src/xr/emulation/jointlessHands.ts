@@ -16,8 +16,7 @@
 import { P_GAMEPAD, P_INPUT_SOURCE, type XRDevice, type XRFrame, XRInputSourceEvent } from 'iwer';
 import type { XRHandInput } from 'iwer/lib/device/XRHandInput.js';
 import { Gamepad, GamepadMappingType } from 'iwer/lib/gamepad/Gamepad.js';
-import type { FrameShim } from './emulator';
-import type { Handedness } from './index';
+import type { FrameShim, Handedness } from './types';
 
 export const HOLOLENS_HAND_PROFILES = ['generic-hand-select-grasp', 'generic-hand-select'];
 const HANDS: readonly Handedness[] = ['left', 'right'];

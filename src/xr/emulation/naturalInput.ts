@@ -26,8 +26,7 @@ import {
 } from 'iwer';
 import { Gamepad, GamepadMappingType } from 'iwer/lib/gamepad/Gamepad.js';
 import { Matrix4, Quaternion, Vector3 } from 'three';
-import type { FrameShim } from './emulator';
-import type { Handedness, Vec3 } from './index';
+import type { FrameShim, Handedness, Vec3 } from './types';
 
 const HANDS: readonly Handedness[] = ['left', 'right'];
 const NONE = 'none' as XRInputSource['handedness'];

@@ -3,7 +3,7 @@
  * are composed here from what their browsers report (sources in the comments; **[device]** = unverified).
  */
 import { metaQuest3, type XRDeviceConfig } from 'iwer';
-import type { EmulatorProfileName, XrInputMode } from './index';
+import type { EmulatorProfileName, XrInputMode } from './types';
 
 // IWER types these as enums it does not export; the string values are the WebXR ones.
 type BlendMode = NonNullable<XRDeviceConfig['environmentBlendModes']['immersive-ar']>;
