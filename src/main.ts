@@ -9,10 +9,16 @@ import { CursorView } from './scene/CursorView';
 import { createBrowserServices } from './scene/loading/browserServices';
 import { SurfaceHit } from './scene/picking/SurfacePicker';
 import { Viewer } from './scene/Viewer';
+import { Autosave, type AutosaveState } from './storage/Autosave';
+import { AutosaveStore } from './storage/AutosaveStore';
 import { AppShell } from './ui/AppShell';
 import { DrawingController } from './ui/DrawingController';
+import { ExportController } from './ui/ExportController';
+import { routeFiles } from './ui/fileRouting';
+import { GeoreferenceDialog } from './ui/GeoreferenceDialog';
 import { BUILT_IN_ENTRY, DEFAULT_MODEL_ID, type LibraryEntry, loadLibrary } from './ui/library';
 import { ModelController } from './ui/ModelController';
+import { PersistenceController } from './ui/PersistenceController';
 import { VectorizeController } from './ui/VectorizeController';
 import { detectXrSupport, loadXrSettings, saveXrSettings } from './ui/xrSupport';
 import type { XrSessionController } from './xr/XrSessionController';
@@ -82,6 +88,25 @@ async function start(): Promise<void> {
   drawing.onToolMode = (mode) => cursor.setMode(mode);
   // Vectorization runs in a worker holding a copy of the model's surface, sent once per load.
   const vectorizer = new VectorizeController(drawing, shell);
+
+  // Autosave: IndexedDB when the browser offers it; without it the drawing lives in memory and the UI says so.
+  const store = await AutosaveStore.open().catch((error: unknown) => {
+    console.warn('Autosave unavailable', error);
+    shell.showMessage(
+      'warning',
+      `Autosave is unavailable in this browser (${(error as Error)?.message ?? error}): save or export the drawing to keep it.`,
+    );
+    return null;
+  });
+  const autosave = new Autosave(store, {
+    onFailure: (message) =>
+      shell.showMessage(
+        'warning',
+        `Autosave failed (${message}): the drawing is kept in memory only. Free some browser storage, or export it (Drawing ▸ ZIP) to keep it.`,
+      ),
+    onRecovered: () => shell.showMessage('info', 'Autosave works again: the whole drawing is saved.'),
+    onState: (state) => shell.setAutosaveStatus(...autosaveStatus(state)),
+  });
   drawing.curveActions.vectorizeStroke = (id) => vectorizer.vectorizeStroke(id);
   drawing.curveActions.measureArea = (id, points) => vectorizer.measureArea(id, points);
   // XR: the buttons show where the browser offers a mode; the XR chunk loads as soon as one is offered, so that
@@ -102,9 +127,23 @@ async function start(): Promise<void> {
         const i = library.findIndex((e) => e.id === models.currentLibraryId);
         openEntry(library[(i + 1) % library.length].id);
       };
+      xr.onDrawingCommand = (command) => {
+        if (command === 'save') void persistence.saveDrawing(false);
+        else if (command === 'export-all') shell.onDrawingCommand('export-zip');
+        else persistence.startOver(true);
+      };
       xr.onExit = () => {
         shell.setXrPresenting(false);
         cursor.hide();
+        // Ending a session saves the drawing and offers the export (a headset user takes the files at the desk).
+        void persistence.saveDrawing(false).then((saved) => {
+          if (saved)
+            shell.showMessage('info', 'The drawing made in XR is saved.', {
+              label: 'Export all (ZIP)',
+              testId: 'offer-export-all',
+              run: () => shell.onDrawingCommand('export-zip'),
+            });
+        });
       };
       return xr;
     });
@@ -132,6 +171,7 @@ async function start(): Promise<void> {
     // After the drawing: the vectorizer reads strokes from the new model's document.
     vectorizer.setModel(model);
     cursor.hide();
+    void persistence.modelOpened(model);
   };
 
   let library: LibraryEntry[] = [BUILT_IN_ENTRY];
@@ -139,7 +179,36 @@ async function start(): Promise<void> {
     const entry = library.find((e) => e.id === id);
     if (entry) void models.load(entry.source, entry.id);
   };
-  shell.onOpenFiles = (files) => void models.load({ kind: 'files', files });
+  const exporter = new ExportController(drawing, shell, () => persistence);
+  const persistence = new PersistenceController({
+    store,
+    autosave,
+    drawing,
+    models,
+    shell,
+    library: () => library,
+    appVersion: VERSION,
+    openModel: (source, libraryId) => models.load(source, libraryId),
+    importCsv: async (file) => exporter.importCsv(file),
+    sessionFromBundle: (file) => exporter.sessionFromBundle(file),
+  });
+  // Drops and the file picker take models and drawings alike: each file is routed by its name and content.
+  shell.onOpenFiles = (files) =>
+    void routeFiles(files).then(({ drawings, modelFiles }) => {
+      const opened = modelFiles.length > 0 ? models.load({ kind: 'files', files: modelFiles }) : Promise.resolve(true);
+      // Drawings dropped with their model open once the model is in.
+      void opened.then(() => persistence.attached).then(() => persistence.openDrawings(drawings.map((d) => d.file)));
+    });
+  shell.onOpenDrawing = (files) => void persistence.openDrawings(files);
+  const georeferenceDialog = new GeoreferenceDialog(document.body);
+  georeferenceDialog.current = () => models.model?.frame ?? null;
+  georeferenceDialog.onApply = (g) => persistence.setUserGeoreference(g);
+  shell.onDrawingCommand = (command) => {
+    if (exporter.run(command)) return;
+    if (command === 'save-drawing') void persistence.saveDrawing();
+    else if (command === 'start-over') persistence.startOver(false);
+    else if (command === 'georeference') georeferenceDialog.open();
+  };
   shell.onOpenUrl = (url) => void models.load({ kind: 'url', url });
   shell.onPickLibrary = openEntry;
   shell.onFrameModel = () => viewer.frameModel();
@@ -174,6 +243,7 @@ async function start(): Promise<void> {
     drawing,
     vectorizer,
     isReady: () => ready,
+    autosave: () => autosave.state,
     xr: () => xr,
   });
 
@@ -188,11 +258,30 @@ async function start(): Promise<void> {
   let loaded = false;
   if (requestedEntry) loaded = await models.load(requestedEntry.source, requestedEntry.id);
   else if (requested) loaded = await models.load({ kind: 'url', url: requested });
+  else {
+    // No ?model=: reopen what was open last (its drawing is restored with it).
+    const last = await persistence.lastOpened();
+    const lastEntry = last?.model.libraryId ? library.find((e) => e.id === last.model.libraryId) : undefined;
+    if (last && lastEntry && last.model.kind === 'library') loaded = await models.load(lastEntry.source, lastEntry.id);
+    else if (last?.model.kind === 'url' && last.model.url)
+      loaded = await models.load({ kind: 'url', url: last.model.url });
+    else if (last?.model.kind === 'file') persistence.offerReopen(last);
+  }
   if (!loaded) {
     const fallback = library.find((e) => e.id === DEFAULT_MODEL_ID) ?? BUILT_IN_ENTRY;
     await models.load(fallback.source, fallback.id);
   }
+  await persistence.attached;
   ready = true;
+}
+
+/** The autosave indicator's text and whether it shows a problem. */
+function autosaveStatus(state: AutosaveState): [string, boolean] {
+  if (!state.writable) return ['Read-only: open in another tab', true];
+  if (state.lastError) return [/quota/i.test(state.lastError) ? 'Not saved: storage full' : 'Not saved', true];
+  if (state.pending > 0 || state.savedRevision < state.revision) return ['Saving…', false];
+  const where = state.persisted === true ? ' · persistent' : state.persisted === false ? ' · best-effort' : '';
+  return [`✓ Saved${where}`, false];
 }
 
 start().catch((error) => {

@@ -1,48 +1,42 @@
 import { resolve } from 'node:path';
-import { coordinateDecimals } from '../core/csv/numberFormat';
 import { parseStrokesCsv } from '../core/csv/parseStrokesCsv';
 import type { CsvStroke, ParsedStrokesCsv } from '../core/csv/strokesCsvFormat';
-import type { MetricsArgs } from './args';
+import type { Vec3 } from '../core/georef/modelFrame';
 import {
-  BvhSurfaceQuery,
-  computeStrokeMetrics,
-  curveToFreehandOnSurface,
-  type DeviationStats,
-  type MetricsSummary,
-  type StrokeMetrics,
-  summarizeMetrics,
-} from './engine';
-import { CliError, errorText } from './errors';
+  buildMetricsReport,
+  type MetricsDiagonal,
+  type MetricsPair,
+  type MetricsReport,
+  MetricsReportError,
+  metricsReportJson,
+  type OnSurfaceSummary,
+  pairsDiagonal,
+  type ReportStrokeMetrics,
+} from '../core/metrics/report';
+import type { MetricsArgs } from './args';
+import { BvhSurfaceQuery, type MetricsSummary } from './engine';
+import { CliError } from './errors';
 import { readTextFile } from './files';
 import type { CliOutput } from './io';
 import { loadModelFile } from './loadModelFile';
 import { formatValue, renderTable } from './table';
 import { keyRecordsOf } from './vectorKeys';
 
-/** Where the diagonal D that relative metrics use came from. */
-export interface DiagonalSource {
-  value: number;
-  from: 'model' | 'points';
-  /** The model file, or null for the points' bounding box. */
-  model: string | null;
-  units: 'm' | null;
-}
-
 /**
  * `draw2vector metrics`: pairs each stroke's freehand rows (--freehand) with its vector rows (--vector) by
- * stroke id, computes the metrics with the diagonal of the model (--model) or of all the points, and
- * prints them as tables or JSON.
+ * stroke id, computes the metrics report (`core/metrics/report.ts`) with the diagonal of the model (--model)
+ * or of all the points, and prints it as tables or as its JSON (schema `draw2vector-metrics/1`).
  */
 export async function metricsCommand(args: MetricsArgs, io: CliOutput): Promise<void> {
   const freehandFile = await readStrokes(args.freehand);
   const vectorFile = resolve(args.vector) === resolve(args.freehand) ? freehandFile : await readStrokes(args.vector);
   for (const warning of new Set([...freehandFile.warnings, ...vectorFile.warnings])) io.err(`warning: ${warning}`);
 
-  const pairs: { id: string; freehand: CsvStroke; vector: CsvStroke }[] = [];
+  const pairs: MetricsPair[] = [];
   for (const stroke of freehandFile.strokes.values()) {
     if (!stroke.freehand) continue;
-    const vector = vectorFile.strokes.get(stroke.id);
-    if (vector?.vector) pairs.push({ id: stroke.id, freehand: stroke, vector });
+    const vector = vectorFile.strokes.get(stroke.id)?.vector;
+    if (vector) pairs.push(metricsPairOf(stroke.id, stroke.freehand, vector));
     else io.err(`warning: ${args.vector}: stroke "${stroke.id}" has no vector rows; it is left out`);
   }
   for (const stroke of vectorFile.strokes.values()) {
@@ -54,40 +48,28 @@ export async function metricsCommand(args: MetricsArgs, io: CliOutput): Promise<
     throw new CliError(`${args.vector}: no stroke has both freehand rows (in ${args.freehand}) and vector rows`);
   }
 
-  const { diagonal, surface } = await findDiagonal(args, pairs, io);
-  const decimals = coordinateDecimals(diagonal.value);
-  const strokes: CliStrokeMetrics[] = pairs.map((p) => {
-    const v = p.vector.vector!;
-    const f = p.freehand.freehand!;
-    const input = { strokeId: p.id, freehand: f.points, keys: keyRecordsOf(v), curve: v.curve };
-    try {
-      const metrics = computeStrokeMetrics({ ...input, closed: v.closed }, { modelDiagonal: diagonal.value, decimals });
-      if (!surface) return metrics;
-      // With the model: also the deviation from the freehand stroke as laid on its surface (no chord sag).
-      const onSurface = curveToFreehandOnSurface(v.curve, f, surface, v.closed, diagonal.value);
-      return { ...metrics, deviationOnSurface: onSurface };
-    } catch (error) {
-      throw new CliError(`${args.vector}: stroke "${p.id}": the metrics could not be computed (${errorText(error)})`);
-    }
-  });
-  const total = summarizeMetrics(strokes);
-  const totalOnSurface = surface ? summarizeOnSurface(strokes) : undefined;
+  const { diagonal, surface, surfaceOffset } = await findDiagonal(args, pairs, io);
+  let report: MetricsReport;
+  try {
+    report = buildMetricsReport(pairs, {
+      modelDiagonal: diagonal.value,
+      diagonalSource: diagonal.from,
+      modelName: diagonal.model,
+      units: diagonal.units,
+      freehandFile: args.freehand,
+      vectorFile: args.vector,
+      surface: surface ?? undefined,
+      // The pairs are in file space (CSV x, y, z), the surface in model space.
+      surfaceOffset,
+    });
+  } catch (error) {
+    if (error instanceof MetricsReportError) throw new CliError(`${args.vector}: ${error.message}`);
+    throw error;
+  }
 
   if (args.json) {
-    io.out(
-      JSON.stringify(
-        {
-          freehandFile: args.freehand,
-          vectorFile: args.vector,
-          diagonal,
-          decimals,
-          strokes,
-          total: totalOnSurface ? { ...total, deviationOnSurface: totalOnSurface } : total,
-        },
-        null,
-        2,
-      ),
-    );
+    // One io.out line per call: the file's text without its final newline.
+    io.out(metricsReportJson(report).slice(0, -1));
     return;
   }
   const units = diagonal.units === 'm' ? 'm' : 'units';
@@ -97,57 +79,46 @@ export async function metricsCommand(args: MetricsArgs, io: CliOutput): Promise<
       : `D = ${formatValue(diagonal.value)} model units: the bounding-box diagonal of all the points (no --model given)`,
   );
   io.out('');
-  io.out(metricsTables(strokes, total, units, totalOnSurface));
+  io.out(metricsTables(report.strokes, report.total, units, report.total.deviationOnSurface));
 }
 
 async function readStrokes(path: string): Promise<ParsedStrokesCsv> {
   return parseStrokesCsv(await readTextFile(path), path);
 }
 
-/** A stroke's metrics, with (when --model is given) the deviation from its freehand stroke laid on the surface. */
-type CliStrokeMetrics = StrokeMetrics & { deviationOnSurface?: DeviationStats };
-
-type OnSurfaceSummary = ReturnType<typeof summarizeOnSurface>;
-
-/** The on-surface deviation over strokes: mean of the means, max of the maxima (model units and % of D). */
-function summarizeOnSurface(strokes: CliStrokeMetrics[]) {
-  const all = strokes.map((m) => m.deviationOnSurface!);
+/** A stroke's CSV stages as the report measures them (keys as key records: positions and normals). */
+function metricsPairOf(
+  id: string,
+  freehand: NonNullable<CsvStroke['freehand']>,
+  vector: NonNullable<CsvStroke['vector']>,
+): MetricsPair {
   return {
-    meanOfMeans: all.reduce((a, d) => a + d.mean, 0) / all.length,
-    meanOfMeansPctD: all.reduce((a, d) => a + d.meanPctD, 0) / all.length,
-    maxOfMax: Math.max(...all.map((d) => d.max)),
-    maxOfMaxPctD: Math.max(...all.map((d) => d.maxPctD)),
+    id,
+    freehand: freehand.points,
+    rayDirections: freehand.rayDirections,
+    vector: { keys: keyRecordsOf(vector), curve: vector.curve, closed: vector.closed },
   };
 }
 
-/** D, from the model (whose surface then comes along) or from the points. */
+/**
+ * D, from the model (whose surface, in model space, then comes along with the offset from model to file
+ * space) or from the points.
+ */
 async function findDiagonal(
   args: MetricsArgs,
-  pairs: { freehand: CsvStroke; vector: CsvStroke }[],
+  pairs: readonly MetricsPair[],
   io: CliOutput,
-): Promise<{ diagonal: DiagonalSource; surface: BvhSurfaceQuery | null }> {
+): Promise<{ diagonal: MetricsDiagonal; surface: BvhSurfaceQuery | null; surfaceOffset?: Vec3 }> {
   if (args.model) {
     const { model, diagonal, warnings } = await loadModelFile(args.model);
     for (const warning of warnings) io.err(`warning: ${warning}`);
     return {
       diagonal: { value: diagonal, from: 'model', model: args.model, units: model.units },
       surface: BvhSurfaceQuery.fromModel(model),
+      surfaceOffset: model.frame.offset,
     };
   }
-  const min = [Infinity, Infinity, Infinity];
-  const max = [-Infinity, -Infinity, -Infinity];
-  const extend = (xyz: Float64Array) => {
-    for (let i = 0; i < xyz.length; i++) {
-      min[i % 3] = Math.min(min[i % 3], xyz[i]);
-      max[i % 3] = Math.max(max[i % 3], xyz[i]);
-    }
-  };
-  for (const p of pairs) {
-    extend(p.freehand.freehand!.points);
-    extend(p.vector.vector!.keys);
-    extend(p.vector.vector!.curve);
-  }
-  const value = Math.hypot(max[0] - min[0], max[1] - min[1], max[2] - min[2]);
+  const value = pairsDiagonal(pairs);
   if (!(value > 0)) {
     throw new CliError(`${args.freehand}: all points are at one place, so they give no diagonal: add --model <file>`);
   }
@@ -159,7 +130,7 @@ async function findDiagonal(
  * the freehand stroke, smoothness. The JSON output (--json) has every field.
  */
 export function metricsTables(
-  strokes: CliStrokeMetrics[],
+  strokes: ReportStrokeMetrics[],
   total: MetricsSummary,
   units: string,
   totalOnSurface?: OnSurfaceSummary,
@@ -275,7 +246,7 @@ export function metricsTables(
   ].join('\n');
 }
 
-function onSurfaceTable(strokes: CliStrokeMetrics[], t: OnSurfaceSummary, units: string): string {
+function onSurfaceTable(strokes: ReportStrokeMetrics[], t: OnSurfaceSummary, units: string): string {
   const f = formatValue;
   return renderTable(
     ['stroke', `mean (${units})`, `max (${units})`, 'mean % D', 'max % D'],

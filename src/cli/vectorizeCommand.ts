@@ -1,7 +1,8 @@
 import { coordinateDecimals } from '../core/csv/numberFormat';
 import { parseStrokesCsv } from '../core/csv/parseStrokesCsv';
-import type { CsvStroke, OptionalColumn } from '../core/csv/strokesCsvFormat';
+import type { CsvStroke, CsvVector, OptionalColumn } from '../core/csv/strokesCsvFormat';
 import { writeStrokesCsv } from '../core/csv/writeStrokesCsv';
+import { fileToZUp, type UpAxis } from '../core/georef/modelFrame';
 import { DEFAULT_SETTINGS } from '../core/vectorize/options';
 import type { VectorCurve } from '../core/vectorize/types';
 import type { VectorizeArgs } from './args';
@@ -11,12 +12,20 @@ import { readTextFile, writeFileAtomic } from './files';
 import type { CliOutput } from './io';
 import { loadModelFile } from './loadModelFile';
 import { formatValue, renderTable } from './table';
-import { keyRecordsOf, toCsvVector } from './vectorKeys';
+import { keyRecordsOf, pointsToModel, toCsvVector, vectorToFile } from './vectorKeys';
 
 /**
  * `draw2vector vectorize`: reads the CSV first (a bad file fails before the model is loaded), loads the
  * model and its BVHs, vectorizes each stroke's freehand rows, writes freehand + vector rows atomically and
  * prints a per-stroke summary.
+ *
+ * CSV x, y, z are file space. A far model loads with an offset (file = model + offset, core/georef/modelFrame.ts),
+ * so the freehand points are taken to model space for the vectorizer and its keys and curve back to file space;
+ * at offset zero nothing is converted. (Ray origins are not needed: the vectorizer uses only ray directions.)
+ *
+ * Every column of the input comes back (`radius` and freehand `world_*` as they were). The vector rows get
+ * `world_*` too when the input's freehand world coordinates are x, y, z turned Z-up (either axis convention)
+ * plus one translation, within {@link WORLD_TOLERANCE}; otherwise they go without, with a warning.
  */
 export async function vectorizeCommand(args: VectorizeArgs, io: CliOutput): Promise<void> {
   const parsed = parseStrokesCsv(await readTextFile(args.input), args.input);
@@ -27,6 +36,10 @@ export async function vectorizeCommand(args: VectorizeArgs, io: CliOutput): Prom
   }
   const drawn = strokes.filter((s) => s.freehand);
   if (drawn.length === 0) throw new CliError(`${args.input}: has no freehand rows to vectorize`);
+  const world = worldTranslation(drawn);
+  if (world && 'problem' in world) {
+    io.err(`warning: ${args.input}: ${world.problem}; the vector rows are written without world_x, world_y, world_z`);
+  }
 
   const { model, diagonal, warnings } = await loadModelFile(args.model);
   for (const warning of warnings) io.err(`warning: ${warning}`);
@@ -39,7 +52,7 @@ export async function vectorizeCommand(args: VectorizeArgs, io: CliOutput): Prom
     let curve: VectorCurve;
     try {
       curve = vectorizeStroke(
-        { points: f.points, rayDirections: f.rayDirections, normals: f.normals },
+        { points: pointsToModel(f.points, model.frame), rayDirections: f.rayDirections, normals: f.normals },
         surface,
         args.settings,
         diagonal,
@@ -47,7 +60,10 @@ export async function vectorizeCommand(args: VectorizeArgs, io: CliOutput): Prom
     } catch (error) {
       throw new CliError(`${args.input}: stroke "${stroke.id}" could not be vectorized (${errorText(error)})`);
     }
-    results.push({ stroke: { ...stroke, vector: toCsvVector(curve) }, ms: performance.now() - start });
+    // File space before the world columns, which are fitted to the freehand rows' file-space x, y, z.
+    const vector = vectorToFile(toCsvVector(curve), model.frame);
+    if (world && !('problem' in world)) addWorld(vector, world);
+    results.push({ stroke: { ...stroke, vector }, ms: performance.now() - start });
   }
 
   const decimals = coordinateDecimals(diagonal);
@@ -74,6 +90,80 @@ export async function vectorizeCommand(args: VectorizeArgs, io: CliOutput): Prom
   io.out('');
   const rows = text.split('\n').length - 2;
   io.out(`Wrote ${args.output}: ${results.length} strokes, ${rows} rows, ${decimals} decimals.`);
+}
+
+/** Largest difference (world units: 1 mm in metres) between given and derived world coordinates. */
+export const WORLD_TOLERANCE = 1e-3;
+
+/** World = x, y, z turned Z-up by `up`, plus `origin`. */
+interface WorldTranslation {
+  up: UpAxis;
+  origin: [number, number, number];
+}
+
+/**
+ * How the freehand world columns follow from x, y, z: the axis convention and translation that fit every
+ * row within {@link WORLD_TOLERANCE}, a problem (none fits, or both do), or null when no row has them.
+ */
+function worldTranslation(strokes: CsvStroke[]): WorldTranslation | { problem: string } | null {
+  const given = strokes.filter((s) => s.freehand?.world);
+  if (given.length === 0) return null;
+  const zUp = [0, 0, 0];
+  const fits: (WorldTranslation & { worst: number; where: string })[] = [];
+  for (const up of ['y', 'z'] as const) {
+    // The translation: the mean difference, so that rounding of the written values averages out.
+    const sum = [0, 0, 0];
+    let count = 0;
+    for (const s of given) {
+      const { points, world } = s.freehand!;
+      for (let i = 0; i < points.length; i += 3) {
+        fileToZUp(up, points[i], points[i + 1], points[i + 2], zUp);
+        for (let k = 0; k < 3; k++) sum[k] += world![i + k] - zUp[k];
+        count++;
+      }
+    }
+    const origin: [number, number, number] = [sum[0] / count, sum[1] / count, sum[2] / count];
+    let worst = 0;
+    let where = '';
+    for (const s of given) {
+      const { points, world } = s.freehand!;
+      for (let i = 0; i < points.length; i += 3) {
+        fileToZUp(up, points[i], points[i + 1], points[i + 2], zUp);
+        for (let k = 0; k < 3; k++) {
+          const off = Math.abs(world![i + k] - zUp[k] - origin[k]);
+          if (off > worst) {
+            worst = off;
+            where = `stroke "${s.id}" freehand point ${i / 3}`;
+          }
+        }
+      }
+    }
+    fits.push({ up, origin, worst, where });
+  }
+  const good = fits.filter((f) => f.worst <= WORLD_TOLERANCE);
+  if (good.length === 1) return { up: good[0].up, origin: good[0].origin };
+  if (good.length === 2) {
+    return { problem: 'world_x, world_y, world_z fit both a Y-up and a Z-up file, so which one is unknown' };
+  }
+  const best = fits[0].worst <= fits[1].worst ? fits[0] : fits[1];
+  return {
+    problem: `world_x, world_y, world_z are not x, y, z plus one translation (Y-up or Z-up) within ${WORLD_TOLERANCE}: at ${best.where} they are ${formatValue(best.worst)} off`,
+  };
+}
+
+/** Gives the vector's keys and curve points world coordinates by `t`. */
+function addWorld(vector: CsvVector, t: WorldTranslation): void {
+  const worldOf = (points: Float64Array): Float64Array => {
+    const out = new Float64Array(points.length);
+    const zUp = [0, 0, 0];
+    for (let i = 0; i < points.length; i += 3) {
+      fileToZUp(t.up, points[i], points[i + 1], points[i + 2], zUp);
+      for (let k = 0; k < 3; k++) out[i + k] = zUp[k] + t.origin[k];
+    }
+    return out;
+  };
+  vector.keyWorld = worldOf(vector.keys);
+  vector.curveWorld = worldOf(vector.curve);
 }
 
 /** Per stroke: sizes, whether closed, data size of the minimal rows (the metrics' definition), time. */

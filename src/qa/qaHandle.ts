@@ -2,6 +2,7 @@ import { type CompressedTexture, type Mesh, Ray, type Texture, Vector3 } from 't
 import type { CurveId, StrokeId } from '../core/document/ids';
 import type { CurveRecord } from '../core/document/records';
 import { S, SAMPLE_STRIDE } from '../core/document/samples';
+import type { ModelFrame } from '../core/georef/modelFrame';
 import { boundsSize } from '../core/model/inspectMesh';
 import { createSurfacePoint } from '../core/surface/SurfaceQuery';
 import type { VectorizeSettings } from '../core/vectorize/options';
@@ -11,6 +12,7 @@ import type { LoadedModel } from '../scene/loading/loadModel';
 import { SurfaceHit } from '../scene/picking/SurfacePicker';
 import { BvhSurfaceQuery } from '../scene/surface/BvhSurfaceQuery';
 import type { Viewer } from '../scene/Viewer';
+import type { AutosaveState } from '../storage/Autosave';
 import type { AppShell, ShellMessage } from '../ui/AppShell';
 import type { DrawingController } from '../ui/DrawingController';
 import type { ModelController } from '../ui/ModelController';
@@ -206,6 +208,18 @@ export interface QAState {
   xr: QAXrState & { supported: { ar: boolean; vr: boolean } };
   /** The app's own time for its XR frame work (input → projection → stroke → paint submit → panel), ms. */
   xrFrames: QAState['paintFrames'];
+  /**
+   * Autosave of the open drawing: `revision` counts its committed changes, `savedRevision` the highest one on
+   * disk; `pending` writes in flight; `lastError` the last failure (null once writes work); `persisted` what
+   * `navigator.storage.persist()` answered; `writable` false in a read-only tab; `readOnly` the drawing's state.
+   */
+  autosave: AutosaveState & { readOnly: boolean };
+  /** The current model's frame: offset added on export, up axis, georeference. */
+  frame: {
+    offset: [number, number, number];
+    up: string;
+    georeference: { origin: [number, number, number]; epsg: number | null; source: string } | null;
+  } | null;
 }
 
 /**
@@ -317,6 +331,15 @@ function countTextures(meshes: readonly Mesh[]): { textureCount: number; compres
   return { textureCount: textures.size, compressedTextureCount: compressed };
 }
 
+function frameJson(frame: ModelFrame): QAState['frame'] {
+  const g = frame.georeference;
+  return {
+    offset: [...frame.offset],
+    up: frame.up,
+    georeference: g ? { origin: [...g.origin], epsg: g.epsg, source: g.source } : null,
+  };
+}
+
 export function installQAHandle(deps: {
   version: string;
   viewer: Viewer;
@@ -326,6 +349,7 @@ export function installQAHandle(deps: {
   drawing: DrawingController;
   vectorizer: VectorizeController;
   isReady: () => boolean;
+  autosave: () => AutosaveState;
   /** The XR controller, once its chunk has loaded. */
   xr: () => XrQaProvider | null;
 }): Draw2VectorHandle {
@@ -430,6 +454,8 @@ export function installQAHandle(deps: {
         frameCount: viewer.frameCount,
         xr: { ...(deps.xr()?.qaState() ?? NO_XR), supported: shell.xrSupport },
         xrFrames: deps.xr()?.frameStats.summary() ?? EMPTY_FRAMES,
+        autosave: { ...deps.autosave(), readOnly: drawing.readOnly },
+        frame: models.model ? frameJson(models.model.frame) : null,
       };
     },
     modelToWorld(p) {

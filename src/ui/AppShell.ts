@@ -2,6 +2,20 @@ import './app.css';
 
 export type MessageLevel = 'error' | 'warning' | 'info';
 
+/** The drawing menu's commands; each is also the button's test id. */
+export const DRAWING_COMMANDS = [
+  'save-drawing',
+  'export-csv',
+  'export-png',
+  'export-glb',
+  'export-dxf',
+  'export-geojson',
+  'export-zip',
+  'georeference',
+  'start-over',
+] as const;
+export type DrawingCommand = (typeof DRAWING_COMMANDS)[number];
+
 export interface ShellMessage {
   level: MessageLevel;
   text: string;
@@ -38,6 +52,12 @@ export class AppShell {
   onOpenUrl: (url: string) => void = () => {};
   onPickLibrary: (id: string) => void = () => {};
   onFrameModel: () => void = () => {};
+  /** A menu command of the drawing (save, open, export, start over). */
+  onDrawingCommand: (command: DrawingCommand) => void = () => {};
+  /** Files chosen with Open drawing…. */
+  onOpenDrawing: (files: File[]) => void = () => {};
+  readonly includeHidden: HTMLInputElement;
+  private readonly autosaveStatus: HTMLElement;
   onEnterXr: (mode: 'immersive-ar' | 'immersive-vr') => void = () => {};
   onExitXr: () => void = () => {};
   /** The XR rendering settings changed (framebuffer scale, foveation); applied at the next session. */
@@ -59,6 +79,27 @@ export class AppShell {
           <button type="submit" data-testid="url-load">Load URL</button>
         </form>
         <button type="button" data-testid="frame-model" title="Frame the whole model (F)">Frame model</button>
+        <details class="file-menu" data-testid="file-menu">
+          <summary title="Save, open and export the drawing">Drawing</summary>
+          <div class="file-menu-body">
+            <button type="button" data-testid="save-drawing" title="Download the whole drawing as a session file (.d2v.json)">Save drawing</button>
+            <button type="button" data-testid="open-drawing" title="Open a session file, a bundle (.zip) or a strokes CSV">Open drawing…</button>
+            <input type="file" data-testid="drawing-input" hidden accept=".json,.zip,.csv,application/json,application/zip,text/csv" />
+            <span class="file-menu-label">Export</span>
+            <span class="export-buttons">
+              <button type="button" data-testid="export-csv" title="Every point of every stroke and curve (strokes CSV) and one row per curve (curves CSV)">CSV</button>
+              <button type="button" data-testid="export-png" title="Each paint layer as a texture map in the model's UV layout">PNG</button>
+              <button type="button" data-testid="export-glb" title="The model with the paint baked in and the curves as lines">GLB</button>
+              <button type="button" data-testid="export-dxf" title="Curves as 3D polylines for CAD">DXF</button>
+              <button type="button" data-testid="export-geojson" title="Curves in WGS84 for GIS (georeferenced models)">GeoJSON</button>
+              <button type="button" data-testid="export-zip" title="Everything in one ZIP: CSVs, PNGs, GLB, DXF, GeoJSON, metrics and the session file">ZIP</button>
+            </span>
+            <label class="check"><input type="checkbox" data-testid="include-hidden" /> Include hidden</label>
+            <button type="button" data-testid="georeference" title="Set or check the model's georeference (origin and EPSG code)">Georeference…</button>
+            <button type="button" data-testid="start-over" class="danger" title="Clear this model's drawing and its autosaved copy">Start over</button>
+          </div>
+        </details>
+        <span class="autosave-status" data-testid="autosave-status" aria-live="polite"></span>
         <span class="xr-controls">
           <button type="button" data-testid="xr-enter-ar" hidden title="Draw on the model in augmented reality (HoloLens 2, Quest)">Enter AR</button>
           <button type="button" data-testid="xr-enter-vr" hidden title="Draw on the model in virtual reality">Enter VR</button>
@@ -82,7 +123,7 @@ export class AppShell {
       <div class="workspace">
       <main class="viewport">
         <canvas data-testid="viewport" tabindex="0" aria-label="3D view of the model"></canvas>
-        <div class="drop-overlay" data-testid="drop-overlay" hidden>Drop a model file (with its MTL, textures or .bin) to open it</div>
+        <div class="drop-overlay" data-testid="drop-overlay" hidden>Drop a model file (with its MTL, textures or .bin) to open it, or a drawing (.d2v.json, .zip, strokes .csv)</div>
         <div class="progress" data-testid="progress" hidden role="progressbar" aria-valuemin="0" aria-valuemax="100">
           <div class="progress-bar"></div><span class="progress-label"></span>
         </div>
@@ -119,6 +160,17 @@ export class AppShell {
     });
     this.librarySelect.addEventListener('change', () => this.onPickLibrary(this.librarySelect.value));
     q<HTMLButtonElement>('frame-model').addEventListener('click', () => this.onFrameModel());
+    this.includeHidden = q('include-hidden');
+    this.autosaveStatus = q('autosave-status');
+    for (const command of DRAWING_COMMANDS)
+      q<HTMLButtonElement>(command).addEventListener('click', () => this.onDrawingCommand(command));
+    const drawingInput = q<HTMLInputElement>('drawing-input');
+    q<HTMLButtonElement>('open-drawing').addEventListener('click', () => drawingInput.click());
+    drawingInput.addEventListener('change', () => {
+      const files = [...(drawingInput.files ?? [])];
+      drawingInput.value = '';
+      if (files.length) this.onOpenDrawing(files);
+    });
     q<HTMLButtonElement>('xr-enter-ar').addEventListener('click', () => this.onEnterXr('immersive-ar'));
     q<HTMLButtonElement>('xr-enter-vr').addEventListener('click', () => this.onEnterXr('immersive-vr'));
     q<HTMLButtonElement>('xr-exit').addEventListener('click', () => this.onExitXr());
@@ -194,7 +246,17 @@ export class AppShell {
     this.progressLabel.textContent = `${label} ${percent}%`;
   }
 
-  showMessage(level: MessageLevel, text: string): void {
+  /** The autosave indicator beside the menu ("Saved", "Saving…", "Not saved: storage full"). */
+  setAutosaveStatus(text: string, problem: boolean): void {
+    this.autosaveStatus.textContent = text;
+    this.autosaveStatus.dataset.problem = String(problem);
+  }
+
+  /**
+   * Shows a message; with `action`, it carries a button (e.g. "Reopen outcrop.glb") that runs the action and
+   * dismisses the message. Messages with an action stay until used or dismissed.
+   */
+  showMessage(level: MessageLevel, text: string, action?: { label: string; testId: string; run: () => void }): void {
     this.log.push({ level, text });
     const item = document.createElement('li');
     item.className = `message ${level}`;
@@ -208,11 +270,24 @@ export class AppShell {
     close.title = 'Dismiss';
     close.setAttribute('aria-label', 'Dismiss message');
     close.addEventListener('click', () => item.remove());
-    item.append(body, close);
+    item.append(body);
+    if (action) {
+      const button = document.createElement('button');
+      button.type = 'button';
+      button.className = 'message-action';
+      button.textContent = action.label;
+      button.dataset.testid = action.testId;
+      button.addEventListener('click', () => {
+        item.remove();
+        action.run();
+      });
+      item.append(button);
+    }
+    item.append(close);
     this.messages.append(item);
     while (this.messages.children.length > VISIBLE_MESSAGES) this.messages.firstElementChild!.remove();
-    // Information fades; errors and warnings stay until dismissed.
-    if (level === 'info') setTimeout(() => item.remove(), 6000);
+    // Information fades; errors, warnings and offers stay until dismissed.
+    if (level === 'info' && !action) setTimeout(() => item.remove(), 6000);
   }
 
   clearMessages(): void {

@@ -49,7 +49,7 @@ export interface DrawingState {
 }
 
 /** Everything drawn on one model: its document, GPU paint, curve views and tools. */
-interface ModelSession {
+export interface ModelSession {
   model: LoadedModel;
   doc: DrawingDocument;
   history: History;
@@ -72,9 +72,32 @@ interface ModelSession {
 /**
  * Connects the drawing tool, the document, GPU paint and the drawing panel for the current model.
  * Documents are kept per model source while the page lives, so opening another model and coming
- * back finds the drawing again (saving to disk arrives with the export issue).
+ * back finds the drawing again; the autosave (PersistenceController) keeps them across reloads.
  */
+/** The intents that change the document: refused while the drawing is read-only. */
+const MUTATING_INTENTS = [
+  'clearLayer',
+  'addLayer',
+  'setLayerVisible',
+  'renameLayer',
+  'deleteLayer',
+  'vectorize',
+  'applyToVectorized',
+  'finishDraft',
+  'setCurveColor',
+  'setCurveWidth',
+  'setClosed',
+  'setSmoothing',
+  'deleteKey',
+  'deleteCurve',
+] as const;
+
 export class DrawingController {
+  /**
+   * True while the drawing must not change: another tab holds it (Web Locks), or it is being restored from the
+   * autosave (a stroke drawn meanwhile would race the restore). Presses do not draw, edits and undo do nothing.
+   */
+  readOnly = false;
   session: ModelSession | null = null;
   /** Called with the brush radius (model units) whenever it changes, for the cursor. */
   onBrushRadius: (radius: number) => void = () => {};
@@ -173,6 +196,14 @@ export class DrawingController {
       setModelScale: (scale) => this.setModelScale(scale),
       setSnapToKeys: (on) => this.setSnapToKeys(on),
     };
+    // A read-only tab (another tab holds the drawing, or it is being restored) ignores every intent that changes it.
+    for (const name of MUTATING_INTENTS) {
+      const run = this.intents[name] as (...args: unknown[]) => unknown;
+      (this.intents as unknown as Record<string, unknown>)[name] = (...args: unknown[]) => {
+        if (this.readOnly) return;
+        return run(...args);
+      };
+    }
     this.panel = new DrawingPanel(shell.panelHost, this.intents);
     this.vectorPanel = new VectorPanel(this.panel.element, this.intents);
   }
@@ -281,7 +312,7 @@ export class DrawingController {
    */
   undo(): boolean {
     const s = this.session;
-    if (!s || this.isBusy) return false;
+    if (!s || this.isBusy || this.readOnly) return false;
     const done = s.history.undo();
     this.refresh();
     return done;
@@ -289,7 +320,7 @@ export class DrawingController {
 
   redo(): boolean {
     const s = this.session;
-    if (!s || this.isBusy) return false;
+    if (!s || this.isBusy || this.readOnly) return false;
     const done = s.history.redo();
     this.refresh();
     return done;
@@ -298,7 +329,7 @@ export class DrawingController {
   /** Whether a press should draw (it hits the model) instead of orbiting. */
   claim(sample: PointerSample): boolean {
     const s = this.session;
-    if (!s) return false;
+    if (!s || this.readOnly) return false;
     if (this.toolMode === 'vector') return s.vector.claim(sample);
     return (this.toolMode === 'eraser' ? s.eraser : s.tool).claim(sample);
   }
@@ -319,7 +350,7 @@ export class DrawingController {
   /** Keyboard commands of the drawing tools; true when the key was used. */
   handleKey(e: KeyboardEvent): boolean {
     const s = this.session;
-    if (!s) return false;
+    if (!s || this.readOnly) return false;
     const key = e.key;
     if (key === 'Enter' && s.vector.isDrawingTapline) s.vector.finishDraft(false);
     else if (key === 'Escape' && s.vector.isDrawingTapline) s.vector.cancelDraft();

@@ -27,6 +27,8 @@ export class ModelController {
   loadCount = 0;
   /** The library entry shown in the picker; null for a file or URL. */
   currentLibraryId: string | null = null;
+  /** Where the current model came from (the files, URL or generator), for saving and reopening it. */
+  currentSource: ModelSource | null = null;
   private generation = 0;
   onModelChanged: (model: LoadedModel) => void = () => {};
 
@@ -55,6 +57,7 @@ export class ModelController {
       this.viewer.setModel(model);
       this.loadCount++;
       this.currentLibraryId = libraryId;
+      this.currentSource = source;
       this.shell.selectLibrary(libraryId);
       this.shell.setStatus(describeModel(model));
       for (const w of model.warnings) this.shell.showMessage('warning', w);

@@ -81,6 +81,10 @@ export class XrSessionController implements XrQaProvider {
   onExit: () => void = () => {};
   /** The panel's "Next model": opens the next model of the library (placed anew in front of the user). */
   onNextModel: () => void = () => {};
+  /** The panel's Drawing row: save (into the browser), export all (ZIP), start over (confirmed by a second press). */
+  onDrawingCommand: (command: 'save' | 'export-all' | 'start-over') => void = () => {};
+  /** Until when (performance.now() ms) a second Start over press confirms it. */
+  private startOverArmedUntil = 0;
 
   private readonly routes = new Map<XrSourceState, SourceRoute>();
   private readonly freeViews: XrPointerView[] = [];
@@ -524,6 +528,17 @@ export class XrSessionController implements XrQaProvider {
     } else if (id === 'model-next') this.onNextModel();
     else if (id === 'close-panel') this.panel.setOpen(false);
     else if (id === 'exit-xr') void this.exit();
+    else if (id === 'save-drawing') this.onDrawingCommand('save');
+    else if (id === 'export-all') this.onDrawingCommand('export-all');
+    else if (id === 'start-over') {
+      // No dialogs in an immersive session: a second press within 4 s confirms.
+      const now = performance.now();
+      if (now < this.startOverArmedUntil) {
+        this.startOverArmedUntil = 0;
+        this.onDrawingCommand('start-over');
+      } else this.startOverArmedUntil = now + 4000;
+      d.refresh();
+    }
   }
 
   /** Mirrors the drawing's state into the panel (rows rebuilt only when the layer list changes). */
@@ -537,7 +552,7 @@ export class XrSessionController implements XrQaProvider {
     const scale = this.viewer.modelScale;
     for (const [id, itemState] of xrItemStates(
       state,
-      { rayFilter: this.tracker.filterEnabled, scale },
+      { rayFilter: this.tracker.filterEnabled, scale, startOverArmed: performance.now() < this.startOverArmedUntil },
       this.drawing.brush.xrProjection ?? 'mimicry',
     ))
       this.panel.setItemState(id, itemState);

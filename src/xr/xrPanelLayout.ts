@@ -18,6 +18,8 @@ export interface XrPanelExtras {
   rayFilter: boolean;
   /** The placement's "1 : N". */
   scale: number;
+  /** Start over was pressed once: the next press within a few seconds confirms it. */
+  startOverArmed: boolean;
 }
 
 export function xrPanelRows(state: DrawingState): PanelRow[] {
@@ -84,6 +86,14 @@ export function xrPanelRows(state: DrawingState): PanelRow[] {
         { id: 'exit-xr', label: 'Exit XR' },
       ],
     },
+    {
+      label: 'Drawing',
+      items: [
+        { id: 'save-drawing', label: 'Save', width: 1.2 },
+        { id: 'export-all', label: 'Export all', width: 1.5 },
+        { id: 'start-over', label: 'Start over', width: 1.8 },
+      ],
+    },
   ];
 }
 
@@ -122,6 +132,10 @@ export function xrItemStates(state: DrawingState, extras: XrPanelExtras, xrProje
     ['snap', { active: v.snapToKeys }],
     ['scale-value', { label: formatScaleRatio(extras.scale) }],
     ['ray-filter', { active: extras.rayFilter }],
+    [
+      'start-over',
+      { active: extras.startOverArmed, label: extras.startOverArmed ? 'Press again to clear' : 'Start over' },
+    ],
   ];
   XR_SWATCHES.forEach((_, i) => {
     items.push([`color-${i}`, { active: i === colorIndex }]);

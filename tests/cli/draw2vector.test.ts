@@ -8,9 +8,13 @@ import { loadModelFile } from '../../src/cli/loadModelFile';
 import { parseStrokesCsv } from '../../src/core/csv/parseStrokesCsv';
 import type { CsvStroke } from '../../src/core/csv/strokesCsvFormat';
 import { OPTIONAL_COLUMNS } from '../../src/core/csv/strokesCsvFormat';
-import { writeStrokesCsv } from '../../src/core/csv/writeStrokesCsv';
+import { columnsWithData, writeStrokesCsv } from '../../src/core/csv/writeStrokesCsv';
+import type { DocumentSnapshot } from '../../src/core/document/records';
+import { exportDocumentCsv } from '../../src/core/export/documentCsv';
+import type { ModelFrame } from '../../src/core/georef/modelFrame';
 import { createSurfacePoint } from '../../src/core/surface/SurfaceQuery';
 import { BvhSurfaceQuery } from '../../src/scene/surface/BvhSurfaceQuery';
+import { curve, layer, stroke, type Xyz } from '../core/export/csvExportFixtures';
 import { icosphere, meshToObj } from '../helpers/meshes';
 import { requireSharedModel } from '../helpers/sharedModels';
 
@@ -76,7 +80,8 @@ function sphereStrokes(): CsvStroke[] {
       id,
       color: '#ff0000',
       layer: null,
-      freehand: { points, normals: null, uvs: null, rayOrigins, rayDirections, t, pressure: null },
+      radius: null,
+      freehand: { points, normals: null, uvs: null, rayOrigins, rayDirections, t, pressure: null, world: null },
       vector: null,
     };
   };
@@ -315,6 +320,115 @@ describe('draw2vector: vectorize and metrics on a generated model', () => {
   });
 });
 
+describe('draw2vector vectorize: radius and world columns', () => {
+  const ORIGIN = [600_000, 5_100_000, 250];
+  /** The sphere strokes with a brush radius and world coordinates `world(x, y, z)` on the freehand rows. */
+  function withWorld(world: (x: number, y: number, z: number) => number[]): CsvStroke[] {
+    return sphereStrokes().map((s, n) => {
+      const p = s.freehand!.points;
+      const w = new Float64Array(p.length);
+      for (let i = 0; i < p.length; i += 3) w.set(world(p[i], p[i + 1], p[i + 2]), i);
+      return { ...s, radius: 0.02 * (n + 1), freehand: { ...s.freehand!, world: w } };
+    });
+  }
+  const model = () => file('sphere-world.obj', meshToObj(icosphere(3, 1, 0)));
+
+  // The two axis conventions: (x, −z, y) for a Y-up file, (x, y, z) for a Z-up one.
+  const conventions: [string, (x: number, y: number, z: number) => number[]][] = [
+    ['Y-up', (x, y, z) => [x + ORIGIN[0], -z + ORIGIN[1], y + ORIGIN[2]]],
+    ['Z-up', (x, y, z) => [x + ORIGIN[0], y + ORIGIN[1], z + ORIGIN[2]]],
+  ];
+  it.each(conventions)(
+    'passes radius and freehand world through, and gives vector rows world coordinates (%s file)',
+    (up, toWorld) => {
+      const strokes = withWorld(toWorld);
+      const input = file(
+        `world-in-${up}.csv`,
+        writeStrokesCsv(strokes, { decimals: 6, columns: columnsWithData(strokes) }),
+      );
+      const out = join(dir, `world-out-${up}.csv`);
+      const r = cli('vectorize', '--model', model(), '--in', input, '--out', out);
+      expect(r.stderr).toBe('');
+      expect(r.status).toBe(0);
+      const written = parseStrokesCsv(readFileSync(out, 'utf8'), out);
+      expect(written.optionalColumns).toEqual(expect.arrayContaining(['world_x', 'world_y', 'world_z', 'radius']));
+      const given = parseStrokesCsv(readFileSync(input, 'utf8')).strokes;
+      for (const [index, id] of ['arc', 'ring'].entries()) {
+        const s = written.strokes.get(id)!;
+        expect(s.radius).toBe(0.02 * (index + 1));
+        expect(s.freehand!.world).toEqual(given.get(id)!.freehand!.world);
+        const v = s.vector!;
+        for (const [points, world] of [
+          [v.keys, v.keyWorld!],
+          [v.curve, v.curveWorld!],
+        ]) {
+          expect(world.length).toBe(points.length);
+          for (let i = 0; i < points.length; i += 3) {
+            const expected = toWorld(points[i], points[i + 1], points[i + 2]);
+            for (let k = 0; k < 3; k++) expect(Math.abs(world[i + k] - expected[k])).toBeLessThan(1e-3);
+          }
+        }
+      }
+    },
+  );
+
+  it('reads what the app writes (exportDocumentCsv of a georeferenced Y-up model)', () => {
+    const [arc, ring] = sphereStrokes();
+    const xyz = (p: Float64Array) =>
+      Array.from({ length: p.length / 3 }, (_, i) => [p[3 * i], p[3 * i + 1], p[3 * i + 2]] as Xyz);
+    const snapshot: DocumentSnapshot = {
+      records: [
+        layer('layer:1', 'Outcrop, north face', 0),
+        stroke('stroke:arc', 'layer:1', xyz(arc.freehand!.points), { radius: 0.03 }),
+        stroke('stroke:ring', 'layer:1', xyz(ring.freehand!.points), { withUv: false }),
+        curve('curve:drawn', 'layer:1', xyz(ring.freehand!.points).slice(0, 3)),
+      ],
+    };
+    const frame: ModelFrame = {
+      offset: [0, 0, 0],
+      up: 'y',
+      georeference: { origin: [ORIGIN[0], ORIGIN[1], ORIGIN[2]], epsg: 32632, source: 'gltf-extras' },
+    };
+    const input = file(
+      'app-export.csv',
+      exportDocumentCsv(snapshot, { includeHidden: false, frame, modelDiagonal: 2 }),
+    );
+    const out = join(dir, 'app-export-vector.csv');
+    const r = cli('vectorize', '--model', model(), '--in', input, '--out', out);
+    expect(r.status).toBe(0);
+    expect(r.stderr).toBe(`warning: ${input}: stroke "curve:drawn" has no freehand rows and is left out\n`);
+    const written = parseStrokesCsv(readFileSync(out, 'utf8'), out).strokes;
+    expect([...written.keys()]).toEqual(['stroke:arc', 'stroke:ring']);
+    const a = written.get('stroke:arc')!;
+    expect(a.radius).toBe(0.03);
+    expect(a.layer).toBe('Outcrop, north face');
+    expect(a.color).toBe('#ff8000');
+    const k = a.vector!.keys;
+    expect(Math.abs(a.vector!.keyWorld![1] - (-k[2] + ORIGIN[1]))).toBeLessThan(1e-3);
+  });
+
+  it('leaves world coordinates off the vector rows, with a warning, when they are not a translation', () => {
+    // Axes swapped: neither a Y-up nor a Z-up file.
+    const strokes = withWorld((x, y, z) => [y + ORIGIN[0], x + ORIGIN[1], z + ORIGIN[2]]);
+    const input = file('rotated-in.csv', writeStrokesCsv(strokes, { decimals: 6, columns: columnsWithData(strokes) }));
+    const out = join(dir, 'rotated-out.csv');
+    const r = cli('vectorize', '--model', model(), '--in', input, '--out', out);
+    expect(r.status).toBe(0);
+    const warning = r.stderr.split(`${input}: `);
+    expect(warning[0]).toBe('warning: ');
+    expect(warning[1]).toMatch(
+      /^world_x, world_y, world_z are not x, y, z plus one translation \(Y-up or Z-up\) within 0\.001: at stroke "(arc|ring)" freehand point \d+ they are [\d.]+ off; the vector rows are written without world_x, world_y, world_z\n$/,
+    );
+    const written = parseStrokesCsv(readFileSync(out, 'utf8'), out).strokes;
+    const given = parseStrokesCsv(readFileSync(input, 'utf8')).strokes;
+    for (const id of ['arc', 'ring']) {
+      expect(written.get(id)!.freehand!.world).toEqual(given.get(id)!.freehand!.world);
+      expect(written.get(id)!.vector!.keyWorld).toBeNull();
+      expect(written.get(id)!.vector!.curveWorld).toBeNull();
+    }
+  });
+});
+
 describe('draw2vector: a real Draco scan', () => {
   it('vectorizes a stroke on the Smithsonian USNM 1145291 scan (Draco GLB, textures skipped)', async (ctx) => {
     const path = requireSharedModel(ctx, 'smithsonian-usnm-1145291/USNM_1145291-150k-2048-medium-100k-2048_draco.glb');
@@ -336,6 +450,7 @@ describe('draw2vector: a real Draco scan', () => {
       id: 'scan-1',
       color: null,
       layer: null,
+      radius: null,
       freehand: {
         points: Float64Array.from(points),
         normals: null,
@@ -344,6 +459,7 @@ describe('draw2vector: a real Draco scan', () => {
         rayDirections: null,
         t: null,
         pressure: null,
+        world: null,
       },
       vector: null,
     };

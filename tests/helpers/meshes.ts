@@ -115,11 +115,102 @@ export function withDegenerateTriangles(mesh: IndexedMesh, every = 37): IndexedM
 }
 
 /** OBJ text with only `v` and `f` lines (no texture coordinates, no normals). */
-export function meshToObj(mesh: IndexedMesh): string {
+export function meshToObj(mesh: IndexedMesh | Float64Mesh): string {
   const lines = ['# generated mesh, no UVs'];
   for (let i = 0; i < mesh.positions.length; i += 3)
     lines.push(`v ${mesh.positions[i]} ${mesh.positions[i + 1]} ${mesh.positions[i + 2]}`);
   for (let i = 0; i < mesh.index.length; i += 3)
     lines.push(`f ${mesh.index[i] + 1} ${mesh.index[i + 1] + 1} ${mesh.index[i + 2] + 1}`);
   return `${lines.join('\n')}\n`;
+}
+
+/** An indexed triangle mesh with float64 positions: coordinates as a file writes them, beyond float32. */
+export interface Float64Mesh {
+  positions: Float64Array;
+  index: Uint32Array;
+}
+
+/**
+ * A terrain patch as a georeferenced scan has it: a `cells` × `cells` grid (2·cells² triangles) spanning
+ * `sizeM` metres east and north from `origin` (Z up), heights rolling by about a metre, every coordinate
+ * rounded to the millimetre as scan exports write them.
+ */
+export function terrainGrid(origin: [number, number, number], sizeM = 20, cells = 12): Float64Mesh {
+  const n = cells + 1;
+  const positions = new Float64Array(n * n * 3);
+  const mm = (v: number) => Math.round(v * 1000) / 1000;
+  for (let j = 0; j < n; j++) {
+    for (let i = 0; i < n; i++) {
+      const x = (i / cells) * sizeM;
+      const y = (j / cells) * sizeM;
+      // Irregular sub-metre offsets so that the float32 rounding of each coordinate differs.
+      const jitter = 0.137 * Math.sin(7.3 * i + 3.1 * j);
+      const z = 0.8 * Math.sin(x / 4) * Math.cos(y / 5) + 0.05 * Math.cos(11 * i * j);
+      positions.set([mm(origin[0] + x + jitter), mm(origin[1] + y - jitter), mm(origin[2] + z)], 3 * (j * n + i));
+    }
+  }
+  const index: number[] = [];
+  for (let j = 0; j < cells; j++) {
+    for (let i = 0; i < cells; i++) {
+      const a = j * n + i;
+      index.push(a, a + 1, a + n + 1, a, a + n + 1, a + n);
+    }
+  }
+  return { positions, index: Uint32Array.from(index) };
+}
+
+/** ASCII PLY text of the mesh, its positions declared `float` (as most scan tools write them) or `double`. */
+export function meshToPlyAscii(mesh: Float64Mesh | IndexedMesh, positionType: 'float' | 'double' = 'float'): string {
+  const vertexCount = mesh.positions.length / 3;
+  const lines = [
+    'ply',
+    'format ascii 1.0',
+    'comment generated mesh',
+    `element vertex ${vertexCount}`,
+    `property ${positionType} x`,
+    `property ${positionType} y`,
+    `property ${positionType} z`,
+    `element face ${mesh.index.length / 3}`,
+    'property list uchar int vertex_indices',
+    'end_header',
+  ];
+  for (let i = 0; i < mesh.positions.length; i += 3)
+    lines.push(`${mesh.positions[i]} ${mesh.positions[i + 1]} ${mesh.positions[i + 2]}`);
+  for (let i = 0; i < mesh.index.length; i += 3)
+    lines.push(`3 ${mesh.index[i]} ${mesh.index[i + 1]} ${mesh.index[i + 2]}`);
+  return `${lines.join('\n')}\n`;
+}
+
+/** Binary little-endian PLY of the mesh with `double` positions (8 bytes per coordinate). */
+export function meshToPlyBinaryDouble(mesh: Float64Mesh): ArrayBuffer {
+  const vertexCount = mesh.positions.length / 3;
+  const faceCount = mesh.index.length / 3;
+  const header = new TextEncoder().encode(
+    [
+      'ply',
+      'format binary_little_endian 1.0',
+      `element vertex ${vertexCount}`,
+      'property double x',
+      'property double y',
+      'property double z',
+      `element face ${faceCount}`,
+      'property list uchar int vertex_indices',
+      'end_header',
+      '',
+    ].join('\n'),
+  );
+  const out = new ArrayBuffer(header.length + vertexCount * 24 + faceCount * 13);
+  new Uint8Array(out).set(header);
+  const view = new DataView(out);
+  let o = header.length;
+  for (const value of mesh.positions) {
+    view.setFloat64(o, value, true);
+    o += 8;
+  }
+  for (let i = 0; i < mesh.index.length; i += 3) {
+    view.setUint8(o, 3);
+    for (let k = 0; k < 3; k++) view.setInt32(o + 1 + 4 * k, mesh.index[i + k], true);
+    o += 13;
+  }
+  return out;
 }

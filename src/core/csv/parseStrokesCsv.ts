@@ -5,6 +5,7 @@ import {
   type CsvStroke,
   type CsvVector,
   emptyFreehand,
+  GROUPS_OF_ROW,
   KNOWN_COLUMNS,
   OPTIONAL_COLUMNS,
   type ParsedStrokesCsv,
@@ -138,6 +139,7 @@ interface StrokeRows {
   curve: PointRow[];
   color: Seen<string> | null;
   layer: Seen<string> | null;
+  radius: Seen<number> | null;
   closed: Seen<boolean> | null;
 }
 
@@ -175,12 +177,7 @@ class StrokesBuilder {
       values: {},
     };
     // Groups are read on the rows they apply to, and ignored on the others.
-    const groups =
-      stage === 'freehand'
-        ? header.groups
-        : kind === 'key' && header.groups.includes('normals')
-          ? ['normals' as const]
-          : [];
+    const groups = this.groupsOf(kind === '' ? 'freehand' : kind);
     for (const group of groups) {
       const values = this.readGroup(group, cell, row);
       if (values) point.values[group] = values;
@@ -188,7 +185,17 @@ class StrokesBuilder {
 
     let stroke = this.strokes.get(id);
     if (!stroke) {
-      stroke = { id, firstRow: row, freehand: [], key: [], curve: [], color: null, layer: null, closed: null };
+      stroke = {
+        id,
+        firstRow: row,
+        freehand: [],
+        key: [],
+        curve: [],
+        color: null,
+        layer: null,
+        radius: null,
+        closed: null,
+      };
       this.strokes.set(id, stroke);
     }
     (stage === 'freehand' ? stroke.freehand : kind === 'key' ? stroke.key : stroke.curve).push(point);
@@ -200,6 +207,12 @@ class StrokesBuilder {
     }
     const layer = cell('layer');
     if (layer !== '') stroke.layer = this.agree(stroke, stroke.layer, layer, row, 'layer');
+    const radius = cell('radius');
+    if (stage === 'freehand' && radius.trim() !== '') {
+      const value = this.readNumber(radius, row, 'radius');
+      if (!(value > 0)) fail(row, 'radius', `${radius.trim()} is not a brush radius: it must be > 0 (model units)`);
+      stroke.radius = this.agree(stroke, stroke.radius, value, row, 'radius');
+    }
     const closed = cell('closed').trim();
     if (stage === 'vector' && closed !== '') {
       if (closed !== '0' && closed !== '1') fail(row, 'closed', `"${closed}" is not 0 or 1`);
@@ -214,11 +227,17 @@ class StrokesBuilder {
         id: s.id,
         color: s.color?.value ?? null,
         layer: s.layer?.value ?? null,
+        radius: s.radius?.value ?? null,
         freehand: s.freehand.length > 0 ? this.packFreehand(s) : null,
         vector: s.key.length > 0 || s.curve.length > 0 ? this.packVector(s) : null,
       });
     }
     return out;
+  }
+
+  /** The header's groups that rows of this kind read. */
+  private groupsOf(kind: 'freehand' | VectorKind): PointGroup[] {
+    return this.header.groups.filter((g) => GROUPS_OF_ROW[kind].includes(g));
   }
 
   private readKind(stage: Stage, cell: (c: string) => string, row: number): VectorKind | '' {
@@ -278,7 +297,7 @@ class StrokesBuilder {
 
   private agree<T>(stroke: StrokeRows, seen: Seen<T> | null, value: T, row: number, column: string): Seen<T> {
     if (seen && seen.value !== value) {
-      const shown = (v: T) => (typeof v === 'boolean' ? (v ? '1' : '0') : `"${v}"`);
+      const shown = (v: T) => (typeof v === 'boolean' ? (v ? '1' : '0') : typeof v === 'number' ? String(v) : `"${v}"`);
       this.fail(
         row,
         column,
@@ -290,7 +309,7 @@ class StrokesBuilder {
 
   private packFreehand(s: StrokeRows): CsvFreehand {
     const rows = this.ordered(s.freehand, s.id, 'freehand');
-    const groups = this.consistentGroups(rows, s.id, 'freehand', this.header.groups);
+    const groups = this.consistentGroups(rows, s.id, 'freehand', this.groupsOf('freehand'));
     const f = emptyFreehand(rows.length, groups);
     rows.forEach((r, i) => {
       f.points[3 * i] = r.x;
@@ -311,15 +330,15 @@ class StrokesBuilder {
       this.fail(first, 'kind', `stroke "${s.id}" has ${has} rows but no ${lacks} rows: a vector stroke needs both`);
     }
     const keys = this.ordered(s.key, s.id, 'key');
-    const keyGroups = this.header.groups.includes('normals')
-      ? this.consistentGroups(keys, s.id, 'key', ['normals'])
-      : [];
-    const keyNormals = keyGroups.length > 0 ? new Float64Array(3 * keys.length) : null;
-    if (keyNormals) for (let i = 0; i < keys.length; i++) keyNormals.set(keys[i].values.normals!, 3 * i);
+    const keyGroups = this.consistentGroups(keys, s.id, 'key', this.groupsOf('key'));
+    const curve = this.ordered(s.curve, s.id, 'curve');
+    const curveGroups = this.consistentGroups(curve, s.id, 'curve', this.groupsOf('curve'));
     return {
       keys: xyzOf(keys),
-      keyNormals,
-      curve: xyzOf(this.ordered(s.curve, s.id, 'curve')),
+      keyNormals: keyGroups.includes('normals') ? groupOf(keys, 'normals') : null,
+      keyWorld: keyGroups.includes('world') ? groupOf(keys, 'world') : null,
+      curve: xyzOf(curve),
+      curveWorld: curveGroups.includes('world') ? groupOf(curve, 'world') : null,
       closed: s.closed?.value ?? false,
     };
   }
@@ -356,6 +375,7 @@ class StrokesBuilder {
   ): PointGroup[] {
     const inFileOrder = [...rows].sort((a, b) => a.row - b.row);
     const first = inFileOrder[0];
+    if (!first) return [];
     for (const group of candidates) {
       const odd = inFileOrder.find((r) => (r.values[group] !== undefined) !== (first.values[group] !== undefined));
       if (!odd) continue;
@@ -380,6 +400,16 @@ function xyzOf(rows: PointRow[]): Float64Array {
     out[3 * i] = r.x;
     out[3 * i + 1] = r.y;
     out[3 * i + 2] = r.z;
+  });
+  return out;
+}
+
+/** The values of one group of rows that all have it, packed in row order. */
+function groupOf(rows: PointRow[], group: PointGroup): Float64Array {
+  const size = POINT_GROUPS[group].length;
+  const out = new Float64Array(size * rows.length);
+  rows.forEach((r, i) => {
+    out.set(r.values[group]!, size * i);
   });
   return out;
 }

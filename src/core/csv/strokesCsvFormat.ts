@@ -8,8 +8,11 @@
  *
  * Optional per point, read on freehand rows: `nx, ny, nz` (unit surface normal; also read on key rows),
  * `u, v` (texture coordinates), `ox, oy, oz` and `dx, dy, dz` (pointer ray origin and unit direction),
- * `t_ms` (time since the stroke began), `pressure` (0…1). Optional per stroke, on any row: `color`
- * (`#rrggbb`), `layer`; and `closed` (`0`/`1`) on vector rows.
+ * `t_ms` (time since the stroke began), `pressure` (0…1). Optional per point on every row (freehand, key
+ * and curve): `world_x, world_y, world_z`, the point in world space (east-north-up, Z up, plus the
+ * georeference origin; see `georef/modelFrame.ts`), written for a georeferenced model only. Optional per
+ * stroke, on any row: `color` (`#rrggbb`), `layer`; `radius` (brush radius, model units, > 0) on freehand
+ * rows; and `closed` (`0`/`1`) on vector rows.
  *
  * Pure: no three.js, no DOM. Parsing is `parseStrokesCsv.ts`, writing `writeStrokesCsv.ts`.
  */
@@ -26,7 +29,8 @@ export const REQUIRED_COLUMNS = ['stroke_id', 'stage', 'point_index', 'x', 'y', 
 
 /**
  * Optional per-point values, in groups that are given together: a row has all columns of a group
- * or none, and all freehand rows of a stroke agree on which groups they have.
+ * or none, and all rows of one kind of a stroke (its freehand, key or curve rows) agree on which groups
+ * they have. Which groups each kind of row reads: {@link GROUPS_OF_ROW}.
  */
 export const POINT_GROUPS = {
   normals: ['nx', 'ny', 'nz'],
@@ -35,6 +39,7 @@ export const POINT_GROUPS = {
   rayDirections: ['dx', 'dy', 'dz'],
   t: ['t_ms'],
   pressure: ['pressure'],
+  world: ['world_x', 'world_y', 'world_z'],
 } as const;
 export type PointGroup = keyof typeof POINT_GROUPS;
 export const POINT_GROUP_NAMES = Object.keys(POINT_GROUPS) as PointGroup[];
@@ -47,10 +52,18 @@ export const POINT_GROUP_LABELS: Record<PointGroup, string> = {
   rayDirections: 'ray directions (dx, dy, dz)',
   t: 'times (t_ms)',
   pressure: 'pressures (pressure)',
+  world: 'world coordinates (world_x, world_y, world_z)',
+};
+
+/** The groups read on each kind of row (the others are ignored there). */
+export const GROUPS_OF_ROW: Record<'freehand' | VectorKind, readonly PointGroup[]> = {
+  freehand: ['normals', 'uvs', 'rayOrigins', 'rayDirections', 't', 'pressure', 'world'],
+  key: ['normals', 'world'],
+  curve: ['world'],
 };
 
 /** Optional per-stroke values. */
-export const STROKE_COLUMNS = ['color', 'layer', 'closed'] as const;
+export const STROKE_COLUMNS = ['color', 'layer', 'radius', 'closed'] as const;
 
 /** Every optional column, in the order the writer puts them after the minimal ones. */
 export const OPTIONAL_COLUMNS = [
@@ -67,8 +80,12 @@ export const OPTIONAL_COLUMNS = [
   'dz',
   't_ms',
   'pressure',
+  'world_x',
+  'world_y',
+  'world_z',
   'color',
   'layer',
+  'radius',
   'closed',
 ] as const;
 export type OptionalColumn = (typeof OPTIONAL_COLUMNS)[number];
@@ -101,6 +118,8 @@ export interface CsvFreehand {
   t: Float64Array | null;
   /** Pen pressure 0…1, one per point. */
   pressure: Float64Array | null;
+  /** World coordinates (east-north-up) xyz, stride 3. */
+  world: Float64Array | null;
 }
 
 /** A vectorized stroke: key points and the dense curve, xyz stride 3, in point_index order. */
@@ -108,7 +127,14 @@ export interface CsvVector {
   keys: Float64Array;
   /** Unit surface normals at the keys, xyz stride 3, or null. */
   keyNormals: Float64Array | null;
+  /**
+   * World coordinates (east-north-up) of the keys, xyz stride 3; null or absent when there are none
+   * (optional, so that vectors made before the world columns existed still type-check; the parser sets null).
+   */
+  keyWorld?: Float64Array | null;
   curve: Float64Array;
+  /** World coordinates (east-north-up) of the curve points, xyz stride 3; null or absent when none. */
+  curveWorld?: Float64Array | null;
   closed: boolean;
 }
 
@@ -117,6 +143,8 @@ export interface CsvStroke {
   /** `#rrggbb` (lower case), or null. */
   color: string | null;
   layer: string | null;
+  /** Brush radius of the freehand stroke, model units (> 0), or null. */
+  radius: number | null;
   freehand: CsvFreehand | null;
   vector: CsvVector | null;
 }
@@ -142,6 +170,7 @@ export function emptyFreehand(n: number, groups: Iterable<PointGroup> = []): Csv
     rayDirections: null,
     t: null,
     pressure: null,
+    world: null,
   };
   for (const g of groups) f[g] = new Float64Array(POINT_GROUPS[g].length * n);
   return f;

@@ -15,11 +15,15 @@ export const UNIT_DECIMALS = 6;
 export const TIME_DECIMALS = 3;
 /** Decimals of pressure (0…1). */
 export const PRESSURE_DECIMALS = 4;
+/** Decimals of world_x, world_y, world_z: millimetres when the CRS is in metres. */
+export const WORLD_DECIMALS = 3;
+/** Significant digits `radius` keeps at least (a small brush must not round to 0, which is no radius). */
+export const RADIUS_DIGITS = 4;
 
 export interface WriteStrokesCsvOptions {
   /**
    * Decimals of coordinates (x, y, z, ox, oy, oz): `coordinateDecimals(modelDiagonal)`, as the exporter and
-   * the data-size metric use.
+   * the data-size metric use. `radius` gets as many, or more to keep {@link RADIUS_DIGITS} significant digits.
    */
   decimals: number;
   /**
@@ -59,6 +63,7 @@ export function writeStrokesCsv(
   const columns = OPTIONAL_COLUMNS.filter((c) => requested.has(c));
   const withColor = requested.has('color');
   const withLayer = requested.has('layer');
+  const withRadius = requested.has('radius');
   const withClosed = requested.has('closed');
 
   const lines: string[] = [[...MINIMAL_COLUMNS, ...columns].join(',')];
@@ -69,16 +74,23 @@ export function writeStrokesCsv(
     if (stroke.color !== null && !/^#[0-9a-fA-F]{6}$/.test(stroke.color)) {
       throw new Error(`writeStrokesCsv: stroke "${stroke.id}" has the colour "${stroke.color}", not #rrggbb`);
     }
-    const strokeCells = (closed: string): string => {
-      let s = '';
-      if (withColor) s += `,${stroke.color?.toLowerCase() ?? ''}`;
-      if (withLayer) s += `,${quoteField(stroke.layer ?? '')}`;
-      if (withClosed) s += `,${closed}`;
-      return s;
-    };
     const number = (value: number, places: number, what: string): string => {
       if (!Number.isFinite(value)) throw new Error(`writeStrokesCsv: stroke "${stroke.id}": ${what} is ${value}`);
       return formatNumber(value, places);
+    };
+    if (stroke.radius !== null && !(stroke.radius > 0 && Number.isFinite(stroke.radius))) {
+      throw new Error(`writeStrokesCsv: stroke "${stroke.id}" has the radius ${stroke.radius}, not a number > 0`);
+    }
+    // The radius is the freehand stroke's brush: written on freehand rows only.
+    const radius =
+      stroke.radius === null ? '' : number(stroke.radius, radiusDecimals(stroke.radius, decimals), 'radius');
+    const strokeCells = (stage: 'freehand' | 'vector', closed: string): string => {
+      let s = '';
+      if (withColor) s += `,${stroke.color?.toLowerCase() ?? ''}`;
+      if (withLayer) s += `,${quoteField(stroke.layer ?? '')}`;
+      if (withRadius) s += `,${stage === 'freehand' ? radius : ''}`;
+      if (withClosed) s += `,${closed}`;
+      return s;
     };
     const xyz = (points: Float64Array, i: number, what: string): string =>
       `${number(points[3 * i], decimals, `${what} x`)},${number(points[3 * i + 1], decimals, `${what} y`)},${number(points[3 * i + 2], decimals, `${what} z`)}`;
@@ -93,7 +105,7 @@ export function writeStrokesCsv(
 
     const f = stroke.freehand;
     if (f) {
-      const cells = strokeCells('');
+      const cells = strokeCells('freehand', '');
       for (let i = 0, n = f.points.length / 3; i < n; i++) {
         const what = `freehand point ${i}`;
         let line = `${id},freehand,,${i},${xyz(f.points, i, what)}`;
@@ -103,16 +115,18 @@ export function writeStrokesCsv(
     }
     const v = stroke.vector;
     if (v) {
-      const cells = strokeCells(v.closed ? '1' : '0');
+      const cells = strokeCells('vector', v.closed ? '1' : '0');
+      const keyData = (g: PointGroup) => (g === 'normals' ? v.keyNormals : g === 'world' ? (v.keyWorld ?? null) : null);
       for (let i = 0, n = v.keys.length / 3; i < n; i++) {
         const what = `key ${i}`;
         let line = `${id},vector,key,${i},${xyz(v.keys, i, what)}`;
-        for (const g of groups) line += groupCells(g, g === 'normals' ? v.keyNormals : null, i, what);
+        for (const g of groups) line += groupCells(g, keyData(g), i, what);
         lines.push(line + cells);
       }
       for (let i = 0, n = v.curve.length / 3; i < n; i++) {
-        let line = `${id},vector,curve,${i},${xyz(v.curve, i, `curve point ${i}`)}`;
-        for (const g of groups) line += groupCells(g, null, i, '');
+        const what = `curve point ${i}`;
+        let line = `${id},vector,curve,${i},${xyz(v.curve, i, what)}`;
+        for (const g of groups) line += groupCells(g, g === 'world' ? (v.curveWorld ?? null) : null, i, what);
         lines.push(line + cells);
       }
     }
@@ -125,19 +139,28 @@ export function columnsWithData(strokes: Iterable<CsvStroke> | ReadonlyMap<strin
   const found = new Set<OptionalColumn>();
   for (const s of isMap(strokes) ? strokes.values() : strokes) {
     for (const g of POINT_GROUP_NAMES) {
-      if (s.freehand?.[g] || (g === 'normals' && s.vector?.keyNormals)) for (const c of POINT_GROUPS[g]) found.add(c);
+      const onVector =
+        (g === 'normals' && s.vector?.keyNormals) || (g === 'world' && (s.vector?.keyWorld || s.vector?.curveWorld));
+      if (s.freehand?.[g] || onVector) for (const c of POINT_GROUPS[g]) found.add(c);
     }
     if (s.color !== null) found.add('color');
     if (s.layer !== null) found.add('layer');
+    if (s.radius !== null && s.freehand) found.add('radius');
     if (s.vector) found.add('closed');
   }
   return OPTIONAL_COLUMNS.filter((c) => found.has(c));
+}
+
+/** `decimals`, or more when the radius would keep fewer than {@link RADIUS_DIGITS} significant digits. */
+export function radiusDecimals(radius: number, decimals: number): number {
+  return Math.min(20, Math.max(decimals, RADIUS_DIGITS - 1 - Math.floor(Math.log10(radius))));
 }
 
 function decimalsOf(group: PointGroup, decimals: number): number {
   if (group === 'rayOrigins') return decimals;
   if (group === 't') return TIME_DECIMALS;
   if (group === 'pressure') return PRESSURE_DECIMALS;
+  if (group === 'world') return WORLD_DECIMALS;
   return UNIT_DECIMALS;
 }
 

@@ -57,13 +57,18 @@ const MIGRATIONS: readonly { readonly name: string; readonly up: (file: Json) =>
 
 /** The JSON text of the document (records in snapshot order, samples in base64). */
 export function serializeDocument(doc: DrawingDocument | DocumentSnapshot): string {
+  return JSON.stringify(encodeDocument(doc));
+}
+
+/** The document as a JSON-ready object (what {@link serializeDocument} stringifies; session files embed it). */
+export function encodeDocument(doc: DrawingDocument | DocumentSnapshot): Json {
   const snapshot = 'getSnapshot' in doc ? doc.getSnapshot() : doc;
-  return JSON.stringify({
+  return {
     format: DOCUMENT_FORMAT,
     schemaVersion: SCHEMA_VERSION,
     activeLayerId: snapshot.activeLayerId,
     records: snapshot.records.map(encodeRecord),
-  });
+  };
 }
 
 /**
@@ -79,6 +84,11 @@ export function parseDocument(text: string): DocumentSnapshot {
   } catch (error) {
     throw new DocumentError(`${where}: not valid JSON (${(error as Error).message})`);
   }
+  return decodeDocument(file, where);
+}
+
+/** {@link parseDocument} of an already parsed JSON value; `where` starts every message (e.g. "site.d2v.json: document"). */
+export function decodeDocument(file: unknown, where: string): DocumentSnapshot {
   if (typeof file !== 'object' || file === null || Array.isArray(file)) {
     throw new DocumentError(`${where}: expected a JSON object (got ${describeValue(file)})`);
   }
@@ -110,7 +120,8 @@ export function parseDocument(text: string): DocumentSnapshot {
   return snapshot;
 }
 
-function encodeRecord(record: DocRecord): Json {
+/** One record as JSON (samples, keys and points in base64): a session file's and the autosave's unit of storage. */
+export function encodeRecord(record: DocRecord): Json {
   switch (record.typeName) {
     case 'layer':
       return { ...record };

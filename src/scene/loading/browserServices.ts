@@ -14,7 +14,7 @@ import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
 import type { SurfaceJobMesh, SurfaceJobResult } from '../../workers/surfaceJob';
 import { WorkerClient } from '../../workers/WorkerClient';
 import type { ModelLoaderServices } from './loadModel';
-import type { MeshPayload } from './meshPayload';
+import type { ParsedMeshFile } from './parseMeshFile';
 
 const DECODER_URLS: Record<string, string> = {
   'draco_wasm_wrapper.js': dracoJsUrl,
@@ -34,10 +34,10 @@ function decoderManager(): LoadingManager {
 export function createBrowserServices(renderer: WebGLRenderer): ModelLoaderServices & { dispose(): void } {
   const draco = new DRACOLoader(decoderManager()).setDecoderPath('/decoders/');
   const ktx2 = new KTX2Loader(decoderManager()).setTranscoderPath('/decoders/').detectSupport(renderer);
-  const parse = new WorkerClient<
-    { format: 'obj' | 'ply'; bytes: ArrayBuffer },
-    { meshes: MeshPayload[]; mtllib: string[] }
-  >('Parse worker', () => new Worker(new URL('../../workers/parse.worker.ts', import.meta.url), { type: 'module' }));
+  const parse = new WorkerClient<{ format: 'obj' | 'ply'; bytes: ArrayBuffer }, ParsedMeshFile>(
+    'Parse worker',
+    () => new Worker(new URL('../../workers/parse.worker.ts', import.meta.url), { type: 'module' }),
+  );
   const surface = new WorkerClient<SurfaceJobMesh[], { meshes: SurfaceJobResult[]; bounds: Bounds3 | null }>(
     'Surface worker',
     () => new Worker(new URL('../../workers/surface.worker.ts', import.meta.url), { type: 'module' }),

@@ -1,4 +1,5 @@
 import {
+  Box3,
   BufferAttribute,
   type BufferGeometry,
   DataTexture,
@@ -18,12 +19,16 @@ import {
 import type { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { MTLLoader } from 'three/addons/loaders/MTLLoader.js';
 import { MeshBVH } from 'three-mesh-bvh';
+import { chooseOffset, type ModelFrame, plainFrame, type Vec3 } from '../../core/georef/modelFrame';
 import { type Bounds3, boundsDiagonal, type MeshInspection } from '../../core/model/inspectMesh';
 import { detectModelFormat, extensionOf, isModelFile, type ModelFormat } from '../../core/model/modelFormat';
 import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
 import type { SurfaceJobMesh, SurfaceJobResult, SurfaceUVAtlas } from '../../workers/surfaceJob';
-import { geometryFromPayload, type MeshPayload } from './meshPayload';
-import { diagnoseObj } from './parseMeshFile';
+import { rockSlabContentHash, sha256Hex } from './contentHash';
+import { isZeroOffset } from './fileCoordinates';
+import { readGltfGeoreference } from './gltfGeoreference';
+import { geometryFromPayload } from './meshPayload';
+import { diagnoseObj, type ParsedMeshFile } from './parseMeshFile';
 
 /** Where a model comes from. Companion files (MTL, textures, .bin) are matched by file name. */
 export type ModelSource =
@@ -38,7 +43,10 @@ export interface LoadedModel {
   /** The file name or URL the user gave, for messages. */
   sourceLabel: string;
   format: ModelFormat | 'generated';
-  /** Model space = this group's space = the file's own coordinates and units. */
+  /**
+   * Model space = this group's space: the file's own coordinates and units minus `frame.offset` (which is
+   * zero unless the file's coordinates reach beyond 10⁵, as UTM ones do).
+   */
   root: Group;
   meshes: Mesh[];
   triangleCount: number;
@@ -47,6 +55,18 @@ export interface LoadedModel {
   bounds: Bounds3;
   /** Metres when the format says so (glTF, the generated rock); null when the file does not say. */
   units: 'm' | null;
+  /**
+   * How model space maps to the file's coordinates (`offset`, file units) and to the world (`up` axis of
+   * the file: 'y' for glTF and the generated rock, 'z' for OBJ and PLY scans; `georeference` from the glTF
+   * file, or null). See core/georef/modelFrame.ts.
+   */
+  frame: ModelFrame;
+  /**
+   * SHA-256 of the main file's bytes, 64 lowercase hex digits (companion files such as MTL, textures and
+   * .bin buffers are not included). For the generated rock: of its generator version and options
+   * (see `rockSlabContentHash`).
+   */
+  contentHash: string;
   warnings: string[];
 }
 
@@ -67,7 +87,7 @@ export type LoadProgress = (stage: LoadStage, fraction: number) => void;
 /** The thread-hopping parts of loading, injected so Node tests run them inline and the app in workers. */
 export interface ModelLoaderServices {
   createGLTFLoader(manager: LoadingManager): GLTFLoader;
-  parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer): Promise<{ meshes: MeshPayload[]; mtllib: string[] }>;
+  parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer): Promise<ParsedMeshFile>;
   prepareSurfaces(
     meshes: SurfaceJobMesh[],
     onProgress: (fraction: number) => void,
@@ -256,21 +276,36 @@ async function loadBytes(
     );
   }
   if (input.bytes.byteLength === 0) throw new ModelLoadError(input.label, 'the file is empty');
+  // Hashing runs while the file is parsed (WebCrypto copies the bytes at once and works off this thread).
+  const hashing = sha256Hex(input.bytes);
+  hashing.catch(() => {}); // awaited below; a failed parse must not leave it unhandled
   onProgress('parse', 0);
   const warnings: string[] = [];
   let root: Group;
+  let frame: ModelFrame;
   if (format === 'glb' || format === 'gltf') {
-    root = await parseGltf(input, services);
+    const gltf = await parseGltf(input, services);
+    root = gltf.root;
+    const { georeference, warnings: georefWarnings } = readGltfGeoreference(gltf.json, input.name);
+    warnings.push(...georefWarnings);
+    frame = { offset: recentreGltf(root), up: 'y', georeference };
   } else {
-    root = await parseMeshText(format, input, services, warnings);
+    const parsed = await parseMeshText(format, input, services, warnings);
+    root = parsed.root;
+    frame = { offset: parsed.offset, up: 'z', georeference: null };
   }
   onProgress('parse', 1);
+  const contentHash = await hashing;
   return acceptModel(
     root,
-    input.name,
-    input.label,
-    format,
-    format === 'glb' || format === 'gltf' ? 'm' : null,
+    {
+      name: input.name,
+      label: input.label,
+      format,
+      units: format === 'glb' || format === 'gltf' ? 'm' : null,
+      frame,
+      contentHash,
+    },
     warnings,
     services,
     onProgress,
@@ -278,7 +313,29 @@ async function loadBytes(
   );
 }
 
-async function parseGltf(input: ResolvedInput, services: ModelLoaderServices): Promise<Group> {
+/**
+ * glTF positions are float32 by specification, but node translations are float64: a file may place small
+ * meshes at UTM coordinates through its nodes. Model space is kept near the origin all the same (the
+ * paint engine and the GPU work in float32 model space): the scene is moved by minus the offset that
+ * `chooseOffset` picks for its bounds, in float64, and the offset is returned for the model's frame.
+ */
+function recentreGltf(root: Group): Vec3 {
+  root.updateMatrixWorld(true);
+  // Bounds from each geometry's box (GLTFLoader takes it from the accessors' min/max) and the node matrices.
+  const box = new Box3().setFromObject(root);
+  if (box.isEmpty()) return [0, 0, 0];
+  const offset = chooseOffset(box.min.toArray(), box.max.toArray());
+  if (isZeroOffset(offset) || !offset.every(Number.isFinite)) return [0, 0, 0];
+  for (const scene of root.children) {
+    scene.position.x -= offset[0];
+    scene.position.y -= offset[1];
+    scene.position.z -= offset[2];
+  }
+  root.updateMatrixWorld(true);
+  return offset;
+}
+
+async function parseGltf(input: ResolvedInput, services: ModelLoaderServices): Promise<{ root: Group; json: unknown }> {
   const manager = new LoadingManager();
   manager.setURLModifier((url) => input.resolveResource(url));
   const loader = services.createGLTFLoader(manager);
@@ -289,7 +346,7 @@ async function parseGltf(input: ResolvedInput, services: ModelLoaderServices): P
     const group = new Group();
     group.name = root.name;
     group.add(root);
-    return group;
+    return { root: group, json: gltf.parser.json };
   } catch (error) {
     throw new ModelLoadError(
       input.label,
@@ -303,8 +360,8 @@ async function parseMeshText(
   input: ResolvedInput,
   services: ModelLoaderServices,
   warnings: string[],
-): Promise<Group> {
-  let parsed: { meshes: MeshPayload[]; mtllib: string[] };
+): Promise<{ root: Group; offset: Vec3 }> {
+  let parsed: ParsedMeshFile;
   // The worker takes ownership of the bytes; keep a copy for the OBJ diagnosis on failure.
   const bytes = input.bytes.slice(0);
   try {
@@ -327,7 +384,7 @@ async function parseMeshText(
     mesh.name = payload.name;
     group.add(mesh);
   }
-  return group;
+  return { root: group, offset: parsed.offset };
 }
 
 async function loadObjMaterials(
@@ -384,6 +441,7 @@ async function loadGenerated(
   onProgress: LoadProgress,
 ): Promise<LoadedModel> {
   onProgress('parse', 0);
+  const hashing = rockSlabContentHash(options);
   const g = await services.generateRockSlab(options);
   const geometry = geometryFromPayload({
     name: g.name,
@@ -413,8 +471,26 @@ async function loadGenerated(
   root.name = g.name;
   root.add(mesh);
   onProgress('parse', 1);
-  return acceptModel(root, g.name, 'rock-slab (generated)', 'generated', 'm', [], services, onProgress, (p) => p);
+  return acceptModel(
+    root,
+    {
+      name: g.name,
+      label: 'rock-slab (generated)',
+      format: 'generated',
+      units: 'm',
+      // The generator builds the slab standing on y = 0: Y-up, like glTF.
+      frame: plainFrame('y'),
+      contentHash: await hashing,
+    },
+    [],
+    services,
+    onProgress,
+    (p) => p,
+  );
 }
+
+/** What the loader knows about a model before its surfaces are checked. */
+type ModelFacts = Pick<LoadedModel, 'name' | 'format' | 'units' | 'frame' | 'contentHash'> & { label: string };
 
 /**
  * Checks every mesh and builds its BVH in the surface worker, then turns the results into a
@@ -422,15 +498,13 @@ async function loadGenerated(
  */
 async function acceptModel(
   root: Group,
-  name: string,
-  label: string,
-  format: LoadedModel['format'],
-  units: LoadedModel['units'],
+  facts: ModelFacts,
   warnings: string[],
   services: ModelLoaderServices,
   onProgress: LoadProgress,
   explain: (problem: string) => string,
 ): Promise<LoadedModel> {
+  const { name, label } = facts;
   root.updateMatrixWorld(true);
   const meshes: Mesh[] = [];
   root.traverse((o: Object3D) => {
@@ -534,14 +608,16 @@ async function acceptModel(
   return {
     name,
     sourceLabel: label,
-    format,
+    format: facts.format,
     root,
     meshes: accepted,
     triangleCount,
     vertexCount: vertexTotal,
     degenerateTriangleCount: degenerate,
     bounds: prepared.bounds,
-    units,
+    units: facts.units,
+    frame: facts.frame,
+    contentHash: facts.contentHash,
     warnings,
   };
 }

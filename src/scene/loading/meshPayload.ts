@@ -2,7 +2,8 @@ import { BufferAttribute, BufferGeometry } from 'three';
 
 /**
  * A mesh as plain typed arrays: what the parse worker sends back for OBJ and PLY files, so the
- * slow text parsing of big scans never runs on the main thread. Coordinates are the file's own.
+ * slow text parsing of big scans never runs on the main thread. Positions are in model space: the
+ * file's own coordinates minus the file's offset (zero for almost every file; see ParsedMeshFile).
  */
 export interface MeshPayload {
   name: string;

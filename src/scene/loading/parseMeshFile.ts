@@ -1,25 +1,59 @@
-import { Mesh, type Object3D } from 'three';
+import { BufferAttribute, Mesh, type Object3D } from 'three';
 import { OBJLoader } from 'three/addons/loaders/OBJLoader.js';
 import { PLYLoader } from 'three/addons/loaders/PLYLoader.js';
+import type { Vec3 } from '../../core/georef/modelFrame';
+import {
+  isZeroOffset,
+  objVertexBounds,
+  offsetFor,
+  plyWithDoublePositions,
+  positionBounds,
+  shiftedFloat32,
+  shiftObjVertices,
+} from './fileCoordinates';
 import { type MeshPayload, payloadFromGeometry } from './meshPayload';
+
+/** What the parse worker returns for an OBJ or PLY file. */
+export interface ParsedMeshFile {
+  /** Positions in model space: file coordinates minus `offset`. */
+  meshes: MeshPayload[];
+  /** OBJ `mtllib` names; empty for PLY. */
+  mtllib: string[];
+  /**
+   * File space = model space + offset (file units). Non-zero only when a coordinate lies beyond 10⁵
+   * (see `chooseOffset` in core/georef/modelFrame.ts); it was subtracted in float64, before any float32.
+   */
+  offset: Vec3;
+}
 
 /**
  * Parses an OBJ or PLY file into mesh payloads with three.js's own loaders. Runs in the parse
  * worker (or inline in Node tests); it needs no DOM. Lines and points in OBJ files are skipped:
- * only triangles can be drawn on.
+ * only triangles can be drawn on. Positions far from the origin keep their float64 precision: the
+ * offset is taken off before three's loaders store them as float32 (see fileCoordinates.ts).
  */
-export function parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer): { meshes: MeshPayload[]; mtllib: string[] } {
+export function parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer): ParsedMeshFile {
   if (format === 'ply') {
-    const geometry = new PLYLoader().parse(bytes);
-    // Normals are computed here, in the worker, so big scans cost the main thread nothing.
+    // Declared double, ASCII positions come out of PLYLoader as the float64 the text says.
+    const geometry = new PLYLoader().parse(plyWithDoublePositions(bytes));
+    const position = geometry.getAttribute('position');
+    const offset = offsetFor(positionBounds(position.array));
+    if (!(position.array instanceof Float32Array) || !isZeroOffset(offset)) {
+      geometry.setAttribute('position', new BufferAttribute(shiftedFloat32(position.array, offset), 3));
+    }
+    // Normals are computed here, in the worker, so big scans cost the main thread nothing; from the
+    // float32 positions the app will use.
     if (!geometry.getAttribute('normal') && geometry.index) geometry.computeVertexNormals();
     const payload = payloadFromGeometry('PLY mesh', geometry);
     // A PLY without faces is a point cloud, not a triangle soup: give it an empty index so the
     // surface check reports "no usable triangles".
     if (!payload.index) payload.index = new Uint32Array(0);
-    return { meshes: [payload], mtllib: [] };
+    return { meshes: [payload], mtllib: [], offset };
   }
-  const text = new TextDecoder().decode(bytes);
+  let text = new TextDecoder().decode(bytes);
+  const offset = offsetFor(objVertexBounds(text));
+  // Almost every file: the text goes to OBJLoader untouched. Far ones get their vertex lines re-centred.
+  if (!isZeroOffset(offset)) text = shiftObjVertices(text, offset);
   const group = new OBJLoader().parse(text);
   const meshes: MeshPayload[] = [];
   group.traverse((o: Object3D) => {
@@ -34,7 +68,7 @@ export function parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer): { mesh
       ),
     );
   });
-  return { meshes, mtllib: (group as unknown as { materialLibraries?: string[] }).materialLibraries ?? [] };
+  return { meshes, mtllib: (group as unknown as { materialLibraries?: string[] }).materialLibraries ?? [], offset };
 }
 
 /**

@@ -551,6 +551,35 @@ export class PaintEngine {
     return { size: s.size, pixels };
   }
 
+  /**
+   * All texels of one mesh's display texture: the visible layers composited and dilated across UV seams, as
+   * the model shows them (RGBA rows from v = 0, premultiplied linear), with its size. Flushes pending paint
+   * first. Null when the mesh cannot be painted. For export.
+   */
+  readDisplay(meshIndex: number): { size: number; pixels: Uint8Array } | null {
+    const s = this.byMesh[meshIndex];
+    if (!s) return null;
+    this.flush();
+    const pixels = new Uint8Array(s.size * s.size * 4);
+    this.renderer.readRenderTargetPixels(s.display, 0, 0, s.size, s.size, pixels);
+    return { size: s.size, pixels };
+  }
+
+  /** Meshes the engine was made for, painted or not (the indices of `readLayer`, `sizeOf`…). */
+  get meshCount(): number {
+    return this.byMesh.length;
+  }
+
+  /** Ids of the layers that have paint targets on a mesh (every layer of {@link setLayers}); [] when not paintable. */
+  layerIds(meshIndex: number): string[] {
+    return [...(this.byMesh[meshIndex]?.layers.keys() ?? [])];
+  }
+
+  /** The renderer the paint targets live on: exports read the model's textures back through it. */
+  get glRenderer(): WebGLRenderer {
+    return this.renderer;
+  }
+
   /** Texture size of a mesh's paint targets, or 0 when it cannot be painted. */
   sizeOf(meshIndex: number): number {
     return this.byMesh[meshIndex]?.size ?? 0;

@@ -3,12 +3,14 @@ import { CsvFormatError } from '../../../src/core/csv/CsvFormatError';
 import { minimalRowsBytes } from '../../../src/core/csv/minimalRows';
 import { formatNumber } from '../../../src/core/csv/numberFormat';
 import { parseStrokesCsv } from '../../../src/core/csv/parseStrokesCsv';
-import { type CsvStroke, OPTIONAL_COLUMNS } from '../../../src/core/csv/strokesCsvFormat';
+import { type CsvStroke, emptyFreehand, OPTIONAL_COLUMNS } from '../../../src/core/csv/strokesCsvFormat';
 import {
   columnsWithData,
   PRESSURE_DECIMALS,
+  radiusDecimals,
   TIME_DECIMALS,
   UNIT_DECIMALS,
+  WORLD_DECIMALS,
   writeStrokesCsv,
 } from '../../../src/core/csv/writeStrokesCsv';
 
@@ -127,6 +129,40 @@ describe('parseStrokesCsv: a good file', () => {
     expect(s.freehand!.rayDirections).toBeNull();
     expect([...s.vector!.keyNormals!]).toEqual([0, 0, 1]);
     expect(s.vector!.closed).toBe(true);
+    // A file without the newer columns: no radius, no world coordinates.
+    expect(s.radius).toBeNull();
+    expect(s.freehand!.world).toBeNull();
+    expect(s.vector!.keyWorld).toBeNull();
+    expect(s.vector!.curveWorld).toBeNull();
+  });
+
+  it('reads radius on freehand rows and world coordinates on every kind of row', () => {
+    const text = lines(
+      `${HEADER},world_x,world_y,world_z,radius,closed`,
+      's,freehand,,0,1,2,3,500001,4999997,2,0.02,',
+      's,freehand,,1,4,5,6,500004,4999994,5,0.02,',
+      // Radius is the brush's: ignored on vector rows, whatever they say.
+      's,vector,key,0,1,2,3,500001,4999997,2,9,0',
+      's,vector,curve,0,1,2,3,500001,4999997,2,,0',
+      's,vector,curve,1,4,5,6,500004,4999994,5,,0',
+      // World coordinates on the keys only.
+      'c,vector,key,0,1,2,3,1,2,3,,0',
+      'c,vector,curve,0,1,2,3,,,,,0',
+    );
+    const parsed = parseStrokesCsv(text);
+    expect(parsed.optionalColumns).toEqual(['world_x', 'world_y', 'world_z', 'radius', 'closed']);
+    const s = parsed.strokes.get('s')!;
+    expect(s.radius).toBe(0.02);
+    expect([...s.freehand!.world!]).toEqual([500001, 4999997, 2, 500004, 4999994, 5]);
+    expect([...s.vector!.keyWorld!]).toEqual([500001, 4999997, 2]);
+    expect([...s.vector!.curveWorld!]).toEqual([500001, 4999997, 2, 500004, 4999994, 5]);
+    const c = parsed.strokes.get('c')!;
+    expect(c.radius).toBeNull();
+    expect([...c.vector!.keyWorld!]).toEqual([1, 2, 3]);
+    expect(c.vector!.curveWorld).toBeNull();
+    expect(writeStrokesCsv(parsed.strokes, { decimals: 3, columns: parsed.optionalColumns })).toBe(
+      text.replace(',9,0', ',,0'),
+    );
   });
 });
 
@@ -288,6 +324,46 @@ describe('parseStrokesCsv: precise errors', () => {
       'strokes.csv: row 2, column "closed": "yes" is not 0 or 1',
     ],
     [
+      'world columns incomplete in the header',
+      lines(`${HEADER},world_x,world_y`, 's,freehand,,0,1,2,3,4,5'),
+      'strokes.csv: row 1, column "world_z": missing from the header, which has world_x, world_y: world_x, world_y, world_z come together',
+    ],
+    [
+      'a half-filled world group on a curve row',
+      lines(`${HEADER},world_x,world_y,world_z`, 's,vector,key,0,1,2,3,4,5,6', 's,vector,curve,0,1,2,3,4,,6'),
+      'strokes.csv: row 3, column "world_y": is empty while "world_x" is given: world_x, world_y, world_z come together',
+    ],
+    [
+      'world coordinates on some key rows only',
+      lines(
+        `${HEADER},world_x,world_y,world_z`,
+        's,vector,key,0,1,2,3,4,5,6',
+        's,vector,key,1,1,2,3,,,',
+        's,vector,curve,0,1,2,3,,,',
+      ),
+      'strokes.csv: row 3, column "world_x": stroke "s" has world coordinates (world_x, world_y, world_z) on its key row 2 but not on this one: give them on every key row of a stroke or on none',
+    ],
+    [
+      'a non-numeric world coordinate',
+      lines(`${HEADER},world_x,world_y,world_z`, 's,freehand,,0,1,2,3,4,north,6'),
+      'strokes.csv: row 2, column "world_y": "north" is not a number',
+    ],
+    [
+      'a non-numeric radius',
+      lines(`${HEADER},radius`, 's,freehand,,0,1,2,3,0.01', 's,freehand,,1,1,2,3,wide'),
+      'strokes.csv: row 3, column "radius": "wide" is not a number',
+    ],
+    [
+      'a radius of 0',
+      lines(`${HEADER},radius`, 's,freehand,,0,1,2,3,0'),
+      'strokes.csv: row 2, column "radius": 0 is not a brush radius: it must be > 0 (model units)',
+    ],
+    [
+      'two radii for one stroke',
+      lines(`${HEADER},radius`, 's,freehand,,0,1,2,3,0.5', 's,freehand,,1,1,2,3,0.25'),
+      'strokes.csv: row 3, column "radius": 0.25 differs from 0.5 on row 2: stroke "s" has one radius',
+    ],
+    [
       'an unclosed quote',
       lines(HEADER, 's,freehand,,0,1,2,3', '"s,freehand,,1,1,2,3'),
       'strokes.csv: row 3: a quoted field is not closed (Quoted field unterminated)',
@@ -322,6 +398,7 @@ describe('writeStrokesCsv', () => {
       id,
       color: '#a1b2c3',
       layer: 'sketch, "first"',
+      radius: 0.0123 * (seed + 1),
       freehand: {
         points: array(3, 0),
         normals: array(3, 100).map((x) => x / 50),
@@ -330,11 +407,14 @@ describe('writeStrokesCsv', () => {
         rayDirections: array(3, 400).map((x) => x / 50),
         t: Float64Array.from({ length: n }, (_, i) => i * 16.6667),
         pressure: Float64Array.from({ length: n }, (_, i) => (i % 7) / 7),
+        world: array(3, 800).map((x) => x * 1e4 + 5e6),
       },
       vector: {
         keys: array(3, 500).subarray(0, 6),
         keyNormals: array(3, 600).subarray(0, 6),
+        keyWorld: array(3, 900).subarray(0, 6),
         curve: array(3, 700),
+        curveWorld: array(3, 1000).map((x) => x - 3e5),
         closed: true,
       },
     };
@@ -363,6 +443,7 @@ describe('writeStrokesCsv', () => {
       id: 'x,1',
       color: '#00AAff',
       layer: null,
+      radius: null,
       freehand: {
         points: new Float64Array([0.12345, -1.5, 2, 3, 4, 5]),
         normals: null,
@@ -371,6 +452,7 @@ describe('writeStrokesCsv', () => {
         rayDirections: new Float64Array([0.1234567, 0, -1, 0, 0, -1]),
         t: new Float64Array([0, 8.33333]),
         pressure: null,
+        world: null,
       },
       vector: {
         keys: new Float64Array([0, 0, 0]),
@@ -427,12 +509,17 @@ describe('writeStrokesCsv', () => {
           rayDirections: round(f.rayDirections, UNIT_DECIMALS),
           t: round(f.t, TIME_DECIMALS),
           pressure: round(f.pressure, PRESSURE_DECIMALS),
+          world: round(f.world, WORLD_DECIMALS),
         });
+        expect(p.radius).toBe(Number(formatNumber(s.radius!, radiusDecimals(s.radius!, decimals))));
+        expect(Math.abs(p.radius! - s.radius!)).toBeLessThanOrEqual(5e-4 * s.radius!);
         if (s.vector) {
           expect(p.vector).toEqual({
             keys: round(s.vector.keys, decimals),
             keyNormals: round(s.vector.keyNormals, UNIT_DECIMALS),
+            keyWorld: round(s.vector.keyWorld!, WORLD_DECIMALS),
             curve: round(s.vector.curve, decimals),
+            curveWorld: round(s.vector.curveWorld!, WORLD_DECIMALS),
             closed: true,
           });
         } else {
@@ -444,6 +531,40 @@ describe('writeStrokesCsv', () => {
     });
   }
 
+  it('writes radius and world columns (inline snapshot), minimal rows unchanged', () => {
+    const s: CsvStroke = {
+      id: 'g',
+      color: null,
+      layer: 'dip',
+      radius: 0.00012345,
+      freehand: {
+        ...emptyFreehand(2),
+        points: new Float64Array([500000.1234, 5000000.5, 0, 500001, 5000001, 1]),
+        world: new Float64Array([500000.12345, 5000000.00049, 100, 500001, 4999999, 101.0006]),
+      },
+      vector: {
+        keys: new Float64Array([500000.1234, 5000000.5, 0]),
+        keyNormals: null,
+        keyWorld: new Float64Array([500000.1234, 5000000.5, 0]),
+        curve: new Float64Array([500000.1234, 5000000.5, 0]),
+        curveWorld: null,
+        closed: false,
+      },
+    };
+    const text = writeStrokesCsv([s], { decimals: 2, columns: columnsWithData([s]) });
+    expect(text).toMatchInlineSnapshot(`
+      "stroke_id,stage,kind,point_index,x,y,z,world_x,world_y,world_z,layer,radius,closed
+      g,freehand,,0,500000.12,5000000.5,0,500000.123,5000000,100,dip,0.0001234,
+      g,freehand,,1,500001,5000001,1,500001,4999999,101.001,dip,0.0001234,
+      g,vector,key,0,500000.12,5000000.5,0,500000.123,5000000.5,0,dip,,0
+      g,vector,curve,0,500000.12,5000000.5,0,,,,dip,,0
+      "
+    `);
+    const minimal = writeStrokesCsv([s], { decimals: 2 });
+    const body = (t: string) => t.split('\n').map((l) => l.split(',').slice(0, 7).join(','));
+    expect(body(text).slice(1)).toEqual(body(minimal).slice(1));
+  });
+
   it('refuses values it could not read back', () => {
     const s = stroke('bad', 3, 1);
     s.freehand!.points[4] = Number.NaN;
@@ -453,6 +574,9 @@ describe('writeStrokesCsv', () => {
     expect(() =>
       writeStrokesCsv([{ ...stroke('c', 1, 1), color: 'red' }], { decimals: 3, columns: ['color'] }),
     ).toThrow('stroke "c" has the colour "red", not #rrggbb');
+    expect(() => writeStrokesCsv([{ ...stroke('r', 1, 1), radius: -1 }], { decimals: 3 })).toThrow(
+      'writeStrokesCsv: stroke "r" has the radius -1, not a number > 0',
+    );
     expect(() => writeStrokesCsv([], { decimals: 3, columns: ['nx', 'ny'] })).toThrow(
       'nx, ny, nz come together (nz missing)',
     );

@@ -1,0 +1,119 @@
+import 'fake-indexeddb/auto';
+import { afterEach, describe, expect, it } from 'vitest';
+import type { LayerId } from '../../src/core/document/ids';
+import { serializeDocument } from '../../src/core/document/serialize';
+import { Autosave, type AutosaveTarget } from '../../src/storage/Autosave';
+import { AutosaveStore, DB_NAME } from '../../src/storage/AutosaveStore';
+import { curveInput, makeSamples, strokeInput, testDocument } from '../core/document/fixtures';
+
+const L1 = 'layer:t00000001' as LayerId;
+
+function target(doc = testDocument(), key = 'library:rock-slab'): AutosaveTarget {
+  return {
+    key,
+    doc,
+    model: {
+      kind: 'library',
+      libraryId: 'rock-slab',
+      name: 'Rock slab',
+      contentHash: 'h',
+      triangleCount: 10,
+      diagonal: 2,
+    },
+    bvh: { library: 'three-mesh-bvh@0.9.18', options: 'default', triangleCount: 10 },
+    settings: () => ({ brushRadius: 0.01 }),
+  };
+}
+
+const quiet = { onFailure: () => {}, onRecovered: () => {}, onState: () => {} };
+
+afterEach(async () => {
+  await new Promise<void>((resolve) => {
+    const r = indexedDB.deleteDatabase(DB_NAME);
+    r.onsuccess = r.onerror = r.onblocked = () => resolve();
+  });
+});
+
+describe('autosave', () => {
+  it('writes each change as it is committed and restores the drawing into an empty document', async () => {
+    const store = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const first = target();
+    await autosave.attach(first);
+    first.doc.apply({ type: 'addStroke', stroke: strokeInput(L1, { samples: makeSamples(20, undefined, true) }) });
+    first.doc.apply({ type: 'addCurve', curve: curveInput(L1) });
+    expect(autosave.state.revision).toBe(2);
+    expect(autosave.state.pending).toBeGreaterThan(0);
+    await autosave.flush();
+    expect(autosave.state).toMatchObject({ revision: 2, savedRevision: 2, pending: 0, lastError: null });
+    autosave.detach();
+    store.close();
+
+    // A new page: a new store, an empty document.
+    const store2 = await AutosaveStore.open();
+    const again = new Autosave(store2, quiet);
+    const second = target(testDocument());
+    const { restored, stored } = await again.attach(second);
+    expect(restored).not.toBeNull();
+    expect(stored?.strokeCount).toBe(1);
+    expect(serializeDocument(second.doc)).toBe(serializeDocument(first.doc));
+    store2.close();
+  });
+
+  it('writes only what changed: a removal deletes that record, others stay', async () => {
+    const store = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const t = target();
+    await autosave.attach(t);
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    const [a] = t.doc.getStrokes();
+    t.doc.apply({ type: 'removeStrokes', ids: [a.id] });
+    await autosave.flush();
+    const loaded = await store.loadDrawing(t.key);
+    expect(loaded?.records.filter((r) => r.typeName === 'stroke').map((r) => r.id)).toEqual([t.doc.getStrokes()[0].id]);
+    store.close();
+  });
+
+  it('keeps drawing in memory when a write fails, reports it once, and writes everything when it works again', async () => {
+    const store = await AutosaveStore.open();
+    const failures: string[] = [];
+    let recovered = 0;
+    const autosave = new Autosave(store, {
+      ...quiet,
+      onFailure: (m) => failures.push(m),
+      onRecovered: () => recovered++,
+    });
+    const t = target();
+    await autosave.attach(t);
+    const realWrite = store.writeDiff.bind(store);
+    store.writeDiff = () => Promise.reject(new DOMException('the quota is full', 'QuotaExceededError'));
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    await autosave.flush();
+    expect(failures).toHaveLength(1);
+    expect(failures[0]).toMatch(/QuotaExceededError/);
+    expect(autosave.state.savedRevision).toBe(0);
+    expect(t.doc.getStrokes()).toHaveLength(2);
+    store.writeDiff = realWrite;
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    await autosave.flush();
+    expect(recovered).toBe(1);
+    expect(autosave.state).toMatchObject({ savedRevision: 3, lastError: null });
+    // The failed changes reached the disk too: the recovery wrote the whole document.
+    const loaded = await store.loadDrawing(t.key);
+    expect(loaded?.records.filter((r) => r.typeName === 'stroke')).toHaveLength(3);
+    store.close();
+  });
+
+  it('forgets a drawing on start over', async () => {
+    const store = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const t = target();
+    await autosave.attach(t);
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    await autosave.forget();
+    expect(await store.loadDrawing(t.key)).toBeNull();
+    store.close();
+  });
+});
