@@ -13,7 +13,7 @@ import { Autosave, type AutosaveState } from './storage/Autosave';
 import { AutosaveStore } from './storage/AutosaveStore';
 import { AppShell } from './ui/AppShell';
 import { DrawingController } from './ui/DrawingController';
-import { ExportController } from './ui/ExportController';
+import type { ExportController } from './ui/ExportController';
 import { routeFiles } from './ui/fileRouting';
 import { GeoreferenceDialog } from './ui/GeoreferenceDialog';
 import { BUILT_IN_ENTRY, DEFAULT_MODEL_ID, type LibraryEntry, loadLibrary } from './ui/library';
@@ -179,7 +179,12 @@ async function start(): Promise<void> {
     const entry = library.find((e) => e.id === id);
     if (entry) void models.load(entry.source, entry.id);
   };
-  const exporter = new ExportController(drawing, shell, () => persistence);
+  // The exporters (GLTFExporter, PNG, ZIP, CSV import) are a chunk of their own, loaded on first use.
+  let exporterLoading: Promise<ExportController> | null = null;
+  const exporter = () =>
+    (exporterLoading ??= import('./ui/ExportController').then(
+      ({ ExportController }) => new ExportController(drawing, shell, () => persistence),
+    ));
   const persistence = new PersistenceController({
     store,
     autosave,
@@ -189,22 +194,38 @@ async function start(): Promise<void> {
     library: () => library,
     appVersion: VERSION,
     openModel: (source, libraryId) => models.load(source, libraryId),
-    importCsv: async (file) => exporter.importCsv(file),
-    sessionFromBundle: (file) => exporter.sessionFromBundle(file),
+    importCsv: async (file) => (await exporter()).importCsv(file),
+    sessionFromBundle: async (file) => (await exporter()).sessionFromBundle(file),
   });
   // Drops and the file picker take models and drawings alike: each file is routed by its name and content.
   shell.onOpenFiles = (files) =>
     void routeFiles(files).then(({ drawings, modelFiles }) => {
+      if (drawings.length === 0) {
+        void models.load({ kind: 'files', files: modelFiles });
+        return;
+      }
       const opened = modelFiles.length > 0 ? models.load({ kind: 'files', files: modelFiles }) : Promise.resolve(true);
-      // Drawings dropped with their model open once the model is in.
-      void opened.then(() => persistence.attached).then(() => persistence.openDrawings(drawings.map((d) => d.file)));
+      // Drawings dropped with their model open once that model is in, never onto the previous one.
+      void opened.then((ok) => {
+        if (ok) void persistence.openDrawings(drawings.map((d) => d.file));
+        else
+          shell.showMessage(
+            'error',
+            `${drawings.map((d) => d.file.name).join(', ')} not opened: the model dropped with ${drawings.length === 1 ? 'it' : 'them'} did not load.`,
+          );
+      });
     });
   shell.onOpenDrawing = (files) => void persistence.openDrawings(files);
   const georeferenceDialog = new GeoreferenceDialog(document.body);
   georeferenceDialog.current = () => models.model?.frame ?? null;
   georeferenceDialog.onApply = (g) => persistence.setUserGeoreference(g);
   shell.onDrawingCommand = (command) => {
-    if (exporter.run(command)) return;
+    if (command.startsWith('export-')) {
+      void exporter()
+        .then((e) => e.run(command))
+        .catch((error) => shell.showMessage('error', `Export failed: ${(error as Error)?.message ?? error}`));
+      return;
+    }
     if (command === 'save-drawing') void persistence.saveDrawing();
     else if (command === 'start-over') persistence.startOver(false);
     else if (command === 'georeference') georeferenceDialog.open();
@@ -259,13 +280,14 @@ async function start(): Promise<void> {
   if (requestedEntry) loaded = await models.load(requestedEntry.source, requestedEntry.id);
   else if (requested) loaded = await models.load({ kind: 'url', url: requested });
   else {
-    // No ?model=: reopen what was open last (its drawing is restored with it).
-    const last = await persistence.lastOpened();
+    // No ?model=: reopen what was open last (its drawing is restored with it); a model from disk cannot reopen
+    // itself, so the last one is offered (also after another model was opened since).
+    const { last, lastFile } = await persistence.lastOpened();
     const lastEntry = last?.model.libraryId ? library.find((e) => e.id === last.model.libraryId) : undefined;
     if (last && lastEntry && last.model.kind === 'library') loaded = await models.load(lastEntry.source, lastEntry.id);
     else if (last?.model.kind === 'url' && last.model.url)
       loaded = await models.load({ kind: 'url', url: last.model.url });
-    else if (last?.model.kind === 'file') persistence.offerReopen(last);
+    if (lastFile) persistence.offerReopen(lastFile);
   }
   if (!loaded) {
     const fallback = library.find((e) => e.id === DEFAULT_MODEL_ID) ?? BUILT_IN_ENTRY;

@@ -29,6 +29,11 @@ export interface AutosaveState {
   writable: boolean;
   /** The drawing's storage key (`library:…`, `url:…`, `file:<sha-256>`), null before a model is open. */
   key: string | null;
+  /**
+   * The last successful write: ms from the change's commit (the write starts in the same task) to the
+   * transaction's `complete` (on disk: strict durability), and whether it wrote the whole drawing. For the bench.
+   */
+  lastWrite: { ms: number; whole: boolean } | null;
 }
 
 /** The drawing being autosaved: its document and what is stored beside the records. */
@@ -38,6 +43,11 @@ export interface AutosaveTarget {
   model: SessionModelRef;
   bvh: BvhSignature;
   settings: () => SessionSettings;
+  /**
+   * Adapts a stored drawing before it is restored, e.g. re-derives faces when it was stored under another BVH
+   * signature (face indices follow the BVH's triangle order). Default: as stored.
+   */
+  prepare?: (snapshot: DocumentSnapshot, stored: StoredDrawing) => DocumentSnapshot;
 }
 
 export interface AutosaveEvents {
@@ -49,6 +59,24 @@ export interface AutosaveEvents {
   onState(state: AutosaveState): void;
 }
 
+/** What this tab knows of a stored drawing: the row it last wrote or read, and whether a write of it failed since. */
+interface KnownDrawing {
+  updatedAt: number;
+  /** The sequence number of the first failed write not yet covered by a later whole write; null: all saved. */
+  failedSince: number | null;
+}
+
+/** A held Web Lock: `release` lets it go; `released` settles once it is free again. */
+interface HeldLock {
+  ok: boolean;
+  release: () => void;
+  released: Promise<unknown>;
+}
+
+/** How long after a failed write the whole drawing is tried again (doubling up to the maximum). */
+const RETRY_MS = 5000;
+const MAX_RETRY_MS = 60_000;
+
 export class Autosave {
   readonly state: AutosaveState = {
     revision: 0,
@@ -58,13 +86,24 @@ export class Autosave {
     persisted: null,
     writable: true,
     key: null,
+    lastWrite: null,
   };
   private target: AutosaveTarget | null = null;
   private unsubscribe: (() => void) | null = null;
-  /** Set after a failed write: the next one writes the whole document. */
+  /** Set after a failed write: the next one writes the whole drawing. */
   private needsSnapshot = false;
-  private releaseLock: (() => void) | null = null;
+  /** The lowest revision whose write failed and that no whole write has covered yet (savedRevision stays below it). */
+  private failedRevision: number | null = null;
+  private retryTimer: ReturnType<typeof setTimeout> | null = null;
+  private retryDelay = RETRY_MS;
+  private lock: HeldLock | null = null;
   private persistAsked = false;
+  /** Per storage key: survives model switches, so a drawing that failed to save is written whole when it returns. */
+  private readonly known = new Map<string, KnownDrawing>();
+  /** Writes in flight, with the target each belongs to (`pending` counts the current target's). */
+  private readonly inFlight = new Map<Promise<void>, AutosaveTarget>();
+  /** Numbers every write across attaches: a whole write covers the failed writes started before it. */
+  private writeSequence = 0;
 
   constructor(
     private readonly store: AutosaveStore | null,
@@ -78,44 +117,83 @@ export class Autosave {
   }
 
   /**
-   * Starts autosaving a drawing. Restores what is stored under its key into `doc` when `doc` is empty (a fresh
-   * page) and returns what was restored; takes the drawing's Web Lock, and without it (another tab holds the
-   * drawing) autosaves nothing and reports `writable: false`.
+   * Starts autosaving a drawing. Takes the drawing's Web Lock (without it, another tab holds the drawing: this one
+   * autosaves nothing and reports `writable: false`), then reconciles the document with what is stored under its
+   * key: an empty document (a fresh page) is restored; a document this tab holds in memory is written whole if a
+   * write of it failed, and replaced by the stored copy if another tab saved it since. Returns what was restored.
    */
   async attach(target: AutosaveTarget): Promise<{ restored: DocumentSnapshot | null; stored: StoredDrawing | null }> {
+    const previous = this.lock;
     this.detach();
     this.target = target;
-    Object.assign(this.state, { revision: 0, savedRevision: 0, pending: 0, key: target.key, writable: true });
+    // Not writable until the lock says so: nothing may be written before the stored copy is read.
+    Object.assign(this.state, { revision: 0, savedRevision: 0, pending: 0, key: target.key, writable: false });
     this.needsSnapshot = false;
+    this.failedRevision = null;
     const store = this.store;
     if (!store) {
+      this.state.writable = true;
       this.listen(target);
       this.emit();
       return { restored: null, stored: null };
     }
-    this.state.writable = await this.lock(target.key);
-    if (this.target !== target) return { restored: null, stored: null };
+    // The previous drawing's lock is released on a later microtask; wait, or reopening the same drawing would
+    // find its own lock taken.
+    if (previous) await previous.released;
+    const lock = await takeLock(target.key);
+    if (this.target !== target) {
+      lock.release();
+      return { restored: null, stored: null };
+    }
+    this.lock = lock;
+    this.state.writable = lock.ok;
     let restored: DocumentSnapshot | null = null;
     let stored: StoredDrawing | null = null;
-    const saved = await store.loadDrawing(target.key);
-    if (this.target !== target) return { restored: null, stored: null };
-    if (saved) {
-      stored = saved.drawing;
-      restored = decodeDocument(
-        {
-          format: DOCUMENT_FORMAT,
-          schemaVersion: saved.drawing.schemaVersion,
-          activeLayerId: saved.drawing.activeLayerId,
-          records: saved.records,
-        },
-        `the autosaved drawing of ${target.model.name}`,
+    try {
+      const saved = await store.loadDrawing(target.key);
+      if (this.target !== target) return { restored: null, stored: null };
+      if (saved) {
+        stored = saved.drawing;
+        const decoded = decodeDocument(
+          {
+            format: DOCUMENT_FORMAT,
+            schemaVersion: saved.drawing.schemaVersion,
+            activeLayerId: saved.drawing.activeLayerId,
+            records: saved.records,
+          },
+          `the autosaved drawing of ${target.model.name}`,
+        );
+        restored = target.prepare ? target.prepare(decoded, saved.drawing) : decoded;
+        // Migrated or re-derived records must be stored as restored, or the row would describe records it does not hold.
+        const transformed = restored !== decoded || saved.drawing.schemaVersion !== SCHEMA_VERSION;
+        const known = this.known.get(target.key);
+        if (isEmptyDocument(target.doc) || !known || known.updatedAt !== saved.drawing.updatedAt) {
+          // A fresh page, or another tab saved this drawing after this tab last wrote or read it: the stored copy wins.
+          if (!isEmptyDocument(target.doc) && known?.failedSince != null)
+            this.events.onFailure(
+              `${target.model.name} was saved by another tab meanwhile; its copy replaces changes this tab could not save`,
+            );
+          target.doc.load(restored);
+          this.known.set(target.key, { updatedAt: saved.drawing.updatedAt, failedSince: null });
+          this.needsSnapshot = transformed;
+        } else {
+          restored = null;
+          this.needsSnapshot = known.failedSince !== null || transformed;
+        }
+      } else this.needsSnapshot = true;
+    } catch (error) {
+      if (this.target !== target) return { restored: null, stored: null };
+      // An unreadable stored drawing: keep its rows aside (never overwrite them silently), then save anew.
+      const backup = await store.backupDrawing(target.key).catch(() => null);
+      this.events.onFailure(
+        `the autosaved drawing of ${target.model.name} could not be read (${describeError(error)})${backup ? `; it is kept as "${backup}"` : ''}`,
       );
+      restored = null;
+      stored = null;
+      this.needsSnapshot = true;
     }
-    if (restored && isEmptyDocument(target.doc)) target.doc.load(restored);
-    else if (!saved || !restored) this.needsSnapshot = true;
     this.listen(target);
-    // A drawing that is not stored yet, or that this tab holds in memory beyond what is stored: write it whole.
-    if (this.needsSnapshot && this.state.writable) this.write(null);
+    if (this.needsSnapshot && this.state.writable) void this.write(null);
     this.emit();
     return { restored, stored };
   }
@@ -124,12 +202,14 @@ export class Autosave {
   detach(): void {
     this.unsubscribe?.();
     this.unsubscribe = null;
-    this.releaseLock?.();
-    this.releaseLock = null;
+    this.lock?.release();
+    this.lock = null;
+    if (this.retryTimer) clearTimeout(this.retryTimer);
+    this.retryTimer = null;
     this.target = null;
   }
 
-  /** Writes the whole drawing now (an opened session file or a re-projection replaced it). */
+  /** Writes the whole drawing now (e.g. a georeference entered: drawing settings changed, no record did). */
   saveAll(): Promise<void> {
     this.state.revision++;
     return this.write(null);
@@ -137,25 +217,21 @@ export class Autosave {
 
   /** Resolves once every write started so far has finished (success or failure). */
   async flush(): Promise<void> {
-    while (this.inFlight.size > 0) await Promise.allSettled([...this.inFlight]);
+    while (this.inFlight.size > 0) await Promise.allSettled([...this.inFlight.keys()]);
   }
 
-  /** Start over: forgets the stored drawing (the caller empties the document). */
-  async forget(): Promise<void> {
-    const key = this.target?.key;
+  /** Start over: forgets the stored drawing `key` if it is the open one (the caller empties the document). */
+  async forget(key: string): Promise<void> {
     await this.flush();
-    if (key && this.store && this.state.writable) await this.store.deleteDrawing(key);
+    if (this.store && this.target?.key === key && this.state.writable) await this.store.deleteDrawing(key);
   }
-
-  private readonly inFlight = new Set<Promise<void>>();
 
   private listen(target: AutosaveTarget): void {
     this.unsubscribe = target.doc.subscribe((diff: DocumentDiff, source: DiffSource) => {
-      // A load is either the restore itself or an opened session, whose caller writes it whole (saveAll).
-      if (source === 'load') return;
       this.state.revision++;
       if (!this.state.writable) return this.emit();
-      this.write(diff);
+      // A load (an opened session, a re-projection, Start over) replaces the document: write it whole.
+      void this.write(source === 'load' ? null : diff);
     });
   }
 
@@ -167,6 +243,8 @@ export class Autosave {
     const revision = this.state.revision;
     const drawing = this.drawingRow(target, revision);
     const whole = diff === null || this.needsSnapshot;
+    const sequence = ++this.writeSequence;
+    const startedAt = performance.now();
     let started: Promise<void>;
     try {
       started = whole ? store.writeSnapshot(drawing, target.doc.getSnapshot()) : store.writeDiff(drawing, diff);
@@ -174,33 +252,63 @@ export class Autosave {
       started = Promise.reject(error);
     }
     this.needsSnapshot = false;
-    this.state.pending++;
     this.askPersistence();
+    const known = this.known;
     const done = started.then(
       () => {
+        const failedSince = known.get(target.key)?.failedSince ?? null;
+        // Only a whole write started after a failed one covers it (it holds every change committed before it).
+        const covered = whole && failedSince !== null && sequence > failedSince;
+        known.set(target.key, { updatedAt: drawing.updatedAt, failedSince: covered ? null : failedSince });
         if (this.target !== target) return;
-        this.state.savedRevision = Math.max(this.state.savedRevision, revision);
-        if (this.state.lastError !== null && this.store) {
+        if (whole && (this.failedRevision === null || revision >= this.failedRevision)) this.failedRevision = null;
+        const ceiling = this.failedRevision === null ? revision : Math.min(revision, this.failedRevision - 1);
+        this.state.savedRevision = Math.max(this.state.savedRevision, ceiling);
+        this.state.lastWrite = { ms: performance.now() - startedAt, whole };
+        if (this.state.lastError !== null && this.failedRevision === null) {
           this.state.lastError = null;
+          this.retryDelay = RETRY_MS;
           this.events.onRecovered();
         }
       },
       (error: unknown) => {
+        const entry = known.get(target.key);
+        const failedSince = Math.min(entry?.failedSince ?? sequence, sequence);
+        known.set(target.key, { updatedAt: entry?.updatedAt ?? -1, failedSince });
         if (this.target !== target) return;
         const first = this.state.lastError === null;
         this.state.lastError = describeError(error);
+        this.failedRevision = Math.min(this.failedRevision ?? revision, revision);
         this.needsSnapshot = true;
         if (first) this.events.onFailure(this.state.lastError);
+        this.scheduleRetry(target);
       },
     );
-    const tracked = done.finally(() => {
-      this.state.pending--;
+    const tracked: Promise<void> = done.finally(() => {
       this.inFlight.delete(tracked);
+      this.countPending();
       this.emit();
     });
-    this.inFlight.add(tracked);
+    this.inFlight.set(tracked, target);
+    this.countPending();
     this.emit();
     return tracked;
+  }
+
+  /** After a failure, tries the whole drawing again later (storage may have been freed) without waiting for a change. */
+  private scheduleRetry(target: AutosaveTarget): void {
+    if (this.retryTimer) return;
+    this.retryTimer = setTimeout(() => {
+      this.retryTimer = null;
+      if (this.target === target && this.needsSnapshot) void this.write(null);
+    }, this.retryDelay);
+    this.retryDelay = Math.min(MAX_RETRY_MS, this.retryDelay * 2);
+  }
+
+  private countPending(): void {
+    let n = 0;
+    for (const t of this.inFlight.values()) if (t === this.target) n++;
+    this.state.pending = n;
   }
 
   private drawingRow(target: AutosaveTarget, revision: number): StoredDrawing {
@@ -213,7 +321,8 @@ export class Autosave {
       activeLayerId: doc.activeLayerId,
       schemaVersion: SCHEMA_VERSION,
       revision,
-      updatedAt: Date.now(),
+      // Strictly increasing per tab, so that a reattach can tell its own last write from another tab's.
+      updatedAt: Math.max(Date.now(), (this.known.get(target.key)?.updatedAt ?? 0) + 1),
       strokeCount: doc.getStrokes().filter((s) => !s.erase).length,
       curveCount: doc.getCurves().length,
     };
@@ -234,30 +343,35 @@ export class Autosave {
       .catch(() => {});
   }
 
-  /** Takes the drawing's exclusive Web Lock if no other tab holds it; true when taken (or locks are unavailable). */
-  private lock(key: string): Promise<boolean> {
-    const locks = typeof navigator !== 'undefined' ? navigator.locks : undefined;
-    if (!locks) return Promise.resolve(true);
-    return new Promise((resolve) => {
-      void locks
-        .request(`draw2vector:${key}`, { ifAvailable: true }, (lock) => {
-          if (!lock) {
-            resolve(false);
-            return undefined;
-          }
-          resolve(true);
-          // Held until detach releases it (or the tab closes).
-          return new Promise<void>((release) => {
-            this.releaseLock = release;
-          });
-        })
-        .catch(() => resolve(true));
-    });
-  }
-
   private emit(): void {
     this.events.onState(this.state);
   }
+}
+
+/**
+ * Takes the drawing's exclusive Web Lock if no other tab holds it (`ok` false otherwise); without Web Locks
+ * (old browsers, Node) every tab may write.
+ */
+function takeLock(key: string): Promise<HeldLock> {
+  const locks = typeof navigator !== 'undefined' ? navigator.locks : undefined;
+  if (!locks) return Promise.resolve({ ok: true, release: () => {}, released: Promise.resolve() });
+  return new Promise((resolve) => {
+    let release: () => void = () => {};
+    const held = new Promise<void>((r) => {
+      release = r;
+    });
+    const released = locks
+      .request(`draw2vector:${key}`, { ifAvailable: true }, (lock) => {
+        if (!lock) {
+          resolve({ ok: false, release: () => {}, released: Promise.resolve() });
+          return undefined;
+        }
+        resolve({ ok: true, release: () => release(), released });
+        // Held until released (or the tab closes).
+        return held;
+      })
+      .catch(() => resolve({ ok: true, release: () => {}, released: Promise.resolve() }));
+  });
 }
 
 function isEmptyDocument(doc: DrawingDocument): boolean {

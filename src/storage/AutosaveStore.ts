@@ -9,7 +9,7 @@
  *   hold it), so that a new stroke writes that stroke, not the whole document.
  * - `files`: the bytes of models opened from disk (a file cannot reopen itself after a reload), up to
  *   {@link MAX_STORED_FILE_BYTES}.
- * - `app`: what was open last (`last`), for the next start.
+ * - `app`: what was open last (`last`) and the last model opened from disk (`lastFile`), for the next start.
  * - `sessions`: session files saved explicitly (Save drawing, also from the XR panel).
  *
  * Writes use `durability: 'strict'`: `complete` fires only once the data is on disk, so that a revision
@@ -26,6 +26,9 @@ const DB_VERSION = 1;
 
 /** Models opened from disk are kept in IndexedDB up to this size (all their files together). */
 export const MAX_STORED_FILE_BYTES = 256 * 1024 ** 2;
+
+/** Saved session files kept per drawing (Save drawing, XR panel, end of an XR session). */
+export const KEPT_SESSIONS = 10;
 
 /** One drawing's row. */
 export interface StoredDrawing {
@@ -142,6 +145,25 @@ export class AutosaveStore {
     return tx.done;
   }
 
+  /**
+   * Copies a drawing's row and records to `<key>:broken:<time>` (an unreadable drawing is kept, not overwritten)
+   * and returns that key, or null when nothing is stored under `key`.
+   */
+  async backupDrawing(key: string): Promise<string | null> {
+    const tx = this.db.transaction(['drawings', 'records'], 'readwrite', { durability: 'strict' });
+    const drawing = await tx.objectStore('drawings').get(key);
+    if (!drawing) {
+      await tx.done;
+      return null;
+    }
+    const backup = `${key}:broken:${Date.now()}`;
+    const rows = await tx.objectStore('records').index('byDrawing').getAll(key);
+    for (const r of rows) void tx.objectStore('records').put({ ...r, drawing: backup });
+    void tx.objectStore('drawings').put({ ...drawing, key: backup });
+    await tx.done;
+    return backup;
+  }
+
   /** Forgets a drawing (Start over). */
   async deleteDrawing(key: string): Promise<void> {
     const tx = this.db.transaction(['drawings', 'records'], 'readwrite', { durability: 'strict' });
@@ -170,8 +192,23 @@ export class AutosaveStore {
     return this.db.get('app', 'last');
   }
 
+  /** The last model opened from disk (offered again even after another model was opened). */
+  async setLastFile(last: LastOpened): Promise<void> {
+    await this.db.put('app', last, 'lastFile');
+  }
+
+  getLastFile(): Promise<LastOpened | undefined> {
+    return this.db.get('app', 'lastFile');
+  }
+
+  /** Keeps a saved session file; only the newest {@link KEPT_SESSIONS} of each drawing stay (they are whole drawings). */
   async addSession(session: StoredSession): Promise<void> {
-    await this.db.add('sessions', session);
+    const tx = this.db.transaction('sessions', 'readwrite', { durability: 'strict' });
+    const store = tx.objectStore('sessions');
+    void store.add(session);
+    const keys = await store.index('byDrawing').getAllKeys(session.drawing);
+    for (const old of keys.slice(0, Math.max(0, keys.length - KEPT_SESSIONS))) void store.delete(old);
+    await tx.done;
   }
 
   /** Saved sessions of a drawing, oldest first. */

@@ -237,7 +237,8 @@ export class DrawingController {
   /** Starts drawing on a newly loaded model (the previous model's GPU paint is released). */
   setModel(model: LoadedModel): void {
     this.disposeSession();
-    const key = model.sourceLabel;
+    // Per model content, not per name: the library's rocks share a label, two files may share a name.
+    const key = `${model.sourceLabel}|${model.contentHash}`;
     let entry = this.documents.get(key);
     if (!entry) {
       const created = new DrawingDocument();

@@ -215,6 +215,7 @@ export class ExportController {
 
   /** Export all: one ZIP with every format, the metrics and the session file. */
   private async exportAll(): Promise<void> {
+    const s = this.session();
     const extra: ExportFile[] = [];
     const pngs = await this.pngFiles();
     for (const f of pngs) extra.push({ name: `textures/${f.name}`, data: f.data });
@@ -224,6 +225,8 @@ export class ExportController {
     extra.push(...this.metricsFiles(this.name('strokes', 'csv')));
     const session = this.persistence().sessionFile();
     if (session) extra.push({ name: session.name, data: new TextEncoder().encode(session.text) });
+    // Every part from one model: a model opened meanwhile must not mix into the bundle.
+    if (this.drawing.session !== s) throw new Error('another model was opened during the export');
     const result = await this.runWorker(
       this.request(['strokes-csv', 'curves-csv', 'dxf', 'geojson'], {
         name: this.name('drawing', 'zip', true),
@@ -265,6 +268,9 @@ export class ExportController {
       throw new Error(`${file.name}: the file is larger than ${MAX_IMPORT_BYTES / 1024 ** 2} MiB`);
     const s = this.session();
     const parsed = parseStrokesCsv(await file.text(), file.name);
+    // The model may have changed, or the drawing become read-only, while the file was read.
+    if (this.drawing.session !== s) throw new Error(`${file.name}: another model was opened meanwhile`);
+    if (this.drawing.readOnly) throw new Error(`${file.name}: this tab shows the drawing read-only`);
     for (const w of parsed.warnings) this.shell.showMessage('warning', w);
     const imported = csvStrokesToImport(parsed, s.model.frame);
     const { ops, strokes, curves, dropped } = importStrokeOps(s, imported, this.drawing.brush, file.name);

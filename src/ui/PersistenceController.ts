@@ -54,8 +54,9 @@ export interface PersistenceDeps {
 export class PersistenceController {
   /** A session waiting for its model to open ("Open its model"), applied once that model is the current one. */
   private pendingSession: { session: SessionFile; fileName: string } | null = null;
-  /** Resolves when the current model's drawing is attached (restored or created in the store). */
+  /** Resolves when the current model's drawing is attached (restored or created in the store); never rejects. */
   attached: Promise<void> = Promise.resolve();
+  private attachGeneration = 0;
 
   constructor(private readonly deps: PersistenceDeps) {}
 
@@ -89,6 +90,9 @@ export class PersistenceController {
     const { drawing, autosave, shell, store } = this.deps;
     const doc = drawing.session?.doc;
     if (!doc) return;
+    // A newer model change supersedes this attach: after each await, only the current one goes on.
+    const generation = ++this.attachGeneration;
+    const current = () => generation === this.attachGeneration && drawing.session?.doc === doc;
     const ref = this.modelRef(model);
     const key = drawingKey(ref);
     // No stroke may start while the stored drawing is read back: it would race the restore.
@@ -100,10 +104,23 @@ export class PersistenceController {
         model: ref,
         bvh: bvhSignatureOf(model),
         settings: () => this.settings(),
+        // Stored under another BVH build (a three-mesh-bvh upgrade): the points stand, faces are re-derived.
+        prepare: (snapshot, stored) => {
+          const b = stored.bvh;
+          const now = bvhSignatureOf(model);
+          if (b.library === now.library && b.options === now.options && b.triangleCount === now.triangleCount)
+            return snapshot;
+          shell.showMessage(
+            'info',
+            `The drawing of ${model.name} was saved with ${b.library}: its faces were re-derived.`,
+          );
+          return this.reprojected(snapshot, model, false).snapshot;
+        },
       });
+      if (!current()) return;
       if (stored?.settings.georeference && model.frame.georeference?.source !== 'gltf-extras')
         applyGeoreference(model, stored.settings.georeference);
-      if (restored && drawing.session?.doc === doc) {
+      if (restored) {
         const strokes = restored.records.filter((r) => r.typeName === 'stroke' && !r.erase).length;
         const curves = restored.records.filter((r) => r.typeName === 'curve').length;
         if (strokes + curves > 0)
@@ -113,28 +130,44 @@ export class PersistenceController {
           );
       }
     } catch (error) {
+      if (!current()) return;
       shell.showMessage(
         'warning',
         `The autosaved drawing of ${model.name} could not be read (${(error as Error).message}); drawing goes on in memory, export it to keep it.`,
       );
     } finally {
-      drawing.readOnly = !autosave.state.writable;
-      drawing.refresh();
+      if (current()) {
+        drawing.readOnly = !autosave.state.writable;
+        drawing.refresh();
+      }
     }
     if (!autosave.state.writable)
       shell.showMessage(
         'warning',
         `${model.name} is open in another tab, which holds its drawing: this tab shows it read-only. Close the other tab and reload this one to draw here.`,
       );
-    if (store) void this.rememberOpened(ref, key).catch(() => {});
+    if (store) await this.rememberOpened(ref, key).catch(() => {});
+    if (!current()) return;
     const pending = this.pendingSession;
     if (pending && pending.session.model.contentHash === model.contentHash) {
       this.pendingSession = null;
-      await this.applySession(pending.session, pending.fileName, model);
+      // A failure here must not reject `attached` (drops wait on it).
+      await this.applySession(pending.session, pending.fileName, model).catch((error: unknown) =>
+        shell.showMessage('error', `${pending.fileName}: ${(error as Error).message}`),
+      );
+    } else if (pending) {
+      this.pendingSession = null;
+      shell.showMessage(
+        'warning',
+        `${pending.fileName} was not opened: ${model.name} is not the model it was drawn on.`,
+      );
     }
   }
 
-  /** Records what is open for the next start, and keeps the bytes of a file opened from disk. */
+  /**
+   * Records what is open for the next start, and keeps the bytes of a file opened from disk. A file is also
+   * remembered on its own (`lastFile`), so that opening the default model afterwards does not hide its offer.
+   */
   private async rememberOpened(ref: SessionModelRef, key: string): Promise<void> {
     const store = this.deps.store!;
     const source = this.deps.models.currentSource;
@@ -142,26 +175,33 @@ export class PersistenceController {
     if (ref.kind === 'file' && source?.kind === 'files') {
       const size = source.files.reduce((sum, f) => sum + f.size, 0);
       if (size <= MAX_STORED_FILE_BYTES) {
-        bytesStored = await store.hasFiles(ref.contentHash);
-        if (!bytesStored) {
-          await store.putFiles({
-            hash: ref.contentHash,
-            name: ref.name,
-            files: source.files.map((f) => ({ name: f.name, blob: f })),
-            size,
-            savedAt: Date.now(),
-          });
-          bytesStored = true;
+        try {
+          bytesStored = await store.hasFiles(ref.contentHash);
+          if (!bytesStored) {
+            await store.putFiles({
+              hash: ref.contentHash,
+              name: ref.name,
+              files: source.files.map((f) => ({ name: f.name, blob: f })),
+              size,
+              savedAt: Date.now(),
+            });
+            bytesStored = true;
+          }
+        } catch {
+          // A full quota: the file is asked for again next time; its drawing is still stored.
+          bytesStored = false;
         }
       }
     }
     const doc = this.deps.drawing.session?.doc;
-    await store.setLast({
+    const last: LastOpened = {
       drawingKey: key,
       model: ref,
       strokeCount: doc ? doc.getStrokes().filter((s) => !s.erase).length : 0,
       bytesStored,
-    });
+    };
+    await store.setLast(last);
+    if (ref.kind === 'file') await store.setLastFile(last);
   }
 
   /**
@@ -169,26 +209,29 @@ export class PersistenceController {
    * offered ("Reopen outcrop.glb (37 strokes)") when its bytes are stored, else the user is asked to open it
    * again (its drawing is restored when a file with that content is opened).
    */
-  async lastOpened(): Promise<LastOpened | null> {
+  async lastOpened(): Promise<{ last: LastOpened | null; lastFile: LastOpened | null }> {
     const store = this.deps.store;
-    if (!store) return null;
+    if (!store) return { last: null, lastFile: null };
+    // The stroke count as it is now (these rows are written when the model opens).
+    const withCount = async (entry: LastOpened | undefined): Promise<LastOpened | null> => {
+      if (!entry) return null;
+      const drawing = await store.getDrawing(entry.drawingKey);
+      return drawing ? { ...entry, strokeCount: drawing.strokeCount } : null;
+    };
     try {
-      const last = await store.getLast();
-      if (!last) return null;
-      // The stroke count as it is now (the "last" row is written when the model opens).
-      const drawing = await store.getDrawing(last.drawingKey);
-      return { ...last, strokeCount: drawing?.strokeCount ?? last.strokeCount };
+      return { last: await withCount(await store.getLast()), lastFile: await withCount(await store.getLastFile()) };
     } catch {
-      return null;
+      return { last: null, lastFile: null };
     }
   }
 
   /** Shows the offer for a file opened from disk last time. */
   offerReopen(last: LastOpened): void {
     const { shell, store } = this.deps;
+    if (last.strokeCount === 0) return;
     const what = `${last.model.name} (${plural(last.strokeCount, 'stroke')})`;
     if (last.bytesStored && store) {
-      shell.showMessage('info', `Last time you drew on ${what}.`, {
+      shell.showMessage('info', `You drew on ${what}, a file from this computer.`, {
         label: `Reopen ${what}`,
         testId: 'reopen-last',
         run: () =>
@@ -283,31 +326,60 @@ export class PersistenceController {
     return true;
   }
 
+  /**
+   * Every sample and key moved to its closest point of `model`'s surface (new mesh, face, normal, UV); curves
+   * re-laid from their keys. `acrossModels`: points farther than 1 % of D are dropped; else (the same model,
+   * another BVH) only points that are on the surface are kept.
+   */
+  private reprojected(snapshot: DocumentSnapshot, model: LoadedModel, acrossModels: boolean) {
+    const s = this.deps.drawing.session;
+    if (!s) throw new Error('no model is open');
+    const diagonal = diagonalOf(model);
+    return reprojectSnapshot(snapshot, s.surface, {
+      maxDistance: (acrossModels ? REPROJECT_TOLERANCE : 1e-6) * diagonal,
+      uvAt: surfaceUvReader(model),
+      relayCurve: (keys, curve) => {
+        try {
+          const built = buildCurve(keys, curve.closed, curve.smoothing, s.surface, diagonal);
+          return { points: built.points, keyIndex: built.keyIndex };
+        } catch {
+          return null;
+        }
+      },
+    });
+  }
+
   /** Start over: after a confirmation, empties this model's drawing and forgets its autosaved copy. */
-  startOver(confirmed: boolean): void {
+  startOver(confirmed: boolean, confirmedDoc?: DrawingDocument): void {
     const { drawing, shell, autosave } = this.deps;
     const doc = drawing.session?.doc;
     if (!doc || drawing.readOnly) return;
+    // The confirmation applies to the drawing it was asked for, not to another model opened meanwhile.
+    if (confirmedDoc && confirmedDoc !== doc) return;
+    const key = autosave.state.key;
     if (!confirmed) {
       const strokes = doc.getStrokes().length;
       const curves = doc.getCurves().length;
       shell.showMessage(
         'warning',
         `Start over clears ${plural(strokes, 'stroke')} and ${plural(curves, 'curve')} of this model, and its autosaved copy. This cannot be undone.`,
-        { label: 'Clear the drawing', testId: 'confirm-start-over', run: () => this.startOver(true) },
+        { label: 'Clear the drawing', testId: 'confirm-start-over', run: () => this.startOver(true, doc) },
       );
       return;
     }
-    void autosave.forget().then(() => {
+    if (!key) return;
+    void autosave.forget(key).then(() => {
       if (drawing.session?.doc !== doc) return;
+      // The autosave writes the emptied document whole (a load).
       doc.load(new DrawingDocument().getSnapshot());
-      void autosave.saveAll();
       shell.showMessage('info', 'Started over: the drawing and its autosaved copy are cleared.');
     });
   }
 
   /** Open drawing… and drops: session files, bundles and strokes CSVs. Each file is refused on its own. */
   async openDrawings(files: readonly File[]): Promise<void> {
+    // Never into a drawing still being restored.
+    await this.attached;
     for (const file of files) {
       try {
         const role = await roleOf(file);
@@ -383,9 +455,13 @@ export class PersistenceController {
     reproject = false,
     confirmed = false,
   ): Promise<void> {
-    const { drawing, shell, autosave } = this.deps;
+    const { drawing, shell } = this.deps;
     const s = drawing.session;
-    if (!s || s.model !== model || drawing.readOnly) return;
+    if (!s || s.model !== model) return;
+    if (drawing.readOnly) {
+      shell.showMessage('warning', `${fileName} was not opened: this tab shows the drawing read-only.`);
+      return;
+    }
     const current = s.doc.getStrokes().length + s.doc.getCurves().length;
     if (current > 0 && !confirmed) {
       shell.showMessage(
@@ -403,29 +479,17 @@ export class PersistenceController {
     let note = '';
     const match = sessionMatchesModel(session, model.contentHash, bvhSignatureOf(model));
     if (reproject || match === 'rebuild-faces') {
-      const diagonal = diagonalOf(model);
-      const result = reprojectSnapshot(snapshot, s.surface, {
-        maxDistance: (reproject ? REPROJECT_TOLERANCE : 1e-6) * diagonal,
-        uvAt: surfaceUvReader(model),
-        relayCurve: (keys, curve) => {
-          try {
-            const built = buildCurve(keys, curve.closed, curve.smoothing, s.surface, diagonal);
-            return { points: built.points, keyIndex: built.keyIndex };
-          } catch {
-            return null;
-          }
-        },
-      });
+      const result = this.reprojected(snapshot, model, reproject);
       snapshot = result.snapshot;
       note = reproject
         ? ` Re-projected ${plural(result.movedPoints, 'point')} onto ${model.name}; dropped ${plural(result.droppedPoints, 'point')} farther than ${REPROJECT_TOLERANCE * 100}% of its size${result.droppedRecords ? ` and ${plural(result.droppedRecords, 'stroke or curve', 'strokes and curves')} left without points` : ''}.`
         : ' Faces were re-derived: the model’s BVH was built differently.';
     }
+    if (session.settings.georeference) applyGeoreference(model, session.settings.georeference);
+    // The autosave writes the loaded document whole.
     s.doc.load(snapshot);
     if (session.settings.brushRadius) drawing.brush.radius = session.settings.brushRadius;
-    if (session.settings.georeference) applyGeoreference(model, session.settings.georeference);
     drawing.refresh();
-    await autosave.saveAll();
     const strokes = snapshot.records.filter((r) => r.typeName === 'stroke').length;
     const curves = snapshot.records.filter((r) => r.typeName === 'curve').length;
     shell.showMessage('info', `Opened ${fileName}: ${plural(strokes, 'stroke')}, ${plural(curves, 'curve')}.${note}`);

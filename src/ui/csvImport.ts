@@ -136,7 +136,7 @@ export function importStrokeOps(
           curve: {
             id: doc.createId('curve') as CurveId,
             layerId,
-            color: item.color ?? CURVE_COLOR,
+            color: v.color ?? (f ? CURVE_COLOR : (item.color ?? CURVE_COLOR)),
             width: IMPORTED_CURVE_WIDTH,
             closed,
             smoothing: 'catmull-rom',

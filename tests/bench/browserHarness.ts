@@ -16,7 +16,7 @@ import { type BenchOptions, BenchSkip } from './bench';
 import type { CpuProfile } from './cpuProfile';
 import { rockFixture } from './fixtures';
 
-const LAUNCH_ARGS = [
+export const LAUNCH_ARGS = [
   '--use-angle=swiftshader',
   '--enable-unsafe-swiftshader',
   '--disable-background-networking',
@@ -144,6 +144,30 @@ export async function withAppPage<T>(
     return await body(page, errors);
   } finally {
     await context.close();
+  }
+}
+
+/**
+ * As {@link withAppPage}, in a browser profile on disk (IndexedDB written to disk as for a user; the default
+ * contexts keep it in memory). The profile is deleted after.
+ */
+export async function withPersistentAppPage<T>(url: string, body: (page: Page) => Promise<T>): Promise<T> {
+  const executablePath =
+    process.env.CHROMIUM_PATH ?? (existsSync('/usr/bin/chromium') ? '/usr/bin/chromium' : undefined);
+  const profile = await mkdtemp(join(tmpdir(), 'draw2vector-profile-'));
+  const context = await chromium.launchPersistentContext(profile, {
+    executablePath,
+    args: LAUNCH_ARGS,
+    viewport: { width: 900, height: 640 },
+  });
+  try {
+    const page = context.pages()[0] ?? (await context.newPage());
+    await page.goto(url);
+    await page.waitForFunction(() => window.draw2vector?.state().ready === true, null, { timeout: 180_000 });
+    return await body(page);
+  } finally {
+    await context.close();
+    await rm(profile, { recursive: true, force: true });
   }
 }
 

@@ -3,6 +3,7 @@
  * (see bench.ts); add new ones here.
  */
 
+import * as autosaveBrowser from './autosaveBrowser.bench';
 import * as baselines from './baselines.bench';
 import type { BenchEntry, BenchOptions } from './bench';
 import * as browserLoad from './browserLoad.bench';
@@ -24,6 +25,7 @@ const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [
   browserLoad,
   paintFrame,
   xrFrameBrowser,
+  autosaveBrowser,
 ];
 
 export function allEntries(options: BenchOptions): BenchEntry[] {

@@ -112,8 +112,70 @@ describe('autosave', () => {
     const t = target();
     await autosave.attach(t);
     t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
-    await autosave.forget();
+    await autosave.forget(t.key);
     expect(await store.loadDrawing(t.key)).toBeNull();
+    store.close();
+  });
+
+  it('a drawing whose write failed is written whole when its model is opened again in the same page', async () => {
+    const store = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const doc = testDocument();
+    const t = target(doc);
+    await autosave.attach(t);
+    const realWrite = store.writeDiff.bind(store);
+    store.writeDiff = () => Promise.reject(new DOMException('the quota is full', 'QuotaExceededError'));
+    doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    await autosave.flush();
+    store.writeDiff = realWrite;
+    // Another model, then back to this one (the page keeps its document in memory).
+    await autosave.attach(target(testDocument(), 'library:other'));
+    await autosave.attach(target(doc));
+    await autosave.flush();
+    const loaded = await store.loadDrawing(t.key);
+    expect(loaded?.records.filter((r) => r.typeName === 'stroke')).toHaveLength(1);
+    store.close();
+  });
+
+  it("a drawing another tab saved meanwhile replaces this tab's older copy when it is opened again", async () => {
+    const store = await AutosaveStore.open();
+    const mine = new Autosave(store, quiet);
+    const doc = testDocument();
+    await mine.attach(target(doc));
+    doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    await mine.flush();
+    await mine.attach(target(testDocument(), 'library:other'));
+    // The other tab opens the drawing, adds two strokes, and leaves.
+    const other = new Autosave(store, quiet);
+    const theirs = testDocument();
+    await other.attach(target(theirs));
+    expect(theirs.getStrokes()).toHaveLength(1);
+    theirs.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    theirs.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    await other.flush();
+    other.detach();
+    // Back in this tab: its in-memory copy (one stroke) gives way to the stored one (three).
+    await mine.attach(target(doc));
+    expect(doc.getStrokes()).toHaveLength(3);
+    store.close();
+  });
+
+  it('never reports a change saved while an earlier write of it failed', async () => {
+    const store = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const t = target();
+    await autosave.attach(t);
+    const realWrite = store.writeDiff.bind(store);
+    let calls = 0;
+    // The first write fails, the second (started before the failure is known) succeeds.
+    store.writeDiff = (drawing, diff) =>
+      ++calls === 1 ? Promise.reject(new Error('disk error')) : realWrite(drawing, diff);
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    await autosave.flush();
+    expect(autosave.state.revision).toBe(2);
+    expect(autosave.state.savedRevision).toBe(0);
+    expect(autosave.state.lastError).toMatch(/disk error/);
     store.close();
   });
 });

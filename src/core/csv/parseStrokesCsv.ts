@@ -137,7 +137,9 @@ interface StrokeRows {
   freehand: PointRow[];
   key: PointRow[];
   curve: PointRow[];
+  /** The freehand rows' colour, and the vector rows' (a curve may have its own). */
   color: Seen<string> | null;
+  vectorColor: Seen<string> | null;
   layer: Seen<string> | null;
   radius: Seen<number> | null;
   closed: Seen<boolean> | null;
@@ -192,6 +194,7 @@ class StrokesBuilder {
         key: [],
         curve: [],
         color: null,
+        vectorColor: null,
         layer: null,
         radius: null,
         closed: null,
@@ -203,7 +206,9 @@ class StrokesBuilder {
     const color = cell('color').trim();
     if (color !== '') {
       if (!/^#[0-9a-f]{6}$/i.test(color)) fail(row, 'color', `"${color}" is not a colour of the form #rrggbb`);
-      stroke.color = this.agree(stroke, stroke.color, color.toLowerCase(), row, 'color');
+      if (stage === 'vector')
+        stroke.vectorColor = this.agree(stroke, stroke.vectorColor, color.toLowerCase(), row, 'color');
+      else stroke.color = this.agree(stroke, stroke.color, color.toLowerCase(), row, 'color');
     }
     const layer = cell('layer');
     if (layer !== '') stroke.layer = this.agree(stroke, stroke.layer, layer, row, 'layer');
@@ -225,7 +230,7 @@ class StrokesBuilder {
     for (const s of this.strokes.values()) {
       out.set(s.id, {
         id: s.id,
-        color: s.color?.value ?? null,
+        color: s.color?.value ?? s.vectorColor?.value ?? null,
         layer: s.layer?.value ?? null,
         radius: s.radius?.value ?? null,
         freehand: s.freehand.length > 0 ? this.packFreehand(s) : null,
@@ -340,6 +345,7 @@ class StrokesBuilder {
       curve: xyzOf(curve),
       curveWorld: curveGroups.includes('world') ? groupOf(curve, 'world') : null,
       closed: s.closed?.value ?? false,
+      color: s.vectorColor?.value ?? null,
     };
   }
 

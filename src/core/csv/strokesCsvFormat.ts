@@ -136,6 +136,11 @@ export interface CsvVector {
   /** World coordinates (east-north-up) of the curve points, xyz stride 3; null or absent when none. */
   curveWorld?: Float64Array | null;
   closed: boolean;
+  /**
+   * `#rrggbb` of the vector rows when they have their own (a curve keeps its colour, usually not its stroke's);
+   * null or absent: the stroke's `color`.
+   */
+  color?: string | null;
 }
 
 export interface CsvStroke {

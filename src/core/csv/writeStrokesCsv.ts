@@ -71,8 +71,9 @@ export function writeStrokesCsv(
   for (const stroke of list) {
     if (stroke.id.trim() === '') throw new Error('writeStrokesCsv: a stroke has an empty id');
     const id = quoteField(stroke.id);
-    if (stroke.color !== null && !/^#[0-9a-fA-F]{6}$/.test(stroke.color)) {
-      throw new Error(`writeStrokesCsv: stroke "${stroke.id}" has the colour "${stroke.color}", not #rrggbb`);
+    for (const c of [stroke.color, stroke.vector?.color ?? null]) {
+      if (c !== null && !/^#[0-9a-fA-F]{6}$/.test(c))
+        throw new Error(`writeStrokesCsv: stroke "${stroke.id}" has the colour "${c}", not #rrggbb`);
     }
     const number = (value: number, places: number, what: string): string => {
       if (!Number.isFinite(value)) throw new Error(`writeStrokesCsv: stroke "${stroke.id}": ${what} is ${value}`);
@@ -86,7 +87,9 @@ export function writeStrokesCsv(
       stroke.radius === null ? '' : number(stroke.radius, radiusDecimals(stroke.radius, decimals), 'radius');
     const strokeCells = (stage: 'freehand' | 'vector', closed: string): string => {
       let s = '';
-      if (withColor) s += `,${stroke.color?.toLowerCase() ?? ''}`;
+      // Vector rows carry the curve's own colour when it has one: a vectorized stroke keeps both colours.
+      const color = stage === 'vector' ? (stroke.vector?.color ?? stroke.color) : stroke.color;
+      if (withColor) s += `,${color?.toLowerCase() ?? ''}`;
       if (withLayer) s += `,${quoteField(stroke.layer ?? '')}`;
       if (withRadius) s += `,${stage === 'freehand' ? radius : ''}`;
       if (withClosed) s += `,${closed}`;
@@ -143,7 +146,7 @@ export function columnsWithData(strokes: Iterable<CsvStroke> | ReadonlyMap<strin
         (g === 'normals' && s.vector?.keyNormals) || (g === 'world' && (s.vector?.keyWorld || s.vector?.curveWorld));
       if (s.freehand?.[g] || onVector) for (const c of POINT_GROUPS[g]) found.add(c);
     }
-    if (s.color !== null) found.add('color');
+    if (s.color !== null || (s.vector?.color ?? null) !== null) found.add('color');
     if (s.layer !== null) found.add('layer');
     if (s.radius !== null && s.freehand) found.add('radius');
     if (s.vector) found.add('closed');

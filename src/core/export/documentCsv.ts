@@ -8,8 +8,9 @@
  * (they paint nothing); hidden records (the record or its layer hidden) only with `includeHidden`.
  *
  * Which id a curve gets: a curve shares the `stroke_id` of the freehand stroke it was vectorized from when
- * (1) that stroke is written too, (2) the curve is the only written curve vectorized from it, and (3) it has
- * the stroke's colour and layer (the format holds one of each per id). So a stroke with its curve reads as
+ * (1) that stroke is written too, (2) the curve is the only written curve vectorized from it, and (3) it is on
+ * the stroke's layer (the format holds one layer per id; colours are per stage: the vector rows carry the
+ * curve's own colour when it differs from the stroke's). So a stroke with its curve reads as
  * the paper's freehand + vector pair, and `draw2vector metrics` pairs them. Any other curve gets its own
  * `stroke_id`: its curve id (`curve:…`), which never collides with a stroke id (`stroke:…`).
  *
@@ -91,7 +92,9 @@ export function documentToCsvStrokes(snapshot: DocumentSnapshot, options: Docume
     const vector = vectorOf(curve, frame);
     const source = curve.sourceStrokeId;
     const stroke = source !== null && curvesPerSource.get(source) === 1 ? out.get(source) : undefined;
-    if (stroke && stroke.color === color && stroke.layer === layer) stroke.vector = vector;
+    // The vector rows carry the curve's own colour, so a curve of another colour still shares its stroke's id
+    // (the metrics pair the stages by id); a curve on another layer gets its own.
+    if (stroke && stroke.layer === layer) stroke.vector = { ...vector, color: color === stroke.color ? null : color };
     else out.set(curve.id, { id: curve.id, color, layer, radius: null, freehand: null, vector });
   }
   return [...out.values()];
@@ -258,6 +261,8 @@ export interface ImportedVector {
   /** The dense polyline xyz stride 3, model space (closed: the last point repeats the first). */
   curve: Float64Array;
   closed: boolean;
+  /** The curve's own colour, when its rows give one other than the stroke's. */
+  color: Rgb | null;
 }
 
 /** One `stroke_id` of a CSV as plain data for the document: a freehand stroke, a curve, or both. */
@@ -298,7 +303,13 @@ export function csvStrokesToImport(parsed: ParsedStrokesCsv, frame: ModelFrame):
         t: f.t,
         pressure: f.pressure,
       },
-      vector: v && { keys: toModel(v.keys), keyNormals: v.keyNormals, curve: toModel(v.curve), closed: v.closed },
+      vector: v && {
+        keys: toModel(v.keys),
+        keyNormals: v.keyNormals,
+        curve: toModel(v.curve),
+        closed: v.closed,
+        color: v.color ? hexToRgb(v.color) : null,
+      },
     });
   }
   return out;

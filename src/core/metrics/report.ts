@@ -28,6 +28,7 @@
  * meaning gets a new schema name.
  */
 import { coordinateDecimals, formatNumber } from '../csv/numberFormat';
+import { UNIT_DECIMALS } from '../csv/writeStrokesCsv';
 import type { CurveRecord, StrokeRecord } from '../document/records';
 import { S, SAMPLE_STRIDE } from '../document/samples';
 import type { Vec3 } from '../georef/modelFrame';
@@ -371,6 +372,9 @@ export function metricsPairsOfDocument(
     options.decimals === undefined
       ? (v: number) => v
       : (v: number) => Number(formatNumber(v, options.decimals as number));
+  // Ray directions as the CSV writes unit vectors (6 decimals), when rounding like it.
+  const roundUnit =
+    options.decimals === undefined ? (v: number) => v : (v: number) => Number(formatNumber(v, UNIT_DECIMALS));
   /** Writes the positions (the first 3 of each `stride` values) of `from` into `out`, moved to file space. */
   const place = (from: Float64Array, stride: number, out: Float64Array) => {
     for (let i = 0; i < from.length; i += stride) {
@@ -388,7 +392,7 @@ export function metricsPairsOfDocument(
       const b = i * SAMPLE_STRIDE;
       for (let k = 0; k < 3; k++) {
         freehand[3 * i + k] = round(stroke.samples[b + S.px + k] + offset[k]);
-        rayDirections[3 * i + k] = stroke.samples[b + S.dx + k];
+        rayDirections[3 * i + k] = roundUnit(stroke.samples[b + S.dx + k]);
       }
     }
     // Key records keep their normal, mesh and face; only the positions move.

@@ -61,6 +61,8 @@ describe('parseStrokesCsv: a good file', () => {
     expect([...a.vector!.curve]).toEqual([0, 0, 0, 1, 0.4, 0, 2, 0, 0]);
     expect(a.vector!.closed).toBe(false);
     expect(a.vector!.keyNormals).toBeNull();
+    // The colour is on a freehand row only: the vector rows have none of their own.
+    expect(a.vector!.color).toBeNull();
     // Rows of b came in reverse order.
     const b = parsed.strokes.get('b')!;
     expect([...b.freehand!.points]).toEqual([4, 4, 4, 5, 5, 5]);
@@ -134,6 +136,41 @@ describe('parseStrokesCsv: a good file', () => {
     expect(s.freehand!.world).toBeNull();
     expect(s.vector!.keyWorld).toBeNull();
     expect(s.vector!.curveWorld).toBeNull();
+  });
+
+  it('reads a colour per stage: the freehand rows on the stroke, the vector rows on the vector', () => {
+    const text = lines(
+      `${HEADER},color,closed`,
+      's,freehand,,0,1,2,3,#FF0000,',
+      's,freehand,,1,4,5,6,,',
+      's,vector,key,0,1,2,3,#00ff00,0',
+      's,vector,curve,0,1,2,3,#00ff00,0',
+      's,vector,curve,1,4,5,6,#00ff00,0',
+      // A curve alone: its colour is the stroke's too.
+      'c,vector,key,0,1,2,3,#0000ff,1',
+      'c,vector,curve,0,1,2,3,,1',
+    );
+    const parsed = parseStrokesCsv(text);
+    expect(parsed.warnings).toEqual([]);
+    const s = parsed.strokes.get('s')!;
+    expect(s.color).toBe('#ff0000');
+    expect(s.vector!.color).toBe('#00ff00');
+    const c = parsed.strokes.get('c')!;
+    expect(c.color).toBe('#0000ff');
+    expect(c.vector!.color).toBe('#0000ff');
+    // Written back, each stage has its own colour again, on every row.
+    expect(writeStrokesCsv(parsed.strokes, { decimals: 3, columns: parsed.optionalColumns })).toBe(
+      lines(
+        `${HEADER},color,closed`,
+        's,freehand,,0,1,2,3,#ff0000,',
+        's,freehand,,1,4,5,6,#ff0000,',
+        's,vector,key,0,1,2,3,#00ff00,0',
+        's,vector,curve,0,1,2,3,#00ff00,0',
+        's,vector,curve,1,4,5,6,#00ff00,0',
+        'c,vector,key,0,1,2,3,#0000ff,1',
+        'c,vector,curve,0,1,2,3,#0000ff,1',
+      ),
+    );
   });
 
   it('reads radius on freehand rows and world coordinates on every kind of row', () => {
@@ -319,6 +356,17 @@ describe('parseStrokesCsv: precise errors', () => {
       'strokes.csv: row 3, column "color": "#00ff00" differs from "#ff0000" on row 2: stroke "s" has one color',
     ],
     [
+      'two colours within the vector rows',
+      lines(
+        `${HEADER},color`,
+        's,freehand,,0,1,2,3,#ff0000',
+        's,vector,key,0,1,2,3,#00ff00',
+        's,vector,curve,0,1,2,3,#00ff00',
+        's,vector,curve,1,1,2,3,#0000ff',
+      ),
+      'strokes.csv: row 5, column "color": "#0000ff" differs from "#00ff00" on row 3: stroke "s" has one color',
+    ],
+    [
       'closed not 0 or 1',
       lines(`${HEADER},closed`, 's,vector,key,0,1,2,3,yes', 's,vector,curve,0,1,2,3,yes'),
       'strokes.csv: row 2, column "closed": "yes" is not 0 or 1',
@@ -487,11 +535,9 @@ describe('writeStrokesCsv', () => {
 
   for (const decimals of [0, 3, 6, 9]) {
     it(`round-trips exactly at ${decimals} decimals, all columns`, () => {
-      const strokes = [
-        stroke('first', 30, 1),
-        stroke('second "quoted"', 5, 2),
-        { ...stroke('third', 1, 3), vector: null },
-      ];
+      const first = stroke('first', 30, 1);
+      first.vector!.color = '#00ff7f';
+      const strokes = [first, stroke('second "quoted"', 5, 2), { ...stroke('third', 1, 3), vector: null }];
       const text = writeStrokesCsv(strokes, { decimals, columns: OPTIONAL_COLUMNS });
       const parsed = parseStrokesCsv(text);
       const round = (a: Float64Array | null, places: number) =>
@@ -521,6 +567,8 @@ describe('writeStrokesCsv', () => {
             curve: round(s.vector.curve, decimals),
             curveWorld: round(s.vector.curveWorld!, WORLD_DECIMALS),
             closed: true,
+            // The vector rows are written in the curve's own colour, else in the stroke's.
+            color: s.vector.color ?? s.color,
           });
         } else {
           expect(p.vector).toBeNull();
@@ -574,6 +622,11 @@ describe('writeStrokesCsv', () => {
     expect(() =>
       writeStrokesCsv([{ ...stroke('c', 1, 1), color: 'red' }], { decimals: 3, columns: ['color'] }),
     ).toThrow('stroke "c" has the colour "red", not #rrggbb');
+    const greenVector = stroke('v', 1, 1);
+    greenVector.vector!.color = 'green';
+    expect(() => writeStrokesCsv([greenVector], { decimals: 3, columns: ['color'] })).toThrow(
+      'writeStrokesCsv: stroke "v" has the colour "green", not #rrggbb',
+    );
     expect(() => writeStrokesCsv([{ ...stroke('r', 1, 1), radius: -1 }], { decimals: 3 })).toThrow(
       'writeStrokesCsv: stroke "r" has the radius -1, not a number > 0',
     );

@@ -120,7 +120,8 @@ export const TEAL: Rgb = [0, 0.5, 0.5];
  * A document with every export rule in it:
  * - `stroke:a` (Layer 1) and its only curve `curve:a` (same colour and layer): one shared id;
  * - `stroke:b`, no UVs (NaN), with two curves `curve:b1`, `curve:b2`: each curve its own id;
- * - `stroke:c` and its curve `curve:c`, recoloured: its own id;
+ * - `stroke:c` and its only curve `curve:c`, recoloured (teal): one shared id, the vector rows in the curve's colour;
+ * - `stroke:d` and its only curve `curve:d`, moved to "Layer 3": each its own id (one layer per id);
  * - `stroke:erase`, an eraser stroke: never written;
  * - `stroke:hidden` (hidden) and its visible curve `curve:h`: shared only when hidden strokes are written;
  * - `stroke:onhidden` on the hidden layer "Notes, \"old\"": only with hidden ones;
@@ -134,9 +135,11 @@ export function ruleDocument(): DocumentSnapshot {
     records: [
       layer('layer:1', 'Layer 1', 0),
       layer('layer:2', 'Notes, "old"', 1, false),
+      layer('layer:3', 'Layer 3', 2),
       stroke('stroke:a', 'layer:1', line(0, 6), { radius: 0.0125 }),
       stroke('stroke:b', 'layer:1', line(1, 4), { withUv: false, color: TEAL, radius: 0.5 }),
       stroke('stroke:c', 'layer:1', line(2, 3)),
+      stroke('stroke:d', 'layer:1', line(8, 3)),
       stroke('stroke:erase', 'layer:1', line(3, 3), { erase: true }),
       stroke('stroke:hidden', 'layer:1', line(4, 3), { visible: false }),
       stroke('stroke:onhidden', 'layer:2', line(5, 3)),
@@ -144,6 +147,7 @@ export function ruleDocument(): DocumentSnapshot {
       curve('curve:b1', 'layer:1', [p(1), p(1.1)], { sourceStrokeId: 'stroke:b', color: TEAL }),
       curve('curve:b2', 'layer:1', [p(1.2), p(1.3)], { sourceStrokeId: 'stroke:b', color: TEAL }),
       curve('curve:c', 'layer:1', [p(2), p(2.2)], { sourceStrokeId: 'stroke:c', color: TEAL }),
+      curve('curve:d', 'layer:3', [p(8), p(8.2)], { sourceStrokeId: 'stroke:d' }),
       curve('curve:h', 'layer:1', [p(4), p(4.2)], { sourceStrokeId: 'stroke:hidden' }),
       curve('curve:drawn', 'layer:2', [p(6), p(6.5), [6, 3.5, -1]], { closed: true }),
       curve('curve:hidden', 'layer:1', [p(7), p(7.5)], { visible: false }),

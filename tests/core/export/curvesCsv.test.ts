@@ -10,7 +10,7 @@ describe('curveRows', () => {
 
   it('lists the visible curves in document order, with layer, colour, length, key count and source', () => {
     const rows = curveRows(snapshot, { includeHidden: false });
-    expect(rows.map((r) => r.curveId)).toEqual(['curve:a', 'curve:b1', 'curve:b2', 'curve:c', 'curve:h']);
+    expect(rows.map((r) => r.curveId)).toEqual(['curve:a', 'curve:b1', 'curve:b2', 'curve:c', 'curve:d', 'curve:h']);
     const a = rows[0];
     const record = snapshot.records.find((r) => r.id === 'curve:a') as CurveRecord;
     expect(a).toEqual({
@@ -43,6 +43,7 @@ describe('curveRows', () => {
       'curve:b1',
       'curve:b2',
       'curve:c',
+      'curve:d',
       'curve:h',
       'curve:drawn',
       'curve:hidden',

@@ -42,31 +42,48 @@ function expectClose(actual: ArrayLike<number> | null | undefined, expected: Arr
 }
 
 describe('documentToCsvStrokes: which records, under which ids', () => {
-  it('leaves out eraser strokes and hidden records, and shares an id only with a sole, matching curve', () => {
+  it('leaves out eraser strokes and hidden records, and shares an id only with a sole curve on the same layer', () => {
     const strokes = documentToCsvStrokes(ruleDocument(), { includeHidden: false, frame: plainFrame('z') });
     expect(strokes.map((s) => s.id)).toEqual([
       'stroke:a',
       'stroke:b',
       'stroke:c',
+      'stroke:d',
       'curve:b1',
       'curve:b2',
-      'curve:c',
+      'curve:d',
       'curve:h',
     ]);
     const s = byId(strokes);
-    // stroke:a and its only curve: one id, both stages.
+    // stroke:a and its only curve, same colour: one id, both stages, no colour of the vector's own.
     expect(s.get('stroke:a')!.freehand).not.toBeNull();
     expect(s.get('stroke:a')!.vector!.keys.length).toBe(6);
+    expect(s.get('stroke:a')!.vector!.color).toBeNull();
     // Two curves from stroke:b: each its own id, the stroke keeps only its freehand rows.
     expect(s.get('stroke:b')!.vector).toBeNull();
     expect(s.get('curve:b1')!.freehand).toBeNull();
-    // curve:c was recoloured: the format has one colour per id, so it cannot share.
-    expect(s.get('stroke:c')!.vector).toBeNull();
-    expect(s.get('curve:c')!.color).toBe('#008080');
-    expect(s.get('stroke:c')!.color).toBe('#ff8000');
+    // curve:d was moved to another layer: the format has one layer per id, so it cannot share.
+    expect(s.get('stroke:d')!.vector).toBeNull();
+    expect(s.get('stroke:d')!.layer).toBe('Layer 1');
+    expect(s.get('curve:d')!.layer).toBe('Layer 3');
+    expect(s.get('curve:d')!.freehand).toBeNull();
     // Its source stroke is hidden, so not written: the curve has its own id.
     expect(s.get('curve:h')!.vector).not.toBeNull();
     expect(s.get('curve:h')!.radius).toBeNull();
+  });
+
+  it("gives a recoloured curve its stroke's id, the curve's colour on the vector", () => {
+    const s = byId(documentToCsvStrokes(ruleDocument(), { includeHidden: false, frame: plainFrame('z') }));
+    expect(s.has('curve:c')).toBe(false);
+    const c = s.get('stroke:c')!;
+    expect(c.color).toBe('#ff8000');
+    expect(c.freehand!.points.length).toBe(9);
+    expect(c.vector!.color).toBe('#008080');
+    expectClose(c.vector!.keys, keyXyz(recordOf(ruleDocument(), 'curve:c')), 0);
+    // A curve of its own id has its colour on the stroke, none of the vector's own.
+    const d = s.get('curve:d')!;
+    expect(d.color).toBe('#ff8000');
+    expect(d.vector!.color ?? null).toBeNull();
   });
 
   it('writes hidden strokes and curves with includeHidden, never eraser strokes', () => {
@@ -75,11 +92,12 @@ describe('documentToCsvStrokes: which records, under which ids', () => {
       'stroke:a',
       'stroke:b',
       'stroke:c',
+      'stroke:d',
       'stroke:hidden',
       'stroke:onhidden',
       'curve:b1',
       'curve:b2',
-      'curve:c',
+      'curve:d',
       'curve:drawn',
       'curve:hidden',
     ]);
@@ -141,7 +159,7 @@ describe('exportDocumentCsv → parseStrokesCsv: a round trip', () => {
   });
 
   it('keeps ids, colours, layers, radius and every sample field', () => {
-    for (const id of ['stroke:a', 'stroke:b', 'stroke:hidden', 'stroke:onhidden']) {
+    for (const id of ['stroke:a', 'stroke:b', 'stroke:c', 'stroke:d', 'stroke:hidden', 'stroke:onhidden']) {
       const record = recordOf<StrokeRecord>(snapshot, id);
       const s = parsed.strokes.get(id)!;
       expect(s.color).toBe(rgbToHex(record.color));
@@ -161,16 +179,20 @@ describe('exportDocumentCsv → parseStrokesCsv: a round trip', () => {
     expect(parsed.strokes.get('stroke:a')!.freehand!.uvs).not.toBeNull();
   });
 
-  it('keeps the curves: keys, key normals, dense points, closed, and who shares which id', () => {
+  it('keeps the curves: keys, key normals, dense points, closed, colour, and who shares which id', () => {
     const pairs: [string, string][] = [
       ['stroke:a', 'curve:a'],
+      ['stroke:c', 'curve:c'],
       ['stroke:hidden', 'curve:h'],
       ['curve:b1', 'curve:b1'],
       ['curve:b2', 'curve:b2'],
-      ['curve:c', 'curve:c'],
+      ['curve:d', 'curve:d'],
       ['curve:drawn', 'curve:drawn'],
       ['curve:hidden', 'curve:hidden'],
     ];
+    expect([...parsed.strokes.keys()].filter((id) => id.startsWith('curve:'))).toEqual(
+      pairs.filter(([csvId]) => csvId.startsWith('curve:')).map(([csvId]) => csvId),
+    );
     for (const [csvId, curveId] of pairs) {
       const c = recordOf<CurveRecord>(snapshot, curveId);
       const v = parsed.strokes.get(csvId)!.vector!;
@@ -178,9 +200,16 @@ describe('exportDocumentCsv → parseStrokesCsv: a round trip', () => {
       expectClose(v.curve, c.points, 5e-7);
       expect(v.closed).toBe(c.closed);
       expect([...v.keyNormals!].slice(0, 3)).toEqual([0, 1, 0]);
+      // The vector rows carry the curve's colour, whether or not it is its stroke's.
+      expect(v.color).toBe(rgbToHex(c.color));
     }
+    // The recoloured curve and its stroke: one id, a colour each.
+    expect(parsed.strokes.get('stroke:c')!.color).toBe('#ff8000');
+    expect(parsed.strokes.get('stroke:c')!.vector!.color).toBe('#008080');
+    expect(parsed.strokes.get('curve:d')!.layer).toBe('Layer 3');
     expect(parsed.strokes.get('stroke:erase')).toBeUndefined();
     expect(parsed.strokes.get('stroke:b')!.vector).toBeNull();
+    expect(parsed.strokes.get('stroke:d')!.vector).toBeNull();
   });
 
   it('reads back into the document model with csvStrokesToImport', () => {
@@ -193,10 +222,33 @@ describe('exportDocumentCsv → parseStrokesCsv: a round trip', () => {
     expectClose(a.freehand!.points, samplePoints(recordOf(snapshot, 'stroke:a')), 5e-7);
     expect(a.freehand!.t).not.toBeNull();
     expectClose(a.vector!.keys, keyXyz(recordOf(snapshot, 'curve:a')), 5e-7);
+    const c = imported.find((s) => s.id === 'stroke:c')!;
+    expect(c.color).toEqual([1, 128 / 255, 0]);
+    expect(c.vector!.color).toEqual([0, 128 / 255, 128 / 255]);
     const drawn = imported.find((s) => s.id === 'curve:drawn')!;
     expect(drawn.freehand).toBeNull();
     expect(drawn.radius).toBeNull();
     expect(drawn.vector!.closed).toBe(true);
+  });
+});
+
+describe('csvStrokesToImport: colours per stage', () => {
+  it('gives the vector its own colour only when its rows have one', () => {
+    const text = [
+      'stroke_id,stage,kind,point_index,x,y,z,color',
+      'plain,freehand,,0,0,0,0,#ff0000',
+      'plain,vector,key,0,0,0,0,',
+      'plain,vector,curve,0,0,0,0,',
+      'green,freehand,,0,0,0,0,#ff0000',
+      'green,vector,key,0,0,0,0,#00ff00',
+      'green,vector,curve,0,0,0,0,#00ff00',
+      '',
+    ].join('\n');
+    const [plain, green] = csvStrokesToImport(parseStrokesCsv(text), plainFrame('z'));
+    expect(plain.color).toEqual([1, 0, 0]);
+    expect(plain.vector!.color).toBeNull();
+    expect(green.color).toEqual([1, 0, 0]);
+    expect(green.vector!.color).toEqual([0, 1, 0]);
   });
 });
 

@@ -51,6 +51,7 @@ describe('session files', () => {
     expect(serializeDocument(back.document)).toBe(serializeDocument(s.document));
   });
 
+  // biome-ignore lint/suspicious/noExplicitAny: the cases edit arbitrary JSON of the file
   const broken: [string, (j: Record<string, any>) => unknown, RegExp][] = [
     ['not JSON', () => '{"format":', /site\.d2v\.json: not valid JSON/],
     ['another format', (j) => ({ ...j, format: 'x' }), /not a Draw2Vector session/],
