@@ -2,6 +2,7 @@ import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { expect, test } from '@playwright/test';
+import { zipSync } from 'fflate';
 import { collectErrors, qaState, waitForLoad } from './helpers';
 import {
   drawAcross,
@@ -248,4 +249,54 @@ test('Start over clears the drawing and its saved copy only after the confirmati
   await Promise.all([page.waitForEvent('download'), page.getByTestId('save-drawing').click()]);
   await expect.poll(async () => (await storedSessions(page)).length).toBe(1);
   await context.close();
+});
+
+test('malformed session, ZIP and CSV files are refused by name, and the drawing is untouched', async ({ page }) => {
+  await openAndWait(page, LITE);
+  await drawAcross(page, 0.5, 1);
+  const before = await strokeSummary(page);
+  const dir = mkdtempSync(join(tmpdir(), 'd2v-bad-'));
+  try {
+    const files: [string, Uint8Array | string, RegExp][] = [
+      [
+        'newer.d2v.json',
+        JSON.stringify({ format: 'draw2vector-session', version: 99 }),
+        /newer\.d2v\.json: version 99/,
+      ],
+      [
+        'nan.d2v.json',
+        '{"format":"draw2vector-session","version":1,"model":{"kind":"file","diagonal":NaN}}',
+        /nan\.d2v\.json: not valid JSON/,
+      ],
+      [
+        'fields.d2v.json',
+        JSON.stringify({
+          format: 'draw2vector-session',
+          version: 1,
+          savedAt: 'x',
+          app: '1',
+          model: { kind: 'file', name: 'a', contentHash: 'h', triangleCount: 1, diagonal: 1 },
+          bvh: {},
+          document: {},
+        }),
+        /fields\.d2v\.json: bvh\.library must be a string/,
+      ],
+      ['bomb.zip', zipSync({ 'a.d2v.json': new Uint8Array(64 * 1024 ** 2) }), /bomb\.zip: .*expands more than/],
+      ['garbage.zip', new Uint8Array([0x50, 0x4b, 0x03, 0x04, 1, 2, 3]), /garbage\.zip:/],
+      ['strokes.csv', 'stroke_id,stage,point_index,x,y,z\na,freehand,0,1,abc,3\n', /strokes\.csv: row 2, column "y"/],
+    ];
+    for (const [name, content, message] of files) {
+      const path = join(dir, name);
+      writeFileSync(path, content);
+      const count = (await qaState(page)).messages.length;
+      await page.getByTestId('drawing-input').setInputFiles(path);
+      await page.waitForFunction((n) => window.draw2vector!.state().messages.length > n, count);
+      const shown = (await qaState(page)).messages.slice(count).filter((m) => m.level === 'error');
+      expect(shown.map((m) => m.text).join('\n')).toMatch(message);
+      expect(shown[0].text).toMatch(/The current drawing is unchanged/);
+      expect(await strokeSummary(page)).toEqual(before);
+    }
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
 });

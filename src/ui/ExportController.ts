@@ -172,8 +172,8 @@ export class ExportController {
     const layers = new Map(
       s.doc.getLayers().map((l) => [l.id as string, { name: l.name, visible: l.visible || this.includeHidden }]),
     );
-    const paint = s.paint.isPaintable ? s.paint : null;
-    const full = await exportGlb(s.model, paint, curves, layers, { bake: true, annotationsOnly: false });
+    // The paint engine also decodes compressed textures for models it cannot paint (it reports no paint there).
+    const full = await exportGlb(s.model, s.paint, curves, layers, { bake: true, annotationsOnly: false });
     this.shell.setProgress(0.5, 'Exporting');
     const annotations = await exportGlb(s.model, null, curves, layers, { bake: false, annotationsOnly: true });
     return [

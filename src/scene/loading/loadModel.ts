@@ -564,6 +564,8 @@ async function acceptModel(
       atlased.add(geometry);
       const before = geometry.getAttribute('position').count;
       applyUVAtlas(geometry, result.positions, result.uvAtlas, result.bvh.index!);
+      // Marked for the exports: generated atlases are laid top-down (as glTF), not as the file's format would.
+      geometry.userData.generatedUVs = true;
       vertexTotal += geometry.getAttribute('position').count - before;
       atlasCharts += result.uvAtlas.chartCount;
       atlasMeshes++;
