@@ -147,6 +147,8 @@ export class Autosave {
     }
     this.lock = lock;
     this.state.writable = lock.ok;
+    // Asked up front, so that the indicator says at once whether the drawings may be evicted.
+    this.askPersistence();
     let restored: DocumentSnapshot | null = null;
     let stored: StoredDrawing | null = null;
     try {

@@ -2,7 +2,7 @@
  * Browser bench: from a committed change to its durable save. Each stroke drawn with the mouse on the light rock
  * (24k triangles) is committed to the document, whose listener starts the IndexedDB write in the same task;
  * `state().autosave.lastWrite.ms` is the time from there to the transaction's `complete` with strict durability
- * (the data is on disk; a browser profile on disk, as a user's). Short strokes (a 0.4-width drag, ~60 samples) and long ones (many passes, ~600 samples).
+ * (the data is on disk; a browser profile on disk, as a user's). Short strokes (one pass across 40 % of the view, ~240 samples) and long ones (ten passes, ~2,400 samples).
  */
 import type { Page } from '@playwright/test';
 import { type BenchEntry, type BenchOptions, median, once } from './bench';
@@ -27,7 +27,7 @@ export function entries(options: BenchOptions): BenchEntry[] {
   );
   return [
     {
-      name: 'browser: change → durable autosave, one stroke (~60 samples)',
+      name: 'browser: change → durable autosave, one stroke (~240 samples)',
       unit: 'ms',
       meta,
       async run() {
@@ -37,7 +37,7 @@ export function entries(options: BenchOptions): BenchEntry[] {
       },
     },
     {
-      name: 'browser: change → durable autosave, one long stroke (~600 samples)',
+      name: 'browser: change → durable autosave, one long stroke (~2,400 samples)',
       unit: 'ms',
       meta,
       async run() {
