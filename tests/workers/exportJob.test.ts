@@ -7,6 +7,7 @@ import { loadModelFile } from '../../src/cli/loadModelFile';
 import { metricsCommand } from '../../src/cli/metricsCommand';
 import { readZip } from '../../src/core/bundle/zipBundle';
 import { coordinateDecimals } from '../../src/core/csv/numberFormat';
+import { parseStrokesCsv } from '../../src/core/csv/parseStrokesCsv';
 import { keyIndexOf } from '../../src/core/curves/keyIndex';
 import { DrawingDocument } from '../../src/core/document/DrawingDocument';
 import { S, SampleBuffer } from '../../src/core/document/samples';
@@ -16,7 +17,7 @@ import { createSurfacePoint } from '../../src/core/surface/SurfaceQuery';
 import { vectorizeStroke } from '../../src/core/vectorize/vectorizeStroke';
 import { BvhSurfaceQuery } from '../../src/scene/surface/BvhSurfaceQuery';
 import { runExportJob } from '../../src/workers/exportJob';
-import { icosphere, meshToObj } from '../helpers/meshes';
+import { icosphere, meshToObj, terrainGrid } from '../helpers/meshes';
 
 /**
  * The export worker's job on a real document drawn on a real mesh: its strokes CSV read back by
@@ -164,5 +165,68 @@ describe('the export job', () => {
       'sphere_2026-12-18_strokes.csv',
     ]);
     expect(result.skipped).toEqual(['GeoJSON: the model has no georeference with an EPSG code']);
+  });
+
+  it('an OBJ at UTM (500 000, 5 000 000, 300): its vertices reach the strokes CSV within 1 mm of the file', async () => {
+    const grid = terrainGrid([500_000, 5_000_000, 300]);
+    const path = join(dir, 'utm.obj');
+    writeFileSync(path, meshToObj(grid));
+    const loaded = await loadModelFile(path);
+    const frame = loaded.model.frame;
+    expect(frame.offset[0]).toBeGreaterThan(1e5);
+    // A stroke through vertices of the grid as the loader laid them (float32, model space; OBJLoader lays one
+    // vertex per face corner, so each is compared with its nearest vertex of the file).
+    const position = loaded.model.meshes[0].geometry.getAttribute('position');
+    const n = 12;
+    const buffer = new SampleBuffer(n);
+    for (let i = 0; i < n; i++) {
+      const b = buffer.appendSlot();
+      const d = buffer.raw;
+      d.set([position.getX(i), position.getY(i), position.getZ(i), 0, 0, 1, Number.NaN, Number.NaN], b);
+      d.set([position.getX(i), position.getY(i), position.getZ(i) + 10, 0, 0, -1, 16 * i, 0.5, 0, 0, 0], b + S.ox);
+    }
+    const doc = new DrawingDocument();
+    doc.apply({
+      type: 'addStroke',
+      stroke: {
+        layerId: doc.activeLayerId,
+        color: [1, 0, 0],
+        radius: 0.1,
+        projection: 'spraycan',
+        device: 'mouse',
+        samples: buffer.toArray(),
+      },
+    });
+    const [csv] = runExportJob({
+      snapshot: doc.getSnapshot(),
+      frame,
+      modelName: 'utm.obj',
+      units: null,
+      diagonal: loaded.diagonal,
+      includeHidden: false,
+      freehandInDxf: false,
+      areas: {},
+      date: Date.now(),
+      formats: ['strokes-csv'],
+      zip: null,
+    }).files;
+    const parsed = parseStrokesCsv(new TextDecoder().decode(csv.data), csv.name);
+    const points = [...parsed.strokes.values()][0].freehand!.points;
+    let worst = 0;
+    for (let i = 0; i < points.length; i += 3) {
+      let nearest = Infinity;
+      for (let v = 0; v < grid.positions.length; v += 3)
+        nearest = Math.min(
+          nearest,
+          Math.hypot(
+            points[i] - grid.positions[v],
+            points[i + 1] - grid.positions[v + 1],
+            points[i + 2] - grid.positions[v + 2],
+          ),
+        );
+      worst = Math.max(worst, nearest);
+    }
+    expect(points.length).toBe(3 * n);
+    expect(worst).toBeLessThan(1e-3);
   });
 });
