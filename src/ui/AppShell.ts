@@ -57,6 +57,7 @@ export class AppShell {
   /** Files chosen with Open drawing…. */
   onOpenDrawing: (files: File[]) => void = () => {};
   readonly includeHidden: HTMLInputElement;
+  readonly dxfFreehand: HTMLInputElement;
   private readonly autosaveStatus: HTMLElement;
   onEnterXr: (mode: 'immersive-ar' | 'immersive-vr') => void = () => {};
   onExitXr: () => void = () => {};
@@ -95,6 +96,7 @@ export class AppShell {
               <button type="button" data-testid="export-zip" title="Everything in one ZIP: CSVs, PNGs, GLB, DXF, GeoJSON, metrics and the session file">ZIP</button>
             </span>
             <label class="check"><input type="checkbox" data-testid="include-hidden" /> Include hidden</label>
+            <label class="check" title="Also write the freehand strokes to the DXF, on &lt;layer&gt;_freehand layers"><input type="checkbox" data-testid="dxf-freehand" /> Freehand strokes in DXF</label>
             <button type="button" data-testid="georeference" title="Set or check the model's georeference (origin and EPSG code)">Georeference…</button>
             <button type="button" data-testid="start-over" class="danger" title="Clear this model's drawing and its autosaved copy">Start over</button>
           </div>
@@ -161,6 +163,7 @@ export class AppShell {
     this.librarySelect.addEventListener('change', () => this.onPickLibrary(this.librarySelect.value));
     q<HTMLButtonElement>('frame-model').addEventListener('click', () => this.onFrameModel());
     this.includeHidden = q('include-hidden');
+    this.dxfFreehand = q('dxf-freehand');
     this.autosaveStatus = q('autosave-status');
     for (const command of DRAWING_COMMANDS)
       q<HTMLButtonElement>(command).addEventListener('click', () => this.onDrawingCommand(command));

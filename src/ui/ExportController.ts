@@ -23,6 +23,7 @@ import { SESSION_EXTENSION } from '../core/session/sessionFile';
 import { exportGlb } from '../scene/export/glbExport';
 import { exportTextureMaps } from '../scene/export/textureMaps';
 import type { ExportFile, ExportJobRequest, ExportJobResult, TextFormat } from '../workers/exportJob';
+import type { PngJob } from '../workers/png.worker';
 import { WorkerClient } from '../workers/WorkerClient';
 import type { AppShell, DrawingCommand } from './AppShell';
 import { importStrokeOps } from './csvImport';
@@ -47,6 +48,10 @@ export class ExportController {
   private readonly worker = new WorkerClient<ExportJobRequest, ExportJobResult>(
     'Export worker',
     () => new Worker(new URL('../workers/export.worker.ts', import.meta.url), { type: 'module' }),
+  );
+  private readonly pngWorker = new WorkerClient<PngJob, Uint8Array>(
+    'PNG worker',
+    () => new Worker(new URL('../workers/png.worker.ts', import.meta.url), { type: 'module' }),
   );
   /** One export at a time: a second click while one runs is ignored (the bar shows the first). */
   private busy = false;
@@ -109,7 +114,7 @@ export class ExportController {
       units: s.model.units,
       diagonal: s.diagonal,
       includeHidden: this.includeHidden,
-      freehandInDxf: this.includeHidden,
+      freehandInDxf: this.shell.dxfFreehand.checked,
       areas: this.areas(s),
       date: Date.now(),
       formats,
@@ -146,7 +151,10 @@ export class ExportController {
     const s = this.session();
     if (!s.paint.isPaintable) return [];
     const layers = s.doc.getLayers().map((l) => ({ id: l.id, name: l.name }));
-    const maps = await exportTextureMaps(s.paint, s.model, layers);
+    // Each image is encoded in the PNG worker (its pixels move there, not copied).
+    const maps = await exportTextureMaps(s.paint, s.model, layers, (width, height, rgba, options) =>
+      this.pngWorker.run({ width, height, rgba, options }, [rgba.buffer as ArrayBuffer]),
+    );
     return maps.map((m) => ({ name: m.name, data: m.png }));
   }
 

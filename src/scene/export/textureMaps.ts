@@ -3,7 +3,7 @@ import type { LoadedModel } from '../loading/loadModel';
 import { baseColourImage, materialsOf, type PaintReadback, paintOverBase, uvImageIsBottomUp } from './bakePaint';
 import { sanitizeName, UniqueNames } from './exportNames';
 import { hasPaint, paintToColour, type UvImage } from './paintPixels';
-import { encodePng, encodePngFast } from './pngEncode';
+import { encodePngFast, type PngOptions } from './pngEncode';
 
 /** One exported image file. */
 export interface TextureMapFile {
@@ -38,6 +38,7 @@ export async function exportTextureMaps(
   paint: PaintReadback,
   model: LoadedModel,
   layers: readonly { id: string; name: string }[],
+  encode: PngEncoder = encodeHere,
 ): Promise<TextureMapFile[]> {
   const files: TextureMapFile[] = [];
   const fileNames = new UniqueNames();
@@ -56,7 +57,7 @@ export async function exportTextureMaps(
       const stem = `${meshLabel}_${layerLabels[l]}`;
       files.push({
         name: fileNames.claim(`${stem}.png`),
-        png: encodePng(layer.size, layer.size, paintToColour(layer.pixels), {
+        png: await encode(layer.size, layer.size, paintToColour(layer.pixels), {
           bottomUp: uvImageIsBottomUp(model, mesh),
         }),
         meshIndex,
@@ -74,7 +75,7 @@ export async function exportTextureMaps(
         const suffix = materials.length > 1 ? `_${sanitizeName(material.name, `material${k}`)}` : '';
         files.push({
           name: fileNames.claim(`${stem}_over_texture${suffix}.png`),
-          png: await encodePngFast(over.width, over.height, over.pixels, {
+          png: await encode(over.width, over.height, over.pixels, {
             bottomUp: uvImageIsBottomUp(model, mesh, material),
           }),
           meshIndex,
@@ -88,6 +89,14 @@ export async function exportTextureMaps(
   }
   return files;
 }
+
+/**
+ * Turns RGBA pixels into PNG bytes. The app passes one that runs in a worker (the pure encoder takes about a second
+ * for a 2048² image); the default encodes here (opaque images through the browser's encoder where it exists).
+ */
+export type PngEncoder = (width: number, height: number, rgba: Uint8Array, options: PngOptions) => Promise<Uint8Array>;
+
+const encodeHere: PngEncoder = (width, height, rgba, options) => encodePngFast(width, height, rgba, options);
 
 /** The materials of a mesh that differ in base colour (same map and colour count once). */
 function distinctBaseMaterials(materials: Material[]): Material[] {
