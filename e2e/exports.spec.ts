@@ -161,6 +161,12 @@ test('draw and vectorize, then export CSV, PNG, GLB, DXF and ZIP: each file hold
   const metrics = JSON.parse(new TextDecoder().decode(bundle.get('metrics.json')));
   expect(metrics.schema).toBe('draw2vector-metrics/1');
   expect(metrics.strokes).toHaveLength(2);
+  // The heavy parts ran in workers: text formats and ZIP, PNG encoding, GLTFExporter.
+  for (const worker of ['export.worker', 'png.worker', 'glb.worker'])
+    expect(
+      page.workers().some((w) => w.url().includes(worker)),
+      worker,
+    ).toBe(true);
   expect(errors).toEqual([]);
 });
 

@@ -1,7 +1,8 @@
 /**
  * The Drawing menu's exports: CSV, PNG, GLB, DXF, GeoJSON and Export all (ZIP). The text formats and the ZIP are
- * written in the export worker (large drawings never block the main thread); PNG and GLB read the GPU and the
- * metrics need the surface, so those run here, then go to the worker to be zipped. Progress shows in the bar.
+ * written in the export worker, PNGs are encoded in the PNG worker and GLBs written in the GLB worker, so large
+ * drawings never block the main thread on them; what reads the GPU (paint, textures, the bake) and the metrics
+ * (they need the surface) run here. Progress shows in the bar.
  * Also the strokes CSV import and reading a bundle's session file (both validate before touching the drawing).
  */
 import { BundleError, readZip } from '../core/bundle/zipBundle';
@@ -20,7 +21,7 @@ import {
 } from '../core/metrics/report';
 import { boundsDiagonal } from '../core/model/inspectMesh';
 import { SESSION_EXTENSION } from '../core/session/sessionFile';
-import { exportGlb } from '../scene/export/glbExport';
+import { exportGlb, type GlbJob, type GlbWorkerRun } from '../scene/export/glbExport';
 import { exportTextureMaps } from '../scene/export/textureMaps';
 import type { ExportFile, ExportJobRequest, ExportJobResult, TextFormat } from '../workers/exportJob';
 import type { PngJob } from '../workers/png.worker';
@@ -52,6 +53,10 @@ export class ExportController {
   private readonly pngWorker = new WorkerClient<PngJob, Uint8Array>(
     'PNG worker',
     () => new Worker(new URL('../workers/png.worker.ts', import.meta.url), { type: 'module' }),
+  );
+  private readonly glbWorker = new WorkerClient<GlbJob, ArrayBuffer>(
+    'GLB worker',
+    () => new Worker(new URL('../workers/glb.worker.ts', import.meta.url), { type: 'module' }),
   );
   /** One export at a time: a second click while one runs is ignored (the bar shows the first). */
   private busy = false;
@@ -180,10 +185,12 @@ export class ExportController {
     const layers = new Map(
       s.doc.getLayers().map((l) => [l.id as string, { name: l.name, visible: l.visible || this.includeHidden }]),
     );
+    // The scene is built here (bake and texture decoding read the GPU); GLTFExporter runs in the GLB worker.
+    const run: GlbWorkerRun = (job, transfer) => this.glbWorker.run(job, transfer);
     // The paint engine also decodes compressed textures for models it cannot paint (it reports no paint there).
-    const full = await exportGlb(s.model, s.paint, curves, layers, { bake: true, annotationsOnly: false });
+    const full = await exportGlb(s.model, s.paint, curves, layers, { bake: true, annotationsOnly: false }, run);
     this.shell.setProgress(0.5, 'Exporting');
-    const annotations = await exportGlb(s.model, null, curves, layers, { bake: false, annotationsOnly: true });
+    const annotations = await exportGlb(s.model, null, curves, layers, { bake: false, annotationsOnly: true }, run);
     return [
       { name: this.name('model', 'glb'), data: new Uint8Array(full) },
       { name: this.name('annotations', 'glb'), data: new Uint8Array(annotations) },

@@ -28,6 +28,12 @@ import type { Georeference, ModelFrame } from '../../core/georef/modelFrame';
 import { KEY_STRIDE } from '../../core/vectorize/types';
 import type { LoadedModel } from '../loading/loadModel';
 import { baseColourImage, materialsOf, type PaintReadback, paintOverBase } from './bakePaint';
+import {
+  type ExportScenePayload,
+  PAYLOAD_TEXTURE_SLOTS,
+  ScenePayloadUnsupportedError,
+  sceneToPayload,
+} from './exportScenePayload';
 import { hasPaint, type UvImage } from './paintPixels';
 import { decodeTexture, textureSize } from './textureDecode';
 
@@ -89,7 +95,9 @@ export interface RootExtras {
  * - Georeference: `asset.extras.georeference` and the root node's `extras.georeference`, both
  *   `{ origin: [E, N, H], epsg }` (as the model loader reads it); {@link RootExtras} in `extras.draw2vector`.
  *
- * Never changes the app's objects. Reads the GPU for baking and for compressed textures (`paint.glRenderer`).
+ * Never changes the app's objects. Reads the GPU for baking and for compressed textures (`paint.glRenderer`),
+ * so the scene is built here; with `run` (the app's GLB worker) the exporter's work (geometry into the binary
+ * buffer, image encoding) happens there, on a copy of the scene ({@link sceneToPayload}); without, here.
  */
 export async function exportGlb(
   model: LoadedModel,
@@ -97,7 +105,49 @@ export async function exportGlb(
   curves: readonly CurveRecord[],
   layersById: ReadonlyMap<string, GlbLayer>,
   options: GlbExportOptions,
+  run?: GlbWorkerRun,
 ): Promise<ArrayBuffer> {
+  const { scene, georeference } = buildGlbScene(model, paint, curves, layersById, options);
+  if (run) {
+    let job: { payload: ExportScenePayload; transfer: Transferable[] } | null = null;
+    try {
+      job = await sceneToPayload(scene);
+    } catch (error) {
+      if (!(error instanceof ScenePayloadUnsupportedError)) throw error;
+      // Rare content (skins, morph targets, physical materials…): the same file, written here.
+      console.warn(`GLB export of ${model.name}: written on the main thread. ${error.message}`);
+    }
+    if (job) return run({ scene: job.payload, georeference }, job.transfer);
+  }
+  return writeGlb(scene, georeference, model.name);
+}
+
+/** The georeference as the GLB holds it (`asset.extras.georeference` and the root node's extras). */
+export interface GlbGeoreference {
+  origin: [number, number, number];
+  epsg: number | null;
+}
+
+/** What the GLB worker receives: the export scene as a payload, and the georeference for the asset's extras. */
+export interface GlbJob {
+  scene: ExportScenePayload;
+  georeference: GlbGeoreference | null;
+}
+
+/** Writes a {@link GlbJob} elsewhere (the app: in the GLB worker), giving the GLB's bytes. */
+export type GlbWorkerRun = (job: GlbJob, transfer: Transferable[]) => Promise<ArrayBuffer>;
+
+/**
+ * The export scene {@link exportGlb} writes (new objects; the model's geometries are shared, never changed),
+ * and the georeference for the asset's extras.
+ */
+export function buildGlbScene(
+  model: LoadedModel,
+  paint: PaintReadback | null,
+  curves: readonly CurveRecord[],
+  layersById: ReadonlyMap<string, GlbLayer>,
+  options: GlbExportOptions,
+): { scene: Scene; georeference: GlbGeoreference | null } {
   const frame = model.frame;
   const scene = new Scene();
   scene.name = model.name;
@@ -117,7 +167,15 @@ export async function exportGlb(
   const curveGroup = curveNodes(curves, layersById, frame);
   // An empty node would only draw a validator notice.
   if (curveGroup.children.length > 0) root.add(curveGroup);
+  return { scene, georeference };
+}
 
+/**
+ * An export scene as GLB through three's GLTFExporter (binary, TRS, visible objects only), with the
+ * georeference in `asset.extras`. Runs on the main thread or in a worker (images through OffscreenCanvas).
+ * `name` names the model in the error.
+ */
+export async function writeGlb(scene: Scene, georeference: GlbGeoreference | null, name: string): Promise<ArrayBuffer> {
   const exporter = new GLTFExporter();
   if (georeference) {
     exporter.register((writer) => ({
@@ -128,11 +186,11 @@ export async function exportGlb(
     }));
   }
   const result = await exporter.parseAsync(scene, { binary: true, trs: true, onlyVisible: true });
-  if (!(result instanceof ArrayBuffer)) throw new Error(`GLB export of ${model.name}: the exporter returned no binary`);
+  if (!(result instanceof ArrayBuffer)) throw new Error(`GLB export of ${name}: the exporter returned no binary`);
   return result;
 }
 
-function georeferenceExtras(g: Georeference): { origin: [number, number, number]; epsg: number | null } {
+function georeferenceExtras(g: Georeference): GlbGeoreference {
   return { origin: [g.origin[0], g.origin[1], g.origin[2]], epsg: g.epsg };
 }
 
@@ -178,17 +236,8 @@ function copyModel(model: LoadedModel, paint: PaintReadback | null, bake: boolea
   return group;
 }
 
-/** Texture slots of the materials the exporter writes. */
-const TEXTURE_SLOTS = [
-  'map',
-  'normalMap',
-  'emissiveMap',
-  'aoMap',
-  'roughnessMap',
-  'metalnessMap',
-  'alphaMap',
-  'lightMap',
-] as const;
+/** Texture slots of the materials the exporter writes (the payload carries the same). */
+const TEXTURE_SLOTS = PAYLOAD_TEXTURE_SLOTS;
 
 type AnyMaterial = Material & Partial<Record<(typeof TEXTURE_SLOTS)[number], Texture | null>> & { color?: Color };
 

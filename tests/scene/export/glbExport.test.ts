@@ -7,7 +7,7 @@
 import { createRequire } from 'node:module';
 import { Group, type Line, type LineLoop, type Mesh, Points, PointsMaterial, Vector3 } from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import type { CurveId, LayerId } from '../../../src/core/document/ids';
 import type { CurveRecord } from '../../../src/core/document/records';
 import type { ModelFrame } from '../../../src/core/georef/modelFrame';
@@ -15,7 +15,7 @@ import { boundsDiagonal } from '../../../src/core/model/inspectMesh';
 import { KEY_STRIDE } from '../../../src/core/vectorize/types';
 import { type CurveExtras, exportGlb, type GlbLayer } from '../../../src/scene/export/glbExport';
 import type { LoadedModel } from '../../../src/scene/loading/loadModel';
-import { encodePng as helperEncodePng } from '../../helpers/png';
+import { installFileReader, useCanvasStandIn } from './exporterGlobals';
 import { fakePaint, pixelAt } from './fakePaint';
 import { decodePng } from './pngDecode';
 import { loadQuadGlb } from './quadModels';
@@ -41,20 +41,7 @@ interface GltfJson {
   bufferViews: { byteOffset?: number; byteLength: number }[];
 }
 
-// GLTFExporter reads its Blob back with FileReader, which Node lacks.
-if (typeof globalThis.FileReader === 'undefined') {
-  class NodeFileReader {
-    result: ArrayBuffer | string | null = null;
-    onloadend: (() => void) | null = null;
-    readAsArrayBuffer(blob: Blob): void {
-      void blob.arrayBuffer().then((buffer) => {
-        this.result = buffer;
-        this.onloadend?.();
-      });
-    }
-  }
-  (globalThis as { FileReader?: unknown }).FileReader = NodeFileReader;
-}
+installFileReader();
 
 const LAYER_A = 'layer:a' as LayerId;
 const LAYER_HIDDEN = 'layer:hidden' as LayerId;
@@ -277,44 +264,7 @@ describe('exportGlb', () => {
   });
 
   describe('bake (with a canvas stand-in)', () => {
-    const saved: Record<string, unknown> = {};
-    beforeAll(() => {
-      saved.OffscreenCanvas = (globalThis as Record<string, unknown>).OffscreenCanvas;
-      saved.ImageData = (globalThis as Record<string, unknown>).ImageData;
-      class StandInImageData {
-        constructor(
-          readonly data: Uint8ClampedArray,
-          readonly width: number,
-          readonly height: number,
-        ) {}
-      }
-      class StandInCanvas {
-        image: StandInImageData | null = null;
-        constructor(
-          public width: number,
-          public height: number,
-        ) {}
-        getContext() {
-          return {
-            translate: () => {
-              throw new Error('the bake must not be flipped by the exporter');
-            },
-            scale: () => {},
-            putImageData: (image: StandInImageData) => {
-              this.image = image;
-            },
-          };
-        }
-        async convertToBlob() {
-          const image = this.image!;
-          return new Blob([
-            helperEncodePng(image.width, image.height, new Uint8Array(image.data)) as Uint8Array<ArrayBuffer>,
-          ]);
-        }
-      }
-      Object.assign(globalThis, { OffscreenCanvas: StandInCanvas, ImageData: StandInImageData });
-    });
-    afterAll(() => Object.assign(globalThis, saved));
+    useCanvasStandIn();
 
     it('bakes the displayed paint over the base colour; v = 0 is the top row of the image, as glTF says', async () => {
       const model = await farModel();
