@@ -105,7 +105,17 @@ export class PersistenceController {
         bvh: bvhSignatureOf(model),
         settings: () => this.settings(),
         // Stored under another BVH build (a three-mesh-bvh upgrade): the points stand, faces are re-derived.
+        // Stored for another version of the file: every point is re-projected.
         prepare: (snapshot, stored) => {
+          // The library's or the URL's file changed since the drawing was saved: put it onto the new surface.
+          if (stored.model.contentHash !== model.contentHash) {
+            const result = this.reprojected(snapshot, model, true);
+            shell.showMessage(
+              'warning',
+              `${model.name} changed since its drawing was saved: ${plural(result.movedPoints, 'point')} were re-projected onto it, ${plural(result.droppedPoints, 'point')} farther than ${REPROJECT_TOLERANCE * 100}% of its size dropped.`,
+            );
+            return result.snapshot;
+          }
           const b = stored.bvh;
           const now = bvhSignatureOf(model);
           if (b.library === now.library && b.options === now.options && b.triangleCount === now.triangleCount)
