@@ -130,7 +130,8 @@ test('a saved session file opens in a fresh profile', async () => {
     const p2 = fresh.pages()[0] ?? (await fresh.newPage());
     await openAndWait(p2, LITE);
     expect((await qaState(p2)).strokes).toHaveLength(0);
-    await p2.getByTestId('drawing-input').setInputFiles(sessionPath);
+    // Through the model picker (as a drop would): files are routed by name and content, so it opens as a drawing.
+    await p2.getByTestId('file-input').setInputFiles(sessionPath);
     await p2.waitForFunction((n) => window.draw2vector!.state().strokes.length === n, before.length);
     expect(await strokeSummary(p2)).toEqual(before);
     // It is autosaved in the new profile at once.
