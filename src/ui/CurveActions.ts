@@ -7,13 +7,13 @@
  */
 import { keyIndexOf } from '../core/curves/keyIndex';
 import { curveLength, enclosedArea } from '../core/curves/measure';
+import { rgbToHex } from '../core/document/color';
 import type { DocOp, DrawingDocument } from '../core/document/DrawingDocument';
 import type { CurveId, StrokeId } from '../core/document/ids';
 import type { CurveRecord } from '../core/document/records';
 import type { SurfaceQuery } from '../core/surface/SurfaceQuery';
 import { KEY_STRIDE, type VectorCurve } from '../core/vectorize/types';
 import type { CurveStyle, VectorTool } from '../tools/VectorTool';
-import { rgbToHex } from './color';
 import type { BitmapPolicy, SelectedCurveState, VectorPanelState } from './VectorPanel';
 
 /** The parts of a model session curves need. */
@@ -179,6 +179,19 @@ export class CurveActions {
     if (s.vector.isDragging) return { length, area: null, areaPending: 'after the drag' };
     entry.measured = enclosedAreaOf(curve, s.surface);
     return { length, area: entry.measured.area, areaError: entry.measured.error };
+  }
+
+  /**
+   * A closed curve's enclosed area for the exports: the one already measured (by the worker or here) when the cache
+   * has it, else measured now; null for open curves and loops that cannot be measured.
+   */
+  exportArea(curve: CurveRecord): number | null {
+    const s = this.session();
+    if (!curve.closed || !s) return null;
+    const cached = this.areaCache.get(curve);
+    const measured =
+      cached?.surface === s.surface && cached.measured ? cached.measured : enclosedAreaOf(curve, s.surface);
+    return measured.error ? null : measured.area;
   }
 
   /** The record's cache entry for the session's surface; a new one asks the worker, when there is one. */

@@ -1,4 +1,5 @@
 import { Vector2 } from 'three';
+import { hexToRgb, rgbToHex } from '../core/document/color';
 import { DrawingDocument } from '../core/document/DrawingDocument';
 import type { LayerId } from '../core/document/ids';
 import type { ProjectionMode, Rgb } from '../core/document/records';
@@ -21,7 +22,6 @@ import { type BrushSettings, FreehandTool } from '../tools/FreehandTool';
 import { type CurveStyle, pickToleranceAt, VectorTool } from '../tools/VectorTool';
 import type { AppShell } from './AppShell';
 import { CurveActions } from './CurveActions';
-import { hexToRgb, rgbToHex } from './color';
 import { DrawingPanel, formatBrush, type PanelIntents, type PanelState } from './DrawingPanel';
 import { VectorPanel, type VectorPanelIntents, type VectorPanelState } from './VectorPanel';
 

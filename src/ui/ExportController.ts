@@ -8,7 +8,6 @@
 import { BundleError, readZip } from '../core/bundle/zipBundle';
 import { coordinateDecimals } from '../core/csv/numberFormat';
 import { parseStrokesCsv } from '../core/csv/parseStrokesCsv';
-import { enclosedArea } from '../core/curves/measure';
 import type { DocOp } from '../core/document/DrawingDocument';
 import type { LayerId } from '../core/document/ids';
 import { csvStrokesToImport } from '../core/export/documentCsv';
@@ -127,14 +126,10 @@ export class ExportController {
     };
   }
 
-  /** Enclosed areas of the closed curves, measured on the surface (the same measure as the panel's). */
+  /** Enclosed areas of the closed curves, as the panel shows them (measured once, cached with the curve). */
   private areas(s: ModelSession): Record<string, number | null> {
     const areas: Record<string, number | null> = {};
-    for (const c of s.doc.getCurves()) {
-      if (!c.closed) continue;
-      const measured = enclosedArea(c.points, s.surface);
-      areas[c.id] = measured.error ? null : measured.area;
-    }
+    for (const c of s.doc.getCurves()) if (c.closed) areas[c.id] = this.drawing.curveActions.exportArea(c);
     return areas;
   }
 

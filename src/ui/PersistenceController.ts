@@ -72,7 +72,7 @@ export class PersistenceController {
       name: model.name,
       contentHash: model.contentHash,
       triangleCount: model.triangleCount,
-      diagonal: diagonalOf(model),
+      diagonal: boundsDiagonal(model.bounds),
     };
     if (models.currentLibraryId) return { kind: 'library', libraryId: models.currentLibraryId, ...base };
     if (source?.kind === 'url') return { kind: 'url', url: source.url, ...base };
@@ -344,7 +344,7 @@ export class PersistenceController {
   private reprojected(snapshot: DocumentSnapshot, model: LoadedModel, acrossModels: boolean) {
     const s = this.deps.drawing.session;
     if (!s) throw new Error('no model is open');
-    const diagonal = diagonalOf(model);
+    const diagonal = boundsDiagonal(model.bounds);
     return reprojectSnapshot(snapshot, s.surface, {
       maxDistance: (acrossModels ? REPROJECT_TOLERANCE : 1e-6) * diagonal,
       uvAt: surfaceUvReader(model),
@@ -528,10 +528,6 @@ export function drawingKey(ref: SessionModelRef): string {
 async function roleOf(file: File): Promise<FileRole> {
   const head = new Uint8Array(await file.slice(0, SNIFF_BYTES).arrayBuffer());
   return classifyFile(file.name, head);
-}
-
-function diagonalOf(model: LoadedModel): number {
-  return boundsDiagonal(model.bounds);
 }
 
 function plural(n: number, one: string, many = `${one}s`): string {

@@ -3,6 +3,8 @@
  * (each point moved to its closest surface point, with that point's mesh, face, normal and UV), vector rows
  * curves (keys and dense points moved likewise). Points farther than 1 % of D from the surface are dropped.
  */
+
+import { keyIndexOf } from '../core/curves/keyIndex';
 import type { DocOp } from '../core/document/DrawingDocument';
 import type { CurveId, LayerId, StrokeId } from '../core/document/ids';
 import type { Rgb } from '../core/document/records';
@@ -142,7 +144,7 @@ export function importStrokeOps(
             smoothing: 'catmull-rom',
             keys: Float64Array.from(keys),
             points: pointArray,
-            keyIndex: nearestIndices(Float64Array.from(keys), pointArray),
+            keyIndex: keyIndexOf(Float64Array.from(keys), pointArray, 0),
             sourceStrokeId: strokeId,
             createdAt: now + index,
           },
@@ -158,29 +160,4 @@ export function importStrokeOps(
 
 function samePoint(p: number[], a: number, b: number): boolean {
   return p[a] === p[b] && p[a + 1] === p[b + 1] && p[a + 2] === p[b + 2];
-}
-
-/** For each key, the index of its nearest curve point at or after the previous key's (non-decreasing, as the document requires). */
-function nearestIndices(keys: Float64Array, points: Float64Array): Int32Array {
-  const count = keys.length / KEY_STRIDE;
-  const n = points.length / 3;
-  const out = new Int32Array(count);
-  let from = 0;
-  for (let k = 0; k < count; k++) {
-    const x = keys[k * KEY_STRIDE];
-    const y = keys[k * KEY_STRIDE + 1];
-    const z = keys[k * KEY_STRIDE + 2];
-    let best = from;
-    let bestD = Number.POSITIVE_INFINITY;
-    for (let i = from; i < n; i++) {
-      const d = (points[3 * i] - x) ** 2 + (points[3 * i + 1] - y) ** 2 + (points[3 * i + 2] - z) ** 2;
-      if (d < bestD) {
-        bestD = d;
-        best = i;
-      }
-    }
-    out[k] = best;
-    from = best;
-  }
-  return out;
 }

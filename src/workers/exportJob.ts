@@ -9,7 +9,6 @@ import { coordinateDecimals } from '../core/csv/numberFormat';
 import { curveLength } from '../core/curves/measure';
 import type { CurveId } from '../core/document/ids';
 import type { DocumentSnapshot } from '../core/document/records';
-import { SAMPLE_STRIDE } from '../core/document/samples';
 import { curveRows, writeCurvesCsv } from '../core/export/curvesCsv';
 import { exportableRecords, exportDocumentCsv } from '../core/export/documentCsv';
 import { writeDxf } from '../core/export/dxf';
@@ -17,6 +16,7 @@ import type { ExportCurve, ExportStroke } from '../core/export/exportGeometry';
 import { writeGeoJson } from '../core/export/geojson';
 import { exportFileName } from '../core/files/fileNames';
 import type { ModelFrame } from '../core/georef/modelFrame';
+import { strokeInputFromSamples } from '../core/vectorize/strokeInput';
 import { KEY_STRIDE } from '../core/vectorize/types';
 
 /** The text formats the worker writes. */
@@ -108,7 +108,7 @@ export function runExportJob(
           id: s.id,
           layer: layerName(s.layerId) ?? 'Layer',
           color: s.color,
-          points: strokePoints(s.samples),
+          points: strokeInputFromSamples(s.samples).points,
         }))
       : null;
     if (exportCurves.length === 0 && !dxfStrokes?.length) skipped.push('DXF: there are no curves');
@@ -134,14 +134,6 @@ export function runExportJob(
     return { files: [{ name: request.zip.name, data: zipped }], skipped };
   }
   return { files, skipped };
-}
-
-/** The xyz of a stroke's samples (stride 3), for the DXF's freehand layers. */
-function strokePoints(samples: Float64Array): Float64Array {
-  const n = samples.length / SAMPLE_STRIDE;
-  const out = new Float64Array(3 * n);
-  for (let i = 0; i < n; i++) out.set(samples.subarray(SAMPLE_STRIDE * i, SAMPLE_STRIDE * i + 3), 3 * i);
-  return out;
 }
 
 function text(name: string, content: string): ExportFile {

@@ -1,11 +1,11 @@
 import { Box3, Euler, Matrix4, Quaternion, Vector3 } from 'three';
+import { rgbToHex } from '../core/document/color';
 import { boundsCenter, boundsSize } from '../core/model/inspectMesh';
 import { formatScaleRatio, initialPlacement } from '../core/xr/placement';
 import { XrInputTracker, type XrSourceState } from '../input/xr/XrInputTracker';
 import type { QAXrSource, QAXrState, XrQaProvider } from '../qa/qaHandle';
 import { SurfaceHit } from '../scene/picking/SurfacePicker';
 import type { Viewer } from '../scene/Viewer';
-import { rgbToHex } from '../ui/color';
 import type { DrawingController, DrawingState } from '../ui/DrawingController';
 import { FrameStats } from '../ui/DrawingController';
 import type { ModelController } from '../ui/ModelController';

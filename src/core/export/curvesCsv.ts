@@ -14,10 +14,11 @@
 import { formatNumber } from '../csv/numberFormat';
 import { quoteField } from '../csv/writeStrokesCsv';
 import { curveLength } from '../curves/measure';
+import { rgbToHex } from '../document/color';
 import type { CurveId } from '../document/ids';
 import type { CurveRecord, DocumentSnapshot } from '../document/records';
 import { KEY_STRIDE } from '../vectorize/types';
-import { exportableRecords, rgbToHex } from './documentCsv';
+import { exportableRecords } from './documentCsv';
 
 /** The columns of `curves.csv`, in order. */
 export const CURVES_CSV_COLUMNS = [

@@ -19,6 +19,7 @@
 import { coordinateDecimals } from '../csv/numberFormat';
 import type { CsvFreehand, CsvStroke, CsvVector, ParsedStrokesCsv } from '../csv/strokesCsvFormat';
 import { columnsWithData, writeStrokesCsv } from '../csv/writeStrokesCsv';
+import { hexToRgb, rgbToHex } from '../document/color';
 import type { LayerId } from '../document/ids';
 import type { CurveRecord, DocumentSnapshot, LayerRecord, Rgb, StrokeRecord } from '../document/records';
 import { S, SAMPLE_STRIDE } from '../document/samples';
@@ -115,23 +116,6 @@ export function exportDocumentCsv(
     decimals: coordinateDecimals(options.modelDiagonal),
     columns: columnsWithData(strokes),
   });
-}
-
-/** `#rrggbb` (lower case) of an sRGB colour with channels 0..1 (clamped). */
-export function rgbToHex(color: Rgb): string {
-  let text = '#';
-  for (const c of color) {
-    const byte = Math.round(Math.min(1, Math.max(0, c)) * 255);
-    text += byte.toString(16).padStart(2, '0');
-  }
-  return text;
-}
-
-/** The sRGB colour (channels 0..1) of `#rrggbb`. */
-export function hexToRgb(hex: string): Rgb {
-  if (!/^#[0-9a-fA-F]{6}$/.test(hex)) throw new Error(`"${hex}" is not a colour of the form #rrggbb`);
-  const channel = (i: number) => Number.parseInt(hex.slice(1 + 2 * i, 3 + 2 * i), 16) / 255;
-  return [channel(0), channel(1), channel(2)];
 }
 
 function freehandOf(samples: Float64Array, frame: ModelFrame): CsvFreehand {

@@ -17,6 +17,7 @@
  * Pure: no three.js, no DOM.
  */
 import { aciHex, DxfWriter, type Polyline, PolylineFlags, Units } from '@tarikjabiri/dxf';
+import { rgbBytes } from '../document/color';
 import { type ModelFrame, modelToWorld } from '../georef/modelFrame';
 import {
   checkPolyline,
@@ -24,7 +25,6 @@ import {
   type ExportRgb,
   type ExportStroke,
   repeatsFirstPoint,
-  rgbBytes,
 } from './exportGeometry';
 import { LayerNameAllocator } from './layerNames';
 

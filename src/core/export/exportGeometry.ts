@@ -35,19 +35,6 @@ export interface ExportStroke {
   points: Float64Array;
 }
 
-/** The colour as 0..255 bytes (channels clamped, rounded as in the CSV's `#rrggbb`). */
-export function rgbBytes(color: ExportRgb): [r: number, g: number, b: number] {
-  const byte = (c: number) => Math.round(Math.min(1, Math.max(0, Number.isFinite(c) ? c : 0)) * 255);
-  return [byte(color[0]), byte(color[1]), byte(color[2])];
-}
-
-/** `#rrggbb`, lower case. */
-export function rgbHex(color: ExportRgb): string {
-  return `#${rgbBytes(color)
-    .map((b) => b.toString(16).padStart(2, '0'))
-    .join('')}`;
-}
-
 /**
  * Checks that `points` is a polyline: a multiple of 3 finite coordinates, at least `minPoints` points. Throws an
  * Error naming `what` ("writeDxf: curve \"c1\"") and the problem.

@@ -12,9 +12,11 @@
  *
  * Pure: no three.js, no DOM.
  */
+
+import { rgbToHex } from '../document/color';
 import { type CrsInput, resolveCrs, toWgs84 } from '../georef/crs';
 import { type ModelFrame, modelToWorld } from '../georef/modelFrame';
-import { checkPolyline, type ExportCurve, repeatsFirstPoint, rgbHex } from './exportGeometry';
+import { checkPolyline, type ExportCurve, repeatsFirstPoint } from './exportGeometry';
 
 /** Decimals of longitude and latitude: 1e-9° ≈ 0.1 mm. */
 export const GEOJSON_DEGREE_DECIMALS = 9;
@@ -103,7 +105,7 @@ export function curvesToGeoJson(
       properties: {
         curve_id: curve.id,
         layer: curve.layer,
-        color: rgbHex(curve.color),
+        color: rgbToHex(curve.color),
         closed: curve.closed,
         length: measure(curve.length, curve.id, 'length'),
         area: curve.area === null ? null : measure(curve.area, curve.id, 'area'),

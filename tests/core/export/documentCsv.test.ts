@@ -2,15 +2,10 @@ import { describe, expect, it } from 'vitest';
 import { coordinateDecimals } from '../../../src/core/csv/numberFormat';
 import { parseStrokesCsv } from '../../../src/core/csv/parseStrokesCsv';
 import type { CsvStroke } from '../../../src/core/csv/strokesCsvFormat';
+import { hexToRgb, rgbToHex } from '../../../src/core/document/color';
 import type { CurveRecord, DocumentSnapshot, StrokeRecord } from '../../../src/core/document/records';
 import { S } from '../../../src/core/document/samples';
-import {
-  csvStrokesToImport,
-  documentToCsvStrokes,
-  exportDocumentCsv,
-  hexToRgb,
-  rgbToHex,
-} from '../../../src/core/export/documentCsv';
+import { csvStrokesToImport, documentToCsvStrokes, exportDocumentCsv } from '../../../src/core/export/documentCsv';
 import { type ModelFrame, plainFrame } from '../../../src/core/georef/modelFrame';
 import { K, KEY_STRIDE } from '../../../src/core/vectorize/types';
 import { curve, layer, ruleDocument, sampleField, stroke, type Xyz } from './csvExportFixtures';
