@@ -287,6 +287,28 @@ export class BvhSurfaceQuery implements SurfaceQuery {
     for (const s of this.surfaces) if (s.adjacency === undefined) s.adjacency = buildAdjacency(s);
   }
 
+  /**
+   * Triangle `face` (BVH order, as SurfacePoints carry it) of mesh `mesh`: its vertex indices into `ids` and
+   * its model-space corners into `corners` (xyz × 3). For mesh appearances (core/surface/meshAppearance.ts).
+   */
+  triangle(mesh: number, face: number, ids: Int32Array, corners: Float64Array): boolean {
+    const s = this.surfaces[mesh];
+    if (!s || !(face >= 0 && face < s.triangleCount)) return false;
+    this.loadTriangle(s, face);
+    ids.set(this.triIds);
+    const m = s.toModel;
+    const v = this.tri;
+    for (let k = 0; k < 3; k++) {
+      const x = v[3 * k];
+      const y = v[3 * k + 1];
+      const z = v[3 * k + 2];
+      corners[3 * k] = m[0] * x + m[4] * y + m[8] * z + m[12];
+      corners[3 * k + 1] = m[1] * x + m[5] * y + m[9] * z + m[13];
+      corners[3 * k + 2] = m[2] * x + m[6] * y + m[10] * z + m[14];
+    }
+    return true;
+  }
+
   /** Number of meshes; valid `SurfacePoint.mesh` values are 0 … meshCount − 1. */
   get meshCount(): number {
     return this.surfaces.length;
