@@ -187,7 +187,7 @@ function normalize(values: Float64Array, valid: Uint8Array): number {
   const stride = Math.max(1, Math.floor(values.length / 8192));
   for (let k = 0; k < values.length; k += stride) {
     const v = values[k];
-    if (valid[k] && v === v) sample.push(v);
+    if (valid[k] && !Number.isNaN(v)) sample.push(v);
   }
   if (sample.length === 0) {
     values.fill(0.5);
@@ -200,7 +200,7 @@ function normalize(values: Float64Array, valid: Uint8Array): number {
   const scale = range > 0 ? 1 / range : 0;
   for (let k = 0; k < values.length; k++) {
     const v = values[k];
-    values[k] = v === v ? Math.min(1, Math.max(0, (v - lo) * scale)) : 0.5;
+    values[k] = !Number.isNaN(v) ? Math.min(1, Math.max(0, (v - lo) * scale)) : 0.5;
   }
   return range;
 }
