@@ -4,7 +4,7 @@
  * model's display scale. Plain DOM with stable `data-testid`s, redrawn from state; intents go out through
  * callbacks.
  */
-import type { Smoothing } from '../core/vectorize/options';
+import type { CurveSmoothing } from '../core/vectorize/options';
 
 /** What happens to the paint of strokes once they are vectorized. */
 export type BitmapPolicy = 'keep' | 'hide' | 'remove';
@@ -14,7 +14,7 @@ export interface SelectedCurveState {
   colorHex: string;
   width: number;
   closed: boolean;
-  smoothing: Smoothing;
+  smoothing: CurveSmoothing;
   keyCount: number;
   selectedKey: number | null;
   /** Formatted, with units. */
@@ -48,7 +48,7 @@ export interface VectorPanelIntents {
   setCurveColor(hex: string): void;
   setCurveWidth(width: number): void;
   setClosed(closed: boolean): void;
-  setSmoothing(smoothing: Smoothing): void;
+  setSmoothing(smoothing: CurveSmoothing): void;
   deleteKey(): void;
   deleteCurve(): void;
   setModelScale(scale: number): void;
@@ -132,7 +132,7 @@ export class VectorPanel {
     const width = q<HTMLInputElement>('curve-width');
     width.addEventListener('change', () => intents.setCurveWidth(Number(width.value)));
     const smoothing = q<HTMLSelectElement>('curve-smoothing');
-    smoothing.addEventListener('change', () => intents.setSmoothing(smoothing.value as Smoothing));
+    smoothing.addEventListener('change', () => intents.setSmoothing(smoothing.value as CurveSmoothing));
     const closed = q<HTMLInputElement>('curve-closed');
     closed.addEventListener('change', () => intents.setClosed(closed.checked));
     q('delete-key').addEventListener('click', () => intents.deleteKey());

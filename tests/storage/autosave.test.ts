@@ -60,6 +60,56 @@ describe('autosave', () => {
     store2.close();
   });
 
+  it('restores a drawing autosaved by the previous version (schema 2, curves without follow) and stores it migrated', async () => {
+    const store = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const first = target();
+    await autosave.attach(first);
+    first.doc.apply({ type: 'addCurve', curve: curveInput(L1) });
+    await autosave.flush();
+    autosave.detach();
+    store.close();
+    // Rewrite the stored copy as version 2 wrote it.
+    await new Promise<void>((resolve, reject) => {
+      const open = indexedDB.open(DB_NAME);
+      open.onerror = () => reject(open.error);
+      open.onsuccess = () => {
+        const db = open.result;
+        const tx = db.transaction(['drawings', 'records'], 'readwrite');
+        const drawings = tx.objectStore('drawings');
+        const get = drawings.get(first.key);
+        get.onsuccess = () => drawings.put({ ...get.result, schemaVersion: 2 });
+        const records = tx.objectStore('records');
+        const cursor = records.openCursor();
+        cursor.onsuccess = () => {
+          const c = cursor.result;
+          if (!c) return;
+          const row = c.value as { json: Record<string, unknown> };
+          if (row.json.typeName === 'curve') {
+            const { follow: _gone, ...json } = row.json;
+            c.update({ ...row, json });
+          }
+          c.continue();
+        };
+        tx.oncomplete = () => {
+          db.close();
+          resolve();
+        };
+        tx.onerror = () => reject(tx.error);
+      };
+    });
+    const store2 = await AutosaveStore.open();
+    const again = new Autosave(store2, quiet);
+    const second = target(testDocument());
+    const { restored } = await again.attach(second);
+    expect(restored).not.toBeNull();
+    const [curve] = second.doc.getCurves();
+    expect([curve.smoothing, curve.follow]).toEqual(['catmull-rom', null]);
+    await again.flush();
+    expect((await store2.getDrawing(first.key))?.schemaVersion).toBe(3);
+    store2.close();
+  });
+
   it('writes only what changed: a removal deletes that record, others stay', async () => {
     const store = await AutosaveStore.open();
     const autosave = new Autosave(store, quiet);

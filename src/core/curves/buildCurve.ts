@@ -8,9 +8,11 @@
  * point the previous one ended on, and projection is deterministic).
  * Units: model units; tolerances are fractions of the model's bounding-box diagonal D.
  */
+import { followPath } from '../follow/followPath';
+import type { FollowContext } from '../follow/followStroke';
 import type { SurfaceQuery } from '../surface/SurfaceQuery';
 import { catmullRomAt } from '../vectorize/catmullRom';
-import type { CatmullRomKind, Smoothing, VectorizeSettings } from '../vectorize/options';
+import type { CatmullRomKind, CurveSmoothing, VectorizeSettings } from '../vectorize/options';
 import { type CurveAt, projectPath } from '../vectorize/projectPath';
 import { KEY_STRIDE } from '../vectorize/types';
 import { resolveSettings, smoothKeys } from '../vectorize/vectorizeStroke';
@@ -24,6 +26,11 @@ export interface BuildCurveOptions {
   chaikinIterations?: number;
   /** Path projection tolerance, a fraction of D. @default DEFAULT_SETTINGS.tolerance */
   tolerance?: number;
+  /**
+   * Smoothing `follow`: each span is the least-cost path between its two keys (core/follow/). Without it a
+   * `follow` span is laid as a straight surface line (as 'none'), the curve's keys unchanged.
+   */
+  follow?: FollowContext | null;
 }
 
 export interface BuiltCurve {
@@ -48,7 +55,7 @@ export interface BuiltCurve {
 export function buildCurve(
   keys: Float64Array,
   closed: boolean,
-  smoothing: Smoothing,
+  smoothing: CurveSmoothing,
   surface: SurfaceQuery,
   modelDiagonal: number,
   options: BuildCurveOptions = {},
@@ -72,7 +79,7 @@ export function rebuildAround(
   keys: Float64Array,
   changedKey: number,
   closed: boolean,
-  smoothing: Smoothing,
+  smoothing: CurveSmoothing,
   surface: SurfaceQuery,
   modelDiagonal: number,
   options: BuildCurveOptions = {},
@@ -80,7 +87,7 @@ export function rebuildAround(
   const count = keys.length / KEY_STRIDE;
   const plan = planCurve(keys, closed, smoothing, modelDiagonal, options);
   const spans = plan.anchors.length - 1;
-  const reach = smoothing === 'catmull-rom' ? 2 : smoothing === 'none' ? 1 : -1;
+  const reach = smoothing === 'catmull-rom' ? 2 : smoothing === 'none' || smoothing === 'follow' ? 1 : -1;
   if (
     reach < 0 ||
     previous.keyIndex.length !== count ||
@@ -119,17 +126,21 @@ interface CurvePlan {
   tolerance: number;
   /** The smooth curve between smoothed points, or null for straight chords. */
   curveAt: CurveAt | null;
+  /** Smoothing `follow` with its context: spans are followed between their keys. */
+  follow: FollowContext | null;
+  modelDiagonal: number;
 }
 
 function planCurve(
   keys: Float64Array,
   closed: boolean,
-  smoothing: Smoothing,
+  smoothing: CurveSmoothing,
   modelDiagonal: number,
   options: BuildCurveOptions,
 ): CurvePlan {
+  // A followed curve's keys are joined like a plain polyline's; its spans are then followed (laySpan).
   const settings: VectorizeSettings = resolveSettings({
-    smoothing,
+    smoothing: smoothing === 'follow' ? 'none' : smoothing,
     ...definedOnly(options),
   });
   if (!(modelDiagonal > 0) || !Number.isFinite(modelDiagonal))
@@ -153,7 +164,8 @@ function planCurve(
     if (smoothing === 'catmull-rom' && count >= 2)
       curveAt = catmullRomAt(keys, KEY_STRIDE, isClosed, settings.catmullRomKind, settings.samplesPerSpan);
   }
-  return { smoothed, anchors, closed: isClosed, tolerance, curveAt };
+  const follow = smoothing === 'follow' ? (options.follow ?? null) : null;
+  return { smoothed, anchors, closed: isClosed, tolerance, curveAt, follow, modelDiagonal };
 }
 
 /** The options without undefined entries, so they do not override the defaults. */
@@ -179,7 +191,27 @@ function laySpan(plan: CurvePlan, s: number, surface: SurfaceQuery): Float64Arra
   const whole = plan.curveAt;
   // projectPath numbers the segments of the part from 0; the smooth curve numbers them over the whole.
   const curveAt: CurveAt | undefined = whole ? (i, t, out) => whole(i + from, t, out) : undefined;
-  return projectPath(part, surface, noRay, plan.tolerance, curveAt).points;
+  const line = projectPath(part, surface, noRay, plan.tolerance, curveAt).points;
+  const follow = plan.follow;
+  if (!follow || line.length < 6) return line;
+  // The surface line between the two keys is the guide; the followed span starts and ends on the keys.
+  const followed = followPath(
+    {
+      guide: line,
+      pinned: true,
+      settings: follow.settings,
+      halfWidth: follow.halfWidth,
+      modelDiagonal: plan.modelDiagonal,
+    },
+    surface,
+    follow.appearance,
+  );
+  if (!followed.found) return line;
+  const points = followed.points;
+  // Exactly on the keys at both ends, so spans join without a gap.
+  points.set(line.subarray(0, 3), 0);
+  points.set(line.subarray(line.length - 3), points.length - 3);
+  return points;
 }
 
 /** Joins laid spans (each starting where the previous one ended) into one polyline with its key indices. */

@@ -4,7 +4,8 @@
  * each returns or publishes the {@link DocumentDiff} it made, so that a history can record and reverse it.
  */
 
-import type { Smoothing } from '../vectorize/options';
+import type { FollowSettings } from '../follow/followSettings';
+import type { CurveSmoothing } from '../vectorize/options';
 import { type DocumentDiff, diffRecordSets, emptyDiff, isEmptyDiff, reverseDiff, squashDiffInto } from './diff';
 import {
   type CurveId,
@@ -63,7 +64,9 @@ export interface NewCurve {
   /** CSS pixels. */
   readonly width: number;
   readonly closed: boolean;
-  readonly smoothing: Smoothing;
+  readonly smoothing: CurveSmoothing;
+  /** @default null; required with smoothing `follow`. */
+  readonly follow?: FollowSettings | null;
   readonly keys: Float64Array;
   readonly points: Float64Array;
   readonly keyIndex: Int32Array;
@@ -76,7 +79,10 @@ export interface NewCurve {
 
 /** The fields of a curve an edit may change (the arrays are copied). A change of `keys` must come with its `points` and `keyIndex`. */
 export type CurveChanges = Partial<
-  Pick<CurveRecord, 'layerId' | 'color' | 'width' | 'visible' | 'closed' | 'smoothing' | 'keys' | 'points' | 'keyIndex'>
+  Pick<
+    CurveRecord,
+    'layerId' | 'color' | 'width' | 'visible' | 'closed' | 'smoothing' | 'follow' | 'keys' | 'points' | 'keyIndex'
+  >
 >;
 
 /**
@@ -439,6 +445,7 @@ export class DrawingDocument {
           visible: c.visible ?? true,
           closed: c.closed,
           smoothing: c.smoothing,
+          follow: c.follow ?? null,
           keys: c.keys,
           points: c.points,
           keyIndex: c.keyIndex,
@@ -565,5 +572,9 @@ export class DrawingDocument {
 function freezeCurve(c: CurveRecord): CurveRecord {
   const copy = <T extends Float64Array | Int32Array>(a: T): T => (ArrayBuffer.isView(a) ? (a.slice() as T) : a);
   const color = Array.isArray(c.color) ? Object.freeze([c.color[0], c.color[1], c.color[2]] as const) : c.color;
-  return Object.freeze({ ...c, color, keys: copy(c.keys), points: copy(c.points), keyIndex: copy(c.keyIndex) });
+  const follow =
+    c.follow && typeof c.follow === 'object'
+      ? Object.freeze({ measures: Object.freeze({ ...c.follow.measures }), corridor: c.follow.corridor })
+      : c.follow;
+  return Object.freeze({ ...c, color, follow, keys: copy(c.keys), points: copy(c.points), keyIndex: copy(c.keyIndex) });
 }

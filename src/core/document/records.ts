@@ -3,7 +3,8 @@
  * replaces a record, never edits it, so that diffs can hold the before and after states by reference.
  * All coordinates are in model space: the model file's own coordinates and units.
  */
-import { SMOOTHINGS, type Smoothing } from '../vectorize/options';
+import { checkFollowSettings, type FollowSettings } from '../follow/followSettings';
+import { CURVE_SMOOTHINGS, type CurveSmoothing } from '../vectorize/options';
 import { K, KEY_STRIDE } from '../vectorize/types';
 import { type CurveId, type IdKind, isIdOfKind, type LayerId, type StrokeId } from './ids';
 import { S, SAMPLE_STRIDE } from './samples';
@@ -77,8 +78,13 @@ export interface CurveRecord {
   readonly visible: boolean;
   /** Closed curves end where they start; `keys` does not repeat the first key, `points` does. */
   readonly closed: boolean;
-  /** How `points` follow from `keys`: Catmull-Rom through them, Chaikin corner cutting, or straight surface lines. */
-  readonly smoothing: Smoothing;
+  /**
+   * How `points` follow from `keys`: Catmull-Rom through them, Chaikin corner cutting, straight surface lines,
+   * or `follow`: each span the least-cost path along the visible feature between its keys.
+   */
+  readonly smoothing: CurveSmoothing;
+  /** The cost settings a `follow` curve's spans are followed with (kept when Follow is toggled off); else null. */
+  readonly follow: FollowSettings | null;
   /** Key points, stride {@link KEY_STRIDE} (x y z, normal, mesh, face), at least one. */
   readonly keys: Float64Array;
   /** The on-surface polyline, xyz stride 3, at least one point. */
@@ -248,8 +254,15 @@ export function checkCurve(curve: Untrusted<CurveRecord>, where: string): void {
   checkCurveWidth(curve.width, where);
   checkFlag(curve.visible, 'visible', where);
   checkFlag(curve.closed, 'closed', where);
-  if (!SMOOTHINGS.includes(curve.smoothing as Smoothing))
-    fail(where, 'smoothing', `must be one of ${SMOOTHINGS.join(', ')}`, curve.smoothing);
+  if (!CURVE_SMOOTHINGS.includes(curve.smoothing as CurveSmoothing))
+    fail(where, 'smoothing', `must be one of ${CURVE_SMOOTHINGS.join(', ')}`, curve.smoothing);
+  if (curve.follow !== null) {
+    try {
+      checkFollowSettings(curve.follow, 'follow');
+    } catch (error) {
+      fail(where, 'follow', `must be null or follow settings (${(error as Error).message})`, curve.follow);
+    }
+  } else if (curve.smoothing === 'follow') fail(where, 'follow', 'a follow curve needs its settings', curve.follow);
   if (sourceStrokeId !== null && !isIdOfKind(sourceStrokeId, 'stroke'))
     fail(where, 'sourceStrokeId', 'must be a stroke id ("stroke:…") or null', sourceStrokeId);
   checkCreatedAt(curve.createdAt, where);

@@ -33,7 +33,7 @@ export const DOCUMENT_FORMAT = 'draw2vector-document';
  * The version of the saved layout (record fields, sample layout `SAMPLE_STRIDE`/`S`). Bump it when either
  * changes, and add a named migration from the previous version to {@link MIGRATIONS}.
  */
-export const SCHEMA_VERSION = 2;
+export const SCHEMA_VERSION = 3;
 
 type Json = Record<string, unknown>;
 
@@ -48,6 +48,20 @@ const MIGRATIONS: readonly { readonly name: string; readonly up: (file: Json) =>
         ? file.records.map((r: unknown) =>
             typeof r === 'object' && r !== null && (r as Json).typeName === 'stroke'
               ? { erase: false, visible: true, ...(r as Json) }
+              : r,
+          )
+        : file.records,
+    }),
+  },
+  {
+    // Version 3 added feature-following curves (smoothing `follow` and its cost settings): none before.
+    name: 'curves gain follow = null',
+    up: (file) => ({
+      ...file,
+      records: Array.isArray(file.records)
+        ? file.records.map((r: unknown) =>
+            typeof r === 'object' && r !== null && (r as Json).typeName === 'curve'
+              ? { follow: null, ...(r as Json) }
               : r,
           )
         : file.records,
@@ -138,6 +152,15 @@ export function encodeRecord(record: DocRecord): Json {
   }
 }
 
+/** A saved curve's follow settings, frozen (checkCurve validates them); anything else as it is, for the check to name. */
+function followOf(value: unknown): unknown {
+  if (typeof value !== 'object' || value === null || Array.isArray(value)) return value;
+  const { measures, corridor } = value as Json;
+  const frozenMeasures =
+    typeof measures === 'object' && measures !== null ? Object.freeze({ ...(measures as Json) }) : measures;
+  return Object.freeze({ measures: frozenMeasures, corridor });
+}
+
 function decodeFloats(json: Json, field: string, at: string): Float64Array {
   const text = json[field];
   if (typeof text !== 'string')
@@ -180,7 +203,8 @@ function decodeRecord(value: unknown, at: string): DocRecord {
       }) as StrokeRecord;
     }
     case 'curve': {
-      const { typeName, id, layerId, color, width, visible, closed, smoothing, sourceStrokeId, createdAt } = json;
+      const { typeName, id, layerId, color, width, visible, closed, smoothing, follow, sourceStrokeId, createdAt } =
+        json;
       const index = json.keyIndex;
       if (!Array.isArray(index) || index.some((i) => !Number.isInteger(i) || i < 0 || i > 2 ** 31 - 1))
         throw new DocumentError(`${at}: keyIndex must be an array of point indices (got ${describeValue(index)})`);
@@ -193,6 +217,7 @@ function decodeRecord(value: unknown, at: string): DocRecord {
         visible,
         closed,
         smoothing,
+        follow: followOf(follow),
         keys: decodeFloats(json, 'keys', at),
         points: decodeFloats(json, 'points', at),
         keyIndex: Int32Array.from(index as number[]),

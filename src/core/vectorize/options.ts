@@ -5,6 +5,12 @@
  */
 export type Smoothing = 'catmull-rom' | 'chaikin' | 'none';
 export const SMOOTHINGS: readonly Smoothing[] = ['catmull-rom', 'chaikin', 'none'];
+/**
+ * How a stored curve's points follow from its keys: a vectorizer smoothing, or `follow`: each span the
+ * least-cost path along the visible feature between its two keys (core/follow/), cost settings on the curve.
+ */
+export type CurveSmoothing = Smoothing | 'follow';
+export const CURVE_SMOOTHINGS: readonly CurveSmoothing[] = [...SMOOTHINGS, 'follow'];
 
 /** Catmull-Rom parameterization: α = 0.5 centripetal (no cusps or self-intersections), 0 uniform, 1 chordal. */
 export type CatmullRomKind = 'centripetal' | 'uniform' | 'chordal';

@@ -53,7 +53,17 @@ describe('curve records', () => {
       { keys: new Float64Array([0, 0, 0, 0, 0, 1, 0, 1.5]) },
       /keys\[0\] mesh\/face must be integers/,
     ],
-    ['an unknown smoothing', { smoothing: 'bezier' as never }, /smoothing must be one of catmull-rom, chaikin, none/],
+    [
+      'an unknown smoothing',
+      { smoothing: 'bezier' as never },
+      /smoothing must be one of catmull-rom, chaikin, none, follow/,
+    ],
+    ['a follow curve without settings', { smoothing: 'follow' }, /follow a follow curve needs its settings/],
+    [
+      'follow settings with an unknown measure',
+      { smoothing: 'follow', follow: { measures: { blueness: 1 } as never, corridor: null } },
+      /follow must be null or follow settings \(follow.measures: unknown measure "blueness"\)/,
+    ],
     ['a missing layer', { layerId: 'layer:gone' as LayerId }, /layerId names no layer/],
   ])('refuses %s, changing nothing', (_, overrides, message) => {
     const doc = testDocument();
@@ -157,5 +167,30 @@ describe('curve records', () => {
     delete json.records[1].visible;
     const [stroke] = new DrawingDocument({ snapshot: parseDocument(JSON.stringify(json)) }).getStrokes();
     expect([stroke.erase, stroke.visible]).toEqual([false, true]);
+  });
+
+  it('reads a version-2 file (migration "curves gain follow = null"): its curves are not followed', () => {
+    const doc = testDocument();
+    doc.apply({ type: 'addCurve', curve: curveInput(L1) });
+    const json = JSON.parse(serializeDocument(doc));
+    expect(json.schemaVersion).toBe(3);
+    json.schemaVersion = 2;
+    delete json.records[1].follow;
+    const [curve] = new DrawingDocument({ snapshot: parseDocument(JSON.stringify(json)) }).getCurves();
+    expect([curve.smoothing, curve.follow]).toEqual(['catmull-rom', null]);
+  });
+
+  it("keeps a followed curve's cost settings through a save and an edit", () => {
+    const doc = testDocument();
+    const follow = { measures: { darkness: 0.7, gradient: 0.3 }, corridor: 0.01 };
+    const diff = doc.apply({ type: 'addCurve', curve: curveInput(L1, { smoothing: 'follow', follow }) });
+    const [id] = Object.keys(diff.added) as CurveId[];
+    follow.measures.darkness = 5;
+    expect(doc.getCurve(id)?.follow).toEqual({ measures: { darkness: 0.7, gradient: 0.3 }, corridor: 0.01 });
+    expect(Object.isFrozen(doc.getCurve(id)?.follow?.measures)).toBe(true);
+    const reread = new DrawingDocument({ snapshot: parseDocument(serializeDocument(doc)) });
+    expect(reread.getCurve(id)).toEqual(doc.getCurve(id));
+    reread.apply({ type: 'updateCurve', id, changes: { smoothing: 'none' } });
+    expect(reread.getCurve(id)?.follow).toEqual({ measures: { darkness: 0.7, gradient: 0.3 }, corridor: 0.01 });
   });
 });

@@ -105,6 +105,7 @@ export function curve(
     visible: more.visible ?? true,
     closed,
     smoothing: 'catmull-rom',
+    follow: null,
     keys: keyData,
     points: Float64Array.from(points),
     keyIndex: Int32Array.from(keyIndex),

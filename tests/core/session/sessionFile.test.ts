@@ -51,6 +51,15 @@ describe('session files', () => {
     expect(serializeDocument(back.document)).toBe(serializeDocument(s.document));
   });
 
+  it('opens a session saved by the previous version (document schema 2, curves without follow)', () => {
+    const json = JSON.parse(writeSessionFile(session()));
+    json.document.schemaVersion = 2;
+    for (const r of json.document.records) if (r.typeName === 'curve') delete r.follow;
+    const back = parseSessionFile(JSON.stringify(json), 'old.d2v.json');
+    const curve = back.document.records.find((r) => r.typeName === 'curve');
+    expect(curve).toMatchObject({ smoothing: 'catmull-rom', follow: null });
+  });
+
   // biome-ignore lint/suspicious/noExplicitAny: the cases edit arbitrary JSON of the file
   const broken: [string, (j: Record<string, any>) => unknown, RegExp][] = [
     ['not JSON', () => '{"format":', /site\.d2v\.json: not valid JSON/],

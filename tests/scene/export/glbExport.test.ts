@@ -70,6 +70,7 @@ function curve(
     visible: options.visible ?? true,
     closed,
     smoothing: 'none',
+    follow: null,
     keys,
     points: new Float64Array(points.flat()),
     keyIndex: Int32Array.from(keyPoints.map((_, k) => k)),
