@@ -91,7 +91,10 @@ test('draw and vectorize, then export CSV, PNG, GLB, DXF and ZIP: each file hold
     });
   }
   const curveRows = curvesCsv.bytes.toString('utf8').trim().split('\n');
-  expect(curveRows[0]).toBe('curve_id,layer,color,closed,length,area,key_count,source_stroke');
+  expect(curveRows[0]).toBe(
+    'curve_id,layer,color,closed,length,area,key_count,source_stroke,' +
+      'dip_deg,dip_direction_deg,planarity,linearity,plane_strength,orientation_note',
+  );
   expect(curveRows).toHaveLength(3);
 
   // PNG: one layer, painted, in a ZIP of its map alone and over the rock's texture.

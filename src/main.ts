@@ -8,6 +8,7 @@ import { installQAHandle } from './qa/qaHandle';
 import { CursorView } from './scene/CursorView';
 import { createBrowserServices } from './scene/loading/browserServices';
 import { SurfaceHit } from './scene/picking/SurfacePicker';
+import { modelImages } from './scene/surface/meshLooks';
 import { Viewer } from './scene/Viewer';
 import { Autosave, type AutosaveState } from './storage/Autosave';
 import { AutosaveStore } from './storage/AutosaveStore';
@@ -107,7 +108,9 @@ async function start(): Promise<void> {
     onRecovered: () => shell.showMessage('info', 'Autosave works again: the whole drawing is saved.'),
     onState: (state) => shell.setAutosaveStatus(...autosaveStatus(state)),
   });
-  drawing.curveActions.vectorizeStroke = (id) => vectorizer.vectorizeStroke(id);
+  drawing.curveActions.vectorizeStroke = (id, follow) => vectorizer.vectorizeStrokeTimed(id, {}, follow);
+  // Follow reads a file's textures back on the GPU, once per model, when first used.
+  drawing.follow.readImages = (model) => modelImages(model, viewer.renderer);
   drawing.curveActions.measureArea = (id, points) => vectorizer.measureArea(id, points);
   // XR: the buttons show where the browser offers a mode; the XR chunk loads as soon as one is offered, so that
   // Enter AR/VR requests the session within the click's user activation.

@@ -1,6 +1,6 @@
 import { randomBytes } from 'node:crypto';
-import { readFile, rename, rm, stat, writeFile } from 'node:fs/promises';
-import { basename, dirname, join, resolve } from 'node:path';
+import { readFile, realpath, rename, rm, stat, writeFile } from 'node:fs/promises';
+import { basename, dirname, isAbsolute, join, relative, resolve, sep } from 'node:path';
 import { extensionOf } from '../core/model/modelFormat';
 import type { ModelSource } from '../scene/loading/loadModel';
 import { CliError } from './errors';
@@ -15,15 +15,17 @@ export async function readTextFile(path: string): Promise<string> {
 }
 
 /**
- * A model file as a `loadModel` source. A .gltf's external buffers (.bin) are read from its folder and
- * given as companion files; images are not (the CLI skips textures), nor an OBJ's MTL (colours only).
+ * A model file as a `loadModel` source. A .gltf's external buffers (.bin) are read from its folder (or below,
+ * see {@link companionPath}) and given as companion files; images are not (the CLI skips textures unless
+ * `nodeTextures.ts` reads them), nor an OBJ's MTL (colours only).
  */
 export async function readModelSource(path: string): Promise<Extract<ModelSource, { kind: 'bytes' }>> {
   const bytes = await readBinary(path);
   const companions = new Map<string, Blob>();
   if (extensionOf(path) === '.gltf') {
     for (const uri of gltfBufferUris(bytes)) {
-      const companion = resolve(dirname(path), decodeURIComponent(uri));
+      if (uri.startsWith('data:')) continue; // GLTFLoader decodes data URIs itself
+      const companion = await companionPath(path, uri, 'its buffer', { uriEncoded: true });
       try {
         companions.set(basename(companion), new Blob([await readFile(companion)]));
       } catch (error) {
@@ -34,6 +36,53 @@ export async function readModelSource(path: string): Promise<Extract<ModelSource
     }
   }
   return { kind: 'bytes', name: basename(path), bytes, companions };
+}
+
+/**
+ * The file a model's companion reference names (a .gltf's buffer or image, an OBJ's MTL, an MTL's texture),
+ * which must lie in the model's folder or below: absolute paths, `..` leading out of it (also through a
+ * symbolic link) and URLs (http:, file:, …) are refused with a CliError naming the reference, so that a model
+ * file cannot make the CLI read or fetch anything else. `what` names the referrer ("its buffer", "the
+ * texture of material "Rock""). glTF URIs are percent-encoded (`uriEncoded`); OBJ and MTL paths are not.
+ * Backslashes count as separators, as Windows exporters write them. The reference is relative to `from` (an
+ * MTL's folder for its textures; default the model's folder).
+ */
+export async function companionPath(
+  modelPath: string,
+  reference: string,
+  what: string,
+  { uriEncoded, from }: { uriEncoded: boolean; from?: string },
+): Promise<string> {
+  const folder = dirname(resolve(modelPath));
+  const refuse = (problem: string) =>
+    new CliError(
+      `${modelPath}: ${what} is "${reference}", ${problem}: only files in the model's folder (${folder}) and below are read`,
+    );
+  const scheme = /^([a-z][a-z0-9+.-]*):/i.exec(reference);
+  if (/^[a-z]:[\\/]/i.test(reference) || /^[\\/]/.test(reference)) throw refuse('an absolute path');
+  if (scheme) throw refuse(`a URL (${scheme[1].toLowerCase()}:)`);
+  let relativePath = reference;
+  if (uriEncoded) {
+    try {
+      relativePath = decodeURIComponent(reference.split(/[?#]/)[0]);
+    } catch {
+      throw new CliError(`${modelPath}: ${what} is "${reference}", which is not a valid URI (bad % escape)`);
+    }
+  }
+  relativePath = relativePath.replace(/\\/g, '/');
+  if (isAbsolute(relativePath)) throw refuse('an absolute path');
+  const target = resolve(from ?? folder, relativePath);
+  if (!isInside(folder, target)) throw refuse("outside the model's folder");
+  // A link inside the folder may point out of it. A missing file is left for the reader to report.
+  const [realFolder, realTarget] = await Promise.all([realpath(folder), realpath(target).catch(() => null)]);
+  if (realTarget !== null && !isInside(realFolder, realTarget))
+    throw refuse(`a link to ${realTarget}, outside the model's folder`);
+  return target;
+}
+
+function isInside(folder: string, path: string): boolean {
+  const r = relative(folder, path);
+  return r !== '' && r !== '..' && !r.startsWith(`..${sep}`) && !isAbsolute(r);
 }
 
 /**
@@ -63,13 +112,11 @@ async function readBinary(path: string): Promise<ArrayBuffer> {
   }
 }
 
-/** The relative buffer URIs of a glTF JSON file (none when it does not parse: loadModel then says why). */
+/** The buffer URIs of a glTF JSON file (none when it does not parse: loadModel then says why). */
 function gltfBufferUris(bytes: ArrayBuffer): string[] {
   try {
     const json = JSON.parse(new TextDecoder().decode(bytes)) as { buffers?: { uri?: unknown }[] };
-    return (json.buffers ?? [])
-      .map((b) => b.uri)
-      .filter((uri): uri is string => typeof uri === 'string' && !/^[a-z][a-z0-9+.-]*:/i.test(uri));
+    return (json.buffers ?? []).map((b) => b.uri).filter((uri): uri is string => typeof uri === 'string');
   } catch {
     return [];
   }

@@ -4,6 +4,7 @@ import type { CsvStroke, ParsedStrokesCsv } from '../core/csv/strokesCsvFormat';
 import type { Vec3 } from '../core/georef/modelFrame';
 import {
   buildMetricsReport,
+  curveOrientationOfReport,
   type MetricsDiagonal,
   type MetricsPair,
   type MetricsReport,
@@ -13,6 +14,8 @@ import {
   pairsDiagonal,
   type ReportStrokeMetrics,
 } from '../core/metrics/report';
+import { formatOrientation, orientationAxesOf } from '../core/orientation/curveOrientation';
+import { type OrientationAxes, Y_UP_AXES } from '../core/orientation/planeFit';
 import type { MetricsArgs } from './args';
 import { BvhSurfaceQuery, type MetricsSummary } from './engine';
 import { CliError } from './errors';
@@ -25,7 +28,8 @@ import { keyRecordsOf } from './vectorKeys';
 /**
  * `draw2vector metrics`: pairs each stroke's freehand rows (--freehand) with its vector rows (--vector) by
  * stroke id, computes the metrics report (`core/metrics/report.ts`) with the diagonal of the model (--model)
- * or of all the points, and prints it as tables or as its JSON (schema `draw2vector-metrics/1`).
+ * or of all the points, and prints it as tables or as its JSON (schema `draw2vector-metrics/1`). Dip and dip
+ * direction are in the model's up and north with --model, else in glTF's (up +Y, north −Z), as the table says.
  */
 export async function metricsCommand(args: MetricsArgs, io: CliOutput): Promise<void> {
   const freehandFile = await readStrokes(args.freehand);
@@ -48,7 +52,7 @@ export async function metricsCommand(args: MetricsArgs, io: CliOutput): Promise<
     throw new CliError(`${args.vector}: no stroke has both freehand rows (in ${args.freehand}) and vector rows`);
   }
 
-  const { diagonal, surface, surfaceOffset } = await findDiagonal(args, pairs, io);
+  const { diagonal, surface, surfaceOffset, orientationAxes } = await findDiagonal(args, pairs, io);
   let report: MetricsReport;
   try {
     report = buildMetricsReport(pairs, {
@@ -61,6 +65,7 @@ export async function metricsCommand(args: MetricsArgs, io: CliOutput): Promise<
       surface: surface ?? undefined,
       // The pairs are in file space (CSV x, y, z), the surface in model space.
       surfaceOffset,
+      orientationAxes,
     });
   } catch (error) {
     if (error instanceof MetricsReportError) throw new CliError(`${args.vector}: ${error.message}`);
@@ -80,6 +85,13 @@ export async function metricsCommand(args: MetricsArgs, io: CliOutput): Promise<
   );
   io.out('');
   io.out(metricsTables(report.strokes, report.total, units, report.total.deviationOnSurface));
+  io.out('');
+  io.out(
+    orientationTable(
+      report.strokes,
+      describeAxes(orientationAxes) + (args.model ? '' : ', as in glTF: no --model given'),
+    ),
+  );
 }
 
 async function readStrokes(path: string): Promise<ParsedStrokesCsv> {
@@ -102,13 +114,18 @@ function metricsPairOf(
 
 /**
  * D, from the model (whose surface, in model space, then comes along with the offset from model to file
- * space) or from the points.
+ * space, and whose frame gives up and north) or from the points (up and north then glTF's).
  */
 async function findDiagonal(
   args: MetricsArgs,
   pairs: readonly MetricsPair[],
   io: CliOutput,
-): Promise<{ diagonal: MetricsDiagonal; surface: BvhSurfaceQuery | null; surfaceOffset?: Vec3 }> {
+): Promise<{
+  diagonal: MetricsDiagonal;
+  surface: BvhSurfaceQuery | null;
+  surfaceOffset?: Vec3;
+  orientationAxes: OrientationAxes;
+}> {
   if (args.model) {
     const { model, diagonal, warnings } = await loadModelFile(args.model);
     for (const warning of warnings) io.err(`warning: ${warning}`);
@@ -116,13 +133,15 @@ async function findDiagonal(
       diagonal: { value: diagonal, from: 'model', model: args.model, units: model.units },
       surface: BvhSurfaceQuery.fromModel(model),
       surfaceOffset: model.frame.offset,
+      // Directions are the same in file and model space: the offset only moves.
+      orientationAxes: orientationAxesOf(model.frame),
     };
   }
   const value = pairsDiagonal(pairs);
   if (!(value > 0)) {
     throw new CliError(`${args.freehand}: all points are at one place, so they give no diagonal: add --model <file>`);
   }
-  return { diagonal: { value, from: 'points', model: null, units: null }, surface: null };
+  return { diagonal: { value, from: 'points', model: null, units: null }, surface: null, orientationAxes: Y_UP_AXES };
 }
 
 /**
@@ -258,6 +277,43 @@ function onSurfaceTable(strokes: ReportStrokeMetrics[], t: OnSurfaceSummary, uni
       ['all strokes', f(t.meanOfMeans), f(t.maxOfMax), f(t.meanOfMeansPctD), f(t.maxOfMaxPctD)],
     ],
   );
+}
+
+/**
+ * Each curve's best-fit plane: dip and dip direction (in words, as curves.csv and the DXF say it) or why there
+ * is none, and the plane's quality. `axes` says which way up and north are.
+ */
+export function orientationTable(strokes: ReportStrokeMetrics[], axes: string): string {
+  const f = formatValue;
+  return [
+    `Orientation: best-fit plane of each curve, dip → dip direction clockwise from north (${axes})`,
+    '(planarity near 1: spread over a plane; linearity near 1: straight; strength ln(λ2/λ3) below 1.5: no plane)',
+    renderTable(
+      ['stroke', 'points', 'planarity', 'linearity', 'strength', 'orientation'],
+      strokes.map((m) => {
+        const o = m.orientation;
+        return [
+          m.strokeId,
+          String(o.pointCount),
+          f(o.planarity),
+          f(o.linearity),
+          f(o.strength),
+          formatOrientation(curveOrientationOfReport(o)),
+        ];
+      }),
+    ),
+  ].join('\n');
+}
+
+/** "up +Y, north −Z" for axis-aligned axes, else the vectors. */
+export function describeAxes(axes: OrientationAxes): string {
+  const name = (v: readonly number[]) => {
+    const axis = v.findIndex((c) => c !== 0);
+    const aligned = v.filter((c) => c !== 0).length === 1;
+    if (!aligned) return `(${v.map((c) => formatValue(c)).join(', ')})`;
+    return `${v[axis] > 0 ? '+' : '−'}${'XYZ'[axis]}`;
+  };
+  return `up ${name(axes.up)}, north ${name(axes.north)}`;
 }
 
 function sum(values: number[]): number {

@@ -8,14 +8,24 @@ import { parseMeshFile } from '../scene/loading/parseMeshFile';
 import { prepareSurfaces } from '../workers/surfaceJob';
 import { NodeDracoDecoder } from './nodeDraco';
 
+export interface NodeServiceOptions {
+  /**
+   * A plugin that reads glTF textures itself (`NodeTextures.gltfPlugin`, which decodes base colours with
+   * pngjs and jpeg-js); without one, every texture is skipped.
+   */
+  gltfTextures?: (parser: GLTFParser) => GLTFLoaderPlugin;
+}
+
 /**
  * `loadModel`'s services for Node: parsing and surface preparation run inline (no workers), glTF gets a
  * Draco decoder that works in Node and meshopt, and the CLI's needs shape the rest: it only asks the
- * surface for geometry, so textures are never decoded (Node has no image decoder) and meshes without
- * texture coordinates get no UV atlas (painting needs one; the vectorizer does not, and it costs seconds).
+ * surface for geometry, so textures are not decoded (Node has no image decoder; `options.gltfTextures` can
+ * read the base colours) and meshes without texture coordinates get no UV atlas (painting needs one; the
+ * vectorizer does not, and it costs seconds).
  */
-export function createNodeServices(): ModelLoaderServices {
+export function createNodeServices(options: NodeServiceOptions = {}): ModelLoaderServices {
   const draco = new NodeDracoDecoder();
+  const textures = options.gltfTextures ?? ((parser: GLTFParser) => new SkipTexturesPlugin(parser));
   return {
     createGLTFLoader(manager) {
       return (
@@ -23,7 +33,7 @@ export function createNodeServices(): ModelLoaderServices {
           // GLTFLoader only calls preload() and decodeDracoFile(), which NodeDracoDecoder has.
           .setDRACOLoader(draco as unknown as DRACOLoader)
           .setMeshoptDecoder(MeshoptDecoder)
-          .register((parser) => new SkipTexturesPlugin(parser))
+          .register(textures)
       );
     },
     parseMeshFile: async (format, bytes) => parseMeshFile(format, bytes),
@@ -56,7 +66,7 @@ export class SkipTexturesPlugin implements GLTFLoaderPlugin {
 }
 
 /** Deletes every `…Texture: { index }` entry of a material, its pbr block and its extensions. */
-function dropTextureRefs(object: Record<string, unknown>): void {
+export function dropTextureRefs(object: Record<string, unknown>): void {
   for (const [key, value] of Object.entries(object)) {
     if (!value || typeof value !== 'object' || Array.isArray(value)) continue;
     if (key.endsWith('Texture') && 'index' in value) delete object[key];

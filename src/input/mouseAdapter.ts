@@ -31,6 +31,7 @@ export function attachMouseAdapter(
     sample.pressure = e.pointerType === 'mouse' || e.pressure === 0 ? 0.5 : e.pressure;
     sample.timeMs = e.timeStamp;
     sample.navigate = e.altKey;
+    sample.addToSelection = e.shiftKey || e.ctrlKey || e.metaKey;
   };
   const lastMove = { x: 0, y: 0, event: null as PointerEvent | null };
 

@@ -27,6 +27,8 @@ export class PointerSample {
   timeMs = 0;
   /** Modifier that turns a left drag into navigation (Alt), for mouse users. */
   navigate = false;
+  /** Modifier that adds a tapped curve to the selection or takes it out (Shift, Ctrl or ⌘), for mouse users. */
+  addToSelection = false;
 }
 
 export type PointerListener = (sample: PointerSample) => void;

@@ -104,6 +104,17 @@ export interface QACurve {
   length: number;
   /** Enclosed surface area of a closed curve, model units²; null for open curves, and until the worker measured it. */
   area: number | null;
+  /** A followed curve's cost settings (smoothing `follow`), else null. */
+  follow: { measures: Record<string, number>; corridor: number | null } | null;
+  /** The best-fit plane of its points (model's axes): dip and dip direction, degrees, and its quality; or why none. */
+  orientation: {
+    dip: number | null;
+    dipDirection: number | null;
+    planarity: number;
+    linearity: number;
+    strength: number;
+    undefinedReason: string | null;
+  };
 }
 
 /** One XR input source, as the XR controller sees it this frame (world = the XR reference space). */
@@ -195,6 +206,15 @@ export interface QAState {
   vectorizer: { ready: boolean };
   curves: QACurve[];
   selection: { curveId: string; key: number | null } | null;
+  /** Every selected curve: the panel's one and those Shift/Ctrl+tapped beside it (document order). */
+  selectedCurveIds: string[];
+  /** Follow's settings and how the last Vectorize with Follow went. */
+  follow: {
+    enabled: boolean;
+    measures: Record<string, number>;
+    corridor: number | null;
+    last: { followed: number; total: number; reasons: string[] } | null;
+  };
   /** Points of the Tapline being drawn (0: none). */
   draftKeys: number;
   /** Whether vector-mode taps and dragged keys snap to other curves' key points. */
@@ -266,6 +286,10 @@ export interface Draw2VectorHandle {
   curvePoints(id: string): number[] | null;
   /** Selects a curve (and key) as a tap would; null deselects. False when the curve does not exist. */
   selectCurve(id: string | null, key?: number | null): boolean;
+  /** Adds a curve to the selection or takes it out, as Shift/Ctrl+tap does. False when there is no such curve. */
+  toggleCurveInSelection(id: string): boolean;
+  /** Changes the Follow settings as the panel does (`mix` in the CLI's syntax, corridor in % of D). */
+  setFollow(changes: { enabled?: boolean; measure?: string; mix?: string; corridorPercent?: number | null }): void;
   /** World (the XR reference space, or the desktop scene) position of a model-space point. */
   modelToWorld(point: [number, number, number]): [number, number, number] | null;
   /** Model-space position of a world point. */
@@ -299,7 +323,20 @@ function describeCurve(c: CurveRecord, drawing: DrawingController): QACurve {
     sourceStrokeId: c.sourceStrokeId,
     length: measured.length,
     area: measured.area,
+    follow: c.follow ? { measures: { ...c.follow.measures }, corridor: c.follow.corridor } : null,
+    orientation: orientationJsonOf(drawing, c),
   };
+}
+
+function orientationJsonOf(drawing: DrawingController, c: CurveRecord): QACurve['orientation'] {
+  const s = drawing.session;
+  const o = s ? drawing.curveActions.orientationOf(s, [c]) : null;
+  if (!o)
+    return { dip: null, dipDirection: null, planarity: 0, linearity: 0, strength: 0, undefinedReason: 'no model' };
+  const { planarity, linearity, strength } = o;
+  return o.undefinedReason !== undefined
+    ? { dip: null, dipDirection: null, planarity, linearity, strength, undefinedReason: o.undefinedReason }
+    : { dip: o.dip, dipDirection: o.dipDirection, planarity, linearity, strength, undefinedReason: null };
 }
 
 const EMPTY_FRAMES = { frames: 0, medianMs: 0, p95Ms: 0, maxMs: 0, meanDrawCalls: 0 };
@@ -446,6 +483,12 @@ export function installQAHandle(deps: {
         selection: drawing.vectorTool?.selection
           ? { curveId: drawing.vectorTool.selection.curveId, key: drawing.vectorTool.selection.key }
           : null,
+        selectedCurveIds: drawing.vectorTool?.selectedCurveIds ?? [],
+        follow: {
+          ...drawing.follow.settings,
+          measures: { ...drawing.follow.settings.measures },
+          last: drawing.curveActions.lastFollow,
+        },
         draftKeys: drawing.vectorTool?.draftKeyCount ?? 0,
         snapToKeys: drawing.snapsToKeys,
         modelScale: viewer.modelScale,
@@ -591,6 +634,15 @@ export function installQAHandle(deps: {
         key: key !== null && key >= 0 && key < curve.keys.length / KEY_STRIDE ? key : null,
       });
       return true;
+    },
+    toggleCurveInSelection(id) {
+      const tool = drawing.vectorTool;
+      if (!tool || !drawing.session?.doc.getCurve(id as CurveId)) return false;
+      tool.toggleInSelection(id as CurveId);
+      return true;
+    },
+    setFollow(changes) {
+      drawing.setFollow(changes as Parameters<DrawingController['setFollow']>[0]);
     },
     setEraserRadius(radius) {
       if (radius > 0 && Number.isFinite(radius)) drawing.eraserBrush.radius = radius;

@@ -3,9 +3,11 @@ import { insertKey, nearestKey, nearestOnCurve, removeKey, replaceKey } from '..
 import type { DrawingDocument } from '../core/document/DrawingDocument';
 import type { CurveId } from '../core/document/ids';
 import type { CurveRecord, Rgb } from '../core/document/records';
+import type { FollowSettings } from '../core/follow/followSettings';
+import type { FollowContext } from '../core/follow/followStroke';
 import type { Gesture, History } from '../core/history/History';
 import { createSurfacePoint, type SurfacePoint, type SurfaceQuery } from '../core/surface/SurfaceQuery';
-import type { Smoothing } from '../core/vectorize/options';
+import type { CurveSmoothing } from '../core/vectorize/options';
 import { KEY_STRIDE, readKey, writeKey } from '../core/vectorize/types';
 import type { PointerSample } from '../input/pointer';
 import { SurfaceHit } from '../scene/picking/SurfacePicker';
@@ -30,6 +32,8 @@ export interface VectorToolView {
   setDraft(points: Float64Array | null, keys: Float64Array | null): void;
   /** The curve a tap would select (under the cursor), shown highlighted; null for none. */
   setHover(id: CurveId | null): void;
+  /** The curves selected together (Shift/Ctrl+tap), highlighted; empty for none. */
+  setGroup(ids: readonly CurveId[]): void;
 }
 
 /**
@@ -43,7 +47,7 @@ export function pickToleranceAt(hit: SurfaceHit, spread: number, worldPerModel: 
 }
 
 /** Tapline curves join their taps with straight lines laid on the surface, as in the paper's vector mode. */
-const TAPLINE_SMOOTHING: Smoothing = 'none';
+const TAPLINE_SMOOTHING: CurveSmoothing = 'none';
 
 /**
  * Vector mode ("Tapline", the green cursor) and curve editing, in model space:
@@ -65,6 +69,17 @@ export class VectorTool {
   private draftCurve: BuiltCurve | null = null;
   private drag: { curveId: CurveId; key: number; gesture: Gesture; built: BuiltCurve } | null = null;
   private readonly hit = new SurfaceHit();
+  /** Curves selected beside {@link selection} (Shift/Ctrl+tap). */
+  private group = new Set<CurveId>();
+  /** Every tap on a curve toggles it in the selection (the XR panel's "Select several"). */
+  groupMode = false;
+  /**
+   * Feature following (core/follow/), set by the controller: the context to follow with the given settings
+   * (null while the model's look is not available: spans are then laid as surface lines).
+   */
+  followContext: (settings: FollowSettings) => FollowContext | null = () => null;
+  /** The Follow settings new Tapline segments follow the feature with; null while Follow is off. */
+  taplineFollow: () => FollowSettings | null = () => null;
   private readonly point = createSurfacePoint();
   /** Curves made by this tool (the QA handle reads it). */
   lastCurveId: CurveId | null = null;
@@ -107,7 +122,7 @@ export class VectorTool {
   handle(sample: PointerSample): void {
     switch (sample.phase) {
       case 'down':
-        if (this.projector.pick(sample.ray, this.hit)) this.press();
+        if (this.projector.pick(sample.ray, this.hit)) this.press(sample.addToSelection || this.groupMode);
         break;
       case 'move':
         if (this.drag && sample.pressed && this.projector.pick(sample.ray, this.hit)) this.dragTo();
@@ -127,7 +142,9 @@ export class VectorTool {
     const keys = this.draftKeys;
     const count = keys.length / KEY_STRIDE;
     const isClosed = closed && count >= 3;
-    const built = buildCurve(keys, isClosed, TAPLINE_SMOOTHING, this.surface, this.modelDiagonal);
+    const follow = this.taplineFollow();
+    const smoothing: CurveSmoothing = follow ? 'follow' : TAPLINE_SMOOTHING;
+    const built = buildCurve(keys, isClosed, smoothing, this.surface, this.modelDiagonal, this.layOptions(follow));
     const id = this.doc.createId('curve');
     const { color, width } = this.style();
     this.doc.apply({
@@ -138,7 +155,8 @@ export class VectorTool {
         color,
         width,
         closed: built.closed,
-        smoothing: TAPLINE_SMOOTHING,
+        smoothing,
+        follow,
         keys,
         points: built.points,
         keyIndex: built.keyIndex,
@@ -159,8 +177,39 @@ export class VectorTool {
 
   select(selection: CurveSelection | null): void {
     this.selection = selection;
+    if (this.group.size > 0) {
+      this.group.clear();
+      this.view.setGroup([]);
+    }
     this.view.setSelection(selection?.curveId ?? null, selection?.key ?? null);
     this.changed();
+  }
+
+  /**
+   * Puts a curve into the selection beside the others, or takes it out (Shift/Ctrl+tap; in XR the panel's
+   * "Select several" makes every tap do it). The curve tapped last is the one the panel edits.
+   */
+  toggleInSelection(id: CurveId): void {
+    if (!this.doc.getCurve(id)) return;
+    const members = new Set(this.selectedCurveIds);
+    if (members.has(id)) members.delete(id);
+    else members.add(id);
+    const primary = members.has(id) ? id : ([...members].pop() ?? null);
+    this.selection = primary ? { curveId: primary, key: null } : null;
+    this.group = members;
+    this.view.setSelection(primary, null);
+    this.view.setGroup(members.size > 1 ? [...members] : []);
+    this.changed();
+  }
+
+  /** Every selected curve that still exists: the panel's one and those selected beside it, in document order. */
+  get selectedCurveIds(): CurveId[] {
+    const ids = new Set(this.group);
+    if (this.selection) ids.add(this.selection.curveId);
+    return this.doc
+      .getCurves()
+      .filter((c) => ids.has(c.id))
+      .map((c) => c.id);
   }
 
   /** The selected curve, if it still exists (after an undo it may not: then the selection clears). */
@@ -198,10 +247,15 @@ export class VectorTool {
     return true;
   }
 
-  setSmoothing(smoothing: Smoothing): boolean {
+  /**
+   * Lays the selected curve again with another smoothing, in one undo step. `follow` follows the feature
+   * between its keys with the curve's own cost settings, or `followSettings` when it has none yet.
+   */
+  setSmoothing(smoothing: CurveSmoothing, followSettings: FollowSettings | null = null): boolean {
     const curve = this.selectedCurve();
     if (!curve || curve.smoothing === smoothing) return false;
-    this.relay(curve, curve.keys, curve.closed, smoothing);
+    if (smoothing === 'follow' && !curve.follow && !followSettings) return false;
+    this.relay(curve, curve.keys, curve.closed, smoothing, curve.follow ?? followSettings);
     return true;
   }
 
@@ -261,7 +315,15 @@ export class VectorTool {
     const end = this.fromHit(hit, this.point);
     this.snap(end, this.pickTolerance(hit), null);
     writeKey(this.bandKeys, 1, end);
-    const band = buildCurve(this.bandKeys, false, TAPLINE_SMOOTHING, this.surface, this.modelDiagonal);
+    const follow = this.taplineFollow();
+    const band = buildCurve(
+      this.bandKeys,
+      false,
+      follow ? 'follow' : TAPLINE_SMOOTHING,
+      this.surface,
+      this.modelDiagonal,
+      this.layOptions(follow),
+    );
     const joined = new Float64Array(this.draftCurve.points.length + band.points.length - 3);
     joined.set(this.draftCurve.points);
     joined.set(band.points.subarray(3), this.draftCurve.points.length);
@@ -275,7 +337,7 @@ export class VectorTool {
 
   // ---- internals ----
 
-  private press(): void {
+  private press(addToSelection = false): void {
     const tolerance = this.pickTolerance(this.hit);
     this.fromHit(this.hit, this.point);
     const p = this.point;
@@ -286,6 +348,11 @@ export class VectorTool {
         this.snap(p, tolerance, null);
         this.addDraftKey(p);
       }
+      return;
+    }
+    if (addToSelection) {
+      const picked = this.curveNear(p, tolerance);
+      if (picked) this.toggleInSelection(picked.id);
       return;
     }
     const selected = this.selectedCurve();
@@ -348,7 +415,15 @@ export class VectorTool {
 
   private addDraftKey(p: SurfacePoint): void {
     this.draftKeys = insertKey(this.draftKeys, this.draftKeyCount, p);
-    this.draftCurve = buildCurve(this.draftKeys, false, TAPLINE_SMOOTHING, this.surface, this.modelDiagonal);
+    const follow = this.taplineFollow();
+    this.draftCurve = buildCurve(
+      this.draftKeys,
+      false,
+      follow ? 'follow' : TAPLINE_SMOOTHING,
+      this.surface,
+      this.modelDiagonal,
+      this.layOptions(follow),
+    );
     this.view.setDraft(this.draftCurve.points, this.draftKeys);
     this.changed();
   }
@@ -375,6 +450,7 @@ export class VectorTool {
       curve.smoothing,
       this.surface,
       this.modelDiagonal,
+      this.layOptions(curve.smoothing === 'follow' ? curve.follow : null),
     );
     this.doc.apply({
       type: 'updateCurve',
@@ -393,13 +469,25 @@ export class VectorTool {
   }
 
   /** Lays a curve again from new keys (and closed flag, smoothing) and writes it to the document. */
-  private relay(curve: CurveRecord, keys: Float64Array, closed: boolean, smoothing = curve.smoothing): void {
-    const built = buildCurve(keys, closed, smoothing, this.surface, this.modelDiagonal);
+  private relay(
+    curve: CurveRecord,
+    keys: Float64Array,
+    closed: boolean,
+    smoothing = curve.smoothing,
+    follow = curve.follow,
+  ): void {
+    const options = this.layOptions(smoothing === 'follow' ? follow : null);
+    const built = buildCurve(keys, closed, smoothing, this.surface, this.modelDiagonal, options);
     this.doc.apply({
       type: 'updateCurve',
       id: curve.id,
-      changes: { keys, points: built.points, keyIndex: built.keyIndex, closed: built.closed, smoothing },
+      changes: { keys, points: built.points, keyIndex: built.keyIndex, closed: built.closed, smoothing, follow },
     });
+  }
+
+  /** buildCurve's options for a curve followed with `follow` (none for other curves). */
+  private layOptions(follow: FollowSettings | null): { follow: FollowContext | null } {
+    return { follow: follow ? this.followContext(follow) : null };
   }
 
   private fromHit(hit: SurfaceHit, out: SurfacePoint): SurfacePoint {

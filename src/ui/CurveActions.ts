@@ -11,6 +11,16 @@ import { rgbToHex } from '../core/document/color';
 import type { DocOp, DrawingDocument } from '../core/document/DrawingDocument';
 import type { CurveId, StrokeId } from '../core/document/ids';
 import type { CurveRecord } from '../core/document/records';
+import type { FollowSettings } from '../core/follow/followSettings';
+import type { FollowOutcome } from '../core/follow/followStroke';
+import type { ModelFrame } from '../core/georef/modelFrame';
+import {
+  type CurveOrientation,
+  curveOrientation,
+  formatOrientation,
+  meanKeyNormal,
+  orientationAxesOf,
+} from '../core/orientation/curveOrientation';
 import type { SurfaceQuery } from '../core/surface/SurfaceQuery';
 import { KEY_STRIDE, type VectorCurve } from '../core/vectorize/types';
 import type { CurveStyle, VectorTool } from '../tools/VectorTool';
@@ -24,7 +34,7 @@ export interface CurveSession {
   surface: SurfaceQuery;
   /** Bounding-box diagonal, model units. */
   diagonal: number;
-  model: { units: 'm' | null };
+  model: { units: 'm' | null; frame: ModelFrame };
 }
 
 /** A closed curve's enclosed area: 0 with `error` when it cannot be measured. */
@@ -54,8 +64,15 @@ interface AreaEntry {
 
 export class CurveActions {
   bitmapPolicy: BitmapPolicy = 'keep';
-  /** Vectorizes one stroke of the current document in the worker (set by the composition root). */
-  vectorizeStroke: ((id: StrokeId) => Promise<VectorCurve | null>) | null = null;
+  /**
+   * Vectorizes one stroke of the current document in the worker, following the feature near it with
+   * `follow` (set by the composition root). Null when a newer job replaced it.
+   */
+  vectorizeStroke:
+    | ((id: StrokeId, follow: FollowSettings | null) => Promise<{ curve: VectorCurve; follow?: FollowOutcome } | null>)
+    | null = null;
+  /** How the last Vectorize with Follow went: strokes followed, and why the others were not. */
+  lastFollow: { followed: number; total: number; reasons: string[] } | null = null;
   /**
    * Measures a closed curve's enclosed area off the main thread (set by the composition root); resolves
    * null when a newer request for the same curve replaced this one, rejects when the worker cannot.
@@ -68,6 +85,9 @@ export class CurveActions {
     private readonly session: () => CurveSession | null,
     private readonly style: () => CurveStyle,
     private readonly changed: () => void,
+    /** The Follow settings Vectorize uses, or null while Follow is off. */
+    private readonly followSettings: () => FollowSettings | null = () => null,
+    private readonly notify: (kind: 'info' | 'warning', text: string) => void = () => {},
   ) {}
 
   /**
@@ -85,15 +105,23 @@ export class CurveActions {
     this.vectorizing = true;
     this.changed();
     try {
-      const results = await Promise.allSettled(ids.map((id) => run(id)));
+      const follow = this.followSettings();
+      const results = await Promise.allSettled(ids.map((id) => run(id, follow)));
       if (this.session() !== s) return [];
       const ops: DocOp[] = [];
       const done: StrokeId[] = [];
       const created: CurveId[] = [];
+      let followCount = 0;
+      const reasons: string[] = [];
       results.forEach((result, i) => {
         const stroke = s.doc.getStroke(ids[i]);
         if (result.status !== 'fulfilled' || !result.value || !stroke) return;
-        const curve = result.value;
+        const { curve, follow: outcome } = result.value;
+        const followed = follow !== null && outcome?.followed === true;
+        if (follow) {
+          if (followed) followCount++;
+          else if (outcome?.reason) reasons.push(outcome.reason);
+        }
         const id = s.doc.createId('curve');
         created.push(id);
         done.push(stroke.id);
@@ -105,7 +133,8 @@ export class CurveActions {
             color: stroke.color,
             width: this.style().width,
             closed: curve.closed,
-            smoothing: 'catmull-rom',
+            smoothing: followed ? 'follow' : 'catmull-rom',
+            follow: followed ? follow : null,
             keys: curve.keys,
             points: curve.curve,
             keyIndex: keyIndexOf(curve.keys, curve.curve, 1e-9 * s.diagonal),
@@ -117,11 +146,21 @@ export class CurveActions {
         ops.push({ type: 'setStrokesVisible', ids: done, visible: false });
       if (this.bitmapPolicy === 'remove' && done.length) ops.push({ type: 'removeStrokes', ids: done });
       if (ops.length) s.doc.apply(ops);
+      if (follow && created.length > 0) this.reportFollow(followCount, created.length, reasons);
       return created;
     } finally {
       this.vectorizing = false;
       this.changed();
     }
+  }
+
+  /** Says how Follow went: the panel keeps it, a message says it when a stroke found no feature. */
+  private reportFollow(followed: number, total: number, reasons: string[]): void {
+    this.lastFollow = { followed, total, reasons: [...new Set(reasons)] };
+    if (followed === total) return;
+    const which = total === 1 ? 'The stroke' : `${total - followed} of ${total} strokes`;
+    const why = this.lastFollow.reasons.join('; ') || 'no feature found';
+    this.notify('warning', `Follow: ${which} kept the ordinary curve (${why}).`);
   }
 
   /** Shows, hides or removes the paint of every stroke that has a curve, in one undo step. */
@@ -134,9 +173,55 @@ export class CurveActions {
     else doc.apply({ type: 'setStrokesVisible', ids, visible: policy === 'keep' });
   }
 
-  /** The vector panel's state, but the display scale and snapping (the controller's). */
-  panelState(s: CurveSession): Omit<VectorPanelState, 'modelScale' | 'snapToKeys'> {
+  /**
+   * A curve's structural orientation in the model's axes (cached per record: records never change). With
+   * several curves, the plane through all their points together.
+   */
+  orientationOf(s: CurveSession, curves: readonly CurveRecord[]): CurveOrientation {
+    const one = curves.length === 1 ? curves[0] : null;
+    const cached = one ? this.orientations.get(one) : undefined;
+    if (cached) return cached;
+    const axes = orientationAxesOf(s.model.frame);
+    let orientation: CurveOrientation;
+    if (one) orientation = curveOrientation(one.points, axes, meanKeyNormal(one.keys));
+    else {
+      // A closed curve's repeated end point counts once, as for one curve.
+      const parts = curves.map((c) =>
+        c.closed && c.points.length > 3 ? c.points.subarray(0, c.points.length - 3) : c.points,
+      );
+      const all = new Float64Array(parts.reduce((n, p) => n + p.length, 0));
+      let o = 0;
+      for (const p of parts) {
+        all.set(p, o);
+        o += p.length;
+      }
+      const keys = new Float64Array(curves.reduce((n, c) => n + c.keys.length, 0));
+      o = 0;
+      for (const c of curves) {
+        keys.set(c.keys, o);
+        o += c.keys.length;
+      }
+      orientation = curveOrientation(all, axes, meanKeyNormal(keys));
+    }
+    if (one) this.orientations.set(one, orientation);
+    return orientation;
+  }
+
+  private readonly orientations = new WeakMap<CurveRecord, CurveOrientation>();
+
+  /** The vector panel's state, but the display scale, snapping and Follow (the controller's). */
+  panelState(s: CurveSession): Omit<VectorPanelState, 'modelScale' | 'snapToKeys' | 'follow'> {
+    const ids = s.vector.selectedCurveIds;
+    const grouped = ids.map((id) => s.doc.getCurve(id)).filter((c): c is CurveRecord => c !== undefined);
+    const groupOrientation = grouped.length > 1 ? this.orientationOf(s, grouped) : null;
     return {
+      group: groupOrientation
+        ? {
+            count: grouped.length,
+            orientation: orientationText(groupOrientation),
+            orientationUndefined: groupOrientation.undefinedReason !== undefined,
+          }
+        : null,
       vectorizable: vectorizableStrokes(s.doc).length,
       vectorizing: this.vectorizing,
       bitmapPolicy: this.bitmapPolicy,
@@ -161,6 +246,7 @@ export class CurveActions {
       selectedKey: s.vector.selection?.key ?? null,
       length: formatLength(curveLength(curve.points), s.model.units),
       area: curve.closed ? this.areaText(s, curve) : null,
+      ...orientationState(this.orientationOf(s, [curve])),
     };
   }
 
@@ -279,4 +365,14 @@ export function formatArea(area: number, units: 'm' | null): string {
   if (units !== 'm') return `${area.toPrecision(4)} units²`;
   if (area < 0.01) return `${(area * 1e4).toFixed(2)} cm²`;
   return `${area.toFixed(4)} m²`;
+}
+
+/** The orientation as the panel shows it: the angles with the plane's quality, or the warning. */
+function orientationText(o: CurveOrientation): string {
+  if (o.undefinedReason !== undefined) return `No plane: ${o.undefinedReason}`;
+  return `Orientation ${formatOrientation(o)} · planarity ${o.planarity.toFixed(2)}`;
+}
+
+function orientationState(o: CurveOrientation): { orientation: string; orientationUndefined: boolean } {
+  return { orientation: orientationText(o), orientationUndefined: o.undefinedReason !== undefined };
 }

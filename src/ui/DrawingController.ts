@@ -3,9 +3,16 @@ import { hexToRgb, rgbToHex } from '../core/document/color';
 import { DrawingDocument } from '../core/document/DrawingDocument';
 import type { LayerId } from '../core/document/ids';
 import type { ProjectionMode, Rgb } from '../core/document/records';
+import {
+  corridorHalfWidth,
+  type FollowMeasure,
+  formatFollowMeasures,
+  MAX_CORRIDOR_FRACTION,
+  parseFollowMeasures,
+} from '../core/follow/followSettings';
 import { History } from '../core/history/History';
 import { boundsCenter, boundsDiagonal } from '../core/model/inspectMesh';
-import type { Smoothing } from '../core/vectorize/options';
+import type { CurveSmoothing } from '../core/vectorize/options';
 import { formatScaleRatio } from '../core/xr/placement';
 import type { PointerSample } from '../input/pointer';
 import { CurveViews } from '../scene/curves/CurveViews';
@@ -21,9 +28,10 @@ import { EraserCurvePreview } from '../tools/eraserPreview';
 import { type BrushSettings, FreehandTool } from '../tools/FreehandTool';
 import { type CurveStyle, pickToleranceAt, VectorTool } from '../tools/VectorTool';
 import type { AppShell } from './AppShell';
-import { CurveActions } from './CurveActions';
+import { CurveActions, formatLength } from './CurveActions';
 import { DrawingPanel, formatBrush, type PanelIntents, type PanelState } from './DrawingPanel';
-import { VectorPanel, type VectorPanelIntents, type VectorPanelState } from './VectorPanel';
+import { FollowSupport } from './FollowSupport';
+import { type FollowPanelState, VectorPanel, type VectorPanelIntents, type VectorPanelState } from './VectorPanel';
 
 /** The tools of the palette. */
 export type ToolMode = 'freehand' | 'vector' | 'eraser';
@@ -124,11 +132,15 @@ export class DrawingController {
   onToolMode: (mode: ToolMode) => void = () => {};
   /** Called after the display scale changed (picking and the cursor follow). */
   onModelScale: () => void = () => {};
+  /** Follow: its settings and each model's look (colours) for feature following. */
+  readonly follow = new FollowSupport();
   /** Vectorize, bitmap policy and measurements of the current model's curves. */
   readonly curveActions = new CurveActions(
     () => this.session,
     () => this.curveStyle,
     () => this.refresh(),
+    () => this.follow.active(),
+    (kind, text) => this.shell.showMessage(kind, text),
   );
   /** Per model source: its document and its undo history (kept while the page lives). */
   private readonly documents = new Map<string, { doc: DrawingDocument; history: History }>();
@@ -190,7 +202,12 @@ export class DrawingController {
       setCurveColor: (hex) => this.updateSelectedCurve({ color: hexToRgb(hex) }),
       setCurveWidth: (width) => this.updateSelectedCurve({ width }),
       setClosed: (closed) => this.session?.vector.setClosed(closed),
-      setSmoothing: (smoothing: Smoothing) => this.session?.vector.setSmoothing(smoothing),
+      setSmoothing: (smoothing: CurveSmoothing) =>
+        this.session?.vector.setSmoothing(smoothing, {
+          measures: this.follow.settings.measures,
+          corridor: this.follow.settings.corridor,
+        }),
+      setFollow: (changes) => this.setFollow(changes),
       deleteKey: () => this.session?.vector.deleteSelection(),
       deleteCurve: () => this.deleteSelectedCurve(),
       setModelScale: (scale) => this.setModelScale(scale),
@@ -283,6 +300,9 @@ export class DrawingController {
       },
     );
     vector.snapToKeys = this.snapToKeys;
+    vector.followContext = (settings) =>
+      this.follow.context(settings, model, surface, diagonal, this.session?.projector.worldPerModel ?? 1);
+    vector.taplineFollow = () => this.follow.active();
     this.session = {
       model,
       doc,
@@ -360,6 +380,7 @@ export class DrawingController {
     else if (key === 'V' && e.shiftKey) void this.curveActions.vectorize();
     else if (key === 'b' || key === 'B') this.setToolMode('freehand');
     else if (key === 'v') this.setToolMode('vector');
+    else if (key === 'F' && e.shiftKey) this.setFollow({ enabled: !this.follow.settings.enabled });
     else if (key === 'e' || key === 'E') this.setToolMode('eraser');
     else if ((key === 's' || key === 'S') && !e.shiftKey) this.setSnapToKeys(!this.snapToKeys);
     else return false;
@@ -375,6 +396,54 @@ export class DrawingController {
     this.snapToKeys = on;
     if (this.session) this.session.vector.snapToKeys = on;
     this.refresh();
+  }
+
+  /** Changes the Follow settings from the panels; a mix that does not parse is refused with a message. */
+  setFollow(changes: {
+    enabled?: boolean;
+    measure?: FollowMeasure;
+    mix?: string;
+    corridorPercent?: number | null;
+  }): void {
+    const f = this.follow.settings;
+    if (changes.enabled !== undefined) f.enabled = changes.enabled;
+    if (changes.measure !== undefined) f.measures = { [changes.measure]: 1 };
+    if (changes.mix !== undefined) {
+      try {
+        f.measures = parseFollowMeasures(changes.mix);
+      } catch (error) {
+        this.shell.showMessage('warning', `${(error as Error).message}: the cost is unchanged.`);
+      }
+    }
+    if (changes.corridorPercent !== undefined) {
+      const p = changes.corridorPercent;
+      if (p === null) f.corridor = null;
+      else if (p > 0 && p <= MAX_CORRIDOR_FRACTION * 100) f.corridor = p / 100;
+      else
+        this.shell.showMessage(
+          'warning',
+          `Follow: the corridor must be between 0 and ${MAX_CORRIDOR_FRACTION * 100} % of the model diagonal.`,
+        );
+    }
+    this.refresh();
+  }
+
+  private followPanelState(s: ModelSession): FollowPanelState {
+    const f = this.follow.settings;
+    const names = Object.keys(f.measures) as FollowMeasure[];
+    const worldPerModel = s.projector.worldPerModel;
+    const auto = corridorHalfWidth({ measures: f.measures, corridor: null }, s.diagonal, worldPerModel);
+    const last = this.curveActions.lastFollow;
+    return {
+      enabled: f.enabled,
+      measure: names.length === 1 && f.measures[names[0]] === 1 ? names[0] : 'mix',
+      mix: formatFollowMeasures(f.measures),
+      corridorPercent: f.corridor === null ? null : Number((f.corridor * 100).toPrecision(3)),
+      corridorDefault: `${((auto / s.diagonal) * 100).toFixed(1)} % = ${formatLength(auto, s.model.units)}`,
+      status: last
+        ? `Last Vectorize: ${last.followed} of ${last.total} followed${last.reasons.length ? ` (${last.reasons.join('; ')})` : ''}`
+        : '',
+    };
   }
 
   /** Sets the model's display scale (curves and paint live in model space and scale exactly). */
@@ -511,6 +580,7 @@ export class DrawingController {
       ...this.curveActions.panelState(s),
       modelScale: this.viewer.modelScale,
       snapToKeys: this.snapToKeys,
+      follow: this.followPanelState(s),
     };
     this.vectorPanel.render(vector);
     if (this.stateListeners.size) {

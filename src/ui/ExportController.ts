@@ -19,6 +19,7 @@ import {
   metricsReportJson,
 } from '../core/metrics/report';
 import { boundsDiagonal } from '../core/model/inspectMesh';
+import { orientationAxesOf } from '../core/orientation/curveOrientation';
 import { SESSION_EXTENSION } from '../core/session/sessionFile';
 import { exportGlb, type GlbJob, type GlbWorkerRun } from '../scene/export/glbExport';
 import { exportTextureMaps } from '../scene/export/textureMaps';
@@ -213,6 +214,7 @@ export class ExportController {
       units: s.model.units,
       surface: s.surface,
       surfaceOffset: s.model.frame.offset,
+      orientationAxes: orientationAxesOf(s.model.frame),
       freehandFile: strokesCsvName,
       vectorFile: strokesCsvName,
     });

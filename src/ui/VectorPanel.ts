@@ -4,6 +4,7 @@
  * model's display scale. Plain DOM with stable `data-testid`s, redrawn from state; intents go out through
  * callbacks.
  */
+import { FOLLOW_MEASURES, type FollowMeasure } from '../core/follow/followSettings';
 import type { CurveSmoothing } from '../core/vectorize/options';
 
 /** What happens to the paint of strokes once they are vectorized. */
@@ -21,6 +22,25 @@ export interface SelectedCurveState {
   length: string;
   /** Formatted area for closed curves; the reason when it cannot be measured; null for open curves. */
   area: string | null;
+  /** Its structural orientation in words ("dip 60° → 098° · planarity 0.93"), or why it has none. */
+  orientation: string;
+  /** True when the curve defines no plane (the text is then a warning). */
+  orientationUndefined: boolean;
+}
+
+/** The Follow controls: on/off, the cost (one measure or a mix), the corridor. */
+export interface FollowPanelState {
+  enabled: boolean;
+  /** The single measure in use, or 'mix' for a weighted mix. */
+  measure: FollowMeasure | 'mix';
+  /** The cost as the CLI writes it ("darkness", "darkness:0.7,gradient:0.3"). */
+  mix: string;
+  /** Corridor half-width in % of D, or null for the default. */
+  corridorPercent: number | null;
+  /** What the default corridor is here ("2 % of D = 4.7 cm"). */
+  corridorDefault: string;
+  /** How the last Vectorize with Follow went, or ''. */
+  status: string;
 }
 
 export interface VectorPanelState {
@@ -33,6 +53,9 @@ export interface VectorPanelState {
   /** Keys placed so far in the Tapline being drawn (0: none). */
   draftKeys: number;
   selected: SelectedCurveState | null;
+  /** Curves selected together (Shift/Ctrl+tap), with their joint orientation; null with fewer than two. */
+  group: { count: number; orientation: string; orientationUndefined: boolean } | null;
+  follow: FollowPanelState;
   curveCount: number;
   modelScale: number;
   snapToKeys: boolean;
@@ -49,11 +72,27 @@ export interface VectorPanelIntents {
   setCurveWidth(width: number): void;
   setClosed(closed: boolean): void;
   setSmoothing(smoothing: CurveSmoothing): void;
+  /** Changes the Follow settings (a mix is given as text, as the CLI takes it). */
+  setFollow(changes: {
+    enabled?: boolean;
+    measure?: FollowMeasure;
+    mix?: string;
+    corridorPercent?: number | null;
+  }): void;
   deleteKey(): void;
   deleteCurve(): void;
   setModelScale(scale: number): void;
   setSnapToKeys(on: boolean): void;
 }
+
+const MEASURE_LABELS: Record<FollowMeasure, string> = {
+  darkness: 'darkness (dark trace)',
+  lightness: 'lightness (light vein)',
+  similarity: 'colour like the ends',
+  gradient: 'colour change (contact)',
+  valley: 'valley (surface crease)',
+  ridge: 'ridge (surface edge)',
+};
 
 /** The scale slider spans 1/10× … 10×, logarithmically. */
 const SCALE_RANGE = 10;
@@ -73,6 +112,21 @@ export class VectorPanel {
         <button type="button" data-testid="vectorize" title="Vectorize every visible stroke that has no curve yet (Shift+V)">Vectorize</button>
         <span data-testid="vectorize-status"></span>
       </div>
+      <fieldset class="follow" data-testid="follow-controls">
+        <label class="toggle" title="Vectorize and Tapline segments follow the visible feature (a fault trace, a contact) inside a corridor around the stroke (Shift+F)">
+          <input type="checkbox" data-testid="follow-toggle" /> Follow the feature</label>
+        <label class="row">Cost
+          <select data-testid="follow-measure" aria-label="What the followed feature looks like">
+            ${FOLLOW_MEASURES.map((m) => `<option value="${m}">${MEASURE_LABELS[m]}</option>`).join('')}
+            <option value="mix">mix…</option>
+          </select></label>
+        <label class="row" title="A weighted mix of measures, e.g. darkness:0.7,gradient:0.3">Mix
+          <input type="text" data-testid="follow-mix" spellcheck="false" size="18" /></label>
+        <label class="row" title="How far on each side of the stroke the feature is looked for, in % of the model diagonal (empty: the default)">Corridor %
+          <input type="number" min="0.1" max="25" step="0.1" data-testid="follow-corridor" aria-label="Corridor half-width, % of the model diagonal" />
+          <span data-testid="follow-corridor-default"></span></label>
+        <p data-testid="follow-status" class="status"></p>
+      </fieldset>
       <label class="row">Bitmap after
         <select data-testid="bitmap-policy" aria-label="What happens to the paint of vectorized strokes">
           <option value="keep">keep</option>
@@ -103,14 +157,17 @@ export class VectorPanel {
             <option value="catmull-rom">Catmull-Rom</option>
             <option value="chaikin">Chaikin</option>
             <option value="none">none (surface lines)</option>
+            <option value="follow">follow the feature</option>
           </select>
         </label>
+        <p data-testid="curve-orientation" title="Best-fit plane of the curve's points: dip and dip direction (clockwise from north)"></p>
         <label class="row">Closed <input type="checkbox" data-testid="curve-closed" /></label>
         <div class="actions">
           <button type="button" data-testid="delete-key" title="Delete the selected key point (Delete)">Delete point</button>
           <button type="button" data-testid="delete-curve" title="Delete the curve (Delete with no point selected)">Delete curve</button>
         </div>
       </div>
+      <p data-testid="group-orientation" hidden></p>
       <label class="row">Model scale
         <input type="range" min="-1" max="1" step="0.01" data-testid="model-scale" aria-label="Model display scale" />
         <span data-testid="model-scale-label"></span>
@@ -137,6 +194,20 @@ export class VectorPanel {
     closed.addEventListener('change', () => intents.setClosed(closed.checked));
     q('delete-key').addEventListener('click', () => intents.deleteKey());
     q('delete-curve').addEventListener('click', () => intents.deleteCurve());
+    q<HTMLInputElement>('follow-toggle').addEventListener('change', (e) =>
+      intents.setFollow({ enabled: (e.target as HTMLInputElement).checked }),
+    );
+    const measure = q<HTMLSelectElement>('follow-measure');
+    measure.addEventListener('change', () => {
+      if (measure.value === 'mix') q<HTMLInputElement>('follow-mix').focus();
+      else intents.setFollow({ measure: measure.value as FollowMeasure });
+    });
+    const mix = q<HTMLInputElement>('follow-mix');
+    mix.addEventListener('change', () => intents.setFollow({ mix: mix.value }));
+    const corridor = q<HTMLInputElement>('follow-corridor');
+    corridor.addEventListener('change', () =>
+      intents.setFollow({ corridorPercent: corridor.value.trim() === '' ? null : Number(corridor.value) }),
+    );
     const snap = q<HTMLInputElement>('snap-keys');
     snap.addEventListener('change', () => intents.setSnapToKeys(snap.checked));
     const scale = q<HTMLInputElement>('model-scale');
@@ -157,6 +228,24 @@ export class VectorPanel {
     q('tapline-status').textContent = `Tapline: ${s.draftKeys} point${s.draftKeys === 1 ? '' : 's'}`;
     q<HTMLButtonElement>('tapline-close').disabled = s.draftKeys < 3;
     q<HTMLInputElement>('snap-keys').checked = s.snapToKeys;
+    const f = s.follow;
+    q<HTMLInputElement>('follow-toggle').checked = f.enabled;
+    const measure = q<HTMLSelectElement>('follow-measure');
+    if (document.activeElement !== measure) measure.value = f.measure;
+    const mix = q<HTMLInputElement>('follow-mix');
+    if (document.activeElement !== mix) mix.value = f.mix;
+    const corridor = q<HTMLInputElement>('follow-corridor');
+    if (document.activeElement !== corridor)
+      corridor.value = f.corridorPercent === null ? '' : String(f.corridorPercent);
+    corridor.placeholder = 'auto';
+    q('follow-corridor-default').textContent = f.corridorPercent === null ? `(${f.corridorDefault})` : '';
+    q('follow-status').textContent = f.status;
+    const group = q('group-orientation');
+    group.hidden = s.group === null;
+    if (s.group) {
+      group.textContent = `${s.group.count} curves selected · ${s.group.orientation}`;
+      group.classList.toggle('warning', s.group.orientationUndefined);
+    }
     const sel = s.selected;
     q('curve-selection').hidden = sel === null;
     if (sel) {
@@ -169,6 +258,9 @@ export class VectorPanel {
       if (document.activeElement !== width) width.value = String(sel.width);
       q('curve-width-label').textContent = `${sel.width} px`;
       q<HTMLSelectElement>('curve-smoothing').value = sel.smoothing;
+      const orientation = q('curve-orientation');
+      orientation.textContent = sel.orientation;
+      orientation.classList.toggle('warning', sel.orientationUndefined);
       const closed = q<HTMLInputElement>('curve-closed');
       closed.checked = sel.closed;
       closed.disabled = !sel.closed && sel.keyCount < 3;

@@ -1,5 +1,6 @@
 import type { StrokeId } from '../core/document/ids';
 import { SAMPLE_STRIDE } from '../core/document/samples';
+import type { FollowSettings } from '../core/follow/followSettings';
 import { boundsDiagonal } from '../core/model/inspectMesh';
 import type { VectorizeSettings } from '../core/vectorize/options';
 import { strokeInputFromSamples } from '../core/vectorize/strokeInput';
@@ -7,9 +8,11 @@ import type { VectorCurve } from '../core/vectorize/types';
 import { resolveSettings } from '../core/vectorize/vectorizeStroke';
 import type { LoadedModel } from '../scene/loading/loadModel';
 import { type SerializedSurfaces, serializeSurfaces, surfaceEntriesOf } from '../scene/surface/BvhSurfaceQuery';
+import { looksForTransfer } from '../scene/surface/meshLooks';
 import { type AreaOutcome, VectorizeClient, type VectorizeOutcome } from '../workers/VectorizeClient';
 import type { AppShell } from './AppShell';
 import type { DrawingController } from './DrawingController';
+import type { FollowSupport } from './FollowSupport';
 
 /** The model whose surface the worker holds (or is receiving). */
 interface SurfaceState {
@@ -21,6 +24,8 @@ interface SurfaceState {
   ready: boolean;
   /** The worker has (or is receiving) this surface; false after a failure or a crash, resent on the next job. */
   sent: boolean;
+  /** The worker has (or is receiving) the model's look, for Follow. */
+  lookSent: boolean;
 }
 
 function createVectorizeWorker(): Worker {
@@ -42,6 +47,8 @@ export class VectorizeController {
     private readonly drawing: DrawingController,
     private readonly shell: AppShell,
     createWorker: () => Worker = createVectorizeWorker,
+    private readonly follow: FollowSupport = drawing.follow,
+    private readonly worldPerModel: () => number = () => drawing.session?.projector.worldPerModel ?? 1,
   ) {
     this.client = new VectorizeClient(createWorker);
   }
@@ -59,6 +66,7 @@ export class VectorizeController {
       diagonal: boundsDiagonal(model.bounds),
       ready: false,
       sent: false,
+      lookSent: false,
     };
     this.sendSurface(this.surface);
   }
@@ -72,8 +80,15 @@ export class VectorizeController {
     return (await this.vectorizeStrokeTimed(strokeId, settings))?.curve ?? null;
   }
 
-  /** {@link vectorizeStroke} with the worker's milliseconds for the job. */
-  vectorizeStrokeTimed(strokeId: string, settings: Partial<VectorizeSettings> = {}): Promise<VectorizeOutcome> {
+  /**
+   * {@link vectorizeStroke} with the worker's milliseconds for the job; with `follow`, the curve follows the
+   * visible feature near the stroke, and the outcome says whether it did.
+   */
+  vectorizeStrokeTimed(
+    strokeId: string,
+    settings: Partial<VectorizeSettings> = {},
+    follow: FollowSettings | null = null,
+  ): Promise<VectorizeOutcome> {
     const fail = (why: string) => Promise.reject(new Error(`Cannot vectorize stroke "${strokeId}": ${why}`));
     const surface = this.surface;
     const session = this.drawing.session;
@@ -88,10 +103,18 @@ export class VectorizeController {
       return fail((error as Error).message);
     }
     if (!surface.sent) this.sendSurface(surface);
+    if (follow && !surface.lookSent) this.sendLook(surface);
     // A copy of the samples (its buffers are transferred to the worker; the document keeps its own).
     const input = strokeInputFromSamples(stroke.samples);
+    const followJob = follow ? this.followJob(follow, surface) : null;
     // Keyed per model, so that a job of the previous model never stands in for one of this model.
-    const job = this.client.vectorize(`${surface.key}/${strokeId}`, input, { ...settings }, surface.diagonal);
+    const job = this.client.vectorize(
+      `${surface.key}/${strokeId}`,
+      input,
+      { ...settings },
+      surface.diagonal,
+      followJob,
+    );
     return job.catch((error: unknown) => {
       const text = error instanceof Error ? error.message : String(error);
       this.forgetLostSurface(surface, error);
@@ -149,12 +172,33 @@ export class VectorizeController {
     );
   }
 
+  /** The model's look into the worker (copies: the main thread keeps its own for live editing). */
+  private sendLook(surface: SurfaceState): void {
+    surface.lookSent = true;
+    try {
+      const { looks, transfer } = looksForTransfer(this.follow.looksOf(surface.model));
+      void this.client.setAppearance(looks, transfer).catch((error: unknown) => {
+        if (this.surface === surface) surface.lookSent = false;
+        console.warn('Vectorizer: the model look could not be sent', error);
+      });
+    } catch (error) {
+      // No look (the textures could not be read): Follow then uses the surface's shape only, and says so.
+      console.warn('Vectorizer: the model look could not be read', error);
+      void this.client.setAppearance([], []);
+    }
+  }
+
+  private followJob(settings: FollowSettings, surface: SurfaceState) {
+    return this.follow.job(settings, surface.diagonal, this.worldPerModel());
+  }
+
   /** After a failed job: when the worker lost the surface (a crash restarts it empty), the next job resends it. */
   private forgetLostSurface(surface: SurfaceState, error: unknown): void {
     const text = error instanceof Error ? error.message : String(error);
     if (this.surface !== surface || !/crashed|is not loaded in the worker/.test(text)) return;
     surface.ready = false;
     surface.sent = false;
+    surface.lookSent = false;
   }
 
   private reportSurfaceFailure(surface: SurfaceState, error: unknown): void {

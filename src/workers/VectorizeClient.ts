@@ -1,8 +1,11 @@
+import type { FollowOutcome } from '../core/follow/followStroke';
+import type { MeshLook } from '../core/surface/meshAppearance';
 import type { VectorizeSettings } from '../core/vectorize/options';
 import type { StrokeInput, VectorCurve } from '../core/vectorize/types';
 import {
   type AreaMeasure,
   areaMeasure,
+  type FollowJob,
   SUPERSEDED,
   supersessionKey,
   type VectorizeRequest,
@@ -11,7 +14,7 @@ import {
 import { WorkerClient } from './WorkerClient';
 
 /** A vectorized stroke, or null when a newer job for the same stroke replaced this one. */
-export type VectorizeOutcome = { curve: VectorCurve; workerMilliseconds: number } | null;
+export type VectorizeOutcome = { curve: VectorCurve; workerMilliseconds: number; follow?: FollowOutcome } | null;
 
 /** A closed curve's enclosed area, or null when a newer job for the same curve replaced this one. */
 export type AreaOutcome = (AreaMeasure & { workerMilliseconds: number }) | null;
@@ -42,12 +45,21 @@ export class VectorizeClient<SurfacePayload> {
     return ready.then(() => {});
   }
 
-  /** Vectorizes a stroke; the input's buffers are transferred (the caller passes a copy). */
+  /** Sends the current model's look (for Follow); its buffers are transferred. Jobs sent after it see it. */
+  setAppearance(looks: (MeshLook | null)[], transfer: Transferable[]): Promise<void> {
+    const modelKey = this.modelKey;
+    const ready = this.surfaceReady.then(() => this.client.run({ kind: 'appearance', modelKey, looks }, transfer));
+    this.surfaceReady = ready.catch(() => {});
+    return ready.then(() => {});
+  }
+
+  /** Vectorizes a stroke (following the feature near it with `follow`); the input's buffers are transferred (the caller passes a copy). */
   async vectorize(
     strokeKey: string,
     input: StrokeInput,
     settings: Partial<VectorizeSettings>,
     modelDiagonal: number,
+    follow: FollowJob | null = null,
   ): Promise<VectorizeOutcome> {
     const transfer = [input.points.buffer, input.rayDirections?.buffer, input.normals?.buffer].filter(
       (b): b is ArrayBuffer => b instanceof ArrayBuffer,
@@ -60,8 +72,12 @@ export class VectorizeClient<SurfacePayload> {
       input,
       settings,
       modelDiagonal,
+      follow,
     }));
-    return result?.kind === 'curve' ? { curve: result.curve, workerMilliseconds: result.milliseconds } : null;
+    if (result?.kind !== 'curve') return null;
+    const outcome: VectorizeOutcome = { curve: result.curve, workerMilliseconds: result.milliseconds };
+    if (result.follow) outcome.follow = result.follow;
+    return outcome;
   }
 
   /** The area a closed curve encloses, measured in the worker on a copy of `points` (left untouched). */

@@ -16,6 +16,7 @@ import type { ExportCurve, ExportStroke } from '../core/export/exportGeometry';
 import { writeGeoJson } from '../core/export/geojson';
 import { exportFileName } from '../core/files/fileNames';
 import type { ModelFrame } from '../core/georef/modelFrame';
+import { meanKeyNormal, orientationAxesOf } from '../core/orientation/curveOrientation';
 import { strokeInputFromSamples } from '../core/vectorize/strokeInput';
 import { KEY_STRIDE } from '../core/vectorize/types';
 
@@ -74,6 +75,7 @@ export function runExportJob(
     length: curveLength(c.points),
     area: c.closed ? (request.areas[c.id] ?? null) : null,
     sourceStroke: c.sourceStrokeId,
+    surfaceNormal: meanKeyNormal(c.keys),
   }));
   const wants = new Set(request.formats);
   const steps = wants.size + (request.zip ? 1 : 0);
@@ -96,6 +98,7 @@ export function runExportJob(
     else {
       const rows = curveRows(snapshot, {
         includeHidden,
+        axes: orientationAxesOf(frame),
         areaOf: (id: CurveId) => request.areas[id] ?? null,
       });
       files.push(text(name('curves', 'csv'), writeCurvesCsv(rows, { decimals: coordinateDecimals(request.diagonal) })));

@@ -4,6 +4,10 @@
  * stroke, and measuring the area a closed curve encloses (tens of ms on a big mesh: off the main thread).
  */
 import { enclosedArea } from '../core/curves/measure';
+import type { FollowSettings } from '../core/follow/followSettings';
+import { type FollowOutcome, followStroke } from '../core/follow/followStroke';
+import { type MeshLook, meshAppearance, type TriangleSource } from '../core/surface/meshAppearance';
+import type { SurfaceAppearance } from '../core/surface/SurfaceAppearance';
 import type { SurfaceQuery } from '../core/surface/SurfaceQuery';
 import type { VectorizeSettings } from '../core/vectorize/options';
 import type { StrokeInput, VectorCurve } from '../core/vectorize/types';
@@ -12,6 +16,8 @@ import type { WorkerReply, WorkerRequest, WorkerScope } from './protocol';
 
 export type VectorizeRequest<SurfacePayload> =
   | { kind: 'surface'; modelKey: string; payload: SurfacePayload }
+  /** The model's look (colours), for Follow; sent after its surface, when first needed. */
+  | { kind: 'appearance'; modelKey: string; looks: (MeshLook | null)[] }
   | {
       kind: 'vectorize';
       modelKey: string;
@@ -20,6 +26,8 @@ export type VectorizeRequest<SurfacePayload> =
       input: StrokeInput;
       settings: Partial<VectorizeSettings>;
       modelDiagonal: number;
+      /** Follow the visible feature near the stroke (core/follow/): cost settings and corridor half-width (model units). */
+      follow?: FollowJob | null;
     }
   | {
       kind: 'area';
@@ -30,6 +38,11 @@ export type VectorizeRequest<SurfacePayload> =
       points: Float64Array;
     };
 
+export interface FollowJob {
+  settings: FollowSettings;
+  halfWidth: number;
+}
+
 /** A closed curve's enclosed area, as {@link enclosedArea} gives it: 0 with `error` when not measurable. */
 export interface AreaMeasure {
   area: number;
@@ -38,7 +51,8 @@ export interface AreaMeasure {
 
 export type VectorizeResult =
   | { kind: 'surface'; modelKey: string; milliseconds: number }
-  | { kind: 'curve'; strokeKey: string; curve: VectorCurve; milliseconds: number }
+  | { kind: 'appearance'; modelKey: string; milliseconds: number }
+  | { kind: 'curve'; strokeKey: string; curve: VectorCurve; milliseconds: number; follow?: FollowOutcome }
   | ({ kind: 'area'; curveKey: string; milliseconds: number } & AreaMeasure);
 
 /** Thrown for a job a newer one for the same stroke or curve replaced; the client drops it silently. */
@@ -52,8 +66,8 @@ type SupersedableJob = { kind: 'vectorize'; strokeKey: string } | { kind: 'area'
  * keeps its newest job per key and the worker skips queued jobs with a newer one of the same key: one rule.
  */
 export function supersessionKey(request: SupersedableJob): string;
-export function supersessionKey(request: SupersedableJob | { kind: 'surface' }): string | null;
-export function supersessionKey(request: SupersedableJob | { kind: 'surface' }): string | null {
+export function supersessionKey(request: SupersedableJob | { kind: 'surface' | 'appearance' }): string | null;
+export function supersessionKey(request: SupersedableJob | { kind: 'surface' | 'appearance' }): string | null {
   if (request.kind === 'vectorize') return `stroke:${request.strokeKey}`;
   if (request.kind === 'area') return `area:${request.curveKey}`;
   return null;
@@ -67,8 +81,12 @@ export function areaMeasure({ area, error }: AreaMeasure): AreaMeasure {
 export class VectorizeService<SurfacePayload> {
   private modelKey = '';
   private surface: SurfaceQuery | null = null;
+  private appearance: SurfaceAppearance | null = null;
 
-  constructor(private readonly openSurface: (payload: SurfacePayload) => SurfaceQuery) {}
+  /** @param openSurface a mesh surface (BvhSurfaceQuery) also gives its triangles, which an appearance needs. */
+  constructor(
+    private readonly openSurface: (payload: SurfacePayload) => SurfaceQuery | (SurfaceQuery & TriangleSource),
+  ) {}
 
   handle(request: VectorizeRequest<SurfacePayload>): { result: VectorizeResult; transfer: Transferable[] } {
     const started = performance.now();
@@ -76,16 +94,32 @@ export class VectorizeService<SurfacePayload> {
     if (request.kind === 'surface') {
       // One model at a time: the previous model's BVHs are released.
       this.surface = null;
+      this.appearance = null;
       this.surface = this.openSurface(request.payload);
       this.modelKey = request.modelKey;
       return { result: { kind: 'surface', modelKey: request.modelKey, milliseconds: milliseconds() }, transfer: [] };
     }
     const surface = this.surfaceOf(request.modelKey);
+    if (request.kind === 'appearance') {
+      if (!('triangle' in surface))
+        throw new Error('vectorize: this surface has no triangles to read a look from (analytic surface)');
+      this.appearance = meshAppearance(surface as SurfaceQuery & TriangleSource, request.looks);
+      return { result: { kind: 'appearance', modelKey: request.modelKey, milliseconds: milliseconds() }, transfer: [] };
+    }
     if (request.kind === 'area') {
       const measured = areaMeasure(enclosedArea(request.points, surface));
       return {
         result: { kind: 'area', curveKey: request.curveKey, ...measured, milliseconds: milliseconds() },
         transfer: [],
+      };
+    }
+    if (request.follow) {
+      const { settings, halfWidth } = request.follow;
+      const context = { settings, halfWidth, appearance: this.appearance };
+      const { curve, outcome } = followStroke(request.input, surface, request.settings, request.modelDiagonal, context);
+      return {
+        result: { kind: 'curve', strokeKey: request.strokeKey, curve, milliseconds: milliseconds(), follow: outcome },
+        transfer: [curve.keys.buffer, curve.curve.buffer],
       };
     }
     const curve = vectorizeStroke(request.input, surface, request.settings, request.modelDiagonal);

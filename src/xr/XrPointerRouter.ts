@@ -171,5 +171,6 @@ export class XrPointerRouter {
     s.pressure = st.pressure;
     s.timeMs = this.now();
     s.navigate = false;
+    s.addToSelection = false;
   }
 }

@@ -15,6 +15,7 @@ import {
   metricsReportJson,
   pairsDiagonal,
 } from '../../src/core/metrics/report';
+import { orientationAxesOf } from '../../src/core/orientation/curveOrientation';
 import { SphereSurface } from '../../src/core/surface/analyticSurfaces';
 import { KEY_STRIDE } from '../../src/core/vectorize/types';
 import { vectorizeStroke } from '../../src/core/vectorize/vectorizeStroke';
@@ -122,8 +123,27 @@ describe('draw2vector metrics --json and the metrics report', () => {
       freehandFile: csv,
       vectorFile: csv,
       surface: BvhSurfaceQuery.fromModel(loaded.model),
+      // An OBJ is Z-up: dip and dip direction in its own up and north.
+      orientationAxes: orientationAxesOf(loaded.model.frame),
     });
     expect(report.strokes[0].deviationOnSurface).toBeDefined();
+    expect(report.orientationAxes).toEqual({ up: [0, 0, 1], north: [0, 1, 0] });
     expect(stdout).toBe(metricsReportJson(report));
+  });
+
+  it("prints each curve's orientation in the model's axes, or glTF's without a model", async () => {
+    const model = join(dir, 'sphere-axes.obj');
+    writeFileSync(model, meshToObj(icosphere(4, 1, 0)));
+    const withModel = await runMetrics({ freehand: csv, vector: csv, model, json: false });
+    expect(withModel.stdout).toMatch(
+      /^Orientation: best-fit plane of each curve, dip → dip direction clockwise from north \(up \+Z, north \+Y\)$/m,
+    );
+    expect(withModel.stdout).toMatch(/^stroke +points +planarity +linearity +strength +orientation$/m);
+    // The ring at z = 0.3 is level in the OBJ's Z-up axes; the arc over the pole stands in the plane y = 0.
+    expect(withModel.stdout).toMatch(/^ring +\d+ +[\d.]+ +[\d.]+ +[\d.]+ +dip 0° \(horizontal\)$/m);
+    expect(withModel.stdout).toMatch(/^arc +\d+ +[\d.]+ +[\d.]+ +[\d.]+ +dip 90° → (000|180)°$/m);
+    const without = await runMetrics({ freehand: csv, vector: csv, model: null, json: false });
+    expect(without.stdout).toMatch(/\(up \+Y, north −Z, as in glTF: no --model given\)$/m);
+    expect(without.stdout).toMatch(/^ring +\d+ +[\d.]+ +[\d.]+ +[\d.]+ +dip 90° → (000|180)°$/m);
   });
 });

@@ -16,6 +16,8 @@ export interface TexturedSurface {
   appearance: SurfaceAppearance;
   diagonal: number;
   image: UvImage;
+  /** The mesh's UVs (vertex order of the surface's triangles). */
+  uvs: Float32Array;
 }
 
 /**
@@ -68,6 +70,7 @@ export async function texturedSheet(options: {
   const surface = BvhSurfaceQuery.fromModel(model);
   const image: UvImage = { width: textureSize, height: textureSize, data, name: 'sheet.png' };
   const uv = model.meshes[0].geometry.getAttribute('uv');
-  const appearance = meshAppearance(surface, [{ uvs: uv.array as Float32Array, image, colors: null }]);
-  return { surface, appearance, diagonal: boundsDiagonal(model.bounds), image };
+  const uvArray = uv.array as Float32Array;
+  const appearance = meshAppearance(surface, [{ uvs: uvArray, image, colors: null }]);
+  return { surface, appearance, diagonal: boundsDiagonal(model.bounds), image, uvs: uvArray };
 }

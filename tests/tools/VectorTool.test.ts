@@ -62,10 +62,12 @@ describe('VectorTool (Tapline and key-point editing)', () => {
     const projector = new SurfaceProjector(model.meshes, model.root);
     const drafts: (Float64Array | null)[] = [];
     const hovered: (string | null)[] = [];
+    const groups: string[][] = [];
     const view = {
       setSelection: () => {},
       setDraft: (points: Float64Array | null) => drafts.push(points),
       setHover: (id: string | null) => hovered.push(id),
+      setGroup: (ids: readonly string[]) => groups.push([...ids]),
     };
     const tool = new VectorTool(
       doc,

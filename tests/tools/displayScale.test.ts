@@ -233,7 +233,7 @@ describe.each(SCALES)('at display scale %s', (scale) => {
         projector,
         BvhSurfaceQuery.fromModel(rock),
         boundsDiagonal(rock.bounds),
-        { setSelection: () => {}, setDraft: () => {}, setHover: () => {} },
+        { setSelection: () => {}, setDraft: () => {}, setHover: () => {}, setGroup: () => {} },
         () => ({ color: [0, 1, 0], width: 3 }),
         tolerance,
         () => {},

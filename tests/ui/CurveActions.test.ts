@@ -2,6 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { enclosedArea } from '../../src/core/curves/measure';
 import type { CurveId } from '../../src/core/document/ids';
 import type { CurveRecord } from '../../src/core/document/records';
+import { plainFrame } from '../../src/core/georef/modelFrame';
 import { PlaneSurface } from '../../src/core/surface/analyticSurfaces';
 import type { SurfaceQuery } from '../../src/core/surface/SurfaceQuery';
 import { type AreaMeasure, CurveActions, type CurveSession } from '../../src/ui/CurveActions';
@@ -26,9 +27,21 @@ function closedCurve(points: Float64Array, id = 'curve-1'): CurveRecord {
 /** A session of just what the measurements and the selection panel read; `selected` is the selected curve. */
 function fakeSession(surface: SurfaceQuery, selected: () => CurveRecord | null, dragging = () => false): CurveSession {
   const doc = { getStrokes: () => [], getCurves: () => [], curveCount: 1 };
-  const vector = { selectedCurve: selected, selection: null, draftKeyCount: 0, isDragging: false };
+  const vector = {
+    selectedCurve: selected,
+    selection: null,
+    selectedCurveIds: [],
+    draftKeyCount: 0,
+    isDragging: false,
+  };
   Object.defineProperty(vector, 'isDragging', { get: dragging });
-  return { doc, vector, surface, diagonal: 1, model: { units: 'm' } } as unknown as CurveSession;
+  return {
+    doc,
+    vector,
+    surface,
+    diagonal: 1,
+    model: { units: 'm', frame: plainFrame('y') },
+  } as unknown as CurveSession;
 }
 
 /** A worker stand-in: each request waits until the test answers it. */

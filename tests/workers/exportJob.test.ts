@@ -13,6 +13,7 @@ import { DrawingDocument } from '../../src/core/document/DrawingDocument';
 import { S, SampleBuffer } from '../../src/core/document/samples';
 import { plainFrame } from '../../src/core/georef/modelFrame';
 import { buildMetricsReport, metricsPairsOfDocument, metricsReportJson } from '../../src/core/metrics/report';
+import { orientationAxesOf } from '../../src/core/orientation/curveOrientation';
 import { createSurfacePoint } from '../../src/core/surface/SurfaceQuery';
 import { vectorizeStroke } from '../../src/core/vectorize/vectorizeStroke';
 import { BvhSurfaceQuery } from '../../src/scene/surface/BvhSurfaceQuery';
@@ -130,6 +131,7 @@ describe('the export job', () => {
       units: loaded.model.units,
       surface,
       surfaceOffset: [0, 0, 0],
+      orientationAxes: orientationAxesOf(loaded.model.frame),
       freehandFile: csvPath,
       vectorFile: csvPath,
     });

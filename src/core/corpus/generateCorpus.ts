@@ -127,7 +127,7 @@ function drawTruth(random: Random, options: CorpusOptions, closed: boolean): Flo
 }
 
 /** Samples the hand along the truth curve and perturbs it; null when a projection jumps to another sheet. */
-function drawByHand(
+export function drawByHand(
   random: Random,
   surface: SurfaceQuery,
   truthCurve: Float64Array,

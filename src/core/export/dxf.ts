@@ -13,12 +13,37 @@
  *   the exact true colour (group 420, 0xRRGGBB). The layer table entry carries a colour too. (The library
  *   writes 420 before 62; readers that keep the last colour group, such as npm `dxf-parser`, report the ACI.)
  * - Coordinates are float64 all the way and written with {@link DXF_DECIMALS} decimals, in plain notation.
+ * - Orientation (`orientation/curveOrientation.ts`, in the frame's up and north): each curve's POLYLINE carries
+ *   XDATA of the application {@link DXF_APP_NAME} (registered in the APPID table): `key=value` strings
+ *   (group 1000) `curve_id=…` and the curves.csv orientation columns (`dip_deg=60`, `dip_direction_deg=98`,
+ *   `planarity=…`, `linearity=…`, `plane_strength=…`, `orientation_note=…`: the reason when there is no plane),
+ *   as AutoCAD's XDLIST, ezdxf and npm `dxf-parser` (`extendedData.customStrings`) read them. A curve with a
+ *   plane also gets a TEXT label "60/098" (dip/dip direction) at its middle, on its layer and in its colour.
  *
  * Pure: no three.js, no DOM.
  */
-import { aciHex, DxfWriter, type Polyline, PolylineFlags, Units } from '@tarikjabiri/dxf';
+import {
+  AppIdFlags,
+  aciHex,
+  type Dxfier,
+  DxfWriter,
+  Polyline,
+  PolylineFlags,
+  TextHorizontalAlignment,
+  TextVerticalAlignment,
+  Units,
+} from '@tarikjabiri/dxf';
 import { rgbBytes } from '../document/color';
 import { type ModelFrame, modelToWorld } from '../georef/modelFrame';
+import {
+  type CurveOrientation,
+  curveOrientation,
+  ORIENTATION_COLUMNS,
+  orientationAxesOf,
+  orientationFields,
+  orientationLabel,
+} from '../orientation/curveOrientation';
+import type { OrientationAxes } from '../orientation/planeFit';
 import {
   checkPolyline,
   type ExportCurve,
@@ -34,6 +59,12 @@ import { LayerNameAllocator } from './layerNames';
  */
 export const DXF_DECIMALS = 6;
 
+/** The XDATA application name of the curves' orientation. */
+export const DXF_APP_NAME = 'DRAW2VECTOR';
+
+/** Height of the orientation labels as a fraction of the diagonal of all the curves' world bounding box. */
+export const DXF_LABEL_HEIGHT_FRACTION = 0.02;
+
 /** Suffix of the layer a document layer's freehand strokes go on. */
 export const FREEHAND_LAYER_SUFFIX = '_freehand';
 
@@ -45,6 +76,12 @@ export interface DxfOptions {
   metres?: boolean;
   /** Colour of each document layer (by name) for the LAYER table. Default: the colour of its first curve. */
   layerColors?: ReadonlyMap<string, ExportRgb>;
+  /** Up and north in model space for dip and dip direction. Default: `orientationAxesOf(frame)`. */
+  orientationAxes?: OrientationAxes;
+  /** Write a "dip/dip direction" TEXT at the middle of each curve that has a plane. @default true */
+  orientationLabels?: boolean;
+  /** Height of those labels, world units. Default: {@link DXF_LABEL_HEIGHT_FRACTION} of the curves' extent. */
+  labelHeight?: number;
 }
 
 /** One DXF layer as written: the document layer it stands for and its DXF name. */
@@ -100,7 +137,14 @@ export function buildDxf(
   };
 
   const world = new Float64Array(3);
-  const addPolyline = (points: Float64Array, closed: boolean, layerName: string, color: ExportRgb) => {
+  /** The POLYLINE of `points`, with XDATA when `xdata` writes some. */
+  const addPolyline = (
+    points: Float64Array,
+    closed: boolean,
+    layerName: string,
+    color: ExportRgb,
+    xdata?: readonly string[],
+  ) => {
     const count = points.length / 3 - (closed && repeatsFirstPoint(points) ? 1 : 0);
     const vertices = [];
     for (let i = 0; i < count; i++) {
@@ -108,18 +152,41 @@ export function buildDxf(
       vertices.push({ point: { x: fixed(world[0]), y: fixed(world[1]), z: fixed(world[2]) } });
     }
     const rgb = rgbBytes(color);
-    const polyline = dxf.addPolyline3D(vertices, {
+    const polyline = new PolylineWithXData(vertices, {
       layerName,
       flags: PolylineFlags.Polyline3D | (closed ? PolylineFlags.Closed : 0),
       colorNumber: nearestAci(rgb),
       // The library's option is typed as text; group 420 holds the 24-bit value as a decimal integer.
       trueColor: String(trueColor(rgb)),
     });
+    if (xdata) polyline.setXData(DXF_APP_NAME, xdata);
+    dxf.modelSpace.addEntity(polyline);
     ownVertices(polyline, layerName);
   };
 
+  const axes = options.orientationAxes ?? orientationAxesOf(frame);
+  const labels = options.orientationLabels ?? true;
+  const labelHeight = options.labelHeight ?? DXF_LABEL_HEIGHT_FRACTION * worldExtent(curves, frame);
+  if (curves.length > 0) dxf.tables.addAppId(DXF_APP_NAME, AppIdFlags.None);
   for (const curve of curves) {
-    addPolyline(curve.points, curve.closed, layerFor(curve.layer, false, curve.color), curve.color);
+    const layerName = layerFor(curve.layer, false, curve.color);
+    const orientation = curveOrientation(curve.points, axes, curve.surfaceNormal ?? null);
+    addPolyline(curve.points, curve.closed, layerName, curve.color, orientationXData(curve.id, orientation));
+    const label = labels ? orientationLabel(orientation) : null;
+    if (label !== null && labelHeight > 0) {
+      const at = worldMidpoint(curve.points, frame);
+      const rgb = rgbBytes(curve.color);
+      const point = { x: fixed(at[0]), y: fixed(at[1]), z: fixed(at[2]) };
+      dxf.addText(point, labelHeight, label, {
+        layerName,
+        colorNumber: nearestAci(rgb),
+        trueColor: String(trueColor(rgb)),
+        // Centred on the curve's middle: with these alignments CAD places the text by the second point.
+        horizontalAlignment: TextHorizontalAlignment.Center,
+        verticalAlignment: TextVerticalAlignment.Middle,
+        secondAlignmentPoint: point,
+      });
+    }
   }
   for (const stroke of strokes ?? []) {
     if (stroke.points.length < 6) continue;
@@ -168,6 +235,95 @@ const ACI_PALETTE: ReadonlyArray<readonly [number, readonly [number, number, num
 function fixed(value: number): number {
   const rounded = Number(value.toFixed(DXF_DECIMALS));
   return rounded === 0 ? 0 : rounded; // no "-0"
+}
+
+/** The orientation as XDATA strings: `curve_id=…`, then each curves.csv orientation column as `name=value`. */
+function orientationXData(curveId: string, orientation: CurveOrientation): string[] {
+  const fields = orientationFields(orientation);
+  return [`curve_id=${curveId}`, ...ORIENTATION_COLUMNS.map((column) => `${column}=${fields[column]}`)];
+}
+
+/** The diagonal of the world bounding box of every curve point (0 when there are none). */
+function worldExtent(curves: readonly ExportCurve[], frame: ModelFrame): number {
+  const min = [Infinity, Infinity, Infinity];
+  const max = [-Infinity, -Infinity, -Infinity];
+  const world = new Float64Array(3);
+  for (const { points } of curves) {
+    for (let i = 0; i + 2 < points.length; i += 3) {
+      modelToWorld(frame, points[i], points[i + 1], points[i + 2], world);
+      for (let k = 0; k < 3; k++) {
+        if (world[k] < min[k]) min[k] = world[k];
+        if (world[k] > max[k]) max[k] = world[k];
+      }
+    }
+  }
+  const d = Math.hypot(max[0] - min[0], max[1] - min[1], max[2] - min[2]);
+  return Number.isFinite(d) ? d : 0;
+}
+
+/** The world point halfway along the polyline (model-space `points`, at least one). */
+function worldMidpoint(points: Float64Array, frame: ModelFrame): Float64Array {
+  const n = points.length / 3;
+  let total = 0;
+  for (let i = 1; i < n; i++) total += segmentLength(points, i);
+  let along = total / 2;
+  let i = 1;
+  while (i < n - 1 && along > segmentLength(points, i)) along -= segmentLength(points, i++);
+  const length = n > 1 ? segmentLength(points, i) : 0;
+  const t = length > 0 ? Math.min(1, along / length) : 0;
+  const a = 3 * Math.max(0, i - 1);
+  const b = 3 * Math.min(i, n - 1);
+  const out = new Float64Array(3);
+  modelToWorld(
+    frame,
+    points[a] + t * (points[b] - points[a]),
+    points[a + 1] + t * (points[b + 1] - points[a + 1]),
+    points[a + 2] + t * (points[b + 2] - points[a + 2]),
+    out,
+  );
+  return out;
+}
+
+/** Length of the segment from point i − 1 to point i. */
+function segmentLength(points: Float64Array, i: number): number {
+  const a = 3 * (i - 1);
+  const b = 3 * i;
+  return Math.hypot(points[b] - points[a], points[b + 1] - points[a + 1], points[b + 2] - points[a + 2]);
+}
+
+/** XDATA strings (group 1000) are at most 255 characters; longer text goes on in the next one. */
+const XDATA_STRING_LENGTH = 255;
+
+/**
+ * A 3D POLYLINE with XDATA strings of one application, written where DXF wants them: after the POLYLINE's own
+ * groups, before its first VERTEX. (The library writes an entity's XDATA after its own groups, which for a
+ * POLYLINE already include the VERTEX entities and the SEQEND, so a reader would give that XDATA to the SEQEND;
+ * and its ExtendedData.string drops the last character of every string, @tarikjabiri/dxf 2.9.0.)
+ */
+class PolylineWithXData extends Polyline {
+  #xdata: { appName: string; strings: string[] } | null = null;
+
+  /** XDATA of `appName` (it must be in the APPID table): these strings, as 1000 groups. */
+  setXData(appName: string, strings: readonly string[]): void {
+    this.#xdata = { appName, strings: [...strings] };
+  }
+
+  protected override dxfyChild(dx: Dxfier): void {
+    const start = dx.lines.length;
+    super.dxfyChild(dx);
+    if (!this.#xdata) return;
+    const groups: (string | number)[] = [1001, this.#xdata.appName];
+    for (const text of this.#xdata.strings) {
+      const chars = [...text]; // code points: a chunk never splits a surrogate pair
+      for (let i = 0; i < Math.max(1, chars.length); i += XDATA_STRING_LENGTH) {
+        groups.push(1000, chars.slice(i, i + XDATA_STRING_LENGTH).join(''));
+      }
+    }
+    // Lines are (code, value) pairs: the first group 0 after the start is the first VERTEX.
+    let at = start;
+    while (at < dx.lines.length && dx.lines[at] !== 0) at += 2;
+    dx.lines.splice(at, 0, ...groups);
+  }
 }
 
 /**

@@ -24,6 +24,11 @@ export interface ExportCurve {
   area: number | null;
   /** Id of the freehand stroke the curve was vectorized from, or null. */
   sourceStroke: string | null;
+  /**
+   * Mean unit normal of the surface under the curve, model space (`meanKeyNormal` of its keys), or null/absent
+   * when unknown: with it, a trace on a flat face is not taken for a structure's plane.
+   */
+  surfaceNormal?: readonly [number, number, number] | null;
 }
 
 export interface ExportStroke {

@@ -19,6 +19,12 @@ export interface CorridorCost {
   spread: number[];
 }
 
+/**
+ * The colour gradient's half-stencil: at least this many nodes, and at least this fraction of D, so that
+ * texel speckle does not outweigh a layer's colour change at any texture resolution.
+ */
+const GRADIENT_STENCIL_NODES = 2;
+const GRADIENT_STENCIL_FRACTION = 0.002;
 /** The lateral stencil of the curvature measures, in lanes on each side. */
 const CURVATURE_STENCIL = 3;
 /** A measure whose 5–95 % range is below this (in its own units: colour 0..1, curvature 1/model unit × D) is flat. */
@@ -112,7 +118,11 @@ function rawMeasure(
   }
   if (!colours) return 'the model has no colour here (no texture or vertex colours)';
   if (measure === 'gradient') {
-    colourGradient(c, colours, out);
+    const stencil = Math.max(
+      GRADIENT_STENCIL_NODES,
+      Math.round((GRADIENT_STENCIL_FRACTION * modelDiagonal) / c.spacing),
+    );
+    colourGradient(c, colours, stencil, out);
     for (let k = 0; k < n; k++) out[k] = -out[k];
     return true;
   }
@@ -156,22 +166,30 @@ function lateralCurvature(c: Corridor, out: Float64Array): void {
   }
 }
 
-/** |∇colour| per node (sRGB per model unit), central differences across and along the corridor. */
-function colourGradient(c: Corridor, colours: Float64Array, out: Float64Array): void {
+/**
+ * |∇colour| per node (sRGB per model unit): central differences over ± `s` nodes across and along the
+ * corridor (one-sided at its sides).
+ */
+function colourGradient(c: Corridor, colours: Float64Array, s: number, out: Float64Array): void {
   const { lanes, stations } = c;
-  const inv = 1 / (2 * c.spacing);
   for (let i = 0; i < stations; i++) {
+    const back = Math.max(0, i - s);
+    const ahead = Math.min(stations - 1, i + s);
     for (let j = 0; j < lanes; j++) {
       const k = i * lanes + j;
-      const left = j > 0 ? k - 1 : k;
-      const right = j < lanes - 1 ? k + 1 : k;
-      const back = i > 0 ? k - lanes : k;
-      const ahead = i < stations - 1 ? k + lanes : k;
+      const left = Math.max(0, j - s);
+      const right = Math.min(lanes - 1, j + s);
+      const across = 1 / ((right - left) * c.spacing);
+      const along = ahead > back ? 1 / ((ahead - back) * c.spacing) : 0;
+      const l = i * lanes + left;
+      const r = i * lanes + right;
+      const b = back * lanes + j;
+      const a = ahead * lanes + j;
       let sum = 0;
       for (let ch = 0; ch < 3; ch++) {
-        const across = (colours[right * 3 + ch] - colours[left * 3 + ch]) * inv * (right - left === 2 ? 1 : 2);
-        const along = (colours[ahead * 3 + ch] - colours[back * 3 + ch]) * inv * (ahead - back === 2 * lanes ? 1 : 2);
-        sum += across * across + along * along;
+        const dx = (colours[r * 3 + ch] - colours[l * 3 + ch]) * across;
+        const dy = (colours[a * 3 + ch] - colours[b * 3 + ch]) * along;
+        sum += dx * dx + dy * dy;
       }
       out[k] = Math.sqrt(sum);
     }

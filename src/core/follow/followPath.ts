@@ -55,8 +55,12 @@ const COST_FLOOR = 0.05;
 export const MIN_CONTRAST = 0.75;
 /** The corridor grid is coarsened beyond this many nodes (memory and time stay bounded on long strokes). */
 const MAX_NODES = 600_000;
-/** Smoothing of the centre line's lateral offsets along the stations (standard deviation, in stations). */
-const OFFSET_SIGMA = 1.5;
+/**
+ * Smoothing of the centre line's lateral offsets along the stations (a Gaussian): at least this many
+ * stations, and at least this fraction of D, so the line keeps the feature's shape, not the texels' noise.
+ */
+const OFFSET_SIGMA_STATIONS = 1.5;
+const OFFSET_SIGMA_FRACTION = 0.002;
 /** The spacing without colour detail (shape measures), a fraction of D. */
 const SHAPE_SPACING = 1 / 1500;
 
@@ -106,7 +110,8 @@ export function followPath(
   const contrast = corridorMean > 0 ? 1 - (path.meanCost - COST_FLOOR) / corridorMean : 0;
   if (!(contrast >= MIN_CONTRAST))
     return guideLaid(`no clear feature in the corridor (contrast ${contrast.toFixed(2)})`, contrast);
-  const offsets = valleyCentres(corridor, cost, path.lanes, pinned);
+  const sigma = Math.max(OFFSET_SIGMA_STATIONS, (OFFSET_SIGMA_FRACTION * modelDiagonal) / spacing);
+  const offsets = valleyCentres(corridor, cost, path.lanes, pinned, sigma);
   return { ...base, points: placeOnSurface(corridor, offsets, surface), found: true, reason: null, contrast };
 }
 
@@ -163,7 +168,13 @@ function endColour(c: Corridor, appearance: SurfaceAppearance): Float64Array | n
  * around the path below half-way between the valley floor and the station's median cost, weighted by how far
  * below that level they are. Then smoothed along the stations (texel steps are not the feature's shape).
  */
-function valleyCentres(c: Corridor, cost: Float64Array, lanes: Int32Array, pinned: boolean): Float64Array {
+function valleyCentres(
+  c: Corridor,
+  cost: Float64Array,
+  lanes: Int32Array,
+  pinned: boolean,
+  sigma: number,
+): Float64Array {
   const { stations, lanes: width } = c;
   const raw = new Float64Array(stations);
   const profile = new Float64Array(width);
@@ -194,7 +205,7 @@ function valleyCentres(c: Corridor, cost: Float64Array, lanes: Int32Array, pinne
     const open = left === 0 || right === width - 1;
     raw[i] = weight > 0 && !open ? sum / weight : lanes[i];
   }
-  const out = gaussianSmooth(raw, OFFSET_SIGMA);
+  const out = gaussianSmooth(raw, sigma);
   if (pinned) {
     out[0] = c.centre;
     out[stations - 1] = c.centre;

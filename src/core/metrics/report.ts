@@ -17,23 +17,41 @@
  *     "units": "m" | null            // "m" when the model declares metres (glTF), else null (unknown units)
  *   },
  *   "decimals": number,              // coordinate decimals of the byte counts: coordinateDecimals(D)
+ *   "orientationAxes": {             // up and north (the pairs' axes) of every "orientation" below
+ *     "up": [x, y, z], "north": [x, y, z]
+ *   },
  *   "strokes": StrokeMetrics[],      // one per pair, in the given order (see strokeMetrics.ts), plus
- *                                    //   "deviationOnSurface": DeviationStats when a surface was given
+ *                                    //   "deviationOnSurface": DeviationStats when a surface was given, and
+ *                                    //   "orientation": ReportOrientation, the curve's best-fit plane
  *   "total": MetricsSummary          // see strokeMetrics.ts, plus "deviationOnSurface":
  *                                    //   {meanOfMeans, meanOfMeansPctD, maxOfMax, maxOfMaxPctD} with a surface
+ * }
+ *
+ * ReportOrientation (orientation/curveOrientation.ts; the same plane as curves.csv, DXF and GLB give):
+ * {
+ *   "dipDeg": number | null,          // 0–90, null when the curve defines no plane
+ *   "dipDirectionDeg": number | null, // 0–360 clockwise from north, null likewise
+ *   "planarity": number,              // (λ2 − λ3) / λ1
+ *   "linearity": number,              // (λ1 − λ2) / λ1
+ *   "strength": number,               // ln(λ2 / λ3)
+ *   "pointCount": number,             // curve points fitted (a closed curve's repeated end once)
+ *   "undefinedReason": string | null  // why there is no plane (straight, in the face's own plane, …)
  * }
  * ```
  * Lengths are in model units (file space when the pairs are), percentages are of D, angles in degrees.
  * Averages over no values are NaN, which JSON writes as null. Later versions only add fields; a change of
- * meaning gets a new schema name.
+ * meaning gets a new schema name. (`orientationAxes` and `orientation` were added within version 1: nothing
+ * that was there changed meaning.)
  */
 import { coordinateDecimals, formatNumber } from '../csv/numberFormat';
 import { UNIT_DECIMALS } from '../csv/writeStrokesCsv';
 import type { CurveRecord, StrokeRecord } from '../document/records';
 import { S, SAMPLE_STRIDE } from '../document/samples';
 import type { Vec3 } from '../georef/modelFrame';
+import { type CurveOrientation, curveOrientation, meanKeyNormal } from '../orientation/curveOrientation';
+import { type OrientationAxes, Y_UP_AXES } from '../orientation/planeFit';
 import type { SurfaceQuery } from '../surface/SurfaceQuery';
-import { KEY_STRIDE } from '../vectorize/types';
+import { K, KEY_STRIDE } from '../vectorize/types';
 import type { DeviationStats } from './deviation';
 import { curveToFreehandOnSurface } from './onSurfaceDeviation';
 import { maxOf, meanOf } from './stats';
@@ -78,6 +96,11 @@ export interface MetricsReportOptions {
   surface?: SurfaceQuery;
   /** File space − model space, when the pairs are in file space and the surface in model space. @default [0, 0, 0] */
   surfaceOffset?: Vec3;
+  /**
+   * Up and north in the pairs' axes for the curves' dip and dip direction (`orientationAxesOf(frame)`).
+   * @default up +Y, north −Z (glTF and the generated rock)
+   */
+  orientationAxes?: OrientationAxes;
 }
 
 /** The diagonal D as the report states it. */
@@ -88,8 +111,25 @@ export interface MetricsDiagonal {
   units: 'm' | null;
 }
 
-/** A stroke's figures in the report: {@link StrokeMetrics}, plus the on-surface deviation when a surface was given. */
-export type ReportStrokeMetrics = StrokeMetrics & { deviationOnSurface?: DeviationStats };
+/** A curve's best-fit plane as the report states it: every field always there (null where there is no plane). */
+export interface ReportOrientation {
+  dipDeg: number | null;
+  dipDirectionDeg: number | null;
+  planarity: number;
+  linearity: number;
+  strength: number;
+  pointCount: number;
+  undefinedReason: string | null;
+}
+
+/**
+ * A stroke's figures in the report: {@link StrokeMetrics}, plus the on-surface deviation when a surface was given,
+ * and its curve's orientation.
+ */
+export type ReportStrokeMetrics = StrokeMetrics & {
+  deviationOnSurface?: DeviationStats;
+  orientation: ReportOrientation;
+};
 
 /** The on-surface deviation over strokes: mean of the means, max of the maxima (model units and % of D). */
 export interface OnSurfaceSummary {
@@ -106,6 +146,7 @@ export interface MetricsReport {
   vectorFile: string | null;
   diagonal: MetricsDiagonal;
   decimals: number;
+  orientationAxes: { up: Vec3; north: Vec3 };
   strokes: ReportStrokeMetrics[];
   total: MetricsSummary & { deviationOnSurface?: OnSurfaceSummary };
 }
@@ -131,6 +172,7 @@ export function buildMetricsReport(pairs: readonly MetricsPair[], options: Metri
   const decimals = coordinateDecimals(D);
   const { surface } = options;
   const offset = options.surfaceOffset ?? [0, 0, 0];
+  const axes = options.orientationAxes ?? Y_UP_AXES;
   const strokes: ReportStrokeMetrics[] = pairs.map((p) => {
     const { keys, curve, closed } = p.vector;
     try {
@@ -138,11 +180,12 @@ export function buildMetricsReport(pairs: readonly MetricsPair[], options: Metri
         { strokeId: p.id, freehand: p.freehand, keys, curve, closed },
         { modelDiagonal: D, decimals },
       );
-      if (!surface) return metrics;
+      const orientation = reportOrientation(curveOrientation(curve, axes, meanKeyNormal(keys)));
+      if (!surface) return { ...metrics, orientation };
       // With the model: also the deviation from the freehand stroke as laid on its surface (no chord sag).
       const freehand = { points: shifted(p.freehand, offset), rayDirections: p.rayDirections ?? null };
       const onSurface = curveToFreehandOnSurface(shifted(curve, offset), freehand, surface, closed, D);
-      return { ...metrics, deviationOnSurface: onSurface };
+      return { ...metrics, deviationOnSurface: onSurface, orientation };
     } catch (error) {
       throw new MetricsReportError(p.id, error instanceof Error ? error.message : String(error));
     }
@@ -159,9 +202,32 @@ export function buildMetricsReport(pairs: readonly MetricsPair[], options: Metri
       units: options.units ?? null,
     },
     decimals,
+    orientationAxes: { up: [axes.up[0], axes.up[1], axes.up[2]], north: [axes.north[0], axes.north[1], axes.north[2]] },
     strokes,
     total: surface ? { ...total, deviationOnSurface: summarizeOnSurface(strokes) } : total,
   };
+}
+
+/** The orientation with every field present (JSON and CSV columns do not depend on whether there is a plane). */
+export function reportOrientation(o: CurveOrientation): ReportOrientation {
+  const defined = o.undefinedReason === undefined;
+  return {
+    dipDeg: defined ? o.dip : null,
+    dipDirectionDeg: defined ? o.dipDirection : null,
+    planarity: o.planarity,
+    linearity: o.linearity,
+    strength: o.strength,
+    pointCount: o.pointCount,
+    undefinedReason: defined ? null : o.undefinedReason,
+  };
+}
+
+/** The report's orientation back as a {@link CurveOrientation} (to word it with `formatOrientation`). */
+export function curveOrientationOfReport(r: ReportOrientation): CurveOrientation {
+  const quality = { planarity: r.planarity, linearity: r.linearity, strength: r.strength, pointCount: r.pointCount };
+  if (r.undefinedReason !== null || r.dipDeg === null || r.dipDirectionDeg === null)
+    return { undefinedReason: r.undefinedReason ?? 'no plane', ...quality };
+  return { dip: r.dipDeg, dipDirection: r.dipDirectionDeg, ...quality };
 }
 
 /**
@@ -215,11 +281,11 @@ export function metricsReportJson(report: MetricsReport): string {
 /**
  * The report as the metrics.csv file: a header, one row per stroke and a total row. The first column, `row`,
  * says `stroke` or `total`; the others are the per-stroke fields of {@link ReportStrokeMetrics} flattened with
- * underscores (`deviation_curveToFreehand_maxPctD`), in the JSON's order. The total row holds the aggregate the
- * report's `total` gives for each column: sums of counts and bytes, the overall reduction, the mean of the
- * means and of the standard deviations, the max of the maxima; cells with no aggregate (stroke id, closed, the
- * on-surface std) are empty. Numbers are written in full (shortest round-trip form), NaN as an empty cell,
- * booleans as true/false; "\n" line endings; a field is quoted only when it holds a comma, quote or line break.
+ * underscores (`deviation_curveToFreehand_maxPctD`, `orientation_dipDeg`), in the JSON's order. The total row
+ * holds the aggregate the report's `total` gives for each column: sums of counts and bytes, the overall
+ * reduction, the mean of the means and of the standard deviations, the max of the maxima; cells with no
+ * aggregate (stroke id, closed, the on-surface std, the orientation) are empty. Numbers are written in full
+ * (shortest round-trip form), NaN and null as an empty cell, booleans as true/false; "\n" line endings; a field is quoted only when it holds a comma, quote or line break.
  */
 export function metricsReportCsv(report: MetricsReport): string {
   const withSurface = report.total.deviationOnSurface !== undefined;
@@ -234,7 +300,7 @@ export function metricsReportCsv(report: MetricsReport): string {
   return `${lines.join('\n')}\n`;
 }
 
-type Cell = string | number | boolean | undefined;
+type Cell = string | number | boolean | null | undefined;
 
 /**
  * The per-stroke column names, flattened from the metrics of a one-point stroke: the columns follow the
@@ -242,11 +308,16 @@ type Cell = string | number | boolean | undefined;
  */
 function strokeColumns(withSurface: boolean): string[] {
   const one = new Float64Array(3);
-  const shape: ReportStrokeMetrics = computeStrokeMetrics(
+  const metrics = computeStrokeMetrics(
     { strokeId: '', freehand: one, keys: new Float64Array(KEY_STRIDE), curve: one, closed: false },
     { modelDiagonal: 1 },
   );
-  if (withSurface) shape.deviationOnSurface = shape.deviation.curveToFreehand;
+  // In the JSON's field order: the on-surface deviation (with a surface), then the orientation.
+  const shape: ReportStrokeMetrics = {
+    ...metrics,
+    ...(withSurface ? { deviationOnSurface: metrics.deviation.curveToFreehand } : {}),
+    orientation: reportOrientation(curveOrientation(one, Y_UP_AXES)),
+  };
   return [...flatten(shape).keys()];
 }
 
@@ -334,7 +405,7 @@ function totalCells(report: MetricsReport): Map<string, Cell> {
 }
 
 function cell(value: Cell): string {
-  if (value === undefined) return '';
+  if (value === undefined || value === null) return '';
   if (typeof value === 'number') return Number.isFinite(value) ? String(value) : '';
   if (typeof value === 'boolean') return String(value);
   return /[",\r\n]/.test(value) ? `"${value.replace(/"/g, '""')}"` : value;
@@ -395,9 +466,12 @@ export function metricsPairsOfDocument(
         rayDirections[3 * i + k] = roundUnit(stroke.samples[b + S.dx + k]);
       }
     }
-    // Key records keep their normal, mesh and face; only the positions move.
+    // Key records keep their normal (rounded as the CSV writes it), mesh and face; only the positions move.
     const keys = curve.keys.slice();
     place(curve.keys, KEY_STRIDE, keys);
+    for (let b = 0; b < keys.length; b += KEY_STRIDE) {
+      for (let k = 0; k < 3; k++) keys[b + K.nx + k] = roundUnit(keys[b + K.nx + k]);
+    }
     const points = new Float64Array(curve.points.length);
     place(curve.points, 3, points);
     pairs.push({ id: stroke.id, freehand, rayDirections, vector: { keys, curve: points, closed: curve.closed } });

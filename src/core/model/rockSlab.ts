@@ -42,11 +42,12 @@ export interface GeneratedMesh {
 
 /** Where the fault plane sits and how it cuts the slab (model space, metres). */
 const FAULT_POINT = [0.15, 0.58, 0.2] as const;
-const FAULT_NORMAL = normalize3(0.86, 0.5, 0.12);
+/** Exported, like the other internals below, for rockSlabTruth.ts, which traces the texture's lines exactly. */
+export const FAULT_NORMAL = normalize3(0.86, 0.5, 0.12);
 const FAULT_THROW_M = 0.09;
-const FAULT_TRACE_HALF_WIDTH_M = 0.006;
+export const FAULT_TRACE_HALF_WIDTH_M = 0.006;
 
-interface Face {
+export interface Face {
   /** Cube-lattice corner (0 or n per axis) and the two lattice axes spanned, with direction. */
   corner: [number, number, number];
   uAxis: number;
@@ -59,19 +60,19 @@ interface Face {
 
 /** The triangle count that {@link generateRockSlab} produces for the given options. */
 export function rockSlabTriangleCount(options: RockSlabOptions = {}): number {
-  const { nx, ny, nz } = latticeSize(resolve(options));
+  const { nx, ny, nz } = latticeSize(resolveRockSlabOptions(options));
   return 4 * (nx * ny + nx * nz + ny * nz);
 }
 
 /** The cell size that yields about `triangles` triangles on the default-sized slab. */
 export function rockSlabCellSizeFor(triangles: number, options: RockSlabOptions = {}): number {
-  const o = resolve(options);
+  const o = resolveRockSlabOptions(options);
   const area = 2 * (o.widthM * o.heightM + o.widthM * o.depthM + o.heightM * o.depthM);
   return Math.sqrt((2 * area) / triangles);
 }
 
 export function generateRockSlab(options: RockSlabOptions = {}): GeneratedMesh {
-  const o = resolve(options);
+  const o = resolveRockSlabOptions(options);
   const surface = new RockSurface(o);
   const { nx, ny, nz } = latticeSize(o);
   const n = [nx, ny, nz];
@@ -140,9 +141,9 @@ export function generateRockSlab(options: RockSlabOptions = {}): GeneratedMesh {
   return { name: 'Rock slab (generated)', positions, normals, uvs, index, texture };
 }
 
-type Resolved = Required<RockSlabOptions>;
+export type Resolved = Required<RockSlabOptions>;
 
-function resolve(options: RockSlabOptions): Resolved {
+export function resolveRockSlabOptions(options: RockSlabOptions): Resolved {
   return {
     widthM: options.widthM ?? 2,
     heightM: options.heightM ?? 1.16,
@@ -153,7 +154,7 @@ function resolve(options: RockSlabOptions): Resolved {
   };
 }
 
-function latticeSize(o: Resolved): { nx: number; ny: number; nz: number } {
+export function latticeSize(o: Resolved): { nx: number; ny: number; nz: number } {
   const cells = (m: number) => Math.max(2, Math.round(m / o.cellSizeM));
   return { nx: cells(o.widthM), ny: cells(o.heightM), nz: cells(o.depthM) };
 }
@@ -161,13 +162,13 @@ function latticeSize(o: Resolved): { nx: number; ny: number; nz: number } {
 /** Atlas padding between charts, in metres of surface; it holds the dilated chart borders. */
 const ATLAS_PAD_M = 0.03;
 
-function atlasSizeM(o: Resolved): number {
+export function atlasSizeM(o: Resolved): number {
   const columnA = 5 * ATLAS_PAD_M + 2 * o.heightM + 2 * o.depthM;
   const width = 3 * ATLAS_PAD_M + o.widthM + o.heightM;
   return Math.max(columnA, width);
 }
 
-function buildFaces(o: Resolved, nx: number, ny: number, nz: number): Face[] {
+export function buildFaces(o: Resolved, nx: number, ny: number, nz: number): Face[] {
   const p = ATLAS_PAD_M;
   const { widthM: w, heightM: h, depthM: d } = o;
   const colB = 2 * p + w;
@@ -228,7 +229,7 @@ function atlasUV(f: Face, s: number, t: number, atlasSize: number): [number, num
  * The analytic rock: a rounded box whose surface is pushed along its normal by fractal noise,
  * a groove and a small step along the fault trace.
  */
-class RockSurface {
+export class RockSurface {
   private readonly relief: GradientNoise3;
   private readonly grain: GradientNoise3;
   private readonly half: [number, number, number];
@@ -236,6 +237,7 @@ class RockSurface {
   /** Displacement and fault distance of the last {@link pointAtLattice} call, reused by the texture. */
   private lastDisplacement = 0;
   private lastFaultDistance = 0;
+  private readonly box = new Float64Array(6);
 
   constructor(o: Resolved) {
     this.relief = new GradientNoise3(o.seed);
@@ -246,6 +248,26 @@ class RockSurface {
 
   /** Lattice coordinates in [0, 1]³ on the box surface → displaced model-space point. */
   pointAtLattice(lx: number, ly: number, lz: number, out: Float64Array): void {
+    const b = this.box;
+    this.boxPointAtLattice(lx, ly, lz, b);
+    const d = this.displacement(b[0], b[1], b[2], b[4]);
+    out[0] = b[0] + b[3] * d;
+    out[1] = b[1] + b[4] * d;
+    out[2] = b[2] + b[5] * d;
+    this.lastDisplacement = d;
+  }
+
+  /** The signed fault distance of the last {@link pointAtLattice} call (taken before displacement). */
+  get faultDistanceOfLastPoint(): number {
+    return this.lastFaultDistance;
+  }
+
+  /**
+   * Lattice coordinates → the undisplaced rounded-box point and its outward normal, `out` = [x, y, z, nx, ny, nz]:
+   * where relief and fault distance are evaluated. It is the projection of the cube point onto the rounded box,
+   * so coordinates a little outside the cube still give a point of the surface.
+   */
+  boxPointAtLattice(lx: number, ly: number, lz: number, out: Float64Array): void {
     const h = this.half;
     const r = this.radius;
     const bx = (2 * lx - 1) * h[0];
@@ -261,14 +283,12 @@ class RockSurface {
     nx /= len;
     ny /= len;
     nz /= len;
-    const px = ix + nx * r;
-    const py = iy + ny * r + h[1];
-    const pz = iz + nz * r;
-    const d = this.displacement(px, py, pz, ny);
-    out[0] = px + nx * d;
-    out[1] = py + ny * d;
-    out[2] = pz + nz * d;
-    this.lastDisplacement = d;
+    out[0] = ix + nx * r;
+    out[1] = iy + ny * r + h[1];
+    out[2] = iz + nz * r;
+    out[3] = nx;
+    out[4] = ny;
+    out[5] = nz;
   }
 
   /** Relief along the box normal, metres. Flatter on the base so the slab stands. */
@@ -304,16 +324,12 @@ class RockSurface {
   colourAt(x: number, y: number, z: number, out: Float64Array): void {
     const g = this.grain;
     const sd = this.lastFaultDistance;
-    // Strata: bands in height, gently folded, shifted down on the hanging wall by the throw.
-    const folded = y + 0.05 * Math.sin(x * 1.7 + 0.4) + 0.02 * g.fbm(x * 3, y * 3, z * 3, 3);
-    const strata = folded + (sd > 0 ? FAULT_THROW_M : 0);
-    // Uneven bed thickness: warp the band coordinate with low-frequency noise.
-    const band = strata * 8.5 + 0.6 * g.sample(strata * 3.1, 0.5, 0.25);
+    const band = this.strataBand(x, y, z, sd > 0);
     const k = Math.floor(band);
     const f = band - k;
     const c0 = STRATA_COLOURS[mod(k, STRATA_COLOURS.length)];
     const c1 = STRATA_COLOURS[mod(k + 1, STRATA_COLOURS.length)];
-    const mix = smoothstep(0.78, 1, f);
+    const mix = smoothstep(STRATA_MIX_FROM, 1, f);
     const speckle = 0.18 * g.fbm(x * 60, y * 60, z * 60, 2) + 0.1 * g.sample(x * 220, y * 220, z * 220);
     // Weathering: broad stains, as on a real outcrop.
     const stain = 0.14 * g.fbm(x * 1.8 + 40, y * 1.8, z * 1.8, 3);
@@ -326,9 +342,24 @@ class RockSurface {
       out[i] = clamp(rock * (1 - trace) + FAULT_TRACE_COLOUR[i] * trace, 0, 1);
     }
   }
+
+  /**
+   * The strata band coordinate at displaced point (x, y, z): stratum k = floor(band) has colour
+   * STRATA_COLOURS[k mod 7], blending into the next one over the band's last (1 − STRATA_MIX_FROM).
+   */
+  strataBand(x: number, y: number, z: number, hangingWall: boolean): number {
+    const g = this.grain;
+    // Strata: bands in height, gently folded, shifted down on the hanging wall by the throw.
+    const folded = y + 0.05 * Math.sin(x * 1.7 + 0.4) + 0.02 * g.fbm(x * 3, y * 3, z * 3, 3);
+    const strata = folded + (hangingWall ? FAULT_THROW_M : 0);
+    // Uneven bed thickness: warp the band coordinate with low-frequency noise.
+    return strata * 8.5 + 0.6 * g.sample(strata * 3.1, 0.5, 0.25);
+  }
 }
 
-const STRATA_COLOURS: ReadonlyArray<readonly [number, number, number]> = [
+/** Where in a band (its fractional part) the blend into the next stratum's colour starts. */
+export const STRATA_MIX_FROM = 0.78;
+export const STRATA_COLOURS: ReadonlyArray<readonly [number, number, number]> = [
   [0.72, 0.6, 0.45],
   [0.62, 0.45, 0.32],
   [0.78, 0.7, 0.56],
@@ -337,7 +368,7 @@ const STRATA_COLOURS: ReadonlyArray<readonly [number, number, number]> = [
   [0.8, 0.74, 0.62],
   [0.5, 0.4, 0.32],
 ];
-const FAULT_TRACE_COLOUR = [0.08, 0.05, 0.04] as const;
+export const FAULT_TRACE_COLOUR = [0.08, 0.05, 0.04] as const;
 
 function paintTexture(
   o: Resolved,

@@ -129,12 +129,32 @@ export class CurveViews {
   /** Highlights the curve under the cursor (a tap would select it): drawn a little wider. */
   setHover(id: CurveId | null): void {
     if (id === this.hovered) return;
-    const previous = this.hovered ? this.views.get(this.hovered) : undefined;
+    const previous = this.hovered;
     this.hovered = id;
-    if (previous) previous.material.linewidth = previous.record.width;
-    const view = id ? this.views.get(id) : undefined;
-    if (view) view.material.linewidth = view.record.width + HOVER_EXTRA_WIDTH;
+    this.restyle(previous);
+    this.restyle(id);
     this.requestRender();
+  }
+
+  /** Highlights the curves selected together (Shift/Ctrl+tap): drawn wider, like the hovered one. */
+  setGroup(ids: readonly CurveId[]): void {
+    const before = [...this.grouped];
+    this.grouped = new Set(ids);
+    for (const id of before) this.restyle(id);
+    for (const id of ids) this.restyle(id);
+    this.requestRender();
+  }
+
+  private grouped = new Set<CurveId>();
+
+  private restyle(id: CurveId | null): void {
+    const view = id ? this.views.get(id) : undefined;
+    if (view) view.material.linewidth = this.widthOf(view.record);
+  }
+
+  private widthOf(record: CurveRecord): number {
+    const wider = record.id === this.hovered || this.grouped.has(record.id);
+    return record.width + (wider ? HOVER_EXTRA_WIDTH : 0);
   }
 
   /**
@@ -204,7 +224,7 @@ export class CurveViews {
     }
     view.record = record;
     view.material.color.setRGB(record.color[0], record.color[1], record.color[2], 'srgb');
-    view.material.linewidth = record.width + (record.id === this.hovered ? HOVER_EXTRA_WIDTH : 0);
+    view.material.linewidth = this.widthOf(record);
     if (view.line) {
       this.group.remove(view.line);
       view.line.geometry.dispose();

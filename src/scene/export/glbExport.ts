@@ -25,6 +25,14 @@ import {
 import { GLTFExporter } from 'three/addons/exporters/GLTFExporter.js';
 import type { CurveRecord } from '../../core/document/records';
 import type { Georeference, ModelFrame } from '../../core/georef/modelFrame';
+import {
+  curveOrientation,
+  meanKeyNormal,
+  type OrientationJson,
+  orientationAxesOf,
+  orientationJson,
+} from '../../core/orientation/curveOrientation';
+import type { OrientationAxes } from '../../core/orientation/planeFit';
 import { KEY_STRIDE } from '../../core/vectorize/types';
 import type { LoadedModel } from '../loading/loadModel';
 import { baseColourImage, materialsOf, type PaintReadback, paintOverBase } from './bakePaint';
@@ -42,6 +50,8 @@ export interface GlbExportOptions {
   bake: boolean;
   /** Only the curves, in the model's frame: no model, no paint. */
   annotationsOnly: boolean;
+  /** Up and north in model space for the curves' orientation. Default: `orientationAxesOf(model.frame)`. */
+  orientationAxes?: OrientationAxes;
 }
 
 /** What the export needs of a layer. */
@@ -50,7 +60,7 @@ export interface GlbLayer {
   visible: boolean;
 }
 
-/** Version of the `draw2vector` extras below. */
+/** Version of the `draw2vector` extras below (fields are only added within a version; `orientation` was). */
 export const GLB_EXTRAS_VERSION = 1;
 
 /**
@@ -66,6 +76,12 @@ export interface CurveExtras {
   color: [number, number, number];
   closed: boolean;
   keys: [number, number, number][];
+  /**
+   * The best-fit plane of the curve's points in the model's up and north (`orientation/curveOrientation.ts`):
+   * `{ dipDeg, dipDirectionDeg, planarity, linearity, strength }`, or `{ undefinedReason, planarity, linearity,
+   * strength }` when the curve defines no plane.
+   */
+  orientation: OrientationJson;
 }
 
 /** The extras of the root node (`extras.draw2vector`, plus `extras.georeference` when there is one). */
@@ -91,7 +107,8 @@ export interface RootExtras {
  *   the larger of the texture's and the paint's resolution, with colour factor white.
  * - Curves: a LINE_STRIP per open curve, a LINE_LOOP per closed one (its repeated end point dropped), the
  *   dense on-surface points relative to the node's translation (the curve's centre, float64) so float32 keeps
- *   them exact; an unlit material of the curve's colour; {@link CurveExtras} in the node's extras.
+ *   them exact; an unlit material of the curve's colour; {@link CurveExtras} in the node's extras (with the
+ *   curve's dip and dip direction in the model's up and north).
  * - Georeference: `asset.extras.georeference` and the root node's `extras.georeference`, both
  *   `{ origin: [E, N, H], epsg }` (as the model loader reads it); {@link RootExtras} in `extras.draw2vector`.
  *
@@ -164,7 +181,8 @@ export function buildGlbScene(
   root.userData = georeference ? { draw2vector: rootExtras, georeference } : { draw2vector: rootExtras };
   scene.add(root);
   if (!options.annotationsOnly) root.add(copyModel(model, paint, options.bake));
-  const curveGroup = curveNodes(curves, layersById, frame);
+  const axes = options.orientationAxes ?? orientationAxesOf(frame);
+  const curveGroup = curveNodes(curves, layersById, frame, axes);
   // An empty node would only draw a validator notice.
   if (curveGroup.children.length > 0) root.add(curveGroup);
   return { scene, georeference };
@@ -340,6 +358,7 @@ function curveNodes(
   curves: readonly CurveRecord[],
   layersById: ReadonlyMap<string, GlbLayer>,
   frame: ModelFrame,
+  axes: OrientationAxes,
 ): Group {
   const group = new Group();
   group.name = 'curves';
@@ -377,6 +396,7 @@ function curveNodes(
       color: [r, g, b],
       closed: curve.closed,
       keys,
+      orientation: orientationJson(curveOrientation(curve.points, axes, meanKeyNormal(curve.keys))),
     };
     line.userData = { draw2vector: extras };
     group.add(line);

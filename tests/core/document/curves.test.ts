@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { DrawingDocument } from '../../../src/core/document/DrawingDocument';
+import { DrawingDocument, type NewCurve } from '../../../src/core/document/DrawingDocument';
 import type { CurveId, LayerId, StrokeId } from '../../../src/core/document/ids';
 import { DocumentError } from '../../../src/core/document/records';
 import { parseDocument, SCHEMA_VERSION, serializeDocument } from '../../../src/core/document/serialize';
@@ -58,10 +58,14 @@ describe('curve records', () => {
       { smoothing: 'bezier' as never },
       /smoothing must be one of catmull-rom, chaikin, none, follow/,
     ],
-    ['a follow curve without settings', { smoothing: 'follow' }, /follow a follow curve needs its settings/],
+    [
+      'a follow curve without settings',
+      { smoothing: 'follow' } as Partial<NewCurve>,
+      /follow a follow curve needs its settings/,
+    ],
     [
       'follow settings with an unknown measure',
-      { smoothing: 'follow', follow: { measures: { blueness: 1 } as never, corridor: null } },
+      { smoothing: 'follow', follow: { measures: { blueness: 1 } as never, corridor: null } } as Partial<NewCurve>,
       /follow must be null or follow settings \(follow.measures: unknown measure "blueness"\)/,
     ],
     ['a missing layer', { layerId: 'layer:gone' as LayerId }, /layerId names no layer/],

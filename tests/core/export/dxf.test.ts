@@ -1,6 +1,14 @@
 import DxfParser from 'dxf-parser';
 import { describe, expect, it } from 'vitest';
-import { buildDxf, DXF_DECIMALS, nearestAci, trueColor, writeDxf } from '../../../src/core/export/dxf';
+import {
+  buildDxf,
+  DXF_APP_NAME,
+  DXF_DECIMALS,
+  DXF_LABEL_HEIGHT_FRACTION,
+  nearestAci,
+  trueColor,
+  writeDxf,
+} from '../../../src/core/export/dxf';
 import type { ExportCurve, ExportStroke } from '../../../src/core/export/exportGeometry';
 import { LayerNameAllocator, sanitizeLayerName } from '../../../src/core/export/layerNames';
 import { type ModelFrame, plainFrame } from '../../../src/core/georef/modelFrame';
@@ -54,6 +62,12 @@ interface ParsedPolyline {
   is3dPolyline: boolean;
   colorIndex: number;
   handle: string;
+  extendedData?: { applicationName: string; customStrings?: string[] };
+  /** TEXT entities. */
+  text?: string;
+  startPoint?: ParsedVertex;
+  endPoint?: ParsedVertex;
+  textHeight?: number;
 }
 
 function parse(text: string) {
@@ -88,6 +102,45 @@ function records(text: string, type: string): [number, string][][] {
 }
 
 const groupValue = (record: [number, string][], code: number) => record.find(([c]) => c === code)?.[1];
+
+const polylinesOf = (dxf: ReturnType<typeof parse>) => dxf.entities.filter((e) => e.type === 'POLYLINE');
+
+/** XDATA `name=value` strings as a map. */
+function xdataFields(entity: ParsedPolyline): Map<string, string> {
+  const strings = entity.extendedData?.customStrings ?? [];
+  return new Map(strings.map((s) => [s.slice(0, s.indexOf('=')), s.slice(s.indexOf('=') + 1)]));
+}
+
+/** The point halfway along a polyline (xyz stride 3), by length. */
+function halfwayAlong(p: Float64Array): [number, number, number] {
+  const at = (i: number): [number, number, number] => [p[3 * i], p[3 * i + 1], p[3 * i + 2]];
+  const lengths = Array.from({ length: p.length / 3 - 1 }, (_, i) =>
+    Math.hypot(...at(i + 1).map((v, k) => v - at(i)[k])),
+  );
+  let rest = lengths.reduce((a, b) => a + b, 0) / 2;
+  for (const [i, length] of lengths.entries()) {
+    if (rest <= length)
+      return at(i).map((v, k) => v + (rest / length) * (at(i + 1)[k] - v)) as [number, number, number];
+    rest -= length;
+  }
+  return at(p.length / 3 - 1);
+}
+
+const rad = (deg: number) => (deg * Math.PI) / 180;
+
+/**
+ * East-north-up points of the trace a plane dipping `dip` towards `dipDirection` leaves on a vertical cylinder
+ * of radius 1 (an arc from azimuth 0 to 120°, counter-clockwise from east).
+ */
+function pillarTrace(dip: number, dipDirection: number, count = 40): [number, number, number][] {
+  const n = [Math.sin(rad(dip)) * Math.sin(rad(dipDirection)), Math.sin(rad(dip)) * Math.cos(rad(dipDirection))];
+  const up = Math.cos(rad(dip));
+  return Array.from({ length: count }, (_, i) => {
+    const a = rad((120 * i) / (count - 1));
+    const [x, y] = [Math.cos(a), Math.sin(a)];
+    return [x, y, -(n[0] * x + n[1] * y) / up];
+  });
+}
 
 /** World coordinates of a Y-up model point at the UTM origin, written out (not through modelFrame). */
 const utmWorld = (x: number, y: number, z: number): ParsedVertex => ({ x: x + 500000, y: -z + 5000000, z: y + 300 });
@@ -148,7 +201,7 @@ describe('writeDxf', () => {
     const { text, layers } = buildDxf(CURVES, null, UTM_FRAME);
     expect(layers.map((l) => l.name)).toEqual(['Faults', 'Bedding', 'faults_2', 'Joints_ set _A__B']);
     const dxf = parse(text);
-    expect(dxf.entities.map((e) => e.layer)).toEqual(['Faults', 'Bedding', 'faults_2', 'Joints_ set _A__B']);
+    expect(polylinesOf(dxf).map((e) => e.layer)).toEqual(['Faults', 'Bedding', 'faults_2', 'Joints_ set _A__B']);
     const table = dxf.tables.layer.layers;
     expect(Object.keys(table).sort()).toEqual(['0', 'Bedding', 'Faults', 'Joints_ set _A__B', 'faults_2'].sort());
     expect(table.Faults.colorIndex).toBe(1);
@@ -166,21 +219,21 @@ describe('writeDxf', () => {
   it('gives each entity the nearest indexed colour and the exact true colour', () => {
     const text = writeDxf(CURVES, null, UTM_FRAME);
     const dxf = parse(text);
-    expect(dxf.entities.map((e) => e.colorIndex)).toEqual([1, nearestAci([51, 102, 153]), 5, 7]);
+    expect(polylinesOf(dxf).map((e) => e.colorIndex)).toEqual([1, nearestAci([51, 102, 153]), 5, 7]);
     const polylines = records(text, 'POLYLINE');
     expect(polylines.map((r) => Number(groupValue(r, 420)))).toEqual([0xff0000, 0x336699, 0x0000ff, 0xffffff]);
   });
 
   it('writes freehand strokes on their own layers only when asked, skipping single samples', () => {
-    expect(parse(writeDxf([OPEN], null, UTM_FRAME)).entities).toHaveLength(1);
+    expect(parse(writeDxf([OPEN], null, UTM_FRAME, { orientationLabels: false })).entities).toHaveLength(1);
     const { text, layers } = buildDxf([OPEN], STROKES, UTM_FRAME);
     expect(layers.map((l) => [l.name, l.freehand])).toEqual([
       ['Faults', false],
       ['Faults_freehand', true],
     ]);
     const dxf = parse(text);
-    expect(dxf.entities).toHaveLength(2); // the one-sample "tap" has no polyline
-    const stroke = dxf.entities[1];
+    expect(polylinesOf(dxf)).toHaveLength(2); // the one-sample "tap" has no polyline
+    const stroke = polylinesOf(dxf)[1];
     expect(stroke.layer).toBe('Faults_freehand');
     expect(stroke.shape).toBe(false);
     expect(stroke.vertices).toHaveLength(3);
@@ -221,6 +274,101 @@ describe('writeDxf', () => {
     );
     const ragged = { ...STROKES[0], id: 'ragged', points: new Float64Array(4) };
     expect(() => writeDxf([], [ragged], plainFrame('y'))).toThrow(/stroke "ragged": 4 coordinates/);
+  });
+
+  it("attaches each curve's orientation as XDATA that dxf-parser reads, and labels planes at their middle", () => {
+    // A bed dipping 60° → 098° on a pillar of a glTF model at UTM (east +X, up +Y, north −Z), and a straight one.
+    const bed = curve(
+      'bed',
+      'Bedding',
+      [0.2, 0.4, 0.6],
+      pillarTrace(60, 98).flatMap(([e, n, u]) => [e, u, -n]),
+    );
+    const straight = curve('straight', 'Faults', [1, 0, 0], [0, 0, 0, 1, 0.5, 0.25, 2, 1, 0.5, 3, 1.5, 0.75]);
+    const text = writeDxf([bed, straight], null, UTM_FRAME);
+    const dxf = parse(text);
+    const [bedLine, straightLine] = polylinesOf(dxf);
+    expect(bedLine.extendedData?.applicationName).toBe(DXF_APP_NAME);
+    const fields = xdataFields(bedLine);
+    expect([...fields.keys()]).toEqual([
+      'curve_id',
+      'dip_deg',
+      'dip_direction_deg',
+      'planarity',
+      'linearity',
+      'plane_strength',
+      'orientation_note',
+    ]);
+    expect(fields.get('curve_id')).toBe('bed');
+    expect(Number(fields.get('dip_deg'))).toBeCloseTo(60, 2);
+    expect(Number(fields.get('dip_direction_deg'))).toBeCloseTo(98, 2);
+    expect(fields.get('orientation_note')).toBe('');
+    const flagged = xdataFields(straightLine);
+    expect(flagged.get('curve_id')).toBe('straight');
+    expect(flagged.get('dip_deg')).toBe('');
+    expect(flagged.get('orientation_note')).toMatch(/nearly straight/);
+    expect(Number(flagged.get('linearity'))).toBeGreaterThan(0.99);
+
+    // One label, for the bed: on its layer, in its colour, at the point halfway along it, 2 % of the extent high.
+    const texts = dxf.entities.filter((e) => e.type === 'TEXT');
+    expect(texts).toHaveLength(1);
+    const [label] = texts;
+    expect(label.text).toBe('60/098');
+    expect(label.layer).toBe('Bedding');
+    expect(label.colorIndex).toBe(bedLine.colorIndex);
+    const middle = utmWorld(...halfwayAlong(bed.points));
+    expectVertex(label.endPoint!, middle);
+    expectVertex(label.startPoint!, middle);
+    const all = [...bed.points, ...straight.points];
+    const extent = (axis: number) =>
+      Math.max(...all.filter((_, i) => i % 3 === axis)) - Math.min(...all.filter((_, i) => i % 3 === axis));
+    expect(label.textHeight).toBeCloseTo(DXF_LABEL_HEIGHT_FRACTION * Math.hypot(extent(0), extent(1), extent(2)), 5);
+
+    // XDATA where DXF wants it: the POLYLINE's last groups, before its first VERTEX; never on the SEQEND.
+    const all2 = groups(text);
+    const app = all2.findIndex(([code, v]) => code === 1001 && v === DXF_APP_NAME);
+    const polylineStart = all2.findIndex(([code, v]) => code === 0 && v === 'POLYLINE');
+    const firstVertex = all2.findIndex(([code, v], i) => i > polylineStart && code === 0 && v === 'VERTEX');
+    expect(app).toBeGreaterThan(polylineStart);
+    expect(app).toBeLessThan(firstVertex);
+    expect(records(text, 'SEQEND').every((r) => r.every(([code]) => code < 1000))).toBe(true);
+    const appIds = records(text, 'APPID').map((r) => groupValue(r, 2));
+    expect(appIds).toContain(DXF_APP_NAME);
+  });
+
+  it('gives the same orientation for a georeferenced Z-up scan as for the same rock in glTF axes', () => {
+    const trace = pillarTrace(35, 310);
+    const zUp = curve('z', 'Bedding', [1, 1, 1], trace.flat());
+    const yUp = curve(
+      'y',
+      'Bedding',
+      [1, 1, 1],
+      trace.flatMap(([e, n, u]) => [e, u, -n]),
+    );
+    const georeferencedZUp: ModelFrame = {
+      ...OFFSET_FRAME,
+      georeference: { origin: [0, 0, 0], epsg: 32632, source: 'user' },
+    };
+    const a = xdataFields(polylinesOf(parse(writeDxf([zUp], null, georeferencedZUp)))[0]);
+    const b = xdataFields(polylinesOf(parse(writeDxf([yUp], null, UTM_FRAME)))[0]);
+    expect(a.get('dip_deg')).toBe('35');
+    expect(a.get('dip_direction_deg')).toBe('310');
+    for (const key of ['dip_deg', 'dip_direction_deg', 'planarity', 'linearity']) expect(a.get(key)).toBe(b.get(key));
+  });
+
+  it('flags a trace on the flat face it was drawn on (its surface normal), and can leave out the labels', () => {
+    // A curvy trace in the vertical plane x = 0 of a Z-up model, drawn on a face facing east.
+    const points: number[] = [];
+    for (let i = 0; i < 30; i++) points.push(0, i / 29, 0.3 * Math.sin((6 * i) / 29));
+    const onFace: ExportCurve = { ...curve('face', 'Faults', [1, 0, 0], points), surfaceNormal: [1, 0, 0] };
+    const unknown: ExportCurve = { ...onFace, id: 'unknown', surfaceNormal: null };
+    const dxf = parse(writeDxf([onFace, unknown], null, OFFSET_FRAME));
+    const [face, free] = polylinesOf(dxf).map(xdataFields);
+    expect(face.get('orientation_note')).toMatch(/surface's own plane/);
+    expect(free.get('dip_deg')).toBe('90');
+    expect(dxf.entities.filter((e) => e.type === 'TEXT').map((t) => t.text)).toEqual(['90/090']);
+    const quiet = parse(writeDxf([onFace, unknown], null, OFFSET_FRAME, { orientationLabels: false }));
+    expect(quiet.entities.map((e) => e.type)).toEqual(['POLYLINE', 'POLYLINE']);
   });
 
   it('writes an empty drawing that still parses', () => {

@@ -13,8 +13,11 @@ import {
   metricsReportCsv,
   metricsReportJson,
   pairsDiagonal,
+  reportOrientation,
 } from '../../../src/core/metrics/report';
 import { computeStrokeMetrics, summarizeMetrics } from '../../../src/core/metrics/strokeMetrics';
+import { curveOrientation, meanKeyNormal } from '../../../src/core/orientation/curveOrientation';
+import { Y_UP_AXES, Z_UP_AXES } from '../../../src/core/orientation/planeFit';
 import { SphereSurface } from '../../../src/core/surface/analyticSurfaces';
 import { vectorizeStroke } from '../../../src/core/vectorize/vectorizeStroke';
 
@@ -71,9 +74,12 @@ describe('buildMetricsReport', () => {
       'vectorFile',
       'diagonal',
       'decimals',
+      'orientationAxes',
       'strokes',
       'total',
     ]);
+    // Without axes: glTF's.
+    expect(report.orientationAxes).toEqual({ up: [0, 1, 0], north: [0, 0, -1] });
     expect(report.schema).toBe(METRICS_SCHEMA);
     expect(report.diagonal).toEqual({ value: D, from: 'model', model: 'sphere.glb', units: 'm' });
     expect(report.freehandFile).toBeNull();
@@ -84,7 +90,14 @@ describe('buildMetricsReport', () => {
         { modelDiagonal: D, decimals: 6 },
       ),
     );
-    expect(report.strokes).toEqual(expected);
+    expect(report.strokes).toEqual(
+      expected.map((m, i) => ({
+        ...m,
+        orientation: reportOrientation(
+          curveOrientation(pairs[i].vector.curve, Y_UP_AXES, meanKeyNormal(pairs[i].vector.keys)),
+        ),
+      })),
+    );
     expect(report.total).toEqual(summarizeMetrics(expected));
     expect(report.strokes[1].closed).toBe(true);
     expect(report.strokes[0].deviationOnSurface).toBeUndefined();
@@ -128,6 +141,43 @@ describe('buildMetricsReport', () => {
       surface: sphere,
     });
     expect(wrong.strokes[0].deviationOnSurface!.max).toBeGreaterThan(1);
+  });
+
+  it("gives each curve's dip and dip direction in the given axes, or why there is none", () => {
+    // The ring at z = 0.3 on the unit sphere is level in Z-up axes: dip 0. The arc runs over the pole in the
+    // plane y = 0 (with a wobble of 1 % of the radius): in Z-up axes a vertical plane facing north-south.
+    const zUp = buildMetricsReport([arc(), ring()], {
+      modelDiagonal: D,
+      diagonalSource: 'model',
+      orientationAxes: Z_UP_AXES,
+    });
+    expect(zUp.orientationAxes).toEqual({ up: [0, 0, 1], north: [0, 1, 0] });
+    const [a, r] = zUp.strokes.map((s) => s.orientation);
+    expect(r.undefinedReason).toBeNull();
+    expect(r.dipDeg!).toBeLessThan(0.05); // the vectorized ring, within its tolerance of level
+    expect(r.pointCount).toBe(zUp.strokes[1].curvePointCount - 1); // the loop's repeated end once
+    expect(a.undefinedReason).toBeNull();
+    expect(a.dipDeg!).toBeGreaterThan(85);
+    expect(
+      Math.min(
+        Math.abs(a.dipDirectionDeg! - 0),
+        Math.abs(a.dipDirectionDeg! - 180),
+        Math.abs(a.dipDirectionDeg! - 360),
+      ),
+    ).toBeLessThan(5);
+    // In glTF axes the ring is a vertical plane (its normal +Z is horizontal there, north–south).
+    const yUp = buildMetricsReport([ring()], { modelDiagonal: D, diagonalSource: 'model' });
+    expect(Math.abs(yUp.strokes[0].orientation.dipDeg! - 90)).toBeLessThan(0.05);
+    // A straight curve says why it has none.
+    const line = new Float64Array([0, 0, 0, 0.5, 0.1, 0, 1, 0.2, 0]);
+    const straight: MetricsPair = {
+      id: 'line',
+      freehand: line,
+      vector: { keys: new Float64Array(2 * 8), curve: line, closed: false },
+    };
+    const [s] = buildMetricsReport([straight], { modelDiagonal: D, diagonalSource: 'points' }).strokes;
+    expect(s.orientation).toMatchObject({ dipDeg: null, dipDirectionDeg: null, pointCount: 3 });
+    expect(s.orientation.undefinedReason).toMatch(/nearly straight/);
   });
 
   it('names the stroke that cannot be measured, and refuses a bad diagonal', () => {
@@ -193,7 +243,17 @@ describe('metricsReportJson and metricsReportCsv', () => {
     ]);
     expect(header).toContain('deviation_curveToFreehand_maxPctD');
     expect(header).toContain('smoothness_curve_resampled_maxDeg');
-    expect(header.at(-1)).toBe('deviationOnSurface_stdPctD');
+    // The orientation's columns come last, as in the JSON.
+    expect(header.slice(-7)).toEqual([
+      'orientation_dipDeg',
+      'orientation_dipDirectionDeg',
+      'orientation_planarity',
+      'orientation_linearity',
+      'orientation_strength',
+      'orientation_pointCount',
+      'orientation_undefinedReason',
+    ]);
+    expect(header.at(-8)).toBe('deviationOnSurface_stdPctD');
     for (const row of rows) expect(row.length).toBe(header.length);
     const col = (name: string) => header.indexOf(name);
     const [a, r, total] = rows;
@@ -220,6 +280,9 @@ describe('metricsReportJson and metricsReportCsv', () => {
     expect(Number(total[col('smoothness_curve_perVertex_maxDeg')])).toBe(t.smoothness.curve.perVertex.maxOfMaxDeg);
     expect(Number(total[col('deviationOnSurface_maxPctD')])).toBe(t.deviationOnSurface!.maxOfMaxPctD);
     expect(total[col('deviationOnSurface_std')]).toBe('');
+    expect(Number(r[col('orientation_dipDirectionDeg')])).toBe(s.orientation.dipDirectionDeg);
+    expect(r[col('orientation_undefinedReason')]).toBe('');
+    expect(total[col('orientation_dipDeg')]).toBe('');
   });
 
   it('has no on-surface columns without a surface, and a header even with no strokes', () => {

@@ -170,6 +170,8 @@ function expectCurves(scene: Group, model: LoadedModel): void {
     expect(extras.layer).toBe('Faults');
     expect(extras.layerId).toBe(record.layerId);
     expect((line as LineLoop).isLineLoop === true).toBe(record.closed);
+    // Both lie on the quad they were drawn on (keys' normal +Z, the quad's): that plane is the face's.
+    expect(extras.orientation).toMatchObject({ undefinedReason: expect.stringMatching(/surface's own plane/) });
     // Keys: file space (model + offset), in float64.
     expect(extras.keys.length).toBe(record.keys.length / KEY_STRIDE);
     extras.keys.forEach((key, k) => {
@@ -262,6 +264,51 @@ describe('exportGlb', () => {
     expect(corner.z).toBeCloseTo(300, 6);
     expect(quads[0].geometry.getAttribute('uv')).toBeTruthy();
     expectCurves(scene, model);
+  });
+
+  it("writes each curve's orientation into its extras, in the model's up and north", async () => {
+    const model = await farModel(); // glTF: up +Y, north −Z
+    // The trace a bed dipping 60° → 098° leaves on a pillar (east-north-up), in glTF axes.
+    const rad = (deg: number) => (deg * Math.PI) / 180;
+    const [ne, nn, nu] = [
+      Math.sin(rad(60)) * Math.sin(rad(98)),
+      Math.sin(rad(60)) * Math.cos(rad(98)),
+      Math.cos(rad(60)),
+    ];
+    const pillar = Array.from({ length: 30 }, (_, i) => {
+      const a = rad(4 * i);
+      const [e, n] = [Math.cos(a), Math.sin(a)];
+      return [e, -(ne * e + nn * n) / nu, -n];
+    });
+    const straight = [0, 1, 2, 3].map((i) => [0.1 * i, 0.05 * i, 0]);
+    const curves = [curve('curve:bed', pillar), curve('curve:straight', straight)];
+    const glb = await exportGlb(model, null, curves, LAYERS, { bake: false, annotationsOnly: true });
+    await expectValid(glb);
+    const extrasOf = (name: string) =>
+      glbJson(glb).nodes.find((n) => n.name === name)?.extras?.draw2vector as CurveExtras;
+    const bed = extrasOf('curve:bed').orientation;
+    if (!('dipDeg' in bed)) throw new Error(bed.undefinedReason);
+    expect(bed.dipDeg).toBeCloseTo(60, 9);
+    expect(bed.dipDirectionDeg).toBeCloseTo(98, 9);
+    expect(Object.keys(bed)).toEqual(['dipDeg', 'dipDirectionDeg', 'planarity', 'linearity', 'strength']);
+    expect(extrasOf('curve:straight').orientation).toMatchObject({
+      undefinedReason: expect.stringMatching(/nearly straight/),
+    });
+    // three's GLTFLoader hands them back in userData.
+    const scene = await reimport(glb);
+    const lines: Line[] = [];
+    scene.traverse((o) => {
+      if (o.userData.draw2vector?.id === 'curve:bed') lines.push(o as Line);
+    });
+    expect(lines[0].userData.draw2vector.orientation).toEqual(bed);
+    // Told other axes (a user setting), the same points are another plane.
+    const zUp = await exportGlb(model, null, curves, LAYERS, {
+      bake: false,
+      annotationsOnly: true,
+      orientationAxes: { up: [0, 0, 1], north: [0, 1, 0] },
+    });
+    const other = glbJson(zUp).nodes.find((n) => n.name === 'curve:bed')?.extras?.draw2vector as CurveExtras;
+    expect('dipDeg' in other.orientation && Math.abs(other.orientation.dipDeg - 60) > 1).toBe(true);
   });
 
   describe('bake (with a canvas stand-in)', () => {
