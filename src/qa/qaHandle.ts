@@ -206,6 +206,8 @@ export interface QAState {
   vectorizer: { ready: boolean };
   curves: QACurve[];
   selection: { curveId: string; key: number | null } | null;
+  /** Orientation discs drawn on the model (the panel's "Orientation discs"): whether shown, and how many. */
+  orientationDiscs: { shown: boolean; count: number };
   /** Every selected curve: the panel's one and those Shift/Ctrl+tapped beside it (document order). */
   selectedCurveIds: string[];
   /** Follow's settings and how the last Vectorize with Follow went. */
@@ -484,6 +486,7 @@ export function installQAHandle(deps: {
           ? { curveId: drawing.vectorTool.selection.curveId, key: drawing.vectorTool.selection.key }
           : null,
         selectedCurveIds: drawing.vectorTool?.selectedCurveIds ?? [],
+        orientationDiscs: { shown: drawing.showsDiscs, count: drawing.session?.discs.count ?? 0 },
         follow: {
           ...drawing.follow.settings,
           measures: { ...drawing.follow.settings.measures },

@@ -21,8 +21,10 @@ import {
   meanKeyNormal,
   orientationAxesOf,
 } from '../core/orientation/curveOrientation';
+import { fitPlane } from '../core/orientation/planeFit';
 import type { SurfaceQuery } from '../core/surface/SurfaceQuery';
 import { KEY_STRIDE, type VectorCurve } from '../core/vectorize/types';
+import type { OrientationDisc } from '../scene/curves/OrientationDiscs';
 import type { CurveStyle, VectorTool } from '../tools/VectorTool';
 import type { BitmapPolicy, SelectedCurveState, VectorPanelState } from './VectorPanel';
 
@@ -208,9 +210,56 @@ export class CurveActions {
   }
 
   private readonly orientations = new WeakMap<CurveRecord, CurveOrientation>();
+  private readonly discs = new WeakMap<CurveRecord, OrientationDisc | null>();
+
+  /**
+   * The orientation discs of the shown curves that define a plane: centred on the curve's points, in its
+   * best-fit plane, sized to the curve (cached per record).
+   */
+  discsFor(s: CurveSession): OrientationDisc[] {
+    const out: OrientationDisc[] = [];
+    for (const curve of s.doc.getCurves()) {
+      if (!s.doc.isShown(curve)) continue;
+      let disc = this.discs.get(curve);
+      if (disc === undefined) {
+        disc = this.discOf(s, curve);
+        this.discs.set(curve, disc);
+      }
+      if (disc) out.push(disc);
+    }
+    return out;
+  }
+
+  private discOf(s: CurveSession, curve: CurveRecord): OrientationDisc | null {
+    const orientation = this.orientationOf(s, [curve]);
+    if (orientation.undefinedReason !== undefined) return null;
+    const axes = orientationAxesOf(s.model.frame);
+    const points = curve.closed ? curve.points.subarray(0, curve.points.length - 3) : curve.points;
+    const fit = fitPlane(points, axes);
+    const [nx, ny, nz] = fit.normal;
+    const up = axes.up;
+    // Down the steepest slope: −up made parallel to the plane.
+    const along = up[0] * nx + up[1] * ny + up[2] * nz;
+    let dx = -up[0] + along * nx;
+    let dy = -up[1] + along * ny;
+    let dz = -up[2] + along * nz;
+    const length = Math.hypot(dx, dy, dz) || 1;
+    dx /= length;
+    dy /= length;
+    dz /= length;
+    const radius = Math.min(0.04 * s.diagonal, Math.max(0.005 * s.diagonal, 0.12 * curveLength(curve.points)));
+    return {
+      id: curve.id,
+      centre: fit.centroid,
+      normal: fit.normal,
+      downDip: [dx, dy, dz],
+      radius,
+      color: curve.color,
+    };
+  }
 
   /** The vector panel's state, but the display scale, snapping and Follow (the controller's). */
-  panelState(s: CurveSession): Omit<VectorPanelState, 'modelScale' | 'snapToKeys' | 'follow'> {
+  panelState(s: CurveSession): Omit<VectorPanelState, 'modelScale' | 'snapToKeys' | 'follow' | 'showDiscs'> {
     const ids = s.vector.selectedCurveIds;
     const grouped = ids.map((id) => s.doc.getCurve(id)).filter((c): c is CurveRecord => c !== undefined);
     const groupOrientation = grouped.length > 1 ? this.orientationOf(s, grouped) : null;

@@ -16,6 +16,7 @@ import type { CurveSmoothing } from '../core/vectorize/options';
 import { formatScaleRatio } from '../core/xr/placement';
 import type { PointerSample } from '../input/pointer';
 import { CurveViews } from '../scene/curves/CurveViews';
+import { OrientationDiscs } from '../scene/curves/OrientationDiscs';
 import type { LoadedModel } from '../scene/loading/loadModel';
 import { PaintEngine } from '../scene/painting/PaintEngine';
 import { PaintSync } from '../scene/painting/PaintSync';
@@ -68,6 +69,8 @@ export interface ModelSession {
   eraser: FreehandTool;
   vector: VectorTool;
   curves: CurveViews;
+  /** Each curve's best-fit plane as a small disc, shown on request. */
+  discs: OrientationDiscs;
   /** What the eraser stroke being drawn will leave of the curves, shown live. */
   erasePreview: EraserCurvePreview;
   /** The model's surface on the main thread (live curve editing), model space. */
@@ -125,6 +128,8 @@ export class DrawingController {
     erase: true,
   };
   readonly curveStyle: CurveStyle = { color: [0.1, 0.85, 0.3], width: DEFAULT_CURVE_WIDTH };
+  /** Each curve's orientation disc is drawn on the model. */
+  private showDiscs = false;
   /** Vector mode snaps taps and dragged keys to other curves' key points (S toggles); kept across models. */
   private snapToKeys = true;
   toolMode: ToolMode = 'freehand';
@@ -208,6 +213,7 @@ export class DrawingController {
           corridor: this.follow.settings.corridor,
         }),
       setFollow: (changes) => this.setFollow(changes),
+      setShowDiscs: (on) => this.setShowDiscs(on),
       deleteKey: () => this.session?.vector.deleteSelection(),
       deleteCurve: () => this.deleteSelectedCurve(),
       setModelScale: (scale) => this.setModelScale(scale),
@@ -285,6 +291,8 @@ export class DrawingController {
     eraser.finishOps = (samples, radius) => curveEraseOps(doc, samples, radius, surface);
     const curves = new CurveViews(doc, boundsCenter(model.bounds), requestRender);
     model.root.add(curves.group);
+    const discs = new OrientationDiscs();
+    model.root.add(discs.group);
     const vector = new VectorTool(
       doc,
       history,
@@ -313,6 +321,7 @@ export class DrawingController {
       eraser,
       vector,
       curves,
+      discs,
       erasePreview: new EraserCurvePreview(doc, curves),
       surface,
       projector,
@@ -396,6 +405,17 @@ export class DrawingController {
     this.snapToKeys = on;
     if (this.session) this.session.vector.snapToKeys = on;
     this.refresh();
+  }
+
+  /** Shows or hides every curve's orientation disc (kept across models). */
+  setShowDiscs(on: boolean): void {
+    this.showDiscs = on;
+    this.refresh();
+    this.viewer.requestRender();
+  }
+
+  get showsDiscs(): boolean {
+    return this.showDiscs;
   }
 
   /** Changes the Follow settings from the panels; a mix that does not parse is refused with a message. */
@@ -581,7 +601,9 @@ export class DrawingController {
       modelScale: this.viewer.modelScale,
       snapToKeys: this.snapToKeys,
       follow: this.followPanelState(s),
+      showDiscs: this.showDiscs,
     };
+    s.discs.update(this.showDiscs ? this.curveActions.discsFor(s) : []);
     this.vectorPanel.render(vector);
     if (this.stateListeners.size) {
       const drawingState: DrawingState = { panel: state, vector, banner: this.bannerText(s) };
@@ -611,6 +633,7 @@ export class DrawingController {
     if (!this.session) return;
     this.session.vector.dispose();
     this.session.curves.dispose();
+    this.session.discs.dispose();
     this.session.sync.dispose();
     this.session.paint.dispose();
     this.session = null;

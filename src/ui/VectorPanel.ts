@@ -59,6 +59,8 @@ export interface VectorPanelState {
   curveCount: number;
   modelScale: number;
   snapToKeys: boolean;
+  /** Every curve's orientation is drawn as a disc on the model. */
+  showDiscs: boolean;
 }
 
 export interface VectorPanelIntents {
@@ -83,6 +85,7 @@ export interface VectorPanelIntents {
   deleteCurve(): void;
   setModelScale(scale: number): void;
   setSnapToKeys(on: boolean): void;
+  setShowDiscs(on: boolean): void;
 }
 
 const MEASURE_LABELS: Record<FollowMeasure, string> = {
@@ -168,6 +171,8 @@ export class VectorPanel {
         </div>
       </div>
       <p data-testid="group-orientation" hidden></p>
+      <label class="row" title="Draw each curve's best-fit plane as a small disc on the model, with a tick down its dip">Orientation discs
+        <input type="checkbox" data-testid="orientation-discs" /></label>
       <label class="row">Model scale
         <input type="range" min="-1" max="1" step="0.01" data-testid="model-scale" aria-label="Model display scale" />
         <span data-testid="model-scale-label"></span>
@@ -208,6 +213,8 @@ export class VectorPanel {
     corridor.addEventListener('change', () =>
       intents.setFollow({ corridorPercent: corridor.value.trim() === '' ? null : Number(corridor.value) }),
     );
+    const discs = q<HTMLInputElement>('orientation-discs');
+    discs.addEventListener('change', () => intents.setShowDiscs(discs.checked));
     const snap = q<HTMLInputElement>('snap-keys');
     snap.addEventListener('change', () => intents.setSnapToKeys(snap.checked));
     const scale = q<HTMLInputElement>('model-scale');
@@ -228,6 +235,7 @@ export class VectorPanel {
     q('tapline-status').textContent = `Tapline: ${s.draftKeys} point${s.draftKeys === 1 ? '' : 's'}`;
     q<HTMLButtonElement>('tapline-close').disabled = s.draftKeys < 3;
     q<HTMLInputElement>('snap-keys').checked = s.snapToKeys;
+    q<HTMLInputElement>('orientation-discs').checked = s.showDiscs;
     const f = s.follow;
     q<HTMLInputElement>('follow-toggle').checked = f.enabled;
     const measure = q<HTMLSelectElement>('follow-measure');
