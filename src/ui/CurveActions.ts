@@ -181,7 +181,8 @@ export class CurveActions {
    */
   orientationOf(s: CurveSession, curves: readonly CurveRecord[]): CurveOrientation {
     const one = curves.length === 1 ? curves[0] : null;
-    const cached = one ? this.orientations.get(one) : undefined;
+    const cache = this.cacheOf(s.model.frame);
+    const cached = one ? cache.orientations.get(one) : undefined;
     if (cached) return cached;
     const axes = orientationAxesOf(s.model.frame);
     let orientation: CurveOrientation;
@@ -205,12 +206,24 @@ export class CurveActions {
       }
       orientation = curveOrientation(all, axes, meanKeyNormal(keys));
     }
-    if (one) this.orientations.set(one, orientation);
+    if (one) cache.orientations.set(one, orientation);
     return orientation;
   }
 
-  private readonly orientations = new WeakMap<CurveRecord, CurveOrientation>();
-  private readonly discs = new WeakMap<CurveRecord, OrientationDisc | null>();
+  /** Orientations and discs per record, per frame: a new north or up (a new frame) measures them again. */
+  private readonly caches = new WeakMap<
+    ModelFrame,
+    { orientations: WeakMap<CurveRecord, CurveOrientation>; discs: WeakMap<CurveRecord, OrientationDisc | null> }
+  >();
+
+  private cacheOf(frame: ModelFrame) {
+    let cache = this.caches.get(frame);
+    if (!cache) {
+      cache = { orientations: new WeakMap(), discs: new WeakMap() };
+      this.caches.set(frame, cache);
+    }
+    return cache;
+  }
 
   /**
    * The orientation discs of the shown curves that define a plane: centred on the curve's points, in its
@@ -218,12 +231,13 @@ export class CurveActions {
    */
   discsFor(s: CurveSession): OrientationDisc[] {
     const out: OrientationDisc[] = [];
+    const discs = this.cacheOf(s.model.frame).discs;
     for (const curve of s.doc.getCurves()) {
       if (!s.doc.isShown(curve)) continue;
-      let disc = this.discs.get(curve);
+      let disc = discs.get(curve);
       if (disc === undefined) {
         disc = this.discOf(s, curve);
-        this.discs.set(curve, disc);
+        discs.set(curve, disc);
       }
       if (disc) out.push(disc);
     }

@@ -4,12 +4,14 @@
  * `CESIUM_RTC`) is shown and may be overridden. World coordinates (CSV `world_*`, DXF, GeoJSON) follow it.
  */
 import { resolveCrs } from '../core/georef/crs';
-import type { Georeference, ModelFrame, UpAxis } from '../core/georef/modelFrame';
+import type { Georeference, ModelFrame, SignedAxis, UpAxis } from '../core/georef/modelFrame';
 
 export interface UserGeoreference {
   origin: [number, number, number];
   epsg: number | null;
   up: UpAxis;
+  /** The file axis pointing north, for structural orientation; absent: the convention for the up axis. */
+  north?: SignedAxis;
 }
 
 export class GeoreferenceDialog {
@@ -38,6 +40,14 @@ export class GeoreferenceDialog {
         <label class="field">Up axis of the file
           <select data-testid="geo-up"><option value="y">Y (glTF)</option><option value="z">Z (most OBJ/PLY scans)</option></select>
         </label>
+        <label class="field" title="For dip directions: which file axis points north (a scan in a local scanner frame)">North axis of the file
+          <select data-testid="geo-north-axis">
+            <option value="">convention (−Z for Y up, +Y for Z up)</option>
+            <option value="+x">+X</option><option value="-x">−X</option>
+            <option value="+y">+Y</option><option value="-y">−Y</option>
+            <option value="+z">+Z</option><option value="-z">−Z</option>
+          </select>
+        </label>
         <p class="error" data-testid="geo-error" role="alert"></p>
         <div class="buttons">
           <button type="button" data-testid="geo-apply">Apply</button>
@@ -65,6 +75,7 @@ export class GeoreferenceDialog {
     this.field('geo-height').value = g ? String(g.origin[2]) : '0';
     this.field('geo-epsg').value = g?.epsg ? String(g.epsg) : '';
     (this.dialog.querySelector('[data-testid="geo-up"]') as HTMLSelectElement).value = frame.up;
+    (this.dialog.querySelector('[data-testid="geo-north-axis"]') as HTMLSelectElement).value = frame.north ?? '';
     (this.dialog.querySelector('[data-testid="geo-source"]') as HTMLElement).textContent = describeSource(g);
     this.error.textContent = '';
     this.dialog.showModal();
@@ -94,7 +105,10 @@ export class GeoreferenceDialog {
           throw new Error(`EPSG:${epsg} is geographic (degrees): give a projected CRS in metres`);
       }
       const up = (this.dialog.querySelector('[data-testid="geo-up"]') as HTMLSelectElement).value as UpAxis;
-      this.onApply({ origin, epsg, up });
+      const north = (this.dialog.querySelector('[data-testid="geo-north-axis"]') as HTMLSelectElement).value;
+      if (north !== '' && north[1] === up)
+        throw new Error(`North cannot be the up axis (${up.toUpperCase()}): pick a horizontal axis`);
+      this.onApply({ origin, epsg, up, ...(north !== '' && { north: north as SignedAxis }) });
       this.dialog.close();
     } catch (error) {
       this.error.textContent = (error as Error).message;

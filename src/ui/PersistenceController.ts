@@ -8,7 +8,7 @@ import { DrawingDocument } from '../core/document/DrawingDocument';
 import type { DocumentSnapshot } from '../core/document/records';
 import { classifyFile, type FileRole, SNIFF_BYTES } from '../core/files/classifyFile';
 import { sanitizeFileStem } from '../core/files/fileNames';
-import type { UpAxis } from '../core/georef/modelFrame';
+import type { SignedAxis, UpAxis } from '../core/georef/modelFrame';
 import { boundsDiagonal } from '../core/model/inspectMesh';
 import { reprojectSnapshot } from '../core/session/reproject';
 import {
@@ -275,7 +275,15 @@ export class PersistenceController {
       eraserRadius: this.deps.drawing.eraserBrush.radius,
       color: [brush.color[0], brush.color[1], brush.color[2]],
       projection: brush.projection,
-      ...(frame && g?.source === 'user' && { georeference: { origin: [...g.origin], epsg: g.epsg, up: frame.up } }),
+      ...(frame &&
+        g?.source === 'user' && {
+          georeference: {
+            origin: [...g.origin],
+            epsg: g.epsg,
+            up: frame.up,
+            ...(frame.north && { north: frame.north }),
+          },
+        }),
     };
   }
 
@@ -288,7 +296,7 @@ export class PersistenceController {
     this.deps.shell.showMessage(
       'info',
       g
-        ? `Georeference set: origin ${g.origin.join(', ')}${g.epsg ? ` in EPSG:${g.epsg}` : ''}, ${g.up.toUpperCase()} up.`
+        ? `Georeference set: origin ${g.origin.join(', ')}${g.epsg ? ` in EPSG:${g.epsg}` : ''}, ${g.up.toUpperCase()} up${g.north ? `, ${g.north.toUpperCase()} north` : ''}.`
         : 'Georeference removed.',
     );
   }
@@ -509,12 +517,13 @@ export class PersistenceController {
 /** Puts a user georeference into the model's frame (a file's own offset stays). */
 function applyGeoreference(
   model: LoadedModel,
-  g: { origin: readonly number[]; epsg: number | null; up: UpAxis } | null,
+  g: { origin: readonly number[]; epsg: number | null; up: UpAxis; north?: SignedAxis } | null,
 ): void {
   model.frame = {
     offset: model.frame.offset,
     up: g?.up ?? model.frame.up,
     georeference: g ? { origin: [g.origin[0], g.origin[1], g.origin[2]], epsg: g.epsg, source: 'user' } : null,
+    north: g?.north ?? null,
   };
 }
 

@@ -33,11 +33,26 @@ export interface Georeference {
   readonly source: GeoreferenceSource;
 }
 
+/** A file axis with its sense, for the north the user chose. */
+export type SignedAxis = '+x' | '-x' | '+y' | '-y' | '+z' | '-z';
+export const SIGNED_AXES: readonly SignedAxis[] = ['+x', '-x', '+y', '-y', '+z', '-z'];
+
+/** The unit vector of a signed axis. */
+export function axisVector(axis: SignedAxis): Vec3 {
+  const s = axis[0] === '-' ? -1 : 1;
+  return axis[1] === 'x' ? [s, 0, 0] : axis[1] === 'y' ? [0, s, 0] : [0, 0, s];
+}
+
 export interface ModelFrame {
   /** Added to model-space coordinates to get file-space ones. [0, 0, 0] for almost every model. */
   readonly offset: Vec3;
   readonly up: UpAxis;
   readonly georeference: Georeference | null;
+  /**
+   * Which file axis points north, when the user said so (a scan in a local scanner frame); absent or null: the
+   * convention (−Z for Y-up files, +Y for Z-up ones) or the georeference's. Structural orientation uses it.
+   */
+  readonly north?: SignedAxis | null;
 }
 
 /** The frame of a model loaded as-is: no offset, no georeference. */

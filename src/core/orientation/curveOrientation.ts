@@ -7,7 +7,7 @@
  * Pure: no three.js, no DOM.
  */
 import { formatNumber } from '../csv/numberFormat';
-import type { ModelFrame, UpAxis } from '../georef/modelFrame';
+import { axisVector, type ModelFrame, type UpAxis } from '../georef/modelFrame';
 import { K, KEY_STRIDE } from '../vectorize/types';
 import { fitPlane, type OrientationAxes, type Vec3, Y_UP_AXES, Z_UP_AXES } from './planeFit';
 
@@ -119,6 +119,7 @@ export function meanKeyNormal(keys: Float64Array): Vec3 | null {
  */
 export function orientationAxesOf(frame: ModelFrame, userAxes?: OrientationAxes | null): OrientationAxes {
   if (userAxes) return userAxes;
+  if (frame.north) return { up: frame.up === 'y' ? [0, 1, 0] : [0, 0, 1], north: axisVector(frame.north) };
   const g = frame.georeference;
   if (g && g.epsg === GEOCENTRIC_EPSG) {
     const local = geocentricAxes(g.origin);

@@ -19,7 +19,7 @@
  */
 import { DocumentError, type DocumentSnapshot, describeValue } from '../document/records';
 import { decodeDocument, encodeDocument } from '../document/serialize';
-import type { UpAxis } from '../georef/modelFrame';
+import { SIGNED_AXES, type SignedAxis, type UpAxis } from '../georef/modelFrame';
 
 export const SESSION_FORMAT = 'draw2vector-session';
 export const SESSION_VERSION = 1;
@@ -63,6 +63,8 @@ export interface SessionSettings {
     readonly origin: readonly [number, number, number];
     readonly epsg: number | null;
     readonly up: UpAxis;
+    /** The file axis the user said points north (structural orientation); absent: the convention. */
+    readonly north?: SignedAxis;
   };
 }
 
@@ -188,7 +190,19 @@ function readSettings(s: Json, fileName: string): SessionSettings {
       );
     if (g.up !== 'y' && g.up !== 'z')
       throw new DocumentError(`${fileName}: settings.georeference.up must be "y" or "z" (got ${describeValue(g.up)})`);
-    out.georeference = { origin: [origin[0], origin[1], origin[2]], epsg, up: g.up };
+    const north = g.north;
+    if (north !== undefined && !SIGNED_AXES.includes(north as SignedAxis))
+      throw new DocumentError(
+        `${fileName}: settings.georeference.north must be one of ${SIGNED_AXES.join(', ')} (got ${describeValue(north)})`,
+      );
+    if (north !== undefined && (north as string)[1] === g.up)
+      throw new DocumentError(`${fileName}: settings.georeference.north (${north}) cannot be the up axis`);
+    out.georeference = {
+      origin: [origin[0], origin[1], origin[2]],
+      epsg,
+      up: g.up,
+      ...(north !== undefined && { north: north as SignedAxis }),
+    };
   }
   return out;
 }

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import type { ModelFrame } from '../../../src/core/georef/modelFrame';
+import { type ModelFrame, plainFrame } from '../../../src/core/georef/modelFrame';
 import {
   type CurveOrientation,
   curveOrientation,
@@ -310,3 +310,24 @@ function normalize(v: readonly number[]): Xyz {
   const l = Math.hypot(v[0], v[1], v[2]);
   return [v[0] / l, v[1] / l, v[2] / l];
 }
+
+describe('a north axis the user chose', () => {
+  it('turns the dip direction: north +X instead of +Y on a Z-up scan moves it by 90°', () => {
+    // A plane dipping 45° towards +X (east by the Z-up convention): z = −x, traced as an ellipse-like loop.
+    const points: number[] = [];
+    for (let i = 0; i < 40; i++) {
+      const a = (i / 40) * 2 * Math.PI;
+      const x = Math.cos(a);
+      const y = 0.6 * Math.sin(a);
+      points.push(x, y, -x);
+    }
+    const p = Float64Array.from(points);
+    const conventional = curveOrientation(p, orientationAxesOf(plainFrame('z')));
+    const turned = curveOrientation(p, orientationAxesOf({ ...plainFrame('z'), north: '+x' }));
+    if (conventional.undefinedReason !== undefined || turned.undefinedReason !== undefined) throw new Error('no plane');
+    expect(conventional.dip).toBeCloseTo(45, 6);
+    expect(conventional.dipDirection).toBeCloseTo(90, 6);
+    expect(turned.dip).toBeCloseTo(45, 6);
+    expect(turned.dipDirection).toBeCloseTo(0, 6);
+  });
+});

@@ -51,6 +51,15 @@ describe('session files', () => {
     expect(serializeDocument(back.document)).toBe(serializeDocument(s.document));
   });
 
+  it('keeps the north axis the user chose with the georeference, and refuses one along the up axis', () => {
+    const s = { ...session(), settings: { georeference: { origin: [1, 2, 3], epsg: null, up: 'z', north: '+x' } } };
+    const back = parseSessionFile(writeSessionFile(s as SessionFile), 'n.d2v.json');
+    expect(back.settings.georeference).toEqual({ origin: [1, 2, 3], epsg: null, up: 'z', north: '+x' });
+    const bad = JSON.parse(writeSessionFile(s as SessionFile));
+    bad.settings.georeference.north = '-z';
+    expect(() => parseSessionFile(JSON.stringify(bad), 'n.d2v.json')).toThrow(/north \(-z\) cannot be the up axis/);
+  });
+
   it('opens a session saved by the previous version (document schema 2, curves without follow)', () => {
     const json = JSON.parse(writeSessionFile(session()));
     json.document.schemaVersion = 2;
