@@ -52,10 +52,13 @@ describe('session files', () => {
   });
 
   it('keeps the north axis the user chose with the georeference, and refuses one along the up axis', () => {
-    const s = { ...session(), settings: { georeference: { origin: [1, 2, 3], epsg: null, up: 'z', north: '+x' } } };
-    const back = parseSessionFile(writeSessionFile(s as SessionFile), 'n.d2v.json');
+    const s: SessionFile = {
+      ...session(),
+      settings: { georeference: { origin: [1, 2, 3], epsg: null, up: 'z', north: '+x' } },
+    };
+    const back = parseSessionFile(writeSessionFile(s), 'n.d2v.json');
     expect(back.settings.georeference).toEqual({ origin: [1, 2, 3], epsg: null, up: 'z', north: '+x' });
-    const bad = JSON.parse(writeSessionFile(s as SessionFile));
+    const bad = JSON.parse(writeSessionFile(s));
     bad.settings.georeference.north = '-z';
     expect(() => parseSessionFile(JSON.stringify(bad), 'n.d2v.json')).toThrow(/north \(-z\) cannot be the up axis/);
   });
