@@ -14,7 +14,7 @@ import {
   pairsDiagonal,
   type ReportStrokeMetrics,
 } from '../core/metrics/report';
-import { formatOrientation, orientationAxesOf } from '../core/orientation/curveOrientation';
+import { type CurveOrientation, formatOrientation, orientationAxesOf } from '../core/orientation/curveOrientation';
 import { type OrientationAxes, Y_UP_AXES } from '../core/orientation/planeFit';
 import type { MetricsArgs } from './args';
 import { BvhSurfaceQuery, type MetricsSummary } from './engine';
@@ -29,7 +29,8 @@ import { keyRecordsOf } from './vectorKeys';
  * `draw2vector metrics`: pairs each stroke's freehand rows (--freehand) with its vector rows (--vector) by
  * stroke id, computes the metrics report (`core/metrics/report.ts`) with the diagonal of the model (--model)
  * or of all the points, and prints it as tables or as its JSON (schema `draw2vector-metrics/1`). Dip and dip
- * direction are in the model's up and north with --model, else in glTF's (up +Y, north −Z), as the table says.
+ * direction are in --up and --north when given, else in the model's up and north with --model, else in glTF's
+ * (up +Y, north −Z), as the table says.
  */
 export async function metricsCommand(args: MetricsArgs, io: CliOutput): Promise<void> {
   const freehandFile = await readStrokes(args.freehand);
@@ -86,10 +87,15 @@ export async function metricsCommand(args: MetricsArgs, io: CliOutput): Promise<
   io.out('');
   io.out(metricsTables(report.strokes, report.total, units, report.total.deviationOnSurface));
   io.out('');
+  const axesFrom = args.orientationAxes
+    ? ', from --up and --north'
+    : args.model
+      ? ''
+      : ', as in glTF: no --model given';
   io.out(
     orientationTable(
-      report.strokes,
-      describeAxes(orientationAxes) + (args.model ? '' : ', as in glTF: no --model given'),
+      report.strokes.map((m) => ({ strokeId: m.strokeId, orientation: curveOrientationOfReport(m.orientation) })),
+      describeAxes(orientationAxes) + axesFrom,
     ),
   );
 }
@@ -134,14 +140,18 @@ async function findDiagonal(
       surface: BvhSurfaceQuery.fromModel(model),
       surfaceOffset: model.frame.offset,
       // Directions are the same in file and model space: the offset only moves.
-      orientationAxes: orientationAxesOf(model.frame),
+      orientationAxes: orientationAxesOf(model.frame, args.orientationAxes),
     };
   }
   const value = pairsDiagonal(pairs);
   if (!(value > 0)) {
     throw new CliError(`${args.freehand}: all points are at one place, so they give no diagonal: add --model <file>`);
   }
-  return { diagonal: { value, from: 'points', model: null, units: null }, surface: null, orientationAxes: Y_UP_AXES };
+  return {
+    diagonal: { value, from: 'points', model: null, units: null },
+    surface: null,
+    orientationAxes: args.orientationAxes ?? Y_UP_AXES,
+  };
 }
 
 /**
@@ -281,26 +291,26 @@ function onSurfaceTable(strokes: ReportStrokeMetrics[], t: OnSurfaceSummary, uni
 
 /**
  * Each curve's best-fit plane: dip and dip direction (in words, as curves.csv and the DXF say it) or why there
- * is none, and the plane's quality. `axes` says which way up and north are.
+ * is none, and the plane's quality. `axes` says which way up and north are. Shared with `vectorize`.
  */
-export function orientationTable(strokes: ReportStrokeMetrics[], axes: string): string {
+export function orientationTable(
+  curves: readonly { strokeId: string; orientation: CurveOrientation }[],
+  axes: string,
+): string {
   const f = formatValue;
   return [
     `Orientation: best-fit plane of each curve, dip → dip direction clockwise from north (${axes})`,
     '(planarity near 1: spread over a plane; linearity near 1: straight; strength ln(λ2/λ3) below 1.5: no plane)',
     renderTable(
       ['stroke', 'points', 'planarity', 'linearity', 'strength', 'orientation'],
-      strokes.map((m) => {
-        const o = m.orientation;
-        return [
-          m.strokeId,
-          String(o.pointCount),
-          f(o.planarity),
-          f(o.linearity),
-          f(o.strength),
-          formatOrientation(curveOrientationOfReport(o)),
-        ];
-      }),
+      curves.map(({ strokeId, orientation: o }) => [
+        strokeId,
+        String(o.pointCount),
+        f(o.planarity),
+        f(o.linearity),
+        f(o.strength),
+        formatOrientation(o),
+      ]),
     ),
   ].join('\n');
 }

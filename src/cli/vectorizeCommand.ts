@@ -2,15 +2,36 @@ import { coordinateDecimals } from '../core/csv/numberFormat';
 import { parseStrokesCsv } from '../core/csv/parseStrokesCsv';
 import type { CsvStroke, CsvVector, OptionalColumn } from '../core/csv/strokesCsvFormat';
 import { writeStrokesCsv } from '../core/csv/writeStrokesCsv';
+import { MIN_CONTRAST } from '../core/follow/followPath';
+import {
+  COLOUR_MEASURES,
+  corridorHalfWidth,
+  DEFAULT_CORRIDOR_FRACTION,
+  DEFAULT_CORRIDOR_WORLD_M,
+  FOLLOW_MEASURES,
+  type FollowSettings,
+  formatFollowMeasures,
+  needsColour,
+} from '../core/follow/followSettings';
+import { type FollowContext, type FollowOutcome, followStroke } from '../core/follow/followStroke';
 import { fileToZUp, type UpAxis } from '../core/georef/modelFrame';
+import {
+  type CurveOrientation,
+  curveOrientation,
+  meanKeyNormal,
+  orientationAxesOf,
+} from '../core/orientation/curveOrientation';
+import { meshAppearance } from '../core/surface/meshAppearance';
 import { DEFAULT_SETTINGS } from '../core/vectorize/options';
 import type { VectorCurve } from '../core/vectorize/types';
+import { modelLooks } from '../scene/surface/meshLooks';
 import type { VectorizeArgs } from './args';
 import { BvhSurfaceQuery, reductionPct, strokeDataSize, vectorizeStroke } from './engine';
 import { CliError, errorText } from './errors';
 import { readTextFile, writeFileAtomic } from './files';
 import type { CliOutput } from './io';
-import { loadModelFile } from './loadModelFile';
+import { type CliModel, type CliModelWithImages, loadModelFile, loadModelWithImages } from './loadModelFile';
+import { describeAxes, orientationTable } from './metricsCommand';
 import { formatValue, renderTable } from './table';
 import { keyRecordsOf, pointsToModel, toCsvVector, vectorToFile } from './vectorKeys';
 
@@ -26,6 +47,11 @@ import { keyRecordsOf, pointsToModel, toCsvVector, vectorToFile } from './vector
  * Every column of the input comes back (`radius` and freehand `world_*` as they were). The vector rows get
  * `world_*` too when the input's freehand world coordinates are x, y, z turned Z-up (either axis convention)
  * plus one translation, within {@link WORLD_TOLERANCE}; otherwise they go without, with a warning.
+ *
+ * With --follow each stroke is the guide of a feature-following search (core/follow/followStroke.ts) on the
+ * model's look (its textures, read in Node, or vertex colours); where the corridor holds no feature the stroke
+ * keeps its vectorized curve and the output says why. Either way each curve's orientation is printed, in the
+ * model's up and north or those of --up and --north.
  */
 export async function vectorizeCommand(args: VectorizeArgs, io: CliOutput): Promise<void> {
   const parsed = parseStrokesCsv(await readTextFile(args.input), args.input);
@@ -41,29 +67,35 @@ export async function vectorizeCommand(args: VectorizeArgs, io: CliOutput): Prom
     io.err(`warning: ${args.input}: ${world.problem}; the vector rows are written without world_x, world_y, world_z`);
   }
 
-  const { model, diagonal, warnings } = await loadModelFile(args.model);
+  // Colour is read only when a measure needs it: decoding a texture costs time and memory.
+  const withColour = args.follow !== null && needsColour(args.follow.measures);
+  const loaded = withColour ? await loadModelWithImages(args.model) : await loadModelFile(args.model);
+  const { model, diagonal, warnings } = loaded;
   for (const warning of warnings) io.err(`warning: ${warning}`);
   const surface = BvhSurfaceQuery.fromModel(model);
+  const follow = args.follow && followContext(args.follow, args.model, loaded, surface, diagonal, io);
+  const axes = orientationAxesOf(model.frame, args.orientationAxes);
 
-  const results: { stroke: CsvStroke; ms: number }[] = [];
+  const results: StrokeResult[] = [];
   for (const stroke of drawn) {
     const f = stroke.freehand!;
     const start = performance.now();
+    const input = { points: pointsToModel(f.points, model.frame), rayDirections: f.rayDirections, normals: f.normals };
     let curve: VectorCurve;
+    let outcome: FollowOutcome | null = null;
     try {
-      curve = vectorizeStroke(
-        { points: pointsToModel(f.points, model.frame), rayDirections: f.rayDirections, normals: f.normals },
-        surface,
-        args.settings,
-        diagonal,
-      );
+      if (follow) ({ curve, outcome } = followStroke(input, surface, args.settings, diagonal, follow));
+      else curve = vectorizeStroke(input, surface, args.settings, diagonal);
     } catch (error) {
       throw new CliError(`${args.input}: stroke "${stroke.id}" could not be vectorized (${errorText(error)})`);
     }
+    const ms = performance.now() - start;
+    // Model space: directions are the same in file space, and the keys' normals say whether it is one face.
+    const orientation = curveOrientation(curve.curve, axes, meanKeyNormal(curve.keys));
     // File space before the world columns, which are fitted to the freehand rows' file-space x, y, z.
     const vector = vectorToFile(toCsvVector(curve), model.frame);
     if (world && !('problem' in world)) addWorld(vector, world);
-    results.push({ stroke: { ...stroke, vector }, ms: performance.now() - start });
+    results.push({ stroke: { ...stroke, vector }, ms, outcome, orientation });
   }
 
   const decimals = coordinateDecimals(diagonal);
@@ -85,11 +117,74 @@ export async function vectorizeCommand(args: VectorizeArgs, io: CliOutput): Prom
   io.out(
     `${args.input} on ${args.model}: D = ${formatValue(diagonal)} ${units}, tolerance ${tolerance} D = ${formatValue(tolerance * diagonal)} ${units}`,
   );
+  if (follow) {
+    const half = `${formatValue(follow.halfWidth)} ${units}`;
+    const given = follow.settings.corridor;
+    io.out(
+      `Follow ${formatFollowMeasures(follow.settings.measures)}: corridor ±${half} ${given === null ? `(the default: ${DEFAULT_CORRIDOR_FRACTION} D or ${DEFAULT_CORRIDOR_WORLD_M} ${units}, the larger)` : `(${given} D)`}`,
+    );
+  }
   io.out('');
   io.out(summaryTable(results, decimals));
+  if (follow) {
+    io.out('');
+    io.out(followTable(results));
+  }
+  io.out('');
+  const axesFrom = args.orientationAxes ? ', from --up and --north' : '';
+  io.out(
+    orientationTable(
+      results.map((r) => ({ strokeId: r.stroke.id, orientation: r.orientation })),
+      describeAxes(axes) + axesFrom,
+    ),
+  );
   io.out('');
   const rows = text.split('\n').length - 2;
   io.out(`Wrote ${args.output}: ${results.length} strokes, ${rows} rows, ${decimals} decimals.`);
+}
+
+interface StrokeResult {
+  stroke: CsvStroke;
+  ms: number;
+  /** How the Follow went; null without --follow. */
+  outcome: FollowOutcome | null;
+  orientation: CurveOrientation;
+}
+
+/**
+ * The Follow context of the run: the corridor (worldPerModelUnit 1: the CLI shows nothing at a scale) and the
+ * model's look when a colour measure is asked. Textures that could not be read, or a model without colour,
+ * are warnings: the colour measures are then skipped (followPath says so per stroke), the shape ones still
+ * run, and a stroke with nothing left to follow keeps its vectorized curve.
+ */
+function followContext(
+  settings: FollowSettings,
+  modelName: string,
+  loaded: CliModel | CliModelWithImages,
+  surface: BvhSurfaceQuery,
+  diagonal: number,
+  io: CliOutput,
+): FollowContext {
+  const halfWidth = corridorHalfWidth(settings, diagonal, 1);
+  if (!('images' in loaded)) return { settings, appearance: null, halfWidth };
+  const colour = COLOUR_MEASURES.filter((m) => settings.measures[m] !== undefined);
+  const shape = FOLLOW_MEASURES.filter((m) => !COLOUR_MEASURES.includes(m) && settings.measures[m] !== undefined);
+  const fallback = (someMeshes: boolean) => {
+    const where = someMeshes ? ' on the meshes it textures' : '';
+    if (shape.length > 0) return `following by shape only (${shape.join(', ')})${where}`;
+    const kept = someMeshes ? 'strokes there keep' : 'the strokes keep';
+    return `nothing to follow by colour (${colour.join(', ')})${where}: ${kept} their vectorized curve`;
+  };
+  const meshCount = loaded.model.meshes.length;
+  for (const problem of loaded.imageProblems) {
+    io.err(`warning: ${problem.message}; ${fallback(problem.meshes.length < meshCount)}`);
+  }
+  const looks = modelLooks(loaded.model, loaded.images);
+  if (looks.some((look) => look !== null)) return { settings, appearance: meshAppearance(surface, looks), halfWidth };
+  if (loaded.imageProblems.length === 0) {
+    io.err(`warning: ${modelName}: has no colour (no texture, no vertex colours); ${fallback(false)}`);
+  }
+  return { settings, appearance: null, halfWidth };
 }
 
 /** Largest difference (world units: 1 mm in metres) between given and derived world coordinates. */
@@ -166,8 +261,30 @@ function addWorld(vector: CsvVector, t: WorldTranslation): void {
   vector.curveWorld = worldOf(vector.curve);
 }
 
+/** Per stroke: whether the feature was followed, how clearly (contrast), by what, and why not. */
+function followTable(results: readonly StrokeResult[]): string {
+  const rows = results.map(({ stroke, outcome }) => {
+    const o = outcome!;
+    const notes = o.followed ? [] : [`${o.reason}: the vectorized curve is kept`];
+    // With no measure left, the reason ("nothing to follow: …") already names the skipped ones.
+    if (o.measures.length > 0) for (const s of o.skipped) notes.push(`${s.measure} skipped: ${s.reason}`);
+    return [
+      stroke.id,
+      o.followed ? 'yes' : 'no',
+      formatValue(o.contrast),
+      o.measures.join(', ') || '–',
+      notes.join('; '),
+    ];
+  });
+  const followed = results.filter((r) => r.outcome!.followed).length;
+  return [
+    `Followed ${followed} of ${results.length} strokes (contrast: 1 − mean cost along the path / over the corridor; below ${MIN_CONTRAST}: no clear feature)`,
+    renderTable(['stroke', 'followed', 'contrast', 'measures', 'note'], rows),
+  ].join('\n');
+}
+
 /** Per stroke: sizes, whether closed, data size of the minimal rows (the metrics' definition), time. */
-function summaryTable(results: { stroke: CsvStroke; ms: number }[], decimals: number): string {
+function summaryTable(results: readonly StrokeResult[], decimals: number): string {
   const total = { points: 0, keys: 0, curve: 0, closed: 0, freehandBytes: 0, keyBytes: 0, ms: 0 };
   const rows = results.map(({ stroke, ms }) => {
     const f = stroke.freehand!;

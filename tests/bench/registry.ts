@@ -8,6 +8,7 @@ import * as baselines from './baselines.bench';
 import type { BenchEntry, BenchOptions } from './bench';
 import * as browserLoad from './browserLoad.bench';
 import * as curves from './curves.bench';
+import * as follow from './follow.bench';
 import * as paintFrame from './paintFrame.bench';
 import * as projection from './projection.bench';
 import * as surface from './surface.bench';
@@ -22,6 +23,7 @@ const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [
   vectorize,
   baselines,
   curves,
+  follow,
   browserLoad,
   paintFrame,
   xrFrameBrowser,

@@ -66,11 +66,22 @@ export interface FollowCase {
 const FAULT_SETTINGS: FollowSettings = { measures: { darkness: 1 }, corridor: null };
 const CONTACT_SETTINGS: FollowSettings = { measures: { gradient: 1 }, corridor: null };
 
+export interface FollowCaseOptions {
+  /** Every fault stretch this long (metres) instead of 0.3–0.7 m: the speed benchmark's 1 m stroke. */
+  faultLengthM?: number;
+}
+
 /**
  * `faults` strokes along the fault (every other one across the front-to-top edge) and `contacts` along the
  * strongest contacts, each a stretch 0.3–0.7 m long, drawn by the hand model. Deterministic.
  */
-export function followCases(rock: TexturedRock, faults: number, contacts: number, seed = FOLLOW_SEED): FollowCase[] {
+export function followCases(
+  rock: TexturedRock,
+  faults: number,
+  contacts: number,
+  seed = FOLLOW_SEED,
+  options: FollowCaseOptions = {},
+): FollowCase[] {
   const random = createRandom(seed);
   const D = rock.diagonal;
   const out: FollowCase[] = [];
@@ -78,7 +89,8 @@ export function followCases(rock: TexturedRock, faults: number, contacts: number
   const crossing = fault ? edgeCrossings(rock, fault) : [];
   for (let i = 0; i < faults && fault; i++) {
     const edge = i % 2 === 0 && crossing.length > 0;
-    const length = 0.3 + 0.4 * random();
+    const drawnLength = 0.3 + 0.4 * random();
+    const length = options.faultLengthM ?? drawnLength;
     const centre = edge
       ? crossing[Math.floor(random() * crossing.length)]
       : Math.floor(random() * (fault.points.length / 3));
