@@ -14,8 +14,10 @@ export interface Corridor {
   /** Lanes per station, odd: lane `centre` is on the guide. */
   lanes: number;
   centre: number;
-  /** Grid spacing along and across, model units. */
+  /** Grid spacing across (between lanes), model units: the colour detail. */
   spacing: number;
+  /** Spacing along (between stations), model units: a feature's course changes slowly along it. */
+  stationSpacing: number;
   /** Node n = station · lanes + lane: xyz and unit normal, stride 3. */
   positions: Float64Array;
   normals: Float64Array;
@@ -31,16 +33,18 @@ const STALL = 0.3;
 /**
  * @param guide the polyline to search around, xyz stride 3, on or near the surface, ≥ 1 point.
  * @param halfWidth how far the lanes reach on each side, model units.
- * @param spacing grid spacing, model units. The first and last station's centre node is the surface point
- *   nearest to the guide's ends: a span between two keys starts and ends on them.
+ * @param spacing grid spacing across, model units. The first and last station's centre node is the surface
+ *   point nearest to the guide's ends: a span between two keys starts and ends on them.
+ * @param stationSpacing spacing along the guide, model units (default: `spacing`).
  */
 export function buildCorridor(
   guide: Float64Array,
   halfWidth: number,
   spacing: number,
   surface: SurfaceQuery,
+  stationSpacing = spacing,
 ): Corridor {
-  const stations = resampleStations(guide, spacing);
+  const stations = resampleStations(guide, stationSpacing);
   const m = stations.length / 3;
   const side = Math.max(1, Math.ceil(halfWidth / spacing));
   const lanes = 2 * side + 1;
@@ -50,6 +54,7 @@ export function buildCorridor(
     lanes,
     centre: side,
     spacing,
+    stationSpacing,
     positions: new Float64Array(n * 3),
     normals: new Float64Array(n * 3),
     mesh: new Int32Array(n),

@@ -24,7 +24,7 @@ export interface CorridorCost {
  * texel speckle does not outweigh a layer's colour change at any texture resolution.
  */
 const GRADIENT_STENCIL_NODES = 2;
-const GRADIENT_STENCIL_FRACTION = 0.002;
+const GRADIENT_STENCIL_FRACTION = 0.003;
 /** The lateral stencil of the curvature measures, in lanes on each side. */
 const CURVATURE_STENCIL = 3;
 /** A measure whose 5–95 % range is below this (in its own units: colour 0..1, curvature 1/model unit × D) is flat. */
@@ -180,7 +180,7 @@ function colourGradient(c: Corridor, colours: Float64Array, s: number, out: Floa
       const left = Math.max(0, j - s);
       const right = Math.min(lanes - 1, j + s);
       const across = 1 / ((right - left) * c.spacing);
-      const along = ahead > back ? 1 / ((ahead - back) * c.spacing) : 0;
+      const along = ahead > back ? 1 / ((ahead - back) * c.stationSpacing) : 0;
       const l = i * lanes + left;
       const r = i * lanes + right;
       const b = back * lanes + j;

@@ -61,6 +61,11 @@ const MAX_NODES = 600_000;
  */
 const OFFSET_SIGMA_STATIONS = 1.5;
 const OFFSET_SIGMA_FRACTION = 0.002;
+/**
+ * Stations are this many lane spacings apart (the path moves at most one lane per station: up to 27° off
+ * the guide): a feature's course changes slowly along it; its position across is what needs the texel.
+ */
+const STATION_STRIDE = 2;
 /** The spacing without colour detail (shape measures), a fraction of D. */
 const SHAPE_SPACING = 1 / 1500;
 
@@ -72,9 +77,13 @@ export function followPath(
   const { guide, pinned, settings, halfWidth, modelDiagonal } = request;
   const length = polylineLength(guide);
   let spacing = request.spacing ?? defaultSpacing(guide, surface, appearance, settings, modelDiagonal);
-  // Bound the node count: (length / h) · (2 · halfWidth / h) ≤ MAX_NODES.
-  spacing = Math.max(spacing, Math.sqrt((Math.max(length, spacing) * 2 * halfWidth) / MAX_NODES), 2e-5 * modelDiagonal);
-  const corridor = buildCorridor(guide, halfWidth, spacing, surface);
+  // Bound the node count: (length / (stride · h)) · (2 · halfWidth / h) ≤ MAX_NODES.
+  spacing = Math.max(
+    spacing,
+    Math.sqrt((Math.max(length, spacing) * 2 * halfWidth) / (STATION_STRIDE * MAX_NODES)),
+    2e-5 * modelDiagonal,
+  );
+  const corridor = buildCorridor(guide, halfWidth, spacing, surface, STATION_STRIDE * spacing);
   const reference = needsColour(settings.measures) && appearance ? endColour(corridor, appearance) : null;
   const costs = corridorCost(corridor, settings.measures, appearance, reference, modelDiagonal);
   const base = {
@@ -104,13 +113,13 @@ export function followPath(
     }
     cost[k] += COST_FLOOR;
   }
-  const path = leastCostPath(corridor, cost, pinned);
+  const path = leastCostPath(corridor, cost, pinned, 1);
   if (!path) return guideLaid('the corridor is cut by a hole or the model’s border');
   const corridorMean = corridorSum / Math.max(1, corridorCount);
   const contrast = corridorMean > 0 ? 1 - (path.meanCost - COST_FLOOR) / corridorMean : 0;
   if (!(contrast >= MIN_CONTRAST))
     return guideLaid(`no clear feature in the corridor (contrast ${contrast.toFixed(2)})`, contrast);
-  const sigma = Math.max(OFFSET_SIGMA_STATIONS, (OFFSET_SIGMA_FRACTION * modelDiagonal) / spacing);
+  const sigma = Math.max(OFFSET_SIGMA_STATIONS, (OFFSET_SIGMA_FRACTION * modelDiagonal) / corridor.stationSpacing);
   const offsets = valleyCentres(corridor, cost, path.lanes, pinned, sigma);
   return { ...base, points: placeOnSurface(corridor, offsets, surface), found: true, reason: null, contrast };
 }

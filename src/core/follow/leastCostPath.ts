@@ -1,6 +1,6 @@
 /**
- * The least-cost path through a corridor (corridor.ts): one node per station, moving at most one lane per
- * station, so the path runs along the guide and never turns back (a trace drawn as one stroke does not).
+ * The least-cost path through a corridor (corridor.ts): one node per station, moving at most `maxStep` lanes
+ * per station, so the path runs along the guide and never turns back (a trace drawn as one stroke does not).
  * That makes the graph a DAG and the search a dynamic programme: O(nodes), exact, no heap — Dijkstra's
  * answer for this graph at a fraction of its cost. Edge cost: the mean node cost over the edge's world
  * length, so a detour costs what it crosses.
@@ -17,9 +17,10 @@ export interface LanePath {
 /**
  * @param cost per node (corridor order), Infinity where not allowed.
  * @param pinned start and end on the centre lane (a span between two keys); otherwise either end is free.
+ * @param maxStep lanes the path may move sideways from one station to the next.
  * @returns null when no path crosses the corridor (every lane blocked at some station).
  */
-export function leastCostPath(c: Corridor, cost: Float64Array, pinned: boolean): LanePath | null {
+export function leastCostPath(c: Corridor, cost: Float64Array, pinned: boolean, maxStep = 1): LanePath | null {
   const { stations, lanes, positions: p } = c;
   const n = stations * lanes;
   const total = new Float64Array(n).fill(Infinity);
@@ -32,7 +33,7 @@ export function leastCostPath(c: Corridor, cost: Float64Array, pinned: boolean):
       if (!(ck < Infinity)) continue;
       let best = Infinity;
       let bestStep = 0;
-      for (let step = -1; step <= 1; step++) {
+      for (let step = -maxStep; step <= maxStep; step++) {
         const jj = j + step;
         if (jj < 0 || jj >= lanes) continue;
         const q = k - lanes + step;
