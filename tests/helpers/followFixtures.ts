@@ -6,12 +6,13 @@ import { boundsDiagonal } from '../../src/core/model/inspectMesh';
 import { meshAppearance } from '../../src/core/surface/meshAppearance';
 import type { SurfaceAppearance } from '../../src/core/surface/SurfaceAppearance';
 import type { UvImage } from '../../src/core/surface/UvImage';
-import { loadModel } from '../../src/scene/loading/loadModel';
+import { type LoadedModel, loadModel } from '../../src/scene/loading/loadModel';
 import { BvhSurfaceQuery } from '../../src/scene/surface/BvhSurfaceQuery';
 import { buildGlb } from './glb';
 import { nodeServices } from './nodeServices';
 
 export interface TexturedSurface {
+  model: LoadedModel;
   surface: BvhSurfaceQuery;
   appearance: SurfaceAppearance;
   diagonal: number;
@@ -72,5 +73,5 @@ export async function texturedSheet(options: {
   const uv = model.meshes[0].geometry.getAttribute('uv');
   const uvArray = uv.array as Float32Array;
   const appearance = meshAppearance(surface, [{ uvs: uvArray, image, colors: null }]);
-  return { surface, appearance, diagonal: boundsDiagonal(model.bounds), image, uvs: uvArray };
+  return { model, surface, appearance, diagonal: boundsDiagonal(model.bounds), image, uvs: uvArray };
 }

@@ -1,11 +1,18 @@
 import { beforeAll, describe, expect, it } from 'vitest';
 import { buildCurve } from '../../src/core/curves/buildCurve';
 import { enclosedArea } from '../../src/core/curves/measure';
+import { DEFAULT_FOLLOW } from '../../src/core/follow/followSettings';
 import { generateRockSlab } from '../../src/core/model/rockSlab';
 import { PlaneSurface } from '../../src/core/surface/analyticSurfaces';
 import type { SurfaceQuery } from '../../src/core/surface/SurfaceQuery';
 import { loadModel } from '../../src/scene/loading/loadModel';
-import { BvhSurfaceQuery, serializeSurfaces, surfaceEntriesOf } from '../../src/scene/surface/BvhSurfaceQuery';
+import {
+  BvhSurfaceQuery,
+  type SerializedSurfaces,
+  serializeSurfaces,
+  surfaceEntriesOf,
+} from '../../src/scene/surface/BvhSurfaceQuery';
+import { looksForTransfer, modelLooks } from '../../src/scene/surface/meshLooks';
 import type { WorkerReply, WorkerRequest, WorkerScope } from '../../src/workers/protocol';
 import { VectorizeClient } from '../../src/workers/VectorizeClient';
 import {
@@ -16,6 +23,7 @@ import {
   VectorizeService,
 } from '../../src/workers/vectorizeJob';
 import { rockKeys } from '../core/curves/fixtures';
+import { texturedSheet } from '../helpers/followFixtures';
 import { buildGlb } from '../helpers/glb';
 import { nodeServices } from '../helpers/nodeServices';
 import type { TestSurface } from '../helpers/surfaces';
@@ -193,5 +201,41 @@ describe('VectorizeClient.measureArea', () => {
       throw new Error('no workers here');
     });
     await expect(client.measureArea('c1', square())).rejects.toThrow(/no workers here/);
+  });
+});
+
+describe('VectorizeClient with Follow: the model look crosses to the worker', () => {
+  it('follows a dark line on a textured sheet in the worker, from serialized surfaces and a transferred look', async () => {
+    const lineY = (x: number) => 0.5 + 0.05 * Math.sin(x * 8);
+    const sheet = await texturedSheet({
+      size: 1,
+      cells: 30,
+      textureSize: 256,
+      paint: (u, v, out) => out.fill(Math.abs(v - lineY(u)) < 0.008 ? 0.1 : 0.7),
+    });
+    const worker = new InProcessWorker(
+      new VectorizeService<SerializedSurfaces>((payload) => BvhSurfaceQuery.fromSerialized(payload)),
+    );
+    const client = new VectorizeClient<SerializedSurfaces>(() => worker as unknown as Worker);
+    const serialized = serializeSurfaces(surfaceEntriesOf(sheet.model));
+    await client.setSurface('m1', serialized.payload, serialized.transfer);
+    const images = [sheet.image];
+    const { looks, transfer } = looksForTransfer(modelLooks(sheet.model, images));
+    await client.setAppearance(looks, transfer);
+    // The main thread keeps its own copy of the image (the transfer took a copy).
+    expect(sheet.image.data.byteLength).toBe(256 * 256 * 4);
+    const points: number[] = [];
+    for (let x = 0.1; x <= 0.9; x += 0.005) points.push(x, lineY(x) + 0.015 * Math.sin(x * 11), 0);
+    const input = { points: Float64Array.from(points), rayDirections: null, normals: null };
+    const halfWidth = 0.03;
+    const outcome = await client.vectorize('s1', input, {}, sheet.diagonal, { settings: DEFAULT_FOLLOW, halfWidth });
+    expect(outcome?.follow?.followed).toBe(true);
+    const curve = outcome!.curve.curve;
+    let off = 0;
+    for (let i = 0; i < curve.length; i += 3) off += Math.abs(curve[i + 1] - lineY(curve[i]));
+    expect(off / (curve.length / 3)).toBeLessThan(1 / 256);
+    // Without Follow, the same worker vectorizes as before (no outcome).
+    const plain = await client.vectorize('s2', { ...input, points: Float64Array.from(points) }, {}, sheet.diagonal);
+    expect(plain?.follow).toBeUndefined();
   });
 });
