@@ -16,6 +16,13 @@
 import { rgbToHex } from '../document/color';
 import { type CrsInput, resolveCrs, toWgs84 } from '../georef/crs';
 import { type ModelFrame, modelToWorld } from '../georef/modelFrame';
+import {
+  curveOrientation,
+  ORIENTATION_ANGLE_DECIMALS,
+  ORIENTATION_RATIO_DECIMALS,
+  orientationAxesOf,
+} from '../orientation/curveOrientation';
+import type { OrientationAxes } from '../orientation/planeFit';
 import { checkPolyline, type ExportCurve, repeatsFirstPoint } from './exportGeometry';
 
 /** Decimals of longitude and latitude: 1e-9° ≈ 0.1 mm. */
@@ -38,6 +45,14 @@ export interface CurveFeatureProperties {
   area: number | null;
   key_count: number;
   source_stroke: string | null;
+  /** The best-fit plane's dip and dip direction (degrees, 0.01°) and quality, as in curves.csv; null without a plane. */
+  dip_deg: number | null;
+  dip_direction_deg: number | null;
+  planarity: number;
+  linearity: number;
+  plane_strength: number;
+  /** Why the curve defines no plane, or null. */
+  orientation_note: string | null;
 }
 
 export interface CurveFeature {
@@ -78,6 +93,7 @@ export function curvesToGeoJson(
         'north and up; georeference it in a projected CRS (such as UTM) or in EPSG:4978',
     );
   }
+  const axes = orientationAxesOf(frame);
   const features = curves.map((curve): CurveFeature => {
     checkPolyline(curve.points, 2, `writeGeoJson: curve "${curve.id}"`);
     const closeIt = curve.closed && !repeatsFirstPoint(curve.points);
@@ -111,6 +127,7 @@ export function curvesToGeoJson(
         area: curve.area === null ? null : measure(curve.area, curve.id, 'area'),
         key_count: curve.keyCount,
         source_stroke: curve.sourceStroke,
+        ...orientationProperties(curve, axes),
       },
     };
   });
@@ -120,6 +137,29 @@ export function curvesToGeoJson(
 /** {@link curvesToGeoJson} as the text of a `.geojson` file (compact JSON, "\n" at the end). */
 export function writeGeoJson(curves: readonly ExportCurve[], frame: ModelFrame, crs: CrsInput | null = null): string {
   return `${JSON.stringify(curvesToGeoJson(curves, frame, crs))}\n`;
+}
+
+function orientationProperties(
+  curve: ExportCurve,
+  axes: OrientationAxes,
+): Pick<
+  CurveFeatureProperties,
+  'dip_deg' | 'dip_direction_deg' | 'planarity' | 'linearity' | 'plane_strength' | 'orientation_note'
+> {
+  const o = curveOrientation(curve.points, axes, curve.surfaceNormal ?? null);
+  const quality = {
+    planarity: round(o.planarity, ORIENTATION_RATIO_DECIMALS),
+    linearity: round(o.linearity, ORIENTATION_RATIO_DECIMALS),
+    plane_strength: round(o.strength, ORIENTATION_RATIO_DECIMALS),
+  };
+  if (o.undefinedReason !== undefined)
+    return { dip_deg: null, dip_direction_deg: null, ...quality, orientation_note: o.undefinedReason };
+  return {
+    dip_deg: round(o.dip, ORIENTATION_ANGLE_DECIMALS),
+    dip_direction_deg: round(o.dipDirection, ORIENTATION_ANGLE_DECIMALS),
+    ...quality,
+    orientation_note: null,
+  };
 }
 
 function measure(value: number, curveId: string, what: string): number {

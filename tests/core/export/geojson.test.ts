@@ -3,6 +3,7 @@ import { describe, expect, it } from 'vitest';
 import type { ExportCurve } from '../../../src/core/export/exportGeometry';
 import { curvesToGeoJson, writeGeoJson } from '../../../src/core/export/geojson';
 import { type ModelFrame, plainFrame } from '../../../src/core/georef/modelFrame';
+import { curveOrientation, orientationAxesOf } from '../../../src/core/orientation/curveOrientation';
 
 const UTM33 = '+proj=utm +zone=33 +datum=WGS84 +units=m +no_defs';
 
@@ -80,7 +81,9 @@ describe('writeGeoJson', () => {
     expect(parsed).toEqual(JSON.parse(JSON.stringify(curvesToGeoJson([OPEN, LOOP], GLTF_UTM))));
     expect(parsed).not.toHaveProperty('crs');
     expect(parsed.features[0].id).toBe('curve:1');
-    expect(parsed.features[0].properties).toEqual({
+    const { dip_deg, dip_direction_deg, planarity, linearity, plane_strength, orientation_note, ...csv } =
+      parsed.features[0].properties;
+    expect(csv).toEqual({
       curve_id: 'curve:1',
       layer: 'Faults',
       color: '#ff8000',
@@ -90,6 +93,18 @@ describe('writeGeoJson', () => {
       key_count: 3,
       source_stroke: 'stroke:7',
     });
+    // Its orientation, as curves.csv has it: three points give the plane through them exactly.
+    const axes = orientationAxesOf(GLTF_UTM);
+    const o = curveOrientation(OPEN.points, axes);
+    if (o.undefinedReason !== undefined) throw new Error(o.undefinedReason);
+    expect(dip_deg).toBeCloseTo(o.dip, 2);
+    expect(dip_direction_deg).toBeCloseTo(o.dipDirection, 2);
+    expect([planarity, linearity, plane_strength].every((v) => typeof v === 'number')).toBe(true);
+    expect(orientation_note).toBeNull();
+    // A straight curve has no plane: numbers null, the reason in the note.
+    const straight = curvesToGeoJson([curve('curve:9', [0, 0, 0, 1, 0, 0, 2, 0, 0], false)], GLTF_UTM).features[0];
+    expect(straight.properties).toMatchObject({ dip_deg: null, dip_direction_deg: null });
+    expect(straight.properties.orientation_note).toMatch(/straight|single point/);
     expect(parsed.features[1].properties).toMatchObject({
       layer: 'Bedding',
       color: '#0000ff',
