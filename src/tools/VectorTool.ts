@@ -144,7 +144,7 @@ export class VectorTool {
     const isClosed = closed && count >= 3;
     const follow = this.taplineFollow();
     const smoothing: CurveSmoothing = follow ? 'follow' : TAPLINE_SMOOTHING;
-    const built = buildCurve(keys, isClosed, smoothing, this.surface, this.modelDiagonal, this.layOptions(follow));
+    const built = this.finishedDraft(keys, isClosed, smoothing, follow);
     const id = this.doc.createId('curve');
     const { color, width } = this.style();
     this.doc.apply({
@@ -413,17 +413,70 @@ export class VectorTool {
     return best;
   }
 
+  /**
+   * The draft laid as the finished curve: its spans are laid already (span by span, as buildCurve lays them),
+   * so only a closing span is added. Laid afresh when the draft is not there or Follow changed meanwhile.
+   */
+  private finishedDraft(
+    keys: Float64Array,
+    closed: boolean,
+    smoothing: CurveSmoothing,
+    follow: FollowSettings | null,
+  ): BuiltCurve {
+    const draft = this.draftCurve;
+    const count = keys.length / KEY_STRIDE;
+    const fresh = () => buildCurve(keys, closed, smoothing, this.surface, this.modelDiagonal, this.layOptions(follow));
+    if (!draft || draft.keyIndex.length !== count || this.draftSmoothing !== smoothing || count < 2) return fresh();
+    if (!closed) return draft;
+    this.bandKeys.set(keys.subarray((count - 1) * KEY_STRIDE));
+    this.bandKeys.set(keys.subarray(0, KEY_STRIDE), KEY_STRIDE);
+    const span = buildCurve(this.bandKeys, false, smoothing, this.surface, this.modelDiagonal, this.layOptions(follow));
+    const points = new Float64Array(draft.points.length + span.points.length - 3);
+    points.set(draft.points);
+    points.set(span.points.subarray(3), draft.points.length);
+    // Exactly the first point again at the end, as buildCurve closes a loop.
+    points.set(points.subarray(0, 3), points.length - 3);
+    return { points, keyIndex: draft.keyIndex.slice(), closed: true };
+  }
+
+  /** The smoothing the draft was laid with (Follow may be switched while a Tapline is drawn). */
+  private draftSmoothing: CurveSmoothing = TAPLINE_SMOOTHING;
+
   private addDraftKey(p: SurfacePoint): void {
     this.draftKeys = insertKey(this.draftKeys, this.draftKeyCount, p);
     const follow = this.taplineFollow();
-    this.draftCurve = buildCurve(
-      this.draftKeys,
-      false,
-      follow ? 'follow' : TAPLINE_SMOOTHING,
-      this.surface,
-      this.modelDiagonal,
-      this.layOptions(follow),
-    );
+    const smoothing = follow ? 'follow' : TAPLINE_SMOOTHING;
+    const previous = this.draftCurve;
+    const count = this.draftKeyCount;
+    if (previous && count >= 2 && previous.keyIndex.length === count - 1 && this.draftSmoothing === smoothing) {
+      // Only the new segment is laid (followed): a long Tapline costs the same per tap as a short one.
+      this.bandKeys.set(this.draftKeys.subarray((count - 2) * KEY_STRIDE));
+      const span = buildCurve(
+        this.bandKeys,
+        false,
+        smoothing,
+        this.surface,
+        this.modelDiagonal,
+        this.layOptions(follow),
+      );
+      const points = new Float64Array(previous.points.length + span.points.length - 3);
+      points.set(previous.points);
+      points.set(span.points.subarray(3), previous.points.length);
+      const keyIndex = new Int32Array(count);
+      keyIndex.set(previous.keyIndex);
+      keyIndex[count - 1] = points.length / 3 - 1;
+      this.draftCurve = { points, keyIndex, closed: false };
+    } else {
+      this.draftSmoothing = smoothing;
+      this.draftCurve = buildCurve(
+        this.draftKeys,
+        false,
+        smoothing,
+        this.surface,
+        this.modelDiagonal,
+        this.layOptions(follow),
+      );
+    }
     this.view.setDraft(this.draftCurve.points, this.draftKeys);
     this.changed();
   }

@@ -29,6 +29,8 @@ export function curveEraseOps(
           width: curve.width,
           closed: false,
           smoothing: curve.smoothing,
+          // A followed curve's pieces stay followed, with its cost settings.
+          follow: curve.follow,
           keys: piece.keys,
           points: piece.points,
           keyIndex: piece.keyIndex,

@@ -6,6 +6,7 @@ import type { ProjectionMode, Rgb } from '../core/document/records';
 import {
   corridorHalfWidth,
   type FollowMeasure,
+  type FollowSettings,
   formatFollowMeasures,
   MAX_CORRIDOR_FRACTION,
   parseFollowMeasures,
@@ -144,7 +145,7 @@ export class DrawingController {
     () => this.session,
     () => this.curveStyle,
     () => this.refresh(),
-    () => this.follow.active(),
+    () => this.resolvedFollow(),
     (kind, text) => this.shell.showMessage(kind, text),
   );
   /** Per model source: its document and its undo history (kept while the page lives). */
@@ -161,6 +162,7 @@ export class DrawingController {
     private readonly viewer: Viewer,
     private readonly shell: AppShell,
   ) {
+    this.follow.onLookProblem = (message) => this.shell.showMessage('warning', message);
     this.intents = {
       setColor: (hex) => {
         this.brush.color = hexToRgb(hex);
@@ -208,10 +210,7 @@ export class DrawingController {
       setCurveWidth: (width) => this.updateSelectedCurve({ width }),
       setClosed: (closed) => this.session?.vector.setClosed(closed),
       setSmoothing: (smoothing: CurveSmoothing) =>
-        this.session?.vector.setSmoothing(smoothing, {
-          measures: this.follow.settings.measures,
-          corridor: this.follow.settings.corridor,
-        }),
+        this.session?.vector.setSmoothing(smoothing, this.resolvedFollow(true)),
       setFollow: (changes) => this.setFollow(changes),
       setShowDiscs: (on) => this.setShowDiscs(on),
       deleteKey: () => this.session?.vector.deleteSelection(),
@@ -310,7 +309,9 @@ export class DrawingController {
     vector.snapToKeys = this.snapToKeys;
     vector.followContext = (settings) =>
       this.follow.context(settings, model, surface, diagonal, this.session?.projector.worldPerModel ?? 1);
-    vector.taplineFollow = () => this.follow.active();
+    vector.taplineFollow = () => this.resolvedFollow();
+    // "Last Vectorize: …" is about this model's strokes only.
+    this.curveActions.lastFollow = null;
     this.session = {
       model,
       doc,
@@ -405,6 +406,20 @@ export class DrawingController {
     this.snapToKeys = on;
     if (this.session) this.session.vector.snapToKeys = on;
     this.refresh();
+  }
+
+  /**
+   * The Follow settings a new followed curve stores (the default corridor resolved at the current display
+   * scale); null while Follow is off, unless `evenIfOff` (choosing the smoothing "follow" for one curve).
+   */
+  private resolvedFollow(evenIfOff = false): FollowSettings | null {
+    const s = this.session;
+    if (!s) return null;
+    const f = this.follow.settings;
+    if (!f.enabled && !evenIfOff) return null;
+    const settings = { measures: f.measures, corridor: f.corridor };
+    if (settings.corridor !== null) return settings;
+    return { ...settings, corridor: corridorHalfWidth(settings, s.diagonal, s.projector.worldPerModel) / s.diagonal };
   }
 
   /** Shows or hides every curve's orientation disc (kept across models). */

@@ -39,11 +39,26 @@ export class FollowSupport {
     return s.enabled ? { measures: s.measures, corridor: s.corridor } : null;
   }
 
-  /** The model's look (read on first use, then kept with the model). */
+  /** Told once per model when its textures cannot be read (a lost WebGL context): Follow then reads shape only. */
+  onLookProblem: (message: string) => void = () => {};
+
+  /**
+   * The model's look (read on first use, then kept with the model). When the textures cannot be read, the
+   * look has the vertex colours only, and {@link onLookProblem} says so.
+   */
   looksOf(model: LoadedModel): (MeshLook | null)[] {
     let looks = this.looks.get(model);
     if (!looks) {
-      looks = modelLooks(model, this.readImages(model));
+      let images: (UvImage | null)[];
+      try {
+        images = this.readImages(model);
+      } catch (error) {
+        images = model.meshes.map(() => null);
+        this.onLookProblem(
+          `Follow: the textures of ${model.name} could not be read (${(error as Error).message}); only the surface's shape can be followed.`,
+        );
+      }
+      looks = modelLooks(model, images);
       this.looks.set(model, looks);
     }
     return looks;

@@ -358,7 +358,12 @@ export class PersistenceController {
       uvAt: surfaceUvReader(model),
       relayCurve: (keys, curve) => {
         try {
-          const built = buildCurve(keys, curve.closed, curve.smoothing, s.surface, diagonal);
+          // A followed curve is followed again on this surface, with its own cost settings.
+          const follow =
+            curve.smoothing === 'follow' && curve.follow
+              ? this.deps.drawing.follow.context(curve.follow, model, s.surface, diagonal, s.projector.worldPerModel)
+              : null;
+          const built = buildCurve(keys, curve.closed, curve.smoothing, s.surface, diagonal, { follow });
           return { points: built.points, keyIndex: built.keyIndex };
         } catch {
           return null;

@@ -210,9 +210,11 @@ export class VectorPanel {
     const mix = q<HTMLInputElement>('follow-mix');
     mix.addEventListener('change', () => intents.setFollow({ mix: mix.value }));
     const corridor = q<HTMLInputElement>('follow-corridor');
-    corridor.addEventListener('change', () =>
-      intents.setFollow({ corridorPercent: corridor.value.trim() === '' ? null : Number(corridor.value) }),
-    );
+    corridor.addEventListener('change', () => {
+      // An empty field is the default corridor; what the browser could not read as a number is refused (NaN).
+      const empty = corridor.value.trim() === '' && !corridor.validity.badInput;
+      intents.setFollow({ corridorPercent: empty ? null : Number(corridor.value || Number.NaN) });
+    });
     const discs = q<HTMLInputElement>('orientation-discs');
     discs.addEventListener('change', () => intents.setShowDiscs(discs.checked));
     const snap = q<HTMLInputElement>('snap-keys');

@@ -175,17 +175,15 @@ export class VectorizeController {
   /** The model's look into the worker (copies: the main thread keeps its own for live editing). */
   private sendLook(surface: SurfaceState): void {
     surface.lookSent = true;
-    try {
-      const { looks, transfer } = looksForTransfer(this.follow.looksOf(surface.model));
-      void this.client.setAppearance(looks, transfer).catch((error: unknown) => {
-        if (this.surface === surface) surface.lookSent = false;
-        console.warn('Vectorizer: the model look could not be sent', error);
-      });
-    } catch (error) {
-      // No look (the textures could not be read): Follow then uses the surface's shape only, and says so.
-      console.warn('Vectorizer: the model look could not be read', error);
-      void this.client.setAppearance([], []);
-    }
+    // The look falls back to vertex colours by itself when textures cannot be read (FollowSupport says so).
+    const { looks, transfer } = looksForTransfer(this.follow.looksOf(surface.model));
+    void this.client.setAppearance(looks, transfer).catch((error: unknown) => {
+      if (this.surface !== surface) return;
+      surface.lookSent = false;
+      // A crash while receiving it lost the surface too: the next job resends both.
+      this.forgetLostSurface(surface, error);
+      console.warn('Vectorizer: the model look could not be sent', error);
+    });
   }
 
   private followJob(settings: FollowSettings, surface: SurfaceState) {

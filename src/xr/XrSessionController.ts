@@ -13,7 +13,15 @@ import { createHandleHit, ModelHandles } from './handles/ModelHandles';
 import { createPanelHit, MENU_BUTTON_ID, PokeGate, XrPanel } from './panel/XrPanel';
 import { XrPointerRouter, type XrRouterTargets, type XrUiTarget } from './XrPointerRouter';
 import { XrPointerView } from './XrPointerViews';
-import { XR_STEP, XR_SWATCHES, xrItemStates, xrPanelRows, xrRowsSignature } from './xrPanelLayout';
+import {
+  nextFollowMeasure,
+  stepCorridor,
+  XR_STEP,
+  XR_SWATCHES,
+  xrItemStates,
+  xrPanelRows,
+  xrRowsSignature,
+} from './xrPanelLayout';
 
 export type XrMode = 'immersive-ar' | 'immersive-vr';
 
@@ -510,7 +518,17 @@ export class XrSessionController implements XrQaProvider {
     else if (id === 'vectorize') intents.vectorize();
     else if (id === 'finish-curve') intents.finishDraft(false);
     else if (id === 'snap') intents.setSnapToKeys(!d.snapsToKeys);
-    else if (id === 'layer-add') intents.addLayer();
+    else if (id === 'follow-toggle') intents.setFollow({ enabled: !d.follow.settings.enabled });
+    else if (id === 'follow-cost' && state)
+      intents.setFollow({ measure: nextFollowMeasure(state.vector.follow.measure) });
+    else if ((id === 'corridor-narrower' || id === 'corridor-wider') && state) {
+      const next = stepCorridor(state.vector.follow.corridorPercent, id === 'corridor-wider' ? 1 : -1);
+      if (next !== undefined) intents.setFollow({ corridorPercent: next });
+    } else if (id === 'select-several') {
+      const tool = d.vectorTool;
+      if (tool) tool.groupMode = !tool.groupMode;
+      d.refresh();
+    } else if (id === 'layer-add') intents.addLayer();
     else if (id.startsWith('layer-select-')) intents.selectLayer(id.slice(13));
     else if (id.startsWith('layer-visible-')) {
       const layerId = id.slice(14);
@@ -552,7 +570,12 @@ export class XrSessionController implements XrQaProvider {
     const scale = this.viewer.modelScale;
     for (const [id, itemState] of xrItemStates(
       state,
-      { rayFilter: this.tracker.filterEnabled, scale, startOverArmed: performance.now() < this.startOverArmedUntil },
+      {
+        rayFilter: this.tracker.filterEnabled,
+        scale,
+        startOverArmed: performance.now() < this.startOverArmedUntil,
+        selectSeveral: this.drawing.vectorTool?.groupMode ?? false,
+      },
       this.drawing.brush.xrProjection ?? 'mimicry',
     ))
       this.panel.setItemState(id, itemState);
@@ -586,6 +609,9 @@ export class XrSessionController implements XrQaProvider {
     if (this.desktopRadii) [this.drawing.brush.radius, this.drawing.eraserBrush.radius] = this.desktopRadii;
     this.desktopRadii = null;
     this.drawing.fitBrushesToRange();
+    // "Select several" is the panel's: the desktop has Shift/Ctrl+tap instead and no switch to turn it off.
+    const vectorTool = this.drawing.vectorTool;
+    if (vectorTool) vectorTool.groupMode = false;
     this.drawing.refresh();
     this.onExit();
   };

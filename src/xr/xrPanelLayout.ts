@@ -1,3 +1,4 @@
+import { FOLLOW_MEASURES, type FollowMeasure } from '../core/follow/followSettings';
 import { formatScaleRatio } from '../core/xr/placement';
 import type { DrawingState } from '../ui/DrawingController';
 import { formatBrush } from '../ui/DrawingPanel';
@@ -14,12 +15,46 @@ export const XR_SWATCHES = ['#f21f1a', '#ff9a1f', '#ffe629', '#39e75f', '#2ee6e6
 /** Each − / + press multiplies or divides the brush size and the model scale by this. */
 export const XR_STEP = 1.25;
 
+/**
+ * The Follow corridor's − / + steps: half-width in % of the model diagonal D, null for the default ("auto").
+ * A headset has no number field to type into: a few steps cover the useful range.
+ */
+export const XR_CORRIDOR_STEPS: readonly (number | null)[] = [null, 1, 2, 3, 5];
+
 export interface XrPanelExtras {
   rayFilter: boolean;
   /** The placement's "1 : N". */
   scale: number;
   /** Start over was pressed once: the next press within a few seconds confirms it. */
   startOverArmed: boolean;
+  /** "Select several": every tap on a curve toggles it in the selection (VectorTool.groupMode). */
+  selectSeveral: boolean;
+}
+
+/**
+ * The corridor one step narrower (−1) or wider (+1) than `percent` (null: auto), or undefined at either end.
+ * A value set on the desktop between two steps goes to the step beside it.
+ */
+export function stepCorridor(percent: number | null, direction: -1 | 1): number | null | undefined {
+  const steps = XR_CORRIDOR_STEPS.filter((s): s is number => s !== null);
+  if (percent === null) return direction > 0 ? steps[0] : undefined;
+  if (direction > 0) return steps.find((s) => s > percent);
+  const below = steps.filter((s) => s < percent);
+  return below.length ? below[below.length - 1] : null;
+}
+
+/** The cost after `current`, in the desktop list's order; a mix (set on the desktop) steps to the first measure. */
+export function nextFollowMeasure(current: FollowMeasure | 'mix'): FollowMeasure {
+  const i = FOLLOW_MEASURES.indexOf(current as FollowMeasure);
+  return FOLLOW_MEASURES[(i + 1) % FOLLOW_MEASURES.length];
+}
+
+/** The read-out line: the group's joint orientation, else the selected curve's (or why it has none). */
+export function selectionReadout(state: DrawingState): string {
+  const { group, selected } = state.vector;
+  if (group) return `${group.count} curves · ${group.orientation}`;
+  if (selected) return selected.orientation;
+  return 'No curve selected (Vector tool: tap one)';
 }
 
 export function xrPanelRows(state: DrawingState): PanelRow[] {
@@ -27,14 +62,15 @@ export function xrPanelRows(state: DrawingState): PanelRow[] {
     { id: `layer-select-${layer.id}`, label: layer.name, kind: 'toggle' as const, width: 2 },
     { id: `layer-visible-${layer.id}`, label: layer.visible ? 'Shown' : 'Hidden', kind: 'toggle' as const, width: 1.2 },
   ]);
-  // Two layers per row: the panel stays short enough for HoloLens 2's 29° vertical field of view.
+  // Two layers per row, "+ Layer" beside the last one where it has room: the panel stays short enough for
+  // HoloLens 2's 29° vertical field of view (one row fewer for an odd number of layers, the default one included).
   const layerRows: PanelRow[] = [];
   for (let i = 0; i < layerItems.length; i += 4)
     layerRows.push({ label: i === 0 ? 'Layers' : '', items: layerItems.slice(i, i + 4) });
-  layerRows.push({
-    label: layerRows.length ? '' : 'Layers',
-    items: [{ id: 'layer-add', label: '+ Layer', width: 1.2 }],
-  });
+  const addLayer = { id: 'layer-add', label: '+ Layer', width: 1.2 };
+  const last = layerRows[layerRows.length - 1];
+  if (last && last.items.length < 4) last.items.push(addLayer);
+  else layerRows.push({ label: layerRows.length ? '' : 'Layers', items: [addLayer] });
   return [
     {
       label: 'Tool',
@@ -72,6 +108,20 @@ export function xrPanelRows(state: DrawingState): PanelRow[] {
         { id: 'snap', label: 'Snap', kind: 'toggle' },
       ],
     },
+    {
+      // Next to Vectorize, which it changes; cost and corridor step through their values (no lists in a headset).
+      label: 'Follow',
+      items: [
+        { id: 'follow-toggle', label: 'Follow', kind: 'toggle', width: 1.1 },
+        { id: 'follow-cost', label: '', width: 1.8 },
+        { id: 'corridor-narrower', label: '−', width: 0.55 },
+        { id: 'corridor-value', label: '', kind: 'label', width: 2.2 },
+        { id: 'corridor-wider', label: '+', width: 0.55 },
+        { id: 'select-several', label: 'Select several', kind: 'toggle', width: 1.7 },
+      ],
+    },
+    // One full-width line: the warnings are long ("No plane: the trace is nearly straight: …").
+    { label: 'Selection', items: [{ id: 'selection-orientation', label: '', kind: 'label' }] },
     ...layerRows,
     {
       label: 'Model',
@@ -108,6 +158,7 @@ export function xrRowsSignature(state: DrawingState): string {
 export function xrItemStates(state: DrawingState, extras: XrPanelExtras, xrProjection: string): [string, ItemState][] {
   const p = state.panel;
   const v = state.vector;
+  const f = v.follow;
   const colorIndex = XR_SWATCHES.findIndex((c) => c.toLowerCase() === p.colorHex.toLowerCase());
   const items: [string, ItemState][] = [
     ['tool-freehand', { active: p.tool === 'freehand' }],
@@ -130,6 +181,19 @@ export function xrItemStates(state: DrawingState, extras: XrPanelExtras, xrProje
     ],
     ['finish-curve', { disabled: v.draftKeys < 2 }],
     ['snap', { active: v.snapToKeys }],
+    ['follow-toggle', { active: f.enabled }],
+    ['follow-cost', { label: `Cost: ${f.measure}` }],
+    ['corridor-narrower', { disabled: stepCorridor(f.corridorPercent, -1) === undefined }],
+    [
+      'corridor-value',
+      {
+        label:
+          f.corridorPercent === null ? `Corridor auto ${f.corridorDefault}` : `Corridor ${f.corridorPercent} % of D`,
+      },
+    ],
+    ['corridor-wider', { disabled: stepCorridor(f.corridorPercent, 1) === undefined }],
+    ['select-several', { active: extras.selectSeveral }],
+    ['selection-orientation', { label: selectionReadout(state) }],
     ['scale-value', { label: formatScaleRatio(extras.scale) }],
     ['ray-filter', { active: extras.rayFilter }],
     [

@@ -31,6 +31,8 @@ export async function texturedSheet(options: {
   textureSize: number;
   paint: (u: number, v: number, out: number[]) => void;
   height?: (x: number, y: number) => number;
+  /** Cells whose centre (x, y) this is true for are left out: a hole in the sheet. */
+  hole?: (x: number, y: number) => boolean;
 }): Promise<TexturedSurface> {
   const { size, cells, textureSize } = options;
   const height = options.height ?? (() => 0);
@@ -45,14 +47,14 @@ export async function texturedSheet(options: {
       positions.set([x, y, height(x, y)], k * 3);
       uvs.set([i / cells, j / cells], k * 2);
     }
-  const index = new Uint32Array(cells * cells * 6);
-  let t = 0;
+  const quads: number[] = [];
   for (let j = 0; j < cells; j++)
     for (let i = 0; i < cells; i++) {
+      if (options.hole?.(((i + 0.5) / cells) * size, ((j + 0.5) / cells) * size)) continue;
       const a = j * n + i;
-      index.set([a, a + 1, a + n + 1, a, a + n + 1, a + n], t);
-      t += 6;
+      quads.push(a, a + 1, a + n + 1, a, a + n + 1, a + n);
     }
+  const index = Uint32Array.from(quads);
   const data = new Uint8Array(textureSize * textureSize * 4);
   const rgb = [0, 0, 0];
   for (let y = 0; y < textureSize; y++)

@@ -116,3 +116,39 @@ describe('the eraser on curves', () => {
     expect(curveEraseOps(doc, across, 0.25, plane)).toEqual([]);
   });
 });
+
+describe('the eraser on a followed curve', () => {
+  it('keeps both pieces followed, with the curve’s cost settings', () => {
+    const doc = new DrawingDocument({ ids: createIdFactory('f'), now: () => 5 });
+    const keys = lineKeys([0, 1, 2, 3, 4]);
+    const built = buildCurve(keys, false, 'none', plane, D);
+    const follow = { measures: { darkness: 1 }, corridor: 0.02 };
+    doc.apply({
+      type: 'addCurve',
+      curve: {
+        layerId: doc.activeLayerId,
+        color: [0, 1, 0],
+        width: 4,
+        closed: false,
+        smoothing: 'follow',
+        follow,
+        keys,
+        points: built.points,
+        keyIndex: built.keyIndex,
+      },
+    });
+    const ops = curveEraseOps(
+      doc,
+      eraserSamples([
+        [2, -1],
+        [2, 1],
+      ]),
+      0.25,
+      plane,
+    );
+    doc.apply(ops);
+    const pieces = doc.getCurves();
+    expect(pieces).toHaveLength(2);
+    for (const piece of pieces) expect([piece.smoothing, piece.follow]).toEqual(['follow', follow]);
+  });
+});

@@ -6,7 +6,7 @@
 import type { SurfaceAppearance } from '../surface/SurfaceAppearance';
 import { createSurfacePoint } from '../surface/SurfaceQuery';
 import type { Corridor } from './corridor';
-import { FOLLOW_MEASURES, type FollowMeasure, type FollowMeasures } from './followSettings';
+import { COLOUR_MEASURES, FOLLOW_MEASURES, type FollowMeasure, type FollowMeasures } from './followSettings';
 
 export interface CorridorCost {
   /** Per node, 0..1 (+ the length floor); Infinity at invalid nodes. */
@@ -57,7 +57,9 @@ export function corridorCost(
       skipped.push({ measure, reason: readable });
       continue;
     }
-    const range = normalize(raw, c.valid);
+    // A node without colour is no place for a colour feature (cost 1); a curvature stencil cut by the
+    // corridor's side knows nothing either way (0.5).
+    const range = normalize(raw, c.valid, COLOUR_MEASURES.includes(measure) ? 1 : 0.5);
     used.push(measure);
     spread.push(range);
     for (let k = 0; k < n; k++) total[k] += weight * raw[k];
@@ -172,9 +174,11 @@ function lateralCurvature(c: Corridor, out: Float64Array): void {
  */
 function colourGradient(c: Corridor, colours: Float64Array, s: number, out: Float64Array): void {
   const { lanes, stations } = c;
+  // The same reach along as across: stations may be further apart than lanes.
+  const sAlong = Math.max(1, Math.round((s * c.spacing) / c.stationSpacing));
   for (let i = 0; i < stations; i++) {
-    const back = Math.max(0, i - s);
-    const ahead = Math.min(stations - 1, i + s);
+    const back = Math.max(0, i - sAlong);
+    const ahead = Math.min(stations - 1, i + sAlong);
     for (let j = 0; j < lanes; j++) {
       const k = i * lanes + j;
       const left = Math.max(0, j - s);
@@ -198,9 +202,9 @@ function colourGradient(c: Corridor, colours: Float64Array, s: number, out: Floa
 
 /**
  * Maps values in place to 0..1 over their 5–95 % range among valid, finite nodes (outside: clamped; NaN:
- * 0.5, neutral). Returns the raw range.
+ * `missing`). Returns the raw range.
  */
-function normalize(values: Float64Array, valid: Uint8Array): number {
+function normalize(values: Float64Array, valid: Uint8Array, missing: number): number {
   const sample: number[] = [];
   const stride = Math.max(1, Math.floor(values.length / 8192));
   for (let k = 0; k < values.length; k += stride) {
@@ -208,7 +212,7 @@ function normalize(values: Float64Array, valid: Uint8Array): number {
     if (valid[k] && !Number.isNaN(v)) sample.push(v);
   }
   if (sample.length === 0) {
-    values.fill(0.5);
+    values.fill(missing);
     return 0;
   }
   sample.sort((a, b) => a - b);
@@ -218,7 +222,7 @@ function normalize(values: Float64Array, valid: Uint8Array): number {
   const scale = range > 0 ? 1 / range : 0;
   for (let k = 0; k < values.length; k++) {
     const v = values[k];
-    values[k] = !Number.isNaN(v) ? Math.min(1, Math.max(0, (v - lo) * scale)) : 0.5;
+    values[k] = !Number.isNaN(v) ? Math.min(1, Math.max(0, (v - lo) * scale)) : missing;
   }
   return range;
 }

@@ -253,10 +253,11 @@ function placeOnSurface(c: Corridor, offsets: Float64Array, surface: SurfaceQuer
   const p = createSurfacePoint();
   const { positions, valid, lanes } = c;
   for (let i = 0; i < c.stations; i++) {
-    const o = Math.min(lanes - 1, Math.max(0, offsets[i]));
+    const row = i * lanes;
+    // The smoothed offset may fall beside a lane cut short by a hole or the border: take the nearest node there is.
+    const o = nearestValidOffset(valid, row, lanes, Math.min(lanes - 1, Math.max(0, offsets[i])));
     let j0 = Math.floor(o);
     let j1 = Math.min(lanes - 1, j0 + 1);
-    const row = i * lanes;
     if (!valid[row + j0]) j0 = j1;
     if (!valid[row + j1]) j1 = j0;
     const t = j1 > j0 ? o - j0 : 0;
@@ -276,6 +277,17 @@ function placeOnSurface(c: Corridor, offsets: Float64Array, surface: SurfaceQuer
     }
   }
   return out;
+}
+
+/** `o` itself when a node next to it is valid, else the nearest valid lane of the station (row starts at `row`). */
+function nearestValidOffset(valid: Uint8Array, row: number, lanes: number, o: number): number {
+  const j = Math.floor(o);
+  if (valid[row + j] || (j + 1 < lanes && valid[row + j + 1])) return o;
+  for (let d = 1; d < lanes; d++) {
+    if (j - d >= 0 && valid[row + j - d]) return j - d;
+    if (j + 1 + d < lanes && valid[row + j + 1 + d]) return j + 1 + d;
+  }
+  return o;
 }
 
 /** The corridor's centre nodes (the guide laid on the surface), the guide's own points where a node is missing. */

@@ -47,7 +47,7 @@ export class OrientationDiscs {
     const keep = new Set<CurveId>();
     for (const d of discs) {
       keep.add(d.id);
-      const key = JSON.stringify([d.centre, d.normal, d.radius, d.color]);
+      const key = JSON.stringify([d.centre, d.normal, d.downDip, d.radius, d.color]);
       const existing = this.shown.get(d.id);
       if (existing?.key === key) continue;
       if (existing) this.remove(d.id);

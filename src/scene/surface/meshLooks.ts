@@ -3,7 +3,7 @@
  * thread, in the vectorize worker (transferred) and in the CLI: per mesh its UVs, vertex colours, base-colour
  * image (in UV layout, sRGB) and material colour factor.
  */
-import { type Color, DataTexture, type Material, type Mesh, type Texture, type WebGLRenderer } from 'three';
+import { Color, DataTexture, type Material, type Mesh, type Texture, type WebGLRenderer } from 'three';
 import type { MeshLook } from '../../core/surface/meshAppearance';
 import type { UvImage } from '../../core/surface/UvImage';
 import { decodeTexture, textureSize } from '../export/textureDecode';
@@ -22,6 +22,19 @@ function materialOf(mesh: Mesh): BaseColoured {
 }
 
 /**
+ * Whether one look describes the whole mesh: a mesh whose material groups use different textures or
+ * colours (a scan exported with several atlases) has none here, as in the CLI, rather than a wrong one.
+ */
+function hasOneLook(mesh: Mesh): boolean {
+  if (!Array.isArray(mesh.material)) return true;
+  const first = mesh.material[0] as BaseColoured | undefined;
+  return mesh.material.every((m) => {
+    const b = m as BaseColoured;
+    return b.map === first?.map && (b.color?.equals(first?.color ?? b.color) ?? true);
+  });
+}
+
+/**
  * Each mesh's base-colour image in UV layout. Generated data textures (the rock) are used as they are;
  * other textures are drawn and read back on the GPU (`renderer`), which also applies their flipY, colour
  * space and UV transform; without a renderer they are skipped (null).
@@ -30,7 +43,8 @@ export function modelImages(model: Pick<LoadedModel, 'meshes'>, renderer: WebGLR
   const seen = new Map<Texture, UvImage | null>();
   return model.meshes.map((mesh) => {
     const map = materialOf(mesh).map;
-    if (!map) return null;
+    // Without UVs (or one look) the texture could not be read at a surface point: no read-back for it.
+    if (!map || !mesh.geometry.getAttribute('uv') || !hasOneLook(mesh)) return null;
     const known = seen.get(map);
     if (known !== undefined) return known;
     const image = readImage(map, renderer);
@@ -66,9 +80,11 @@ export function modelLooks(
     const g = mesh.geometry;
     const uvAttribute = g.getAttribute('uv');
     const colorAttribute = g.getAttribute('color');
+    if (!hasOneLook(mesh)) return null;
     const image = images[i] ?? null;
     const uvs = image && uvAttribute ? floatsOf(uvAttribute, 2) : null;
-    const colors = !image && colorAttribute ? floatsOf(colorAttribute, colorAttribute.itemSize) : null;
+    // three keeps vertex colours linear (its loaders convert sRGB files); the cost reads sRGB like the image.
+    const colors = !uvs && colorAttribute ? srgbFloatsOf(colorAttribute) : null;
     if (!uvs && !colors) return null;
     const material = materialOf(mesh);
     // The material's colour is linear in three; the cost reads sRGB like the image.
@@ -90,6 +106,20 @@ function floatsOf(
   const out = new Float32Array(attribute.count * width);
   for (let i = 0; i < attribute.count; i++)
     for (let k = 0; k < width && k < attribute.itemSize; k++) out[i * width + k] = attribute.getComponent(i, k);
+  return out;
+}
+
+/** A colour attribute's RGB(A) as floats, RGB turned from linear to sRGB (alpha kept). */
+function srgbFloatsOf(attribute: { count: number; itemSize: number; getComponent(i: number, k: number): number }) {
+  const out = floatsOf(attribute, attribute.itemSize);
+  const c = new Color();
+  const size = attribute.itemSize;
+  for (let i = 0; i < attribute.count; i++) {
+    c.setRGB(out[i * size], out[i * size + 1], out[i * size + 2]).convertLinearToSRGB();
+    out[i * size] = c.r;
+    out[i * size + 1] = c.g;
+    out[i * size + 2] = c.b;
+  }
   return out;
 }
 

@@ -187,3 +187,38 @@ describe('followPath with other measures', () => {
     expect(flat.reason).toMatch(/flat/);
   });
 });
+
+describe('followPath beside a hole', () => {
+  it('never puts a point off the surface where the corridor is cut by a hole', async () => {
+    const lineY = (x: number) => 0.5 + 0.02 * Math.sin(x * 6);
+    // A slot just beside the line: lanes on that side stop at it.
+    const holed = await texturedSheet({
+      size: 1,
+      cells: 100,
+      textureSize: 256,
+      paint: (u, v, out) => out.fill(Math.abs(v - lineY(u)) < 0.006 ? 0.1 : 0.7),
+      hole: (x, y) => x > 0.45 && x < 0.55 && y > lineY(x) + 0.012 && y < lineY(x) + 0.2,
+    });
+    const guide: number[] = [];
+    for (let x = 0.1; x <= 0.9; x += 0.01) guide.push(x, lineY(x) + 0.01 * Math.sin(x * 13), 0);
+    const result = followPath(
+      {
+        guide: Float64Array.from(guide),
+        pinned: false,
+        settings: DEFAULT_FOLLOW,
+        halfWidth: 0.04,
+        modelDiagonal: holed.diagonal,
+      },
+      holed.surface,
+      holed.appearance,
+    );
+    expect(result.found, result.reason ?? '').toBe(true);
+    const p = { x: 0, y: 0, z: 0, nx: 0, ny: 0, nz: 1, mesh: 0, face: -1 };
+    for (let i = 0; i < result.points.length; i += 3) {
+      const [x, y, z] = [result.points[i], result.points[i + 1], result.points[i + 2]];
+      expect(holed.surface.closestPoint(x, y, z, Infinity, p)).toBe(true);
+      expect(Math.hypot(p.x - x, p.y - y, p.z - z), `point ${i / 3} at ${x}, ${y}`).toBeLessThan(1e-6);
+      expect(Math.abs(y - lineY(x))).toBeLessThan(0.01);
+    }
+  });
+});

@@ -97,3 +97,32 @@ describe('followStroke (Vectorize with Follow)', () => {
     if (result.kind === 'curve') expect(meanOff(result.curve.curve)).toBeLessThan(TEXEL);
   });
 });
+
+describe('followStroke on a closed outline', () => {
+  it('follows a dark ring round and keeps the curve closed', async () => {
+    const R = 0.2;
+    const ring = await texturedSheet({
+      size: 1,
+      cells: 40,
+      textureSize: 512,
+      paint: (u, v, out) => out.fill(Math.abs(Math.hypot(u - 0.5, v - 0.5) - R) < 0.005 ? 0.1 : 0.7),
+    });
+    const points: number[] = [];
+    for (let a = 0; a <= 2 * Math.PI + 1e-9; a += 0.02) {
+      const r = R + 0.008 * Math.sin(3 * a + 1);
+      points.push(0.5 + r * Math.cos(a), 0.5 + r * Math.sin(a), 0);
+    }
+    const input = { points: Float64Array.from(points), rayDirections: null, normals: null };
+    const context = { settings: DEFAULT_FOLLOW, appearance: ring.appearance, halfWidth: 0.02 * ring.diagonal };
+    const { curve, outcome } = followStroke(input, ring.surface, {}, ring.diagonal, context);
+    expect(outcome.followed, outcome.reason ?? '').toBe(true);
+    expect(curve.closed).toBe(true);
+    const c = curve.curve;
+    // Closed: the last point repeats the first; every point on the ring.
+    expect(Array.from(c.subarray(c.length - 3))).toEqual(Array.from(c.subarray(0, 3)));
+    let worst = 0;
+    for (let i = 0; i < c.length; i += 3) worst = Math.max(worst, Math.abs(Math.hypot(c[i] - 0.5, c[i + 1] - 0.5) - R));
+    expect(worst).toBeLessThan(2 / 512);
+    expect(curve.keys.length / KEY_STRIDE).toBeGreaterThanOrEqual(3);
+  });
+});
