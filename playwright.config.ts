@@ -17,8 +17,9 @@ const xrSpecs = /xr[A-Za-z]*\.spec\.ts$/;
 
 export default defineConfig({
   testDir: 'e2e',
-  // Two cores and software WebGL: one test at a time, generous timeouts.
-  workers: 1,
+  // Two cores and software WebGL: generous timeouts; locally one test at a time, in CI two spec files at once
+  // (the suite outgrew 25 minutes run one by one).
+  workers: process.env.CI ? 2 : 1,
   fullyParallel: false,
   timeout: 180_000,
   expect: { timeout: 60_000 },
