@@ -62,7 +62,10 @@ test.describe('Follow: a wobbly stroke along the fault lands on it', () => {
     const state = await qaState(page);
     const curve = state.curves[0];
     expect(curve.smoothing).toBe('follow');
-    expect(curve.follow).toEqual({ measures: { darkness: 1 }, corridor: null });
+    // The default corridor (2 % of D here: more than 3 cm) is stored resolved, so the curve is re-followed alike
+    // at any display scale.
+    expect(curve.follow?.measures).toEqual({ darkness: 1 });
+    expect(curve.follow?.corridor).toBeCloseTo(0.02, 9);
     expect(state.follow.last).toEqual({ followed: 1, total: 1, reasons: [] });
 
     // The curve lies on the true trace; the hand's stroke does not.
