@@ -68,7 +68,6 @@ export class AppShell {
     host.innerHTML = `
       <header class="toolbar">
         <span class="brand">Draw2Vector</span>
-        <div class="mode-banner" data-testid="mode-banner" aria-live="polite"></div>
         <label class="field">Model
           <select data-testid="library-select" aria-label="Model library"></select>
         </label>
@@ -125,6 +124,7 @@ export class AppShell {
       <div class="workspace">
       <main class="viewport">
         <canvas data-testid="viewport" tabindex="0" aria-label="3D view of the model"></canvas>
+        <div class="mode-banner" data-testid="mode-banner" aria-live="polite"></div>
         <div class="drop-overlay" data-testid="drop-overlay" hidden>Drop a model file (with its MTL, textures or .bin) to open it, or a drawing (.d2v.json, .zip, strokes .csv)</div>
         <div class="progress" data-testid="progress" hidden role="progressbar" aria-valuemin="0" aria-valuemax="100">
           <div class="progress-bar"></div><span class="progress-label"></span>
@@ -199,6 +199,8 @@ export class AppShell {
 
   selectLibrary(id: string | null): void {
     this.librarySelect.value = id ?? '';
+    // The select is narrower than the longest names: its tooltip has the whole one.
+    this.librarySelect.title = this.librarySelect.selectedOptions[0]?.text ?? '';
   }
 
   /** The mode banner (the paper's always-visible mode and brush line); `mode` picks its colours. */
