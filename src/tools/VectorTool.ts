@@ -324,10 +324,7 @@ export class VectorTool {
       this.modelDiagonal,
       this.layOptions(follow),
     );
-    const joined = new Float64Array(this.draftCurve.points.length + band.points.length - 3);
-    joined.set(this.draftCurve.points);
-    joined.set(band.points.subarray(3), this.draftCurve.points.length);
-    this.view.setDraft(joined, keys);
+    this.view.setDraft(joinSpan(this.draftCurve.points, band.points), keys);
   }
 
   dispose(): void {
@@ -431,9 +428,7 @@ export class VectorTool {
     this.bandKeys.set(keys.subarray((count - 1) * KEY_STRIDE));
     this.bandKeys.set(keys.subarray(0, KEY_STRIDE), KEY_STRIDE);
     const span = buildCurve(this.bandKeys, false, smoothing, this.surface, this.modelDiagonal, this.layOptions(follow));
-    const points = new Float64Array(draft.points.length + span.points.length - 3);
-    points.set(draft.points);
-    points.set(span.points.subarray(3), draft.points.length);
+    const points = joinSpan(draft.points, span.points);
     // Exactly the first point again at the end, as buildCurve closes a loop.
     points.set(points.subarray(0, 3), points.length - 3);
     return { points, keyIndex: draft.keyIndex.slice(), closed: true };
@@ -459,9 +454,7 @@ export class VectorTool {
         this.modelDiagonal,
         this.layOptions(follow),
       );
-      const points = new Float64Array(previous.points.length + span.points.length - 3);
-      points.set(previous.points);
-      points.set(span.points.subarray(3), previous.points.length);
+      const points = joinSpan(previous.points, span.points);
       const keyIndex = new Int32Array(count);
       keyIndex.set(previous.keyIndex);
       keyIndex[count - 1] = points.length / 3 - 1;
@@ -554,4 +547,12 @@ export class VectorTool {
     out.face = hit.faceIndex;
     return out;
   }
+}
+
+/** A laid polyline with the next span appended (the span starts on the polyline's last point, kept once). */
+function joinSpan(points: Float64Array, span: Float64Array): Float64Array {
+  const out = new Float64Array(points.length + span.length - 3);
+  out.set(points);
+  out.set(span.subarray(3), points.length);
+  return out;
 }

@@ -12,6 +12,7 @@
  * result says so and the caller keeps the ordinary curve. Pure: the surface and its look come in through
  * {@link SurfaceQuery} and {@link SurfaceAppearance}. Units: model units.
  */
+import { curveLength } from '../curves/measure';
 import type { SurfaceAppearance } from '../surface/SurfaceAppearance';
 import { createSurfacePoint, type SurfaceQuery } from '../surface/SurfaceQuery';
 import { buildCorridor, type Corridor } from './corridor';
@@ -75,7 +76,7 @@ export function followPath(
   appearance: SurfaceAppearance | null,
 ): FollowedPath {
   const { guide, pinned, settings, halfWidth, modelDiagonal } = request;
-  const length = polylineLength(guide);
+  const length = curveLength(guide);
   let spacing = request.spacing ?? defaultSpacing(guide, surface, appearance, settings, modelDiagonal);
   // Bound the node count: (length / (stride · h)) · (2 · halfWidth / h) ≤ MAX_NODES.
   spacing = Math.max(
@@ -222,9 +223,10 @@ function valleyCentres(
   return out;
 }
 
+/** The median of the first `count` values; sorts them in place (the caller's scratch profile). */
 function medianOf(values: Float64Array, count: number): number {
   if (count === 0) return 0;
-  const sorted = Array.from(values.subarray(0, count)).sort((a, b) => a - b);
+  const sorted = values.subarray(0, count).sort();
   return sorted[count >> 1];
 }
 
@@ -303,10 +305,4 @@ function centreNodes(c: Corridor, guide: Float64Array): Float64Array {
     }
   }
   return out;
-}
-
-function polylineLength(p: Float64Array): number {
-  let total = 0;
-  for (let i = 3; i < p.length; i += 3) total += Math.hypot(p[i] - p[i - 3], p[i + 1] - p[i - 2], p[i + 2] - p[i - 1]);
-  return total;
 }
