@@ -17,6 +17,7 @@ import { DrawingController } from './ui/DrawingController';
 import type { ExportController } from './ui/ExportController';
 import { routeFiles } from './ui/fileRouting';
 import { GeoreferenceDialog } from './ui/GeoreferenceDialog';
+import { HelpOverlay } from './ui/HelpOverlay';
 import { BUILT_IN_ENTRY, DEFAULT_MODEL_ID, type LibraryEntry, loadLibrary } from './ui/library';
 import { ModelController } from './ui/ModelController';
 import { PersistenceController } from './ui/PersistenceController';
@@ -236,6 +237,8 @@ async function start(): Promise<void> {
   shell.onOpenUrl = (url) => void models.load({ kind: 'url', url });
   shell.onPickLibrary = openEntry;
   shell.onFrameModel = () => viewer.frameModel();
+  const help = new HelpOverlay(document.body);
+  shell.onHelp = () => help.toggle();
   window.addEventListener('keydown', (e) => {
     if (e.target instanceof HTMLInputElement) return;
     // Undo: Ctrl+Z (⌘Z); redo: Ctrl+Shift+Z or Ctrl+Y.
@@ -250,6 +253,13 @@ async function start(): Promise<void> {
     }
     if (e.altKey) return;
     if (e.target instanceof HTMLSelectElement || e.target instanceof HTMLTextAreaElement) return;
+    if (e.key === '?') {
+      e.preventDefault();
+      help.toggle();
+      return;
+    }
+    // Behind the modal help, the drawing keys rest (Escape closes it natively).
+    if (help.isOpen) return;
     if (drawing.handleKey(e)) {
       e.preventDefault();
       return;

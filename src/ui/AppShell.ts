@@ -43,6 +43,9 @@ export class AppShell {
   private readonly progress: HTMLElement;
   private readonly progressBar: HTMLElement;
   private readonly progressLabel: HTMLElement;
+  private readonly progressCancel: HTMLButtonElement;
+  /** What the progress bar's Cancel runs, while the work shown can be cancelled. */
+  private cancelProgress: (() => void) | null = null;
   private readonly messages: HTMLElement;
   private readonly status: HTMLElement;
   private readonly banner: HTMLElement;
@@ -52,6 +55,8 @@ export class AppShell {
   onOpenUrl: (url: string) => void = () => {};
   onPickLibrary: (id: string) => void = () => {};
   onFrameModel: () => void = () => {};
+  /** The toolbar's ? button. */
+  onHelp: () => void = () => {};
   /** A menu command of the drawing (save, open, export, start over). */
   onDrawingCommand: (command: DrawingCommand) => void = () => {};
   /** Files chosen with Open drawing…. */
@@ -71,14 +76,15 @@ export class AppShell {
         <label class="field">Model
           <select data-testid="library-select" aria-label="Model library"></select>
         </label>
-        <button type="button" data-testid="open-file">Open file…</button>
+        <button type="button" data-testid="open-file" title="Open a model from disk: glTF/GLB (with Draco), OBJ (with MTL and textures), PLY; or drop the files on the view">Open file…</button>
         <input type="file" data-testid="file-input" multiple hidden
           accept=".glb,.gltf,.obj,.ply,.mtl,.bin,.png,.jpg,.jpeg,.webp,.ktx2" />
         <form class="url-form" data-testid="url-form">
-          <input type="text" inputmode="url" spellcheck="false" data-testid="url-input" placeholder="Model URL (.glb .gltf .obj .ply)" aria-label="Model URL" />
-          <button type="submit" data-testid="url-load">Load URL</button>
+          <input type="text" inputmode="url" spellcheck="false" data-testid="url-input" title="The address of a model file (.glb .gltf .obj .ply) to load" placeholder="Model URL (.glb .gltf .obj .ply)" aria-label="Model URL" />
+          <button type="submit" data-testid="url-load" title="Load the model at this address">Load URL</button>
         </form>
         <button type="button" data-testid="frame-model" title="Frame the whole model (F)">Frame model</button>
+        <button type="button" data-testid="help-toggle" class="help-toggle" title="Keyboard shortcuts and gestures (?)" aria-label="Help: keyboard shortcuts">?</button>
         <details class="file-menu" data-testid="file-menu">
           <summary title="Save, open and export the drawing">Drawing</summary>
           <div class="file-menu-body">
@@ -94,7 +100,7 @@ export class AppShell {
               <button type="button" data-testid="export-geojson" title="Curves in WGS84 for GIS (georeferenced models)">GeoJSON</button>
               <button type="button" data-testid="export-zip" title="Everything in one ZIP: CSVs, PNGs, GLB, DXF, GeoJSON, metrics and the session file">ZIP</button>
             </span>
-            <label class="check"><input type="checkbox" data-testid="include-hidden" /> Include hidden</label>
+            <label class="check" title="Exports also include hidden layers, strokes and curves"><input type="checkbox" data-testid="include-hidden" /> Include hidden</label>
             <label class="check" title="Also write the freehand strokes to the DXF, on &lt;layer&gt;_freehand layers"><input type="checkbox" data-testid="dxf-freehand" /> Freehand strokes in DXF</label>
             <button type="button" data-testid="georeference" title="Set or check the model's georeference (origin and EPSG code)">Georeference…</button>
             <button type="button" data-testid="start-over" class="danger" title="Clear this model's drawing and its autosaved copy">Start over</button>
@@ -104,16 +110,16 @@ export class AppShell {
         <span class="xr-controls">
           <button type="button" data-testid="xr-enter-ar" hidden title="Draw on the model in augmented reality (HoloLens 2, Quest)">Enter AR</button>
           <button type="button" data-testid="xr-enter-vr" hidden title="Draw on the model in virtual reality">Enter VR</button>
-          <button type="button" data-testid="xr-exit" hidden>Exit XR</button>
+          <button type="button" data-testid="xr-exit" hidden title="End the immersive session (the drawing is saved)">Exit XR</button>
           <details class="xr-settings" data-testid="xr-settings" hidden>
             <summary title="Rendering settings of immersive sessions">XR settings</summary>
-            <label class="field">Resolution
+            <label class="field" title="Render resolution of the headset, as a fraction of its native one (lower is faster)">Resolution
               <select data-testid="xr-framebuffer-scale" aria-label="XR framebuffer scale">
                 <option value="1">100%</option><option value="0.9">90%</option><option value="0.8">80%</option>
                 <option value="0.7">70%</option><option value="0.5">50%</option>
               </select>
             </label>
-            <label class="field">Foveation
+            <label class="field" title="Fixed foveated rendering: less detail at the edges of the view, for speed">Foveation
               <select data-testid="xr-foveation" aria-label="XR fixed foveation">
                 <option value="0">off</option><option value="0.5">medium</option><option value="1">high</option>
               </select>
@@ -128,6 +134,7 @@ export class AppShell {
         <div class="drop-overlay" data-testid="drop-overlay" hidden>Drop a model file (with its MTL, textures or .bin) to open it, or a drawing (.d2v.json, .zip, strokes .csv)</div>
         <div class="progress" data-testid="progress" hidden role="progressbar" aria-valuemin="0" aria-valuemax="100">
           <div class="progress-bar"></div><span class="progress-label"></span>
+          <button type="button" class="progress-cancel" data-testid="progress-cancel" hidden title="Stop this work; nothing drawn is lost">Cancel</button>
         </div>
         <ul class="messages" data-testid="messages" aria-live="assertive"></ul>
       </main>
@@ -143,6 +150,12 @@ export class AppShell {
     this.progress = q('progress');
     this.progressBar = this.progress.querySelector('.progress-bar') as HTMLElement;
     this.progressLabel = this.progress.querySelector('.progress-label') as HTMLElement;
+    this.progressCancel = q('progress-cancel');
+    this.progressCancel.addEventListener('click', () => {
+      const cancel = this.cancelProgress;
+      this.setProgress(null);
+      cancel?.();
+    });
     this.messages = q('messages');
     this.status = q('status-line');
     this.banner = q('mode-banner');
@@ -162,6 +175,7 @@ export class AppShell {
     });
     this.librarySelect.addEventListener('change', () => this.onPickLibrary(this.librarySelect.value));
     q<HTMLButtonElement>('frame-model').addEventListener('click', () => this.onFrameModel());
+    q<HTMLButtonElement>('help-toggle').addEventListener('click', () => this.onHelp());
     this.includeHidden = q('include-hidden');
     this.dxfFreehand = q('dxf-freehand');
     this.autosaveStatus = q('autosave-status');
@@ -238,8 +252,13 @@ export class AppShell {
     this.status.textContent = text;
   }
 
-  /** Shows the progress bar at `fraction` (0..1) with a label, or hides it with null. */
-  setProgress(fraction: number | null, label = ''): void {
+  /**
+   * Shows the progress bar at `fraction` (0..1) with a label, or hides it with null. With `cancel`, the bar
+   * carries a Cancel button that hides it and runs `cancel` (work that can stop without losing anything).
+   */
+  setProgress(fraction: number | null, label = '', cancel?: () => void): void {
+    this.cancelProgress = fraction === null ? null : (cancel ?? null);
+    this.progressCancel.hidden = this.cancelProgress === null;
     if (fraction === null) {
       this.progress.hidden = true;
       return;

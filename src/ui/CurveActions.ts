@@ -64,6 +64,39 @@ interface AreaEntry {
   inWorker: boolean;
 }
 
+/** Vectorize jobs queued in the worker at once: enough to keep it busy, few enough for Cancel to act at once. */
+const VECTORIZE_JOBS_IN_FLIGHT = 4;
+
+/**
+ * Runs `job` over `items` with at most `inFlight` running at a time, in order, and settles each like
+ * Promise.allSettled. Once `stopped()` is true no new job starts; the items not started are rejected.
+ */
+export async function settleInTurn<T, R>(
+  items: readonly T[],
+  inFlight: number,
+  job: (item: T) => Promise<R>,
+  stopped: () => boolean = () => false,
+): Promise<PromiseSettledResult<R>[]> {
+  const results: PromiseSettledResult<R>[] = new Array(items.length);
+  let next = 0;
+  const lane = async () => {
+    while (next < items.length) {
+      const i = next++;
+      if (stopped()) {
+        results[i] = { status: 'rejected', reason: new Error('cancelled') };
+        continue;
+      }
+      try {
+        results[i] = { status: 'fulfilled', value: await job(items[i]) };
+      } catch (reason) {
+        results[i] = { status: 'rejected', reason };
+      }
+    }
+  };
+  await Promise.all(Array.from({ length: Math.min(inFlight, items.length) }, lane));
+  return results;
+}
+
 export class CurveActions {
   bitmapPolicy: BitmapPolicy = 'keep';
   /**
@@ -73,6 +106,11 @@ export class CurveActions {
   vectorizeStroke:
     | ((id: StrokeId, follow: FollowSettings | null) => Promise<{ curve: VectorCurve; follow?: FollowOutcome } | null>)
     | null = null;
+  /**
+   * Shows Vectorize's progress (strokes done of all) with a Cancel, or hides it with null (set by the
+   * controller: the shell's progress bar).
+   */
+  showProgress: (fraction: number | null, label?: string, cancel?: () => void) => void = () => {};
   /** How the last Vectorize with Follow went: strokes followed, and why the others were not. */
   lastFollow: { followed: number; total: number; reasons: string[] } | null = null;
   /**
@@ -106,9 +144,35 @@ export class CurveActions {
     if (ids.length === 0) return [];
     this.vectorizing = true;
     this.changed();
+    // Several strokes show their progress and can be cancelled: jobs go out a few at a time, so Cancel
+    // stops the rest from being sent, and nothing of this run lands in the drawing.
+    let cancelled = false;
+    const cancel = () => {
+      cancelled = true;
+    };
+    const showsProgress = ids.length > 1;
+    let finished = 0;
+    const progress = () => {
+      if (showsProgress && !cancelled)
+        this.showProgress(finished / ids.length, `Vectorizing ${finished} of ${ids.length} strokes`, cancel);
+    };
     try {
       const follow = this.followSettings();
-      const results = await Promise.allSettled(ids.map((id) => run(id, follow)));
+      progress();
+      const results = await settleInTurn(
+        ids,
+        VECTORIZE_JOBS_IN_FLIGHT,
+        (id) =>
+          run(id, follow).finally(() => {
+            finished++;
+            progress();
+          }),
+        () => cancelled,
+      );
+      if (cancelled) {
+        this.notify('info', `Vectorize cancelled: ${finished} of ${ids.length} strokes were done, none was changed.`);
+        return [];
+      }
       if (this.session() !== s) return [];
       const ops: DocOp[] = [];
       const done: StrokeId[] = [];
@@ -151,6 +215,7 @@ export class CurveActions {
       if (follow && created.length > 0) this.reportFollow(followCount, created.length, reasons);
       return created;
     } finally {
+      if (showsProgress) this.showProgress(null);
       this.vectorizing = false;
       this.changed();
     }

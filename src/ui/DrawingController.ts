@@ -163,6 +163,7 @@ export class DrawingController {
     private readonly shell: AppShell,
   ) {
     this.follow.onLookProblem = (message) => this.shell.showMessage('warning', message);
+    this.curveActions.showProgress = (fraction, label, cancel) => this.shell.setProgress(fraction, label, cancel);
     this.intents = {
       setColor: (hex) => {
         this.brush.color = hexToRgb(hex);

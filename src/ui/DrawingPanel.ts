@@ -79,18 +79,18 @@ export class DrawingPanel {
         <button type="button" data-testid="redo" title="Redo (Ctrl+Shift+Z, Ctrl+Y)" disabled>Redo</button>
       </section>
       <p class="notice" data-testid="paint-notice" hidden></p>
-      <label class="row">Colour <input type="color" data-testid="brush-color" /></label>
-      <label class="row">Brush
+      <label class="row" title="The colour new strokes are painted in">Colour <input type="color" data-testid="brush-color" /></label>
+      <label class="row" title="Brush (or eraser) diameter on the surface, in model units">Brush
         <input type="range" min="0" max="${SLIDER_STEPS}" data-testid="brush-size" aria-label="Brush size" />
         <span data-testid="brush-size-label"></span>
       </label>
-      <label class="row">Projection
+      <label class="row" title="Spraycan: paint where the pointer ray meets the surface. Mimicry: the stroke follows the surface under the hand (the XR default)">Projection
         <select data-testid="projection" aria-label="Projection method">
           <option value="spraycan">Spraycan (ray)</option>
           <option value="mimicry">Mimicry (follows the surface)</option>
         </select>
       </label>
-      <button type="button" data-testid="clear-layer">Clear layer</button>
+      <button type="button" data-testid="clear-layer" title="Remove every stroke of the active layer (undoable)">Clear layer</button>
       <section class="layers" aria-label="Layers">
         <header>Layers <button type="button" data-testid="layer-add" title="Add a layer">+ Layer</button></header>
         <ul data-testid="layer-list"></ul>

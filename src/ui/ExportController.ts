@@ -60,6 +60,8 @@ export class ExportController {
   );
   /** One export at a time: a second click while one runs is ignored (the bar shows the first). */
   private busy = false;
+  /** The export running was cancelled (the bar's Cancel): its files are not delivered. */
+  private cancelled = false;
   /** Files of the last export, for QA: names and sizes. */
   readonly lastExport: { name: string; bytes: number }[] = [];
 
@@ -83,16 +85,29 @@ export class ExportController {
     if (!action) return false;
     if (this.busy || !this.drawing.session) return true;
     this.busy = true;
-    this.shell.setProgress(0, 'Exporting');
+    this.cancelled = false;
+    this.progress(0);
     action()
-      .catch((error: unknown) =>
-        this.shell.showMessage('error', `Export failed: ${(error as Error)?.message ?? error}`),
-      )
+      .catch((error: unknown) => {
+        if (!this.cancelled) this.shell.showMessage('error', `Export failed: ${(error as Error)?.message ?? error}`);
+      })
       .finally(() => {
         this.busy = false;
         this.shell.setProgress(null);
       });
     return true;
+  }
+
+  /**
+   * The export's progress, with a Cancel: the work under way finishes in its worker, but nothing is
+   * downloaded (an export changes nothing, so stopping it loses nothing).
+   */
+  private progress(fraction: number): void {
+    if (this.cancelled) return;
+    this.shell.setProgress(fraction, 'Exporting', () => {
+      this.cancelled = true;
+      this.shell.showMessage('info', 'Export cancelled: nothing was downloaded.');
+    });
   }
 
   private get includeHidden(): boolean {
@@ -136,9 +151,7 @@ export class ExportController {
 
   private async runWorker(request: ExportJobRequest, from = 0, to = 1): Promise<ExportJobResult> {
     const transfer = request.zip?.extraFiles.map((f) => f.data.buffer as ArrayBuffer) ?? [];
-    const result = await this.worker.run(request, transfer, (f) =>
-      this.shell.setProgress(from + (to - from) * f, 'Exporting'),
-    );
+    const result = await this.worker.run(request, transfer, (f) => this.progress(from + (to - from) * f));
     for (const why of result.skipped) this.shell.showMessage('info', `Not exported: ${why}.`);
     return result;
   }
@@ -185,7 +198,7 @@ export class ExportController {
     const run: GlbWorkerRun = (job, transfer) => this.glbWorker.run(job, transfer);
     // The paint engine also decodes compressed textures for models it cannot paint (it reports no paint there).
     const full = await exportGlb(s.model, s.paint, curves, layers, { bake: true, annotationsOnly: false }, run);
-    this.shell.setProgress(0.5, 'Exporting');
+    this.progress(0.5);
     const annotations = await exportGlb(s.model, null, curves, layers, { bake: false, annotationsOnly: true }, run);
     return [
       { name: this.name('model', 'glb'), data: new Uint8Array(full) },
@@ -231,9 +244,9 @@ export class ExportController {
     const extra: ExportFile[] = [];
     const pngs = await this.pngFiles();
     for (const f of pngs) extra.push({ name: `textures/${f.name}`, data: f.data });
-    this.shell.setProgress(0.2, 'Exporting');
+    this.progress(0.2);
     extra.push(...(await this.glbFiles()));
-    this.shell.setProgress(0.4, 'Exporting');
+    this.progress(0.4);
     extra.push(...this.metricsFiles(this.name('strokes', 'csv')));
     const session = this.persistence().sessionFile();
     if (session) extra.push({ name: session.name, data: new TextEncoder().encode(session.text) });
@@ -251,6 +264,7 @@ export class ExportController {
   }
 
   private deliver(files: ExportFile[]): void {
+    if (this.cancelled) return;
     this.lastExport.length = 0;
     for (const f of files) {
       const ext = f.name.slice(f.name.lastIndexOf('.') + 1).toLowerCase();

@@ -46,12 +46,14 @@ export class ModelController {
   async load(source: ModelSource, libraryId: string | null = null): Promise<boolean> {
     const generation = ++this.generation;
     this.loading = true;
-    this.shell.setProgress(0, 'Starting');
+    // With a model open, a load can be cancelled: the open model (and its drawing) simply stays.
+    const cancel = this.model ? () => this.cancelLoad(generation) : undefined;
+    this.shell.setProgress(0, 'Starting', cancel);
     try {
       const model = await loadModel(source, this.services, (stage, fraction) => {
         if (generation !== this.generation) return;
         const [a, b] = STAGE_SPAN[stage];
-        this.shell.setProgress(a + (b - a) * fraction, STAGE_LABEL[stage]);
+        this.shell.setProgress(a + (b - a) * fraction, STAGE_LABEL[stage], cancel);
       });
       if (generation !== this.generation) return false;
       this.viewer.setModel(model);
@@ -78,6 +80,16 @@ export class ModelController {
         this.shell.setProgress(null);
       }
     }
+  }
+
+  /** Cancel on the progress bar: the load is superseded (its result is dropped), the open model stays. */
+  private cancelLoad(generation: number): void {
+    if (generation !== this.generation) return;
+    this.generation++;
+    this.loading = false;
+    this.shell.setProgress(null);
+    this.shell.selectLibrary(this.currentLibraryId);
+    this.shell.showMessage('info', `Loading cancelled: ${this.model?.name ?? 'the current model'} stays open.`);
   }
 }
 

@@ -118,7 +118,7 @@ export class VectorPanel {
       <fieldset class="follow" data-testid="follow-controls">
         <label class="toggle" title="Vectorize and Tapline segments follow the visible feature (a fault trace, a contact) inside a corridor around the stroke (Shift+F)">
           <input type="checkbox" data-testid="follow-toggle" /> Follow the feature</label>
-        <label class="row">Cost
+        <label class="row" title="What the followed feature looks like: darker or lighter than around it, a colour change (contact), a valley or a ridge">Cost
           <select data-testid="follow-measure" aria-label="What the followed feature looks like">
             ${FOLLOW_MEASURES.map((m) => `<option value="${m}">${MEASURE_LABELS[m]}</option>`).join('')}
             <option value="mix">mix…</option>
@@ -130,7 +130,7 @@ export class VectorPanel {
           <span data-testid="follow-corridor-default"></span></label>
         <p data-testid="follow-status" class="status"></p>
       </fieldset>
-      <label class="row">Bitmap after
+      <label class="row" title="What Vectorize does with the paint of the strokes it converts: keep it, hide it, or remove the strokes">Bitmap after
         <select data-testid="bitmap-policy" aria-label="What happens to the paint of vectorized strokes">
           <option value="keep">keep</option>
           <option value="hide">hide</option>
@@ -139,9 +139,9 @@ export class VectorPanel {
       </label>
       <div class="actions" data-testid="vectorized-paint">
         <span>Paint of vectorized strokes:</span>
-        <button type="button" data-testid="vectorized-show" data-policy="keep">Show</button>
-        <button type="button" data-testid="vectorized-hide" data-policy="hide">Hide</button>
-        <button type="button" data-testid="vectorized-remove" data-policy="remove">Remove</button>
+        <button type="button" data-testid="vectorized-show" data-policy="keep" title="Show the paint of every stroke that has a curve">Show</button>
+        <button type="button" data-testid="vectorized-hide" data-policy="hide" title="Hide the paint of every stroke that has a curve (kept in the drawing)">Hide</button>
+        <button type="button" data-testid="vectorized-remove" data-policy="remove" title="Remove every stroke that has a curve (undoable)">Remove</button>
       </div>
       <label class="row" title="Tapline taps and dragged key points join the key points of other curves nearby (S)">Snap to key points
         <input type="checkbox" data-testid="snap-keys" /></label>
@@ -153,9 +153,9 @@ export class VectorPanel {
       </div>
       <div class="selection" data-testid="curve-selection" hidden>
         <p data-testid="curve-measure"></p>
-        <label class="row">Colour <input type="color" data-testid="curve-color" /></label>
-        <label class="row">Width <input type="range" min="1" max="12" step="0.5" data-testid="curve-width" /><span data-testid="curve-width-label"></span></label>
-        <label class="row">Smoothing
+        <label class="row" title="The selected curve's colour">Colour <input type="color" data-testid="curve-color" /></label>
+        <label class="row" title="The selected curve's line width, screen pixels">Width <input type="range" min="1" max="12" step="0.5" data-testid="curve-width" /><span data-testid="curve-width-label"></span></label>
+        <label class="row" title="How the curve runs between its key points: Catmull-Rom spline, Chaikin corner cutting, straight surface lines, or along the visible feature">Smoothing
           <select data-testid="curve-smoothing">
             <option value="catmull-rom">Catmull-Rom</option>
             <option value="chaikin">Chaikin</option>
@@ -164,7 +164,7 @@ export class VectorPanel {
           </select>
         </label>
         <p data-testid="curve-orientation" title="Best-fit plane of the curve's points: dip and dip direction (clockwise from north)"></p>
-        <label class="row">Closed <input type="checkbox" data-testid="curve-closed" /></label>
+        <label class="row" title="Join the last key point to the first (an outline; its area is measured)">Closed <input type="checkbox" data-testid="curve-closed" /></label>
         <div class="actions">
           <button type="button" data-testid="delete-key" title="Delete the selected key point (Delete)">Delete point</button>
           <button type="button" data-testid="delete-curve" title="Delete the curve (Delete with no point selected)">Delete curve</button>
@@ -173,7 +173,7 @@ export class VectorPanel {
       <p data-testid="group-orientation" hidden></p>
       <label class="row" title="Draw each curve's best-fit plane as a small disc on the model, with a tick down its dip">Orientation discs
         <input type="checkbox" data-testid="orientation-discs" /></label>
-      <label class="row">Model scale
+      <label class="row" title="Display scale of the model (curves and paint scale with it; the document keeps model units)">Model scale
         <input type="range" min="-1" max="1" step="0.01" data-testid="model-scale" aria-label="Model display scale" />
         <span data-testid="model-scale-label"></span>
       </label>`;

@@ -1,11 +1,15 @@
 import { describe, expect, it } from 'vitest';
 import { enclosedArea } from '../../src/core/curves/measure';
+import { DrawingDocument } from '../../src/core/document/DrawingDocument';
 import type { CurveId } from '../../src/core/document/ids';
+import { createIdFactory } from '../../src/core/document/ids';
 import type { CurveRecord } from '../../src/core/document/records';
+import { SAMPLE_STRIDE } from '../../src/core/document/samples';
 import { plainFrame } from '../../src/core/georef/modelFrame';
 import { PlaneSurface } from '../../src/core/surface/analyticSurfaces';
 import type { SurfaceQuery } from '../../src/core/surface/SurfaceQuery';
-import { type AreaMeasure, CurveActions, type CurveSession } from '../../src/ui/CurveActions';
+import { KEY_STRIDE, type VectorCurve } from '../../src/core/vectorize/types';
+import { type AreaMeasure, CurveActions, type CurveSession, settleInTurn } from '../../src/ui/CurveActions';
 
 const square = new Float64Array([0, 0, 0, 0.2, 0, 0, 0.2, 0.2, 0, 0, 0.2, 0, 0, 0, 0]);
 const bowTie = new Float64Array([0, 0, 0, 3, 2, 0, 3, 0, 0, 0, 1, 0]);
@@ -206,5 +210,152 @@ describe('CurveActions.measure', () => {
     actions.measureArea = worker.measureArea;
     expect(actions.measure(open)).toEqual({ length: expect.closeTo(0.8, 9), area: null });
     expect(worker.requests).toHaveLength(0);
+  });
+});
+
+describe('settleInTurn', () => {
+  it('runs at most `inFlight` jobs at once, settles each in order, and starts none once stopped', async () => {
+    let running = 0;
+    let most = 0;
+    const started: number[] = [];
+    const gates: (() => void)[] = [];
+    let stop = false;
+    const run = settleInTurn(
+      [1, 2, 3, 4, 5, 6],
+      2,
+      (n) => {
+        started.push(n);
+        running++;
+        most = Math.max(most, running);
+        return new Promise<number>((resolve, reject) =>
+          gates.push(() => {
+            running--;
+            if (n === 2) reject(new Error('two failed'));
+            else resolve(n * 10);
+          }),
+        );
+      },
+      () => stop,
+    );
+    await settle();
+    expect(started).toEqual([1, 2]);
+    gates[0]();
+    gates[1]();
+    await settle();
+    expect(started).toEqual([1, 2, 3, 4]);
+    stop = true;
+    gates[2]();
+    gates[3]();
+    const results = await run;
+    expect(most).toBe(2);
+    expect(started).toEqual([1, 2, 3, 4]);
+    expect(results.map((r) => r.status)).toEqual([
+      'fulfilled',
+      'rejected',
+      'fulfilled',
+      'fulfilled',
+      'rejected',
+      'rejected',
+    ]);
+    expect(results[0]).toEqual({ status: 'fulfilled', value: 10 });
+    expect((results[1] as PromiseRejectedResult).reason.message).toBe('two failed');
+    expect((results[4] as PromiseRejectedResult).reason.message).toBe('cancelled');
+  });
+});
+
+describe('CurveActions.vectorize with progress', () => {
+  function setup(strokeCount: number) {
+    let clock = 0;
+    const doc = new DrawingDocument({ ids: createIdFactory('t'), now: () => ++clock });
+    for (let i = 0; i < strokeCount; i++) {
+      const samples = new Float64Array(SAMPLE_STRIDE * 2);
+      samples[0] = i;
+      samples[SAMPLE_STRIDE] = i + 0.5;
+      doc.apply({
+        type: 'addStroke',
+        stroke: {
+          id: doc.createId('stroke'),
+          layerId: doc.activeLayerId,
+          color: [1, 0, 0],
+          radius: 0.01,
+          projection: 'spraycan',
+          device: 'mouse',
+          samples,
+        },
+      });
+    }
+    const session = { ...fakeSession(flat(), () => null), doc } as unknown as CurveSession;
+    const actions = new CurveActions(
+      () => session,
+      () => ({ color: [0, 1, 0], width: 2 }),
+      () => {},
+      () => null,
+      (kind, text) => notes.push(`${kind}: ${text}`),
+    );
+    const notes: string[] = [];
+    const progress: (string | null)[] = [];
+    let cancel: (() => void) | undefined;
+    actions.showProgress = (fraction, label, onCancel) => {
+      progress.push(fraction === null ? null : `${label} ${Math.round(fraction * 100)}%`);
+      cancel = onCancel;
+    };
+    // The worker's answers wait for the test (a stand-in for the worker's queue).
+    const pending: ((curve: VectorCurve) => void)[] = [];
+    actions.vectorizeStroke = () => new Promise((resolve) => pending.push((curve) => resolve({ curve })));
+    const curve = (x: number): VectorCurve =>
+      ({
+        keys: new Float64Array(KEY_STRIDE * 2).fill(x),
+        curve: new Float64Array([x, 0, 0, x + 0.5, 0, 0]),
+        closed: false,
+      }) as unknown as VectorCurve;
+    return { doc, actions, notes, progress, pending, curve, cancel: () => cancel?.() };
+  }
+
+  it('reports strokes done of all, and lands every curve in one step', async () => {
+    const t = setup(3);
+    const run = t.actions.vectorize();
+    await settle();
+    expect(t.progress).toEqual(['Vectorizing 0 of 3 strokes 0%']);
+    for (let i = 0; i < 3; i++) {
+      t.pending[i](t.curve(i));
+      await settle();
+    }
+    const ids = await run;
+    expect(ids).toHaveLength(3);
+    expect(t.doc.getCurves()).toHaveLength(3);
+    expect(t.progress).toEqual([
+      'Vectorizing 0 of 3 strokes 0%',
+      'Vectorizing 1 of 3 strokes 33%',
+      'Vectorizing 2 of 3 strokes 67%',
+      'Vectorizing 3 of 3 strokes 100%',
+      null,
+    ]);
+  });
+
+  it('Cancel sends no further job and changes nothing in the drawing', async () => {
+    const t = setup(6);
+    const run = t.actions.vectorize();
+    await settle();
+    // Four jobs in flight (the worker's queue), two waiting.
+    expect(t.pending).toHaveLength(4);
+    t.pending[0](t.curve(0));
+    await settle();
+    t.cancel();
+    for (let i = 1; i < t.pending.length; i++) t.pending[i](t.curve(i));
+    expect(await run).toEqual([]);
+    expect(t.pending).toHaveLength(5);
+    expect(t.doc.getCurves()).toHaveLength(0);
+    expect(t.progress.at(-1)).toBeNull();
+    expect(t.notes.at(-1)).toMatch(/^info: Vectorize cancelled: \d of 6 strokes were done, none was changed\.$/);
+  });
+
+  it('one stroke shows no progress bar', async () => {
+    const t = setup(1);
+    const run = t.actions.vectorize();
+    await settle();
+    t.pending[0](t.curve(0));
+    await run;
+    expect(t.progress).toEqual([]);
+    expect(t.doc.getCurves()).toHaveLength(1);
   });
 });
