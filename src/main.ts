@@ -12,6 +12,8 @@ import { modelImages } from './scene/surface/meshLooks';
 import { Viewer } from './scene/Viewer';
 import { Autosave, type AutosaveState } from './storage/Autosave';
 import { AutosaveStore } from './storage/AutosaveStore';
+import { openStudyStorage } from './storage/StudyStore';
+import type { AnalysisPanel } from './ui/AnalysisPanel';
 import { AppShell } from './ui/AppShell';
 import { DrawingController } from './ui/DrawingController';
 import type { ExportController } from './ui/ExportController';
@@ -21,6 +23,8 @@ import { HelpOverlay } from './ui/HelpOverlay';
 import { BUILT_IN_ENTRY, DEFAULT_MODEL_ID, type LibraryEntry, loadLibrary } from './ui/library';
 import { ModelController } from './ui/ModelController';
 import { PersistenceController } from './ui/PersistenceController';
+import { StudyController } from './ui/StudyController';
+import { TuningController } from './ui/TuningController';
 import { VectorizeController } from './ui/VectorizeController';
 import { detectXrSupport, loadXrSettings, saveXrSettings } from './ui/xrSupport';
 import type { XrSessionController } from './xr/XrSessionController';
@@ -90,6 +94,17 @@ async function start(): Promise<void> {
   drawing.onToolMode = (mode) => cursor.setMode(mode);
   // Vectorization runs in a worker holding a copy of the model's surface, sent once per load.
   const vectorizer = new VectorizeController(drawing, shell);
+  // Study mode (the paper's user study): its own panel section, toolbar button and autosave.
+  const study = new StudyController(
+    viewer,
+    drawing,
+    models,
+    shell,
+    document.querySelector('.toolbar'),
+    openStudyStorage(),
+  );
+  // Live tuning of the selected curves, under the Vectors panel: previews re-vectorized in the worker.
+  const tuning = new TuningController(drawing, vectorizer, shell, drawing.vectorPanel.element);
 
   // Autosave: IndexedDB when the browser offers it; without it the drawing lives in memory and the UI says so.
   const store = await AutosaveStore.open().catch((error: unknown) => {
@@ -126,6 +141,7 @@ async function start(): Promise<void> {
   const loadXr = () => {
     xrLoading ??= import('./xr/XrSessionController').then(({ XrSessionController }) => {
       xr = new XrSessionController(viewer, drawing, models, xrSettings);
+      xr.study = study;
       // The panel's "Next model": the library in order (a headset has no file picker in the scene).
       xr.onNextModel = () => {
         const i = library.findIndex((e) => e.id === models.currentLibraryId);
@@ -174,6 +190,7 @@ async function start(): Promise<void> {
     drawing.setModel(model);
     // After the drawing: the vectorizer reads strokes from the new model's document.
     vectorizer.setModel(model);
+    study.setModel(model);
     cursor.hide();
     void persistence.modelOpened(model);
   };
@@ -237,6 +254,21 @@ async function start(): Promise<void> {
   shell.onOpenUrl = (url) => void models.load({ kind: 'url', url });
   shell.onPickLibrary = openEntry;
   shell.onFrameModel = () => viewer.frameModel();
+  // The Analysis panel (and Chart.js) is a chunk of its own, loaded when first opened.
+  let analysis: AnalysisPanel | null = null;
+  let analysisLoading: Promise<AnalysisPanel> | null = null;
+  const toggleAnalysis = () => {
+    analysisLoading ??= import('./ui/AnalysisPanel').then(
+      ({ AnalysisPanel }) => (analysis = new AnalysisPanel({ drawing, vectorizer, viewer, shell })),
+    );
+    analysisLoading
+      .then((panel) => panel.toggle())
+      .catch((error) => {
+        analysisLoading = null;
+        shell.showMessage('error', `The Analysis panel could not be loaded: ${(error as Error)?.message ?? error}`);
+      });
+  };
+  shell.onToggleAnalysis = toggleAnalysis;
   const help = new HelpOverlay(document.body);
   shell.onHelp = () => help.toggle();
   window.addEventListener('keydown', (e) => {
@@ -265,6 +297,7 @@ async function start(): Promise<void> {
       return;
     }
     if (e.key === 'f' || e.key === 'F') viewer.frameModel();
+    else if (e.key === 'a' || e.key === 'A') toggleAnalysis();
   });
 
   let ready = false;
@@ -276,9 +309,12 @@ async function start(): Promise<void> {
     cursor,
     drawing,
     vectorizer,
+    tuning: () => tuning.qaState(),
     isReady: () => ready,
     autosave: () => autosave.state,
     xr: () => xr,
+    study: () => study.qaState(),
+    analysis: () => analysis?.qaState() ?? null,
   });
 
   const manifest = await loadLibrary(`${import.meta.env.BASE_URL}library.json`);
@@ -310,13 +346,24 @@ async function start(): Promise<void> {
   ready = true;
 }
 
-/** The autosave indicator's text and whether it shows a problem. */
-function autosaveStatus(state: AutosaveState): [string, boolean] {
-  if (!state.writable) return ['Read-only: open in another tab', true];
-  if (state.lastError) return [/quota/i.test(state.lastError) ? 'Not saved: storage full' : 'Not saved', true];
-  if (state.pending > 0 || state.savedRevision < state.revision) return ['Saving…', false];
-  const where = state.persisted === true ? ' · persistent' : state.persisted === false ? ' · best-effort' : '';
-  return [`✓ Saved${where}`, false];
+/** The autosave indicator's text, whether it shows a problem, and its tooltip (the whole story). */
+function autosaveStatus(state: AutosaveState): [string, boolean, string] {
+  if (!state.writable)
+    return ['Read-only: open in another tab', true, 'Another tab holds this drawing: edit it there.'];
+  if (state.lastError) {
+    const text = /quota/i.test(state.lastError) ? 'Not saved: storage full' : 'Not saved';
+    return [text, true, `${text} (${state.lastError}). Save or export the drawing to keep it.`];
+  }
+  if (state.pending > 0 || state.savedRevision < state.revision)
+    return ['Saving…', false, 'Saving the drawing in this browser…'];
+  // The storage kind goes into the tooltip: the toolbar keeps one row at 1280 px.
+  const where =
+    state.persisted === true
+      ? 'persistent storage: the browser keeps it'
+      : state.persisted === false
+        ? 'best-effort storage: the browser may clear it when space runs low; export to be safe'
+        : 'this browser';
+  return ['✓ Saved', false, `Every change is saved in ${where}.`];
 }
 
 start().catch((error) => {

@@ -13,9 +13,12 @@ import { SurfaceHit } from '../scene/picking/SurfacePicker';
 import { BvhSurfaceQuery } from '../scene/surface/BvhSurfaceQuery';
 import type { Viewer } from '../scene/Viewer';
 import type { AutosaveState } from '../storage/Autosave';
+import type { AnalysisQaState } from '../ui/AnalysisPanel';
 import type { AppShell, ShellMessage } from '../ui/AppShell';
 import type { DrawingController } from '../ui/DrawingController';
 import type { ModelController } from '../ui/ModelController';
+import type { QAStudyState } from '../ui/StudyController';
+import type { TuningQaState } from '../ui/TuningController';
 import type { VectorizeController } from '../ui/VectorizeController';
 
 /** A surface hit as plain JSON. Points and normals are in model space (the file's coordinates). */
@@ -106,6 +109,8 @@ export interface QACurve {
   area: number | null;
   /** A followed curve's cost settings (smoothing `follow`), else null. */
   follow: { measures: Record<string, number>; corridor: number | null } | null;
+  /** A Catmull-Rom curve's own kind and points per span (live tuning), or null for the defaults. */
+  spline: { catmullRomKind: string; samplesPerSpan: number } | null;
   /** The best-fit plane of its points (model's axes): dip and dip direction, degrees, and its quality; or why none. */
   orientation: {
     dip: number | null;
@@ -236,12 +241,35 @@ export interface QAState {
    * `navigator.storage.persist()` answered; `writable` false in a read-only tab; `readOnly` the drawing's state.
    */
   autosave: AutosaveState & { readOnly: boolean };
+  /**
+   * Live tuning of the selected curves: `active` (the section shows), `curveIds` tuned, `excluded` (`curveId`,
+   * `reason`), `settings` (`tolerancePct`, `tolerance` = fraction of D, `smoothing`, `catmullRomKind`,
+   * `samplesPerSpan`, `follow`), `pending`, `preview` per curve (`keyCount`, `pointCount`, `maxDistance`,
+   * `meanDistance`, model units) or null, `heatmap` (`curveId`, `min`, `max`, `units`) or null, `tradeoff` per
+   * tolerance (`tolerance` fraction of D, `reductionPct`, `meanPctD`, `maxPctD`) or null, `error`.
+   */
+  tuning: TuningQaState;
+  /**
+   * The Analysis panel: `open`, `computing`, `error`; each measured stroke's figures (`strokeId`, `curveId` and the
+   * metrics report's fields: `freehandPointCount`, `keyCount`, `dataSize`, `deviation`, `deviationOnSurface`,
+   * `smoothness`, …) and the drawing's (`total`); every bar's client rectangle (`chart`, `series`, `strokeId`,
+   * `curveId`, `x`, `y`, `width`, `height`); the stroke whose bars are highlighted and the one outlined in 3D.
+   */
+  analysis: AnalysisQaState;
   /** The current model's frame: offset added on export, up axis, georeference. */
   frame: {
     offset: [number, number, number];
     up: string;
     georeference: { origin: [number, number, number]; epsg: number | null; source: string } | null;
   } | null;
+  /**
+   * Study mode: `open` (the reference copy shows), `active` (a task runs), `task`, `participant`, `method`,
+   * `timeLimitMs`, `deltaPctD` (δ, % of D), `reference` (`kind`, `pointCount`, `closed`, `sample`: ≤ 64 of its
+   * points) or null, `dots` (the training's ten dots, model space, in order; aim with `modelToScreen`) or null,
+   * `copyOffset` (model units), `attempts` (the scored records, as in the results CSV), `answers`
+   * (questionnaires), `status` (the panel's line), `computing`, `questionnaireOpen`. Null before study mode exists.
+   */
+  study: QAStudyState | null;
 }
 
 /**
@@ -299,6 +327,8 @@ export interface Draw2VectorHandle {
   /** Eraser / model scale controls, as the panel sets them. */
   setEraserRadius(radius: number): void;
   setModelScale(scale: number): void;
+  /** A few colours sampled evenly along what a curve shows (sRGB 0..255): heat-map colours, or its own colour. */
+  curveColors(id: string, count?: number): [number, number, number][] | null;
 }
 
 declare global {
@@ -326,6 +356,7 @@ function describeCurve(c: CurveRecord, drawing: DrawingController): QACurve {
     length: measured.length,
     area: measured.area,
     follow: c.follow ? { measures: { ...c.follow.measures }, corridor: c.follow.corridor } : null,
+    spline: c.spline ? { ...c.spline } : null,
     orientation: orientationJsonOf(drawing, c),
   };
 }
@@ -342,6 +373,17 @@ function orientationJsonOf(drawing: DrawingController, c: CurveRecord): QACurve[
 }
 
 const EMPTY_FRAMES = { frames: 0, medianMs: 0, p95Ms: 0, maxMs: 0, meanDrawCalls: 0 };
+/** The Analysis panel before its chunk has loaded: closed, nothing measured. */
+const NO_ANALYSIS: AnalysisQaState = {
+  open: false,
+  computing: false,
+  error: null,
+  strokes: [],
+  total: null,
+  bars: [],
+  highlightedStrokeId: null,
+  outlinedStrokeId: null,
+};
 
 /** The XR state before the XR module has loaded (the browser offers no immersive mode, or not yet checked). */
 const NO_XR: QAXrState = {
@@ -391,6 +433,10 @@ export function installQAHandle(deps: {
   autosave: () => AutosaveState;
   /** The XR controller, once its chunk has loaded. */
   xr: () => XrQaProvider | null;
+  /** The Analysis panel, once its chunk has loaded. */
+  analysis?: () => AnalysisQaState | null;
+  tuning: () => TuningQaState;
+  study?: () => QAStudyState;
 }): Draw2VectorHandle {
   const { viewer, shell, models, cursor, drawing, vectorizer } = deps;
   // surfaceDistance: one query per model, built on first use (the BVHs exist already).
@@ -502,6 +548,9 @@ export function installQAHandle(deps: {
         xrFrames: deps.xr()?.frameStats.summary() ?? EMPTY_FRAMES,
         autosave: { ...deps.autosave(), readOnly: drawing.readOnly },
         frame: models.model ? frameJson(models.model.frame) : null,
+        analysis: deps.analysis?.() ?? NO_ANALYSIS,
+        tuning: deps.tuning(),
+        study: deps.study?.() ?? null,
       };
     },
     modelToWorld(p) {
@@ -652,6 +701,9 @@ export function installQAHandle(deps: {
     },
     setModelScale(scale) {
       drawing.setModelScale(scale);
+    },
+    curveColors(id, count = 5) {
+      return drawing.session?.curves.sampledColors(id as CurveId, count) ?? null;
     },
     surfaceDistance(x, y, z) {
       const m = models.model;

@@ -1,8 +1,14 @@
-import { type BuiltCurve, buildCurve, rebuildAround } from '../core/curves/buildCurve';
+import {
+  type BuildCurveOptions,
+  type BuiltCurve,
+  buildCurve,
+  rebuildAround,
+  splineOptions,
+} from '../core/curves/buildCurve';
 import { insertKey, nearestKey, nearestOnCurve, removeKey, replaceKey } from '../core/curves/editKeys';
 import type { DrawingDocument } from '../core/document/DrawingDocument';
 import type { CurveId } from '../core/document/ids';
-import type { CurveRecord, Rgb } from '../core/document/records';
+import type { CurveRecord, CurveSpline, Rgb } from '../core/document/records';
 import type { FollowSettings } from '../core/follow/followSettings';
 import type { FollowContext } from '../core/follow/followStroke';
 import type { Gesture, History } from '../core/history/History';
@@ -496,7 +502,7 @@ export class VectorTool {
       curve.smoothing,
       this.surface,
       this.modelDiagonal,
-      this.layOptions(curve.smoothing === 'follow' ? curve.follow : null),
+      this.layOptions(curve.smoothing === 'follow' ? curve.follow : null, curve.spline),
     );
     this.doc.apply({
       type: 'updateCurve',
@@ -522,7 +528,7 @@ export class VectorTool {
     smoothing = curve.smoothing,
     follow = curve.follow,
   ): void {
-    const options = this.layOptions(smoothing === 'follow' ? follow : null);
+    const options = this.layOptions(smoothing === 'follow' ? follow : null, curve.spline);
     const built = buildCurve(keys, closed, smoothing, this.surface, this.modelDiagonal, options);
     this.doc.apply({
       type: 'updateCurve',
@@ -531,9 +537,9 @@ export class VectorTool {
     });
   }
 
-  /** buildCurve's options for a curve followed with `follow` (none for other curves). */
-  private layOptions(follow: FollowSettings | null): { follow: FollowContext | null } {
-    return { follow: follow ? this.followContext(follow) : null };
+  /** buildCurve's options for a curve followed with `follow` (none for other curves), laid with its own spline. */
+  private layOptions(follow: FollowSettings | null, spline: CurveSpline | null = null): BuildCurveOptions {
+    return { ...splineOptions(spline), follow: follow ? this.followContext(follow) : null };
   }
 
   private fromHit(hit: SurfaceHit, out: SurfacePoint): SurfacePoint {

@@ -31,6 +31,7 @@ export function curveEraseOps(
           smoothing: curve.smoothing,
           // A followed curve's pieces stay followed, with its cost settings.
           follow: curve.follow,
+          spline: curve.spline,
           keys: piece.keys,
           points: piece.points,
           keyIndex: piece.keyIndex,

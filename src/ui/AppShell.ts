@@ -55,6 +55,8 @@ export class AppShell {
   onOpenUrl: (url: string) => void = () => {};
   onPickLibrary: (id: string) => void = () => {};
   onFrameModel: () => void = () => {};
+  /** The toolbar's Analysis button. */
+  onToggleAnalysis: () => void = () => {};
   /** The toolbar's ? button. */
   onHelp: () => void = () => {};
   /** A menu command of the drawing (save, open, export, start over). */
@@ -80,10 +82,11 @@ export class AppShell {
         <input type="file" data-testid="file-input" multiple hidden
           accept=".glb,.gltf,.obj,.ply,.mtl,.bin,.png,.jpg,.jpeg,.webp,.ktx2" />
         <form class="url-form" data-testid="url-form">
-          <input type="text" inputmode="url" spellcheck="false" data-testid="url-input" title="The address of a model file (.glb .gltf .obj .ply) to load" placeholder="Model URL (.glb .gltf .obj .ply)" aria-label="Model URL" />
-          <button type="submit" data-testid="url-load" title="Load the model at this address">Load URL</button>
+          <input type="text" inputmode="url" spellcheck="false" data-testid="url-input" title="The address of a model file (.glb .gltf .obj .ply) to load" placeholder="Model URL" aria-label="Model URL" />
+          <button type="submit" data-testid="url-load" title="Load the model at this address">Load</button>
         </form>
         <button type="button" data-testid="frame-model" title="Frame the whole model (F)">Frame model</button>
+        <button type="button" data-testid="analysis-toggle" aria-pressed="false" title="The paper's metrics of every vectorized stroke, with charts (A)">Analysis</button>
         <button type="button" data-testid="help-toggle" class="help-toggle" title="Keyboard shortcuts and gestures (?)" aria-label="Help: keyboard shortcuts">?</button>
         <details class="file-menu" data-testid="file-menu">
           <summary title="Save, open and export the drawing">Drawing</summary>
@@ -175,6 +178,7 @@ export class AppShell {
     });
     this.librarySelect.addEventListener('change', () => this.onPickLibrary(this.librarySelect.value));
     q<HTMLButtonElement>('frame-model').addEventListener('click', () => this.onFrameModel());
+    q<HTMLButtonElement>('analysis-toggle').addEventListener('click', () => this.onToggleAnalysis());
     q<HTMLButtonElement>('help-toggle').addEventListener('click', () => this.onHelp());
     this.includeHidden = q('include-hidden');
     this.dxfFreehand = q('dxf-freehand');
@@ -271,8 +275,9 @@ export class AppShell {
   }
 
   /** The autosave indicator beside the menu ("Saved", "Saving…", "Not saved: storage full"). */
-  setAutosaveStatus(text: string, problem: boolean): void {
+  setAutosaveStatus(text: string, problem: boolean, detail = text): void {
     this.autosaveStatus.textContent = text;
+    this.autosaveStatus.title = detail;
     this.autosaveStatus.dataset.problem = String(problem);
   }
 

@@ -151,7 +151,8 @@ export class DrawingController {
   /** Per model source: its document and its undo history (kept while the page lives). */
   private readonly documents = new Map<string, { doc: DrawingDocument; history: History }>();
   private readonly panel: DrawingPanel;
-  private readonly vectorPanel: VectorPanel;
+  /** The Vectors section (live tuning mounts under it). */
+  readonly vectorPanel: VectorPanel;
   /** Every command of the panels, one implementation for the desktop panel, the XR panel and the QA handle. */
   readonly intents: PanelIntents & VectorPanelIntents;
   /** Called after every refresh with the panels' state (the XR panel mirrors it). */

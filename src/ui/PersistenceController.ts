@@ -3,7 +3,7 @@
  * drawings, Start over, and reopening what was open last. The document itself stays the DrawingController's;
  * this controller only reads it, loads snapshots into it, and tells the Autosave which drawing is open.
  */
-import { buildCurve } from '../core/curves/buildCurve';
+import { buildCurve, splineOptions } from '../core/curves/buildCurve';
 import { DrawingDocument } from '../core/document/DrawingDocument';
 import type { DocumentSnapshot } from '../core/document/records';
 import { classifyFile, type FileRole, SNIFF_BYTES } from '../core/files/classifyFile';
@@ -363,7 +363,10 @@ export class PersistenceController {
             curve.smoothing === 'follow' && curve.follow
               ? this.deps.drawing.follow.context(curve.follow, model, s.surface, diagonal, s.projector.worldPerModel)
               : null;
-          const built = buildCurve(keys, curve.closed, curve.smoothing, s.surface, diagonal, { follow });
+          const built = buildCurve(keys, curve.closed, curve.smoothing, s.surface, diagonal, {
+            ...splineOptions(curve.spline),
+            follow,
+          });
           return { points: built.points, keyIndex: built.keyIndex };
         } catch {
           return null;

@@ -1,6 +1,9 @@
+import { coordinateDecimals } from '../core/csv/numberFormat';
 import type { StrokeId } from '../core/document/ids';
 import { SAMPLE_STRIDE } from '../core/document/samples';
 import type { FollowSettings } from '../core/follow/followSettings';
+import type { MetricsPair, MetricsReport } from '../core/metrics/report';
+import type { TradeoffPoint } from '../core/metrics/tradeoff';
 import { boundsDiagonal } from '../core/model/inspectMesh';
 import type { VectorizeSettings } from '../core/vectorize/options';
 import { strokeInputFromSamples } from '../core/vectorize/strokeInput';
@@ -10,6 +13,7 @@ import type { LoadedModel } from '../scene/loading/loadModel';
 import { type SerializedSurfaces, serializeSurfaces, surfaceEntriesOf } from '../scene/surface/BvhSurfaceQuery';
 import { looksForTransfer } from '../scene/surface/meshLooks';
 import { type AreaOutcome, VectorizeClient, type VectorizeOutcome } from '../workers/VectorizeClient';
+import type { MetricsJobOptions } from '../workers/vectorizeJob';
 import type { AppShell } from './AppShell';
 import type { DrawingController } from './DrawingController';
 import type { FollowSupport } from './FollowSupport';
@@ -136,6 +140,80 @@ export class VectorizeController {
       return Promise.reject(new Error('Vectorize worker: the current model is not in the worker.'));
     if (!surface.sent) this.sendSurface(surface);
     return this.client.measureArea(`${surface.key}/${curveId}`, points).catch((error: unknown) => {
+      this.forgetLostSurface(surface, error);
+      throw error;
+    });
+  }
+
+  /**
+   * The metrics report of `pairs` of the current drawing (built with `metricsPairsOfDocument`; their buffers are
+   * transferred), measured in the worker on its surface: the figures of metrics.json in the export ZIP (and of
+   * `draw2vector metrics --model` on the exported CSV). Resolves null when a newer report request (or another
+   * model) replaced this one. Rejects with an Error when there is no model or the worker failed; nothing is shown
+   * (the caller says it where it asked).
+   */
+  metricsReport(pairs: MetricsPair[], options: MetricsJobOptions): Promise<MetricsReport | null> {
+    const surface = this.surface;
+    if (!surface || this.drawing.session?.model !== surface.model)
+      return Promise.reject(new Error('no model is loaded in the vectorize worker yet.'));
+    if (!surface.sent) this.sendSurface(surface);
+    return this.client.metricsReport(pairs, options).catch((error: unknown) => {
+      this.forgetLostSurface(surface, error);
+      throw error;
+    });
+  }
+
+  /**
+   * Live tuning: each vertex of `points` (a curve of the stroke, or a preview of one; left untouched) → its
+   * distance from the stroke laid on the surface, in the worker. Resolves null when a newer job for the same
+   * `curveKey` replaced it; rejects when there is no model or stroke, or the worker failed.
+   */
+  pointDistances(
+    curveKey: string,
+    strokeId: string,
+    points: Float64Array,
+    closed: boolean,
+  ): Promise<Float64Array | null> {
+    const surface = this.surface;
+    const stroke = this.drawing.session?.doc.getStroke(strokeId as StrokeId);
+    if (!surface || this.drawing.session?.model !== surface.model || !stroke)
+      return Promise.reject(new Error(`Cannot measure against stroke "${strokeId}": no model or no such stroke.`));
+    if (!surface.sent) this.sendSurface(surface);
+    const { points: freehand, rayDirections } = strokeInputFromSamples(stroke.samples);
+    const strokeKey = `${surface.key}/${strokeId}`;
+    const job = this.client.pointDistances(
+      `${surface.key}/${curveKey}`,
+      strokeKey,
+      { points: freehand, rayDirections },
+      points.slice(),
+      closed,
+      surface.diagonal,
+    );
+    return job.catch((error: unknown) => {
+      this.forgetLostSurface(surface, error);
+      throw error;
+    });
+  }
+
+  /** Live tuning: the trade-off curve of the strokes over `tolerances` (fractions of D), in the worker. */
+  tradeoff(
+    strokeIds: readonly string[],
+    settings: Partial<VectorizeSettings>,
+    tolerances: number[],
+  ): Promise<TradeoffPoint[] | null> {
+    const surface = this.surface;
+    const session = this.drawing.session;
+    if (!surface || session?.model !== surface.model)
+      return Promise.reject(new Error('Trade-off: the current model is not in the vectorize worker yet.'));
+    if (!surface.sent) this.sendSurface(surface);
+    const strokes = strokeIds.flatMap((id) => {
+      const stroke = session.doc.getStroke(id as StrokeId);
+      if (!stroke || stroke.samples.length < SAMPLE_STRIDE) return [];
+      return [{ strokeKey: `${surface.key}/${id}`, id, input: strokeInputFromSamples(stroke.samples) }];
+    });
+    const decimals = coordinateDecimals(surface.diagonal);
+    const job = this.client.tradeoff(strokes, { ...settings }, tolerances, surface.diagonal, decimals);
+    return job.catch((error: unknown) => {
       this.forgetLostSurface(surface, error);
       throw error;
     });

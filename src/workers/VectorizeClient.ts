@@ -1,11 +1,14 @@
 import type { FollowOutcome } from '../core/follow/followStroke';
+import type { MetricsPair, MetricsReport } from '../core/metrics/report';
 import type { MeshLook } from '../core/surface/meshAppearance';
 import type { VectorizeSettings } from '../core/vectorize/options';
 import type { StrokeInput, VectorCurve } from '../core/vectorize/types';
+import type { TuningResult } from './tuningJobs';
 import {
   type AreaMeasure,
   areaMeasure,
   type FollowJob,
+  type MetricsJobOptions,
   SUPERSEDED,
   supersessionKey,
   type VectorizeRequest,
@@ -92,6 +95,74 @@ export class VectorizeClient<SurfacePayload> {
     }));
     if (result?.kind !== 'area') return null;
     return { ...areaMeasure(result), workerMilliseconds: result.milliseconds };
+  }
+
+  /**
+   * The metrics report of `pairs` (their buffers are transferred: the caller passes copies), measured on the
+   * worker's surface; null when a newer report request replaced this one.
+   */
+  async metricsReport(pairs: MetricsPair[], options: MetricsJobOptions): Promise<MetricsReport | null> {
+    const transfer: ArrayBuffer[] = [];
+    for (const p of pairs) {
+      for (const a of [p.freehand, p.rayDirections, p.vector.keys, p.vector.curve])
+        if (a?.buffer instanceof ArrayBuffer) transfer.push(a.buffer);
+    }
+    const key = supersessionKey({ kind: 'metrics' });
+    const result = await this.runLatest(key, transfer, (modelKey) => ({ kind: 'metrics', modelKey, pairs, options }));
+    return result?.kind === 'metrics' ? result.report : null;
+  }
+
+  /**
+   * Each vertex's distance from its freehand stroke laid on the surface (the tuning heat map); every buffer
+   * is transferred (the caller passes copies). Null when a newer job for the same curve key replaced it.
+   */
+  async pointDistances(
+    curveKey: string,
+    strokeKey: string,
+    freehand: { points: Float64Array; rayDirections: Float64Array | null },
+    curve: Float64Array,
+    closed: boolean,
+    modelDiagonal: number,
+  ): Promise<Float64Array | null> {
+    const transfer = [freehand.points.buffer, freehand.rayDirections?.buffer, curve.buffer].filter(
+      (b): b is ArrayBuffer => b instanceof ArrayBuffer,
+    );
+    const key = supersessionKey({ kind: 'deviation', curveKey });
+    const result = await this.runLatest(key, transfer, (modelKey) => ({
+      kind: 'deviation',
+      modelKey,
+      curveKey,
+      strokeKey,
+      freehand,
+      curve,
+      closed,
+      modelDiagonal,
+    }));
+    return result?.kind === 'deviation' ? result.distances : null;
+  }
+
+  /** The trade-off curve of some strokes (their inputs are transferred); null when a newer one replaced it. */
+  async tradeoff(
+    strokes: { strokeKey: string; id: string; input: StrokeInput }[],
+    settings: Partial<VectorizeSettings>,
+    tolerances: number[],
+    modelDiagonal: number,
+    decimals: number,
+  ): Promise<Extract<TuningResult, { kind: 'tradeoff' }>['points'] | null> {
+    const transfer: ArrayBuffer[] = [];
+    for (const { input } of strokes)
+      for (const a of [input.points, input.rayDirections, input.normals])
+        if (a?.buffer instanceof ArrayBuffer) transfer.push(a.buffer);
+    const result = await this.runLatest(supersessionKey({ kind: 'tradeoff' }), transfer, (modelKey) => ({
+      kind: 'tradeoff',
+      modelKey,
+      strokes,
+      settings,
+      tolerances,
+      modelDiagonal,
+      decimals,
+    }));
+    return result?.kind === 'tradeoff' ? result.points : null;
   }
 
   dispose(): void {

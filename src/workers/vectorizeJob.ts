@@ -1,11 +1,18 @@
 /**
  * The vectorize worker's logic, apart from the worker shell so that Node tests run it directly. The worker
  * holds the current model's surface (BVHs sent once per model) and answers jobs against it: vectorizing a
- * stroke, and measuring the area a closed curve encloses (tens of ms on a big mesh: off the main thread).
+ * stroke, measuring the area a closed curve encloses (tens of ms on a big mesh: off the main thread), and the
+ * drawing's metrics report (its on-surface deviation lays every freehand stroke on the surface).
  */
 import { enclosedArea } from '../core/curves/measure';
 import type { FollowSettings } from '../core/follow/followSettings';
 import { type FollowOutcome, followStroke } from '../core/follow/followStroke';
+import {
+  buildMetricsReport,
+  type MetricsPair,
+  type MetricsReport,
+  type MetricsReportOptions,
+} from '../core/metrics/report';
 import { type MeshLook, meshAppearance, type TriangleSource } from '../core/surface/meshAppearance';
 import type { SurfaceAppearance } from '../core/surface/SurfaceAppearance';
 import type { SurfaceQuery } from '../core/surface/SurfaceQuery';
@@ -13,6 +20,7 @@ import type { VectorizeSettings } from '../core/vectorize/options';
 import type { StrokeInput, VectorCurve } from '../core/vectorize/types';
 import { vectorizeStroke } from '../core/vectorize/vectorizeStroke';
 import type { WorkerReply, WorkerRequest, WorkerScope } from './protocol';
+import { TuningJobs, type TuningRequest, type TuningResult } from './tuningJobs';
 
 export type VectorizeRequest<SurfacePayload> =
   | { kind: 'surface'; modelKey: string; payload: SurfacePayload }
@@ -36,7 +44,20 @@ export type VectorizeRequest<SurfacePayload> =
       curveKey: string;
       /** The closed curve's dense points, xyz stride 3 (a copy: its buffer is transferred). */
       points: Float64Array;
-    };
+    }
+  | {
+      kind: 'metrics';
+      modelKey: string;
+      /** The drawing's strokes with their curves, as the export's metrics pair them (buffers transferred). */
+      pairs: MetricsPair[];
+      /** The report's options; the surface is the worker's own. */
+      options: MetricsJobOptions;
+    }
+  /** Live tuning (tuningJobs.ts): a curve's per-vertex deviation, and the trade-off curve. */
+  | TuningRequest;
+
+/** {@link MetricsReportOptions} without the surface: a metrics job measures on the surface the worker holds. */
+export type MetricsJobOptions = Omit<MetricsReportOptions, 'surface'>;
 
 export interface FollowJob {
   settings: FollowSettings;
@@ -53,13 +74,21 @@ export type VectorizeResult =
   | { kind: 'surface'; modelKey: string; milliseconds: number }
   | { kind: 'appearance'; modelKey: string; milliseconds: number }
   | { kind: 'curve'; strokeKey: string; curve: VectorCurve; milliseconds: number; follow?: FollowOutcome }
-  | ({ kind: 'area'; curveKey: string; milliseconds: number } & AreaMeasure);
+  | ({ kind: 'area'; curveKey: string; milliseconds: number } & AreaMeasure)
+  | { kind: 'metrics'; report: MetricsReport; milliseconds: number }
+  | TuningResult;
 
 /** Thrown for a job a newer one for the same stroke or curve replaced; the client drops it silently. */
 export const SUPERSEDED = 'vectorize: superseded by a newer job for the same stroke or curve';
 
 /** The jobs a newer one can supersede: by the stroke or curve they are for. */
-type SupersedableJob = { kind: 'vectorize'; strokeKey: string } | { kind: 'area'; curveKey: string };
+type SupersedableJob =
+  | { kind: 'vectorize'; strokeKey: string }
+  | { kind: 'area'; curveKey: string }
+  // One drawing's report at a time: a newer one (the drawing changed again) replaces a queued one.
+  | { kind: 'metrics' }
+  | { kind: 'deviation'; curveKey: string }
+  | { kind: 'tradeoff' };
 
 /**
  * What makes two jobs interchangeable (the newer one supersedes); null for jobs that always run. The client
@@ -70,6 +99,10 @@ export function supersessionKey(request: SupersedableJob | { kind: 'surface' | '
 export function supersessionKey(request: SupersedableJob | { kind: 'surface' | 'appearance' }): string | null {
   if (request.kind === 'vectorize') return `stroke:${request.strokeKey}`;
   if (request.kind === 'area') return `area:${request.curveKey}`;
+  if (request.kind === 'metrics') return 'metrics';
+  if (request.kind === 'deviation') return `deviation:${request.curveKey}`;
+  // One trade-off curve at a time: the newest settings' replaces a queued one.
+  if (request.kind === 'tradeoff') return 'tradeoff';
   return null;
 }
 
@@ -82,6 +115,7 @@ export class VectorizeService<SurfacePayload> {
   private modelKey = '';
   private surface: SurfaceQuery | null = null;
   private appearance: SurfaceAppearance | null = null;
+  private readonly tuning = new TuningJobs();
 
   /** @param openSurface a mesh surface (BvhSurfaceQuery) also gives its triangles, which an appearance needs. */
   constructor(
@@ -112,6 +146,12 @@ export class VectorizeService<SurfacePayload> {
         result: { kind: 'area', curveKey: request.curveKey, ...measured, milliseconds: milliseconds() },
         transfer: [],
       };
+    }
+    if (request.kind === 'deviation' || request.kind === 'tradeoff')
+      return this.tuning.handle(request, surface, milliseconds);
+    if (request.kind === 'metrics') {
+      const report = buildMetricsReport(request.pairs, { ...request.options, surface });
+      return { result: { kind: 'metrics', report, milliseconds: milliseconds() }, transfer: [] };
     }
     if (request.follow) {
       const { settings, halfWidth } = request.follow;

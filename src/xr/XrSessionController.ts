@@ -9,6 +9,7 @@ import type { Viewer } from '../scene/Viewer';
 import type { DrawingController, DrawingState } from '../ui/DrawingController';
 import { FrameStats } from '../ui/DrawingController';
 import type { ModelController } from '../ui/ModelController';
+import type { XrStudyHook } from '../ui/StudyController';
 import { createHandleHit, ModelHandles } from './handles/ModelHandles';
 import { createPanelHit, MENU_BUTTON_ID, PokeGate, XrPanel } from './panel/XrPanel';
 import { XrPointerRouter, type XrRouterTargets, type XrUiTarget } from './XrPointerRouter';
@@ -21,6 +22,7 @@ import {
   xrItemStates,
   xrPanelRows,
   xrRowsSignature,
+  xrStudyItemStates,
 } from './xrPanelLayout';
 
 export type XrMode = 'immersive-ar' | 'immersive-vr';
@@ -91,6 +93,8 @@ export class XrSessionController implements XrQaProvider {
   onNextModel: () => void = () => {};
   /** The panel's Drawing row: save (into the browser), export all (ZIP), start over (confirmed by a second press). */
   onDrawingCommand: (command: 'save' | 'export-all' | 'start-over') => void = () => {};
+  /** Study mode (set by the composition root): the study items of the panel's Drawing row show and drive it. */
+  study: XrStudyHook | null = null;
   /** Until when (performance.now() ms) a second Start over press confirms it. */
   private startOverArmedUntil = 0;
 
@@ -505,6 +509,10 @@ export class XrSessionController implements XrQaProvider {
     const intents = d.intents;
     const state = this.lastState;
     if (id === MENU_BUTTON_ID) return; // the panel toggled itself
+    if (id.startsWith('study-')) {
+      this.study?.xrPress(id);
+      return;
+    }
     if (id.startsWith('tool-')) intents.setTool(id.slice(5) as 'freehand' | 'vector' | 'eraser');
     else if (id.startsWith('color-')) intents.setColor(XR_SWATCHES[Number(id.slice(6))] ?? XR_SWATCHES[0]);
     else if (id === 'brush-smaller' || id === 'brush-larger') {
@@ -578,6 +586,8 @@ export class XrSessionController implements XrQaProvider {
       },
       this.drawing.brush.xrProjection ?? 'mimicry',
     ))
+      this.panel.setItemState(id, itemState);
+    for (const [id, itemState] of xrStudyItemStates(this.study?.xrState() ?? null))
       this.panel.setItemState(id, itemState);
     const mode = state.panel.tool;
     const color = mode === 'freehand' ? '#ff6b6b' : mode === 'vector' ? '#5cf08a' : '#f4f4f4';

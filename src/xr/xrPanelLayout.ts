@@ -137,13 +137,32 @@ export function xrPanelRows(state: DrawingState): PanelRow[] {
       ],
     },
     {
+      // Then the paper's study (ui/StudyController.ts), on the same row (a row more would not fit HoloLens 2's
+      // field of view): the task steps through its values; the questionnaire after Finish is asked on the page.
       label: 'Drawing',
       items: [
-        { id: 'save-drawing', label: 'Save', width: 1.2 },
-        { id: 'export-all', label: 'Export all', width: 1.5 },
-        { id: 'start-over', label: 'Start over', width: 1.8 },
+        { id: 'save-drawing', label: 'Save', width: 1.1 },
+        { id: 'export-all', label: 'Export all', width: 1.4 },
+        { id: 'start-over', label: 'Start over', width: 1.6 },
+        { id: 'study-task', label: 'Training', width: 1.2 },
+        { id: 'study-start', label: 'Start', kind: 'toggle', width: 0.9 },
+        { id: 'study-status', label: '', kind: 'label', width: 2.4 },
+        { id: 'study-finish', label: 'Finish', width: 0.9 },
       ],
     },
+  ];
+}
+
+/** The study items' states (Drawing row) from the study's state (null: study mode not available). */
+export function xrStudyItemStates(
+  study: { task: 'training' | 'task1' | 'task2'; running: boolean; status: string } | null,
+): [string, ItemState][] {
+  if (!study) return [['study-status', { label: '' }]];
+  const task = study.task === 'training' ? 'Training' : study.task === 'task1' ? 'Task 1' : 'Task 2';
+  return [
+    ['study-task', { label: task, disabled: study.running }],
+    ['study-start', { active: study.running, label: study.running ? 'Stop' : 'Start' }],
+    ['study-status', { label: study.status }],
   ];
 }
 

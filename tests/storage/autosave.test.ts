@@ -86,7 +86,7 @@ describe('autosave', () => {
           if (!c) return;
           const row = c.value as { json: Record<string, unknown> };
           if (row.json.typeName === 'curve') {
-            const { follow: _gone, ...json } = row.json;
+            const { follow: _gone, spline: _none, ...json } = row.json;
             c.update({ ...row, json });
           }
           c.continue();
@@ -106,7 +106,7 @@ describe('autosave', () => {
     const [curve] = second.doc.getCurves();
     expect([curve.smoothing, curve.follow]).toEqual(['catmull-rom', null]);
     await again.flush();
-    expect((await store2.getDrawing(first.key))?.schemaVersion).toBe(3);
+    expect((await store2.getDrawing(first.key))?.schemaVersion).toBe(4);
     store2.close();
   });
 

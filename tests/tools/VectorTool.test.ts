@@ -1,4 +1,5 @@
 import { beforeAll, describe, expect, it } from 'vitest';
+import { buildCurve, splineOptions } from '../../src/core/curves/buildCurve';
 import { DrawingDocument } from '../../src/core/document/DrawingDocument';
 import { type CurveId, createIdFactory } from '../../src/core/document/ids';
 import { History } from '../../src/core/history/History';
@@ -167,6 +168,35 @@ describe('VectorTool (Tapline and key-point editing)', () => {
     expect(doc.getCurve(id)!.keys).toEqual(after.keys);
     expect(history.undoCount).toBe(undoBefore + 1);
     expect(history.redoCount).toBe(0);
+  });
+
+  it("a dragged key re-lays the curve with the curve's own Catmull-Rom kind and points per span", () => {
+    const { doc, tool, pointer } = setup();
+    pointer.tap(-0.6, 0.3);
+    pointer.tap(-0.3, 0.35);
+    pointer.tap(0.0, 0.3);
+    pointer.tap(0.3, 0.4);
+    const id = tool.finishDraft()!;
+    const spline = { catmullRomKind: 'chordal' as const, samplesPerSpan: 4 };
+    doc.apply({ type: 'updateCurve', id, changes: { spline } });
+    tool.select({ curveId: id, key: null });
+    expect(tool.setSmoothing('catmull-rom')).toBe(true);
+    pointer.drag([
+      [-0.3, 0.35],
+      [-0.3, 0.42],
+      [-0.3, 0.5],
+    ]);
+    const after = doc.getCurve(id)!;
+    expect(after.spline).toEqual(spline);
+    const own = buildCurve(after.keys, false, 'catmull-rom', surface, diagonal, splineOptions(spline));
+    const defaults = buildCurve(after.keys, false, 'catmull-rom', surface, diagonal);
+    // Laid with its own spline: 5 steps per span, not the default 2 (a whole re-lay gives the same points).
+    expect(after.keyIndex[1] - after.keyIndex[0]).toBeGreaterThanOrEqual(5);
+    expect(after.points.length).toBe(own.points.length);
+    expect(after.points.length).toBeGreaterThan(defaults.points.length);
+    let worst = 0;
+    for (let i = 0; i < own.points.length; i++) worst = Math.max(worst, Math.abs(after.points[i] - own.points[i]));
+    expect(worst).toBeLessThan(1e-9 * diagonal);
   });
 
   it('a tap on the selected curve inserts a key there; delete removes the selected key, then the curve', () => {

@@ -8,6 +8,7 @@
  * point the previous one ended on, and projection is deterministic).
  * Units: model units; tolerances are fractions of the model's bounding-box diagonal D.
  */
+import type { CurveSpline } from '../document/records';
 import { followPath } from '../follow/followPath';
 import type { FollowContext } from '../follow/followStroke';
 import type { SurfaceQuery } from '../surface/SurfaceQuery';
@@ -31,6 +32,13 @@ export interface BuildCurveOptions {
    * `follow` span is laid as a straight surface line (as 'none'), the curve's keys unchanged.
    */
   follow?: FollowContext | null;
+}
+
+/** buildCurve's options for a curve's own Catmull-Rom settings (none: the defaults). */
+export function splineOptions(
+  spline: CurveSpline | null,
+): Pick<BuildCurveOptions, 'catmullRomKind' | 'samplesPerSpan'> {
+  return spline ? { catmullRomKind: spline.catmullRomKind, samplesPerSpan: spline.samplesPerSpan } : {};
 }
 
 export interface BuiltCurve {

@@ -20,6 +20,7 @@ import {
 } from './ids';
 import {
   type CurveRecord,
+  type CurveSpline,
   checkCurve,
   checkLayerName,
   checkStroke,
@@ -67,6 +68,8 @@ export interface NewCurve {
   readonly smoothing: CurveSmoothing;
   /** @default null; required with smoothing `follow`. */
   readonly follow?: FollowSettings | null;
+  /** @default null (the vectorizer's Catmull-Rom defaults) */
+  readonly spline?: CurveSpline | null;
   readonly keys: Float64Array;
   readonly points: Float64Array;
   readonly keyIndex: Int32Array;
@@ -81,7 +84,17 @@ export interface NewCurve {
 export type CurveChanges = Partial<
   Pick<
     CurveRecord,
-    'layerId' | 'color' | 'width' | 'visible' | 'closed' | 'smoothing' | 'follow' | 'keys' | 'points' | 'keyIndex'
+    | 'layerId'
+    | 'color'
+    | 'width'
+    | 'visible'
+    | 'closed'
+    | 'smoothing'
+    | 'follow'
+    | 'spline'
+    | 'keys'
+    | 'points'
+    | 'keyIndex'
   >
 >;
 
@@ -446,6 +459,7 @@ export class DrawingDocument {
           closed: c.closed,
           smoothing: c.smoothing,
           follow: c.follow ?? null,
+          spline: c.spline ?? null,
           keys: c.keys,
           points: c.points,
           keyIndex: c.keyIndex,
@@ -576,5 +590,14 @@ function freezeCurve(c: CurveRecord): CurveRecord {
     c.follow && typeof c.follow === 'object'
       ? Object.freeze({ measures: Object.freeze({ ...c.follow.measures }), corridor: c.follow.corridor })
       : c.follow;
-  return Object.freeze({ ...c, color, follow, keys: copy(c.keys), points: copy(c.points), keyIndex: copy(c.keyIndex) });
+  const spline = c.spline && typeof c.spline === 'object' ? Object.freeze({ ...c.spline }) : c.spline;
+  return Object.freeze({
+    ...c,
+    color,
+    follow,
+    spline,
+    keys: copy(c.keys),
+    points: copy(c.points),
+    keyIndex: copy(c.keyIndex),
+  });
 }

@@ -4,7 +4,7 @@
  * All coordinates are in model space: the model file's own coordinates and units.
  */
 import { checkFollowSettings, type FollowSettings } from '../follow/followSettings';
-import { CURVE_SMOOTHINGS, type CurveSmoothing } from '../vectorize/options';
+import { CATMULL_ROM_KINDS, type CatmullRomKind, CURVE_SMOOTHINGS, type CurveSmoothing } from '../vectorize/options';
 import { K, KEY_STRIDE } from '../vectorize/types';
 import { type CurveId, type IdKind, isIdOfKind, type LayerId, type StrokeId } from './ids';
 import { S, SAMPLE_STRIDE } from './samples';
@@ -85,6 +85,11 @@ export interface CurveRecord {
   readonly smoothing: CurveSmoothing;
   /** The cost settings a `follow` curve's spans are followed with (kept when Follow is toggled off); else null. */
   readonly follow: FollowSettings | null;
+  /**
+   * The Catmull-Rom spline a `catmull-rom` curve's points were laid with, so that an edit re-lays its spans the
+   * same way; null: the vectorizer's defaults (centripetal, one point per span). Kept when the smoothing changes.
+   */
+  readonly spline: CurveSpline | null;
   /** Key points, stride {@link KEY_STRIDE} (x y z, normal, mesh, face), at least one. */
   readonly keys: Float64Array;
   /** The on-surface polyline, xyz stride 3, at least one point. */
@@ -96,6 +101,16 @@ export interface CurveRecord {
   /** ms since the Unix epoch. */
   readonly createdAt: number;
 }
+
+/** A curve's own Catmull-Rom settings (live tuning sets them; see {@link CurveRecord.spline}). */
+export interface CurveSpline {
+  readonly catmullRomKind: CatmullRomKind;
+  /** Points inserted per span between two keys, 0..{@link MAX_SAMPLES_PER_SPAN}. */
+  readonly samplesPerSpan: number;
+}
+
+/** The most points per span a curve may ask for (denser than any screen shows it). */
+export const MAX_SAMPLES_PER_SPAN = 16;
 
 /** Every record type. A new type joins this union and gets a case in each `switch` on `typeName`. */
 export type DocRecord = LayerRecord | StrokeRecord | CurveRecord;
@@ -263,6 +278,7 @@ export function checkCurve(curve: Untrusted<CurveRecord>, where: string): void {
       fail(where, 'follow', `must be null or follow settings (${(error as Error).message})`, curve.follow);
     }
   } else if (curve.smoothing === 'follow') fail(where, 'follow', 'a follow curve needs its settings', curve.follow);
+  checkSpline(curve.spline, where);
   if (sourceStrokeId !== null && !isIdOfKind(sourceStrokeId, 'stroke'))
     fail(where, 'sourceStrokeId', 'must be a stroke id ("stroke:…") or null', sourceStrokeId);
   checkCreatedAt(curve.createdAt, where);
@@ -342,4 +358,22 @@ export function validateSnapshot(snapshot: DocumentSnapshot, where: string): voi
   const active = snapshot.activeLayerId;
   if (active !== undefined && kinds.get(active) !== 'layer')
     fail(where, 'activeLayerId', 'names no layer of this document', active);
+}
+
+/** A curve's `spline`: null, or a known Catmull-Rom kind and a whole number of points per span. */
+function checkSpline(spline: unknown, where: string): void {
+  if (spline === null) return;
+  const ok =
+    typeof spline === 'object' &&
+    CATMULL_ROM_KINDS.includes((spline as CurveSpline).catmullRomKind) &&
+    Number.isInteger((spline as CurveSpline).samplesPerSpan) &&
+    (spline as CurveSpline).samplesPerSpan >= 0 &&
+    (spline as CurveSpline).samplesPerSpan <= MAX_SAMPLES_PER_SPAN;
+  if (!ok)
+    fail(
+      where,
+      'spline',
+      `must be null or {catmullRomKind: ${CATMULL_ROM_KINDS.join(' | ')}, samplesPerSpan: 0..${MAX_SAMPLES_PER_SPAN}}`,
+      spline,
+    );
 }

@@ -33,7 +33,7 @@ export const DOCUMENT_FORMAT = 'draw2vector-document';
  * The version of the saved layout (record fields, sample layout `SAMPLE_STRIDE`/`S`). Bump it when either
  * changes, and add a named migration from the previous version to {@link MIGRATIONS}.
  */
-export const SCHEMA_VERSION = 3;
+export const SCHEMA_VERSION = 4;
 
 type Json = Record<string, unknown>;
 
@@ -62,6 +62,20 @@ const MIGRATIONS: readonly { readonly name: string; readonly up: (file: Json) =>
         ? file.records.map((r: unknown) =>
             typeof r === 'object' && r !== null && (r as Json).typeName === 'curve'
               ? { follow: null, ...(r as Json) }
+              : r,
+          )
+        : file.records,
+    }),
+  },
+  {
+    // Version 4 keeps a curve's own Catmull-Rom settings (live tuning): before, every curve had the defaults.
+    name: 'curves gain spline = null',
+    up: (file) => ({
+      ...file,
+      records: Array.isArray(file.records)
+        ? file.records.map((r: unknown) =>
+            typeof r === 'object' && r !== null && (r as Json).typeName === 'curve'
+              ? { spline: null, ...(r as Json) }
               : r,
           )
         : file.records,
@@ -161,6 +175,11 @@ function followOf(value: unknown): unknown {
   return Object.freeze({ measures: frozenMeasures, corridor });
 }
 
+/** A saved object, frozen (the record check validates it); anything else as it is, for the check to name. */
+function frozenObject(value: unknown): unknown {
+  return typeof value === 'object' && value !== null && !Array.isArray(value) ? Object.freeze({ ...value }) : value;
+}
+
 function decodeFloats(json: Json, field: string, at: string): Float64Array {
   const text = json[field];
   if (typeof text !== 'string')
@@ -203,8 +222,8 @@ function decodeRecord(value: unknown, at: string): DocRecord {
       }) as StrokeRecord;
     }
     case 'curve': {
-      const { typeName, id, layerId, color, width, visible, closed, smoothing, follow, sourceStrokeId, createdAt } =
-        json;
+      const { typeName, id, layerId, color, width, visible, closed, smoothing, follow, spline, sourceStrokeId } = json;
+      const { createdAt } = json;
       const index = json.keyIndex;
       if (!Array.isArray(index) || index.some((i) => !Number.isInteger(i) || i < 0 || i > 2 ** 31 - 1))
         throw new DocumentError(`${at}: keyIndex must be an array of point indices (got ${describeValue(index)})`);
@@ -218,6 +237,8 @@ function decodeRecord(value: unknown, at: string): DocRecord {
         closed,
         smoothing,
         follow: followOf(follow),
+        // Autosaved records (stored one by one) from before version 4 have none: the defaults.
+        spline: spline === undefined ? null : frozenObject(spline),
         keys: decodeFloats(json, 'keys', at),
         points: decodeFloats(json, 'points', at),
         keyIndex: Int32Array.from(index as number[]),

@@ -27,6 +27,8 @@ const LINE_DEPTH_BIAS = 0.003;
 const HANDLE_DEPTH_BIAS = 0.006;
 /** A hovered curve is drawn this much wider, CSS pixels. */
 const HOVER_EXTRA_WIDTH = 2.5;
+/** A heat-map overlay is drawn this much wider, CSS pixels, so that its colours read over the stroke's paint. */
+const OVERLAY_EXTRA_WIDTH = 1.5;
 /** Handle diameter, CSS pixels. */
 const HANDLE_SIZE = 11;
 const SELECTED_KEY_COLOR = new Color(0xffd400);
@@ -41,6 +43,19 @@ interface CurveView {
   material: LineMaterial;
 }
 
+/** A curve drawn with per-vertex colours (the tuning heat map) in place of its own line. */
+interface CurveOverlay {
+  line: Line2 | null;
+  material: LineMaterial;
+  /** sRGB 0..1, stride 3, one per vertex, as given (QA reads them back). */
+  colors: Float32Array;
+  /** A preview's points (model space); null: the curve's own, until the curve changes. */
+  points: Float64Array | null;
+}
+
+/** sRGB → linear for vertex colours (three's colour management treats attributes as linear). */
+const SCRATCH_COLOR = new Color();
+
 function withViewDepthBias(
   material: Material,
   bias: number,
@@ -53,7 +68,8 @@ function withViewDepthBias(
 /**
  * Draws the document's curves with three.js's screen-space lines (Line2 / LineMaterial): crisp at any zoom
  * and model scale, width in CSS pixels. The selected curve shows its key points as handles; a Tapline in
- * progress shows as a draft. Follows the document through its change events; holds no state of its own
+ * progress shows as a draft; live tuning's preview or heat map draws a curve with per-vertex colours in place of its
+ * line ({@link CurveViews.setOverlay}). Follows the document through its change events; holds no state of its own
  * besides the view objects, the selection it is told, and the draft.
  *
  * Positions are stored relative to `origin` (the model's centre) before they become float32, so scans with
@@ -72,6 +88,7 @@ export class CurveViews {
   /** The eraser preview's lines, and the curves they stand in for (hidden meanwhile). */
   private readonly previewLines: Line2[] = [];
   private readonly previewed = new Set<CurveId>();
+  private readonly overlays = new Map<CurveId, CurveOverlay>();
   private readonly unsubscribe: () => void;
   private width = 1;
   private height = 1;
@@ -115,6 +132,7 @@ export class CurveViews {
     this.height = height;
     this.pixelRatio = pixelRatio;
     for (const view of this.views.values()) view.material.resolution.set(width * pixelRatio, height * pixelRatio);
+    for (const o of this.overlays.values()) o.material.resolution.set(width * pixelRatio, height * pixelRatio);
     this.draftMaterial.resolution.set(width * pixelRatio, height * pixelRatio);
     this.handleMaterial.size = HANDLE_SIZE * pixelRatio;
     (this.draftHandles.material as PointsMaterial).size = HANDLE_SIZE * pixelRatio;
@@ -150,6 +168,85 @@ export class CurveViews {
   private restyle(id: CurveId | null): void {
     const view = id ? this.views.get(id) : undefined;
     if (view) view.material.linewidth = this.widthOf(view.record);
+    const overlay = id ? this.overlays.get(id) : undefined;
+    if (overlay && view) overlay.material.linewidth = this.widthOf(view.record) + OVERLAY_EXTRA_WIDTH;
+  }
+
+  /**
+   * Draws curve `id` with per-vertex sRGB colours (0..1, stride 3, one per vertex) in place of its line: over
+   * `points` (a preview, model space xyz), or with null over its own points until the curve changes. Null
+   * `colors` removes the overlay. Colours are converted once here, never per frame.
+   */
+  setOverlay(id: CurveId, points: Float64Array | null, colors: Float32Array | null): void {
+    this.dropOverlay(id);
+    const view = this.views.get(id);
+    if (!colors || !view) {
+      this.refreshVisibility();
+      return;
+    }
+    const source = points ?? view.record.points;
+    const width = this.widthOf(view.record) + OVERLAY_EXTRA_WIDTH;
+    const material = new LineMaterial({ color: 0xffffff, linewidth: width, vertexColors: true });
+    withLineDepthBias(material);
+    material.resolution.set(this.width * this.pixelRatio, this.height * this.pixelRatio);
+    const overlay: CurveOverlay = { line: null, material, colors, points };
+    const n = source.length / 3;
+    if (n >= 2 && colors.length >= n * 3) {
+      const linear = new Float32Array(n * 3);
+      for (let i = 0; i < n; i++) {
+        SCRATCH_COLOR.setRGB(colors[i * 3], colors[i * 3 + 1], colors[i * 3 + 2], 'srgb');
+        linear[i * 3] = SCRATCH_COLOR.r;
+        linear[i * 3 + 1] = SCRATCH_COLOR.g;
+        linear[i * 3 + 2] = SCRATCH_COLOR.b;
+      }
+      const geometry = new LineGeometry();
+      geometry.setPositions(this.relative(source, 3));
+      geometry.setColors(linear);
+      overlay.line = new Line2(geometry, material);
+      overlay.line.renderOrder = 1;
+      overlay.line.name = `${id}:overlay`;
+      this.group.add(overlay.line);
+    }
+    this.overlays.set(id, overlay);
+    this.refreshVisibility();
+  }
+
+  /** Removes every overlay: the curves show as the document has them. */
+  clearOverlays(): void {
+    for (const id of [...this.overlays.keys()]) this.dropOverlay(id);
+    this.refreshVisibility();
+  }
+
+  /**
+   * `count` colours sampled evenly along what curve `id` shows (sRGB 0..255): its overlay's vertex colours,
+   * else its own colour; null when there is no such curve. For the QA handle.
+   */
+  sampledColors(id: CurveId, count = 5): [number, number, number][] | null {
+    const view = this.views.get(id);
+    if (!view) return null;
+    const overlay = this.overlays.get(id);
+    const byte = (c: number) => Math.round(Math.min(1, Math.max(0, c)) * 255);
+    if (!overlay) return [[byte(view.record.color[0]), byte(view.record.color[1]), byte(view.record.color[2])]];
+    const n = overlay.colors.length / 3;
+    const m = Math.min(count, n);
+    const out: [number, number, number][] = [];
+    for (let s = 0; s < m; s++) {
+      const i = m > 1 ? Math.round((s * (n - 1)) / (m - 1)) : 0;
+      out.push([byte(overlay.colors[i * 3]), byte(overlay.colors[i * 3 + 1]), byte(overlay.colors[i * 3 + 2])]);
+    }
+    return out;
+  }
+
+  private dropOverlay(id: CurveId): void {
+    const overlay = this.overlays.get(id);
+    if (!overlay) return;
+    if (overlay.line) {
+      this.group.remove(overlay.line);
+      overlay.line.geometry.dispose();
+    }
+    overlay.material.dispose();
+    this.overlays.delete(id);
+    this.requestRender();
   }
 
   private widthOf(record: CurveRecord): number {
@@ -205,6 +302,7 @@ export class CurveViews {
   dispose(): void {
     this.unsubscribe();
     this.setErasePreview(null);
+    this.clearOverlays();
     for (const id of [...this.views.keys()]) this.drop(id);
     this.handles.geometry.dispose();
     this.handleMaterial.dispose();
@@ -223,6 +321,8 @@ export class CurveViews {
       this.views.set(record.id, view);
     }
     view.record = record;
+    // Heat colours of the curve's own points are stale once it changes (a preview's stay until replaced).
+    if (this.overlays.get(record.id)?.points === null) this.dropOverlay(record.id);
     view.material.color.setRGB(record.color[0], record.color[1], record.color[2], 'srgb');
     view.material.linewidth = this.widthOf(record);
     if (view.line) {
@@ -246,6 +346,7 @@ export class CurveViews {
   private drop(id: CurveId): void {
     const view = this.views.get(id);
     if (!view) return;
+    this.dropOverlay(id);
     if (view.line) {
       this.group.remove(view.line);
       view.line.geometry.dispose();
@@ -261,7 +362,10 @@ export class CurveViews {
   }
 
   private applyVisibility(view: CurveView): void {
-    if (view.line) view.line.visible = this.doc.isShown(view.record) && !this.previewed.has(view.record.id);
+    const shown = this.doc.isShown(view.record);
+    const overlay = this.overlays.get(view.record.id);
+    if (view.line) view.line.visible = shown && !this.previewed.has(view.record.id) && !overlay;
+    if (overlay?.line) overlay.line.visible = shown;
   }
 
   private refreshHandles(): void {
@@ -288,6 +392,12 @@ export class CurveViews {
 
 function lineMaterial(color: number, width: number): LineMaterial {
   const material = new LineMaterial({ color, linewidth: width, worldUnits: false });
+  withLineDepthBias(material);
+  return material;
+}
+
+/** The curves' depth bias on a LineMaterial (see {@link LINE_DEPTH_BIAS}). */
+function withLineDepthBias(material: LineMaterial): void {
   withViewDepthBias(material, LINE_DEPTH_BIAS, (shader) => {
     shader.vertexShader = shader.vertexShader.replace(
       'bool perspective = ( projectionMatrix[ 2 ][ 3 ] == - 1.0 ); // 4th entry in the 3rd column',
@@ -295,7 +405,6 @@ function lineMaterial(color: number, width: number): LineMaterial {
       if ( perspective ) { start.xyz *= ${(1 - LINE_DEPTH_BIAS).toFixed(6)}; end.xyz *= ${(1 - LINE_DEPTH_BIAS).toFixed(6)}; }`,
     );
   });
-  return material;
 }
 
 function handleMaterial(): PointsMaterial {

@@ -177,11 +177,46 @@ describe('curve records', () => {
     const doc = testDocument();
     doc.apply({ type: 'addCurve', curve: curveInput(L1) });
     const json = JSON.parse(serializeDocument(doc));
-    expect(json.schemaVersion).toBe(3);
+    expect(json.schemaVersion).toBe(4);
     json.schemaVersion = 2;
     delete json.records[1].follow;
+    delete json.records[1].spline;
     const [curve] = new DrawingDocument({ snapshot: parseDocument(JSON.stringify(json)) }).getCurves();
     expect([curve.smoothing, curve.follow]).toEqual(['catmull-rom', null]);
+  });
+
+  it('reads a version-3 file (migration "curves gain spline = null"): its curves keep the default spline', () => {
+    const doc = testDocument();
+    doc.apply({ type: 'addCurve', curve: curveInput(L1) });
+    const json = JSON.parse(serializeDocument(doc));
+    json.schemaVersion = 3;
+    delete json.records[1].spline;
+    const [curve] = new DrawingDocument({ snapshot: parseDocument(JSON.stringify(json)) }).getCurves();
+    expect(curve.spline).toBeNull();
+  });
+
+  it("keeps a curve's own Catmull-Rom settings through a save and a smoothing change, and refuses bad ones", () => {
+    const doc = testDocument();
+    const spline = { catmullRomKind: 'chordal' as const, samplesPerSpan: 4 };
+    const diff = doc.apply({ type: 'addCurve', curve: curveInput(L1, { spline }) });
+    const [id] = Object.keys(diff.added) as CurveId[];
+    expect(doc.getCurve(id)?.spline).toEqual(spline);
+    expect(Object.isFrozen(doc.getCurve(id)?.spline)).toBe(true);
+    const reread = new DrawingDocument({ snapshot: parseDocument(serializeDocument(doc)) });
+    expect(reread.getCurve(id)).toEqual(doc.getCurve(id));
+    reread.apply({ type: 'updateCurve', id, changes: { smoothing: 'none' } });
+    expect(reread.getCurve(id)?.spline).toEqual(spline);
+    for (const bad of [
+      { catmullRomKind: 'bezier', samplesPerSpan: 1 },
+      { catmullRomKind: 'uniform', samplesPerSpan: 1.5 },
+      { catmullRomKind: 'uniform', samplesPerSpan: 17 },
+      'chordal',
+    ])
+      expect(() =>
+        doc.apply({ type: 'addCurve', curve: curveInput(L1, { spline: bad as unknown as typeof spline }) }),
+      ).toThrow(
+        /spline must be null or \{catmullRomKind: centripetal \| uniform \| chordal, samplesPerSpan: 0\.\.16\}/,
+      );
   });
 
   it("keeps a followed curve's cost settings through a save and an edit", () => {

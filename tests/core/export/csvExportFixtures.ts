@@ -106,6 +106,7 @@ export function curve(
     closed,
     smoothing: 'catmull-rom',
     follow: null,
+    spline: null,
     keys: keyData,
     points: Float64Array.from(points),
     keyIndex: Int32Array.from(keyIndex),

@@ -330,6 +330,7 @@ describe('metricsPairsOfDocument', () => {
       closed: false,
       smoothing: 'catmull-rom',
       follow: null,
+      spline: null,
       keys: new Float64Array([x, 0, 0, 0, 0, 1, 0, 5, x + 1, 0, 0, 0, 0, 1, 0, 6]),
       points: new Float64Array([x, 0, 0, x + 0.5, 0, 0, x + 1, 0, 0]),
       keyIndex: new Int32Array([0, 2]),

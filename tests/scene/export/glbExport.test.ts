@@ -71,6 +71,7 @@ function curve(
     closed,
     smoothing: 'none',
     follow: null,
+    spline: null,
     keys,
     points: new Float64Array(points.flat()),
     keyIndex: Int32Array.from(keyPoints.map((_, k) => k)),
