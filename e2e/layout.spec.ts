@@ -44,5 +44,20 @@ for (const width of [900, 1280, 1400]) {
       expect(problems.outside, tool).toEqual([]);
       if (width >= 1280) expect(problems.toolbarRows, `${tool}: toolbar rows`).toBe(1);
     }
+    // With the Study section and the Analysis panel open too.
+    await page.getByTestId('study-toggle').click();
+    await page.getByTestId('analysis-toggle').click();
+    await expect(page.getByTestId('study-panel')).toBeVisible();
+    await expect(page.getByTestId('analysis-panel')).toBeVisible();
+    const problems = await layoutProblems(page);
+    expect(problems.banner, 'panels open').toBe('');
+    expect(problems.outside, 'panels open').toEqual([]);
+    if (width >= 1280) expect(problems.toolbarRows, 'panels open: toolbar rows').toBe(1);
+    const analysisInView = await page.evaluate(() => {
+      const a = document.querySelector('[data-testid="analysis-panel"]')!.getBoundingClientRect();
+      const v = document.querySelector('.viewport')!.getBoundingClientRect();
+      return a.left >= v.left - 0.5 && a.right <= v.right + 0.5 && a.top >= v.top - 0.5 && a.bottom <= v.bottom + 0.5;
+    });
+    expect(analysisInView, 'the Analysis panel lies over the 3D view').toBe(true);
   });
 }

@@ -167,3 +167,21 @@ test('the study panel fits the side panel at 900, 1280 and 1400 px', async ({ pa
     expect(fits, `at ${width} px`).toEqual({ inside: true, scroll: true });
   }
 });
+
+test('the faint overlay draws the reference on the drawable copy too, and only when asked', async ({ page }) => {
+  await openApp(page);
+  await openStudy(page);
+  await page.getByTestId('study-task').selectOption('task1');
+  await expect.poll(async () => (await study(page)).reference?.kind).toBe('fault');
+  const sample = (await study(page)).reference!.sample.filter((_, i) => i % 6 === 3);
+  const where = await screenOf(page, sample);
+  const pixels = () => page.evaluate((ps) => ps.map((p) => window.draw2vector!.readPixel(p.x, p.y)), where);
+  const off = await pixels();
+  await page.getByTestId('study-faint').check();
+  const on = await pixels();
+  // Yellow over the rock: red and green rise where the line lies on the drawable copy.
+  const yellower = on.filter((c, i) => c[0] + c[1] - (off[i][0] + off[i][1]) > 30).length;
+  expect(yellower, `${yellower} of ${on.length} points turned yellow`).toBeGreaterThanOrEqual(Math.ceil(on.length / 2));
+  await page.getByTestId('study-faint').uncheck();
+  expect(await pixels()).toEqual(off);
+});
