@@ -5,7 +5,7 @@ import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { type Download, expect, type Page, test } from '@playwright/test';
 import type { MetricsReport } from '../src/core/metrics/report';
-import { collectErrors, openApp, qaState, waitForVectorizer } from './helpers';
+import { collectErrors, openApp, qaState, waitForLoad, waitForVectorizer } from './helpers';
 import { drawAcross, openDrawingMenu } from './persistence';
 
 /**
@@ -269,4 +269,115 @@ test('at 1400 px the panel docks over the view and its tables fit', async ({ pag
     expect(box.x + box.width, table).toBeLessThanOrEqual(panel.x + panel.width + 0.5);
   }
   await page.screenshot({ path: test.info().outputPath('analysis-1400.png') });
+});
+
+test('another model opened with the panel open, and the first one again: figures, never an error', async ({ page }) => {
+  const errors = collectErrors(page);
+  await openApp(page);
+  await waitForVectorizer(page);
+  await drawAcross(page, 0.5, 1, 0.2, 0.55);
+  await page.getByTestId('vectorize').click();
+  await page.waitForFunction(() => window.draw2vector!.state().curves.length === 1, null, { timeout: 120_000 });
+  await page.getByTestId('analysis-toggle').click();
+  await waitForFigures(page, 1);
+  // Every error the status line ever shows, however briefly.
+  await page.evaluate(() => {
+    const status = document.querySelector<HTMLElement>('[data-testid="analysis-status"]')!;
+    const seen: string[] = [];
+    (window as unknown as { analysisErrors: string[] }).analysisErrors = seen;
+    new MutationObserver(() => {
+      if (status.dataset.state === 'error') seen.push(status.textContent ?? '');
+    }).observe(status, { attributes: true, childList: true, characterData: true, subtree: true });
+  });
+  const shownErrors = () => page.evaluate(() => (window as unknown as { analysisErrors: string[] }).analysisErrors);
+
+  // The light rock: an empty drawing, so nothing to measure (not "could not be computed").
+  let loads = (await qaState(page)).loadCount;
+  await page.getByTestId('library-select').selectOption('rock-slab-lite');
+  await waitForLoad(page, loads);
+  await page.waitForFunction(() => {
+    const a = window.draw2vector!.state().analysis;
+    return a.open && !a.computing && a.error === null && a.strokes.length === 0;
+  });
+  await expect(page.getByTestId('analysis-status')).toContainText('Nothing to measure');
+  expect((await qaState(page)).analysis.outlinedStrokeId).toBeNull();
+
+  // Back to the rock: its drawing comes back, and so do its figures.
+  loads = (await qaState(page)).loadCount;
+  await page.getByTestId('library-select').selectOption('rock-slab');
+  await waitForLoad(page, loads);
+  await waitForFigures(page, 1);
+  const state = await qaState(page);
+  expect(state.analysis.strokes.map((s) => [s.strokeId, s.curveId])).toEqual([
+    [state.strokes[0].id, state.curves[0].id],
+  ]);
+  await expect(page.getByTestId('analysis-status')).toHaveText('1 stroke measured.');
+  expect(await shownErrors()).toEqual([]);
+  expect(errors).toEqual([]);
+});
+
+test('a stroke whose paint Vectorize hid is measured only with Include hidden, as the export does', async ({
+  page,
+}) => {
+  const errors = collectErrors(page);
+  await openApp(page);
+  await waitForVectorizer(page);
+  // The first stroke's paint is hidden by its Vectorize (Bitmap after: hide); the second one keeps its paint.
+  await drawAcross(page, 0.42, 1, 0.25, 0.62);
+  await page.getByTestId('bitmap-policy').selectOption('hide');
+  await page.getByTestId('vectorize').click();
+  await page.waitForFunction(() => window.draw2vector!.state().curves.length === 1, null, { timeout: 120_000 });
+  await page.getByTestId('bitmap-policy').selectOption('keep');
+  await drawAcross(page, 0.6, 2, 0.25, 0.62);
+  await page.getByTestId('vectorize').click();
+  await page.waitForFunction(() => window.draw2vector!.state().curves.length === 2, null, { timeout: 120_000 });
+  let state = await qaState(page);
+  const [hidden, kept] = state.strokes;
+  expect([hidden.visible, kept.visible]).toEqual([false, true]);
+  const curveOf = (strokeId: string) => state.curves.find((c) => c.sourceStrokeId === strokeId)!.id;
+
+  // Without Include hidden: the kept stroke only, and the status says what was left out and how to measure it.
+  await page.getByTestId('analysis-toggle').click();
+  await waitForFigures(page, 1);
+  state = await qaState(page);
+  expect(state.analysis.strokes.map((s) => [s.strokeId, s.curveId])).toEqual([[kept.id, curveOf(kept.id)]]);
+  await expect(page.getByTestId('analysis-status')).toHaveText(
+    '1 stroke measured. 1 curve not measured: its stroke is hidden (tick Include hidden in the Drawing menu to measure them, as the export then does).',
+  );
+  // Its only bar selects the curve measured.
+  const bar = state.analysis.bars.find((b) => b.chart === 'deviation' && b.series === 'deviationOnSurface.maxPctD')!;
+  expect(bar.curveId).toBe(curveOf(kept.id));
+
+  // …as the exported CSV, read back by the CLI, has it: the hidden stroke is not in it.
+  const exported = async () => {
+    const csv = await downloads(
+      page,
+      async () => {
+        await openDrawingMenu(page);
+        await page.getByTestId('export-csv').click();
+      },
+      2,
+    );
+    const path = join(dir, `strokes-${Date.now()}.csv`);
+    writeFileSync(path, csv.find((f) => /_strokes\.csv$/.test(f.name))!.text);
+    await page.keyboard.press('Escape');
+    const run = cli('metrics', '--freehand', path, '--vector', path, '--model', 'rock-slab', '--json');
+    expect(run.status, run.stderr).toBe(0);
+    return (JSON.parse(run.stdout) as MetricsReport).strokes.map((s) => s.strokeId);
+  };
+  expect(await exported()).toEqual([kept.id]);
+
+  // With Include hidden: both, in the document's order, and nothing left out.
+  await openDrawingMenu(page);
+  await page.getByTestId('include-hidden').check();
+  await page.keyboard.press('Escape');
+  await waitForFigures(page, 2);
+  state = await qaState(page);
+  expect(state.analysis.strokes.map((s) => [s.strokeId, s.curveId])).toEqual([
+    [hidden.id, curveOf(hidden.id)],
+    [kept.id, curveOf(kept.id)],
+  ]);
+  await expect(page.getByTestId('analysis-status')).toHaveText('2 strokes measured.');
+  expect(await exported()).toEqual([hidden.id, kept.id]);
+  expect(errors).toEqual([]);
 });

@@ -30,6 +30,11 @@ test('the ? key and the ? button open the help, which lists every shortcut; Esca
   page,
 }) => {
   await openApp(page);
+  // A stroke, so that an undo behind the help would show.
+  const screen = async (p: [number, number, number]) =>
+    (await page.evaluate((q) => window.draw2vector!.modelToScreen(q), p))!;
+  await dragThrough(page, [await screen([-0.5, 0.6, 0.24]), await screen([0.5, 0.5, 0.24])], 8);
+  await page.waitForFunction(() => window.draw2vector!.state().strokes.length === 1);
   const overlay = page.getByTestId('help-overlay');
   await expect(overlay).toBeHidden();
   await page.keyboard.press('?');
@@ -37,9 +42,15 @@ test('the ? key and the ? button open the help, which lists every shortcut; Esca
   const rows = overlay.getByTestId('help-row');
   await expect(rows).toHaveCount(SHORTCUTS.length);
   for (const s of SHORTCUTS) await expect(overlay).toContainText(s.action);
-  // Behind the help, drawing keys rest.
+  // Behind the help, drawing keys rest, undo included.
   await page.keyboard.press('v');
   expect((await qaState(page)).mode).toBe('freehand');
+  await page.keyboard.press('Control+z');
+  expect((await qaState(page)).strokes.length).toBe(1);
+  await page.keyboard.press('?');
+  await expect(overlay).toBeHidden();
+  await page.keyboard.press('?');
+  await expect(overlay).toBeVisible();
   await page.keyboard.press('Escape');
   await expect(overlay).toBeHidden();
   await page.getByTestId('help-toggle').click();

@@ -20,8 +20,8 @@ test('a model load held by the network can be cancelled: the open model and its 
   await expect(page.getByTestId('progress')).toBeHidden();
   await expect(page.getByTestId('messages')).toContainText(`Loading cancelled: ${first.model!.name} stays open.`);
   release();
-  // The late answer is dropped: still the first model, loaded once.
-  await page.waitForTimeout(1000);
+  // The late answer is dropped once it has loaded: still the first model, loaded once.
+  await expect.poll(async () => (await qaState(page)).loadsDropped, { timeout: 60_000 }).toBe(1);
   const after = await qaState(page);
   expect(after.model!.name).toBe(first.model!.name);
   expect(after.loadCount).toBe(first.loadCount);

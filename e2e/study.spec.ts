@@ -1,7 +1,9 @@
 import { readFileSync } from 'node:fs';
 import { expect, type Page, test } from '@playwright/test';
+import { boundsDiagonal } from '../src/core/model/inspectMesh';
 import { parseStudyResultsCsv } from '../src/core/study/resultsCsv';
-import { collectErrors, openApp, qaState } from './helpers';
+import { scoreAttempt } from '../src/core/study/scores';
+import { collectErrors, dragThrough, openApp, qaState, waitForVectorizer } from './helpers';
 
 /**
  * Study mode on the built-in rock (issue 14, the paper's user study): the training task with a scripted mouse
@@ -115,6 +117,30 @@ test('training, a Task 1 attempt, the questionnaire, export and restore', async 
   expect(Number.isFinite(task1.freehand!.meanPctD)).toBe(true);
   expect(task1.freehand!.meanPctD).toBeLessThan(task1.freehand!.maxPctD + 1e-12);
   expect(task1.freehand!.bytes).toBeGreaterThan(0);
+  // The same score, recomputed here with the core scorer from the stroke's samples and the full reference.
+  const samples = (await page.evaluate((id) => window.draw2vector!.strokeSamples(id), task1.strokeId!))!;
+  const model = (await qaState(page)).model!;
+  const D = boundsDiagonal({ min: model.bboxMin as Vec3, max: model.bboxMax as Vec3 });
+  const again = scoreAttempt(
+    Float64Array.from(samples.flatMap((q) => q.p)),
+    Float64Array.from(s.reference!.points),
+    D,
+    {
+      delta: s.deltaPctD / 100,
+      referenceClosed: s.reference!.closed,
+    },
+  );
+  expect(s.reference!.points.length / 3).toBe(task1.referencePoints);
+  const close = (a: number, b: number) => Math.abs(a - b) <= 1e-9 * Math.max(Math.abs(a), Math.abs(b), 1e-300);
+  for (const [name, mine, recorded] of [
+    ['mean', again.meanPctD, task1.freehand!.meanPctD],
+    ['max', again.maxPctD, task1.freehand!.maxPctD],
+    ['coverage', again.coverage, task1.freehand!.coverage],
+    ['smoothness', again.smoothness.meanDeg, task1.freehand!.smoothMeanDeg],
+  ] as const)
+    expect(close(mine, recorded), `${name}: ${mine} vs ${recorded}`).toBe(true);
+  expect(again.pointCount).toBe(task1.freehand!.pointCount);
+  expect(task1.durationMs).toBe(samples[samples.length - 1].t - samples[0].t);
   await expect(page.getByTestId('study-result-row')).toHaveCount(3);
 
   // The questionnaire after the task.
@@ -184,4 +210,74 @@ test('the faint overlay draws the reference on the drawable copy too, and only w
   expect(yellower, `${yellower} of ${on.length} points turned yellow`).toBeGreaterThanOrEqual(Math.ceil(on.length / 2));
   await page.getByTestId('study-faint').uncheck();
   expect(await pixels()).toEqual(off);
+});
+
+test('a drawn curve as the reference (a copy, hidden meanwhile); two quick vectorized attempts both get their curve', async ({
+  page,
+}) => {
+  test.setTimeout(180_000);
+  const errors = collectErrors(page);
+  await openApp(page);
+  await waitForVectorizer(page);
+  // A stroke across the front face, vectorized: the curve to make the reference.
+  const box = (await page.getByTestId('viewport').boundingBox())!;
+  const across = [0.4, 0.47, 0.54, 0.61].map((f) => ({ x: box.x + f * box.width, y: box.y + 0.5 * box.height }));
+  await dragThrough(page, across, 8);
+  await expect.poll(async () => (await qaState(page)).strokes.length).toBe(1);
+  const curveId = (await page.evaluate(() => window.draw2vector!.vectorizeStrokes()))[0];
+  expect(curveId).toBeTruthy();
+  const curve = (await qaState(page)).curves.find((c) => c.id === curveId)!;
+
+  await openStudy(page);
+  await page.getByTestId('study-task').selectOption('task1');
+  await expect(page.getByTestId('study-use-selected')).toBeDisabled();
+  // Selected after Study opened: the button follows the selection.
+  await page.evaluate((id) => window.draw2vector!.selectCurve(id), curveId);
+  await expect(page.getByTestId('study-use-selected')).toBeEnabled();
+  await page.getByTestId('study-use-selected').click();
+  let s = await study(page);
+  expect(s.reference).toMatchObject({ kind: 'curve', curveId, pointCount: curve.pointCount, closed: curve.closed });
+  expect(s.hiddenCurveIds).toEqual([curveId]);
+  const points = s.reference!.points;
+  expect(points.slice(0, 3 * 3)).toEqual(
+    (await page.evaluate((id) => window.draw2vector!.curvePoints(id), curveId))!.slice(0, 9),
+  );
+  // The curve undone away: the reference is the copy still, never the built-in fault line.
+  await page.evaluate(() => window.draw2vector!.undo());
+  await expect.poll(async () => (await qaState(page)).curves.length).toBe(0);
+  s = await study(page);
+  expect(s.reference).toMatchObject({ kind: 'curve', pointCount: curve.pointCount });
+  expect(s.reference!.points).toEqual(points);
+
+  // Two strokes right after one another with "vectorize": the second waits for the first's vectorize.
+  await page.getByTestId('study-method').selectOption('freehand-vectorize');
+  await page.getByTestId('study-start').click();
+  await expect.poll(async () => (await study(page)).active).toBe(true);
+  // Locked while the task runs.
+  await expect(page.getByTestId('study-method')).toBeDisabled();
+  await expect(page.getByTestId('study-participant')).toBeDisabled();
+  const along = await screenOf(
+    page,
+    s.reference!.sample.filter((_, i) => i % 8 === 0),
+  );
+  await dragThrough(page, along, 3);
+  await dragThrough(
+    page,
+    along.map((p) => ({ x: p.x, y: p.y + 4 })),
+    2,
+  );
+  await expect.poll(async () => (await study(page)).attempts.length, { timeout: 60_000 }).toBe(2);
+  s = await study(page);
+  const state = await qaState(page);
+  expect(s.attempts.map((a) => a.attempt)).toEqual([1, 2]);
+  for (const a of s.attempts) {
+    expect(a).toMatchObject({ task: 'task1', method: 'freehand-vectorize', referenceKind: 'curve', note: null });
+    expect(a.curve, `attempt ${a.attempt} has its curve`).not.toBeNull();
+    expect(state.curves.find((c) => c.id === a.curveId)?.sourceStrokeId).toBe(a.strokeId);
+  }
+  expect(new Set(s.attempts.map((a) => a.strokeId)).size).toBe(2);
+  // Study closed: the reference curve's view would show again (it is gone here; the list empties).
+  await page.getByTestId('study-toggle').click();
+  expect((await study(page)).hiddenCurveIds).toEqual([]);
+  expect(errors).toEqual([]);
 });

@@ -1,5 +1,5 @@
 import { expect, type Page, test } from '@playwright/test';
-import { collectErrors, dragThrough, openApp, qaState, waitForVectorizer } from './helpers';
+import { collectErrors, dragThrough, openApp, qaState, waitForLoad, waitForVectorizer } from './helpers';
 
 type Vec3 = [number, number, number];
 const screenOf = async (page: Page, p: Vec3) => (await page.evaluate((q) => window.draw2vector!.modelToScreen(q), p))!;
@@ -103,8 +103,11 @@ test.describe('live tuning of selected curves', () => {
     const tightColors = (await colorsOf(page, original.id))!;
     expect(tightColors).not.toEqual(looseColors);
 
-    // The trade-off curve: 10 tolerances, computed in the worker once tuning started.
-    await page.waitForFunction(() => window.draw2vector!.state().tuning.tradeoff !== null);
+    // The trade-off curve: 10 tolerances, computed in the worker once tuning started, a job per tolerance.
+    await page.waitForFunction(() => {
+      const t = window.draw2vector!.state().tuning;
+      return !t.tradeoffPending && t.tradeoff?.length === 10;
+    });
     t = await tuning(page);
     expect(t.tradeoff).toHaveLength(10);
     expect(t.tradeoff![0].tolerance).toBeCloseTo(0.0005, 12);
@@ -193,7 +196,9 @@ test.describe('live tuning of selected curves', () => {
     await expect(page.getByTestId('tuning-excluded')).toContainText('Tapline');
     let t = await tuning(page);
     expect(t.curveIds).toEqual([]);
-    expect(t.excluded).toEqual([{ curveId: tapline.id, reason: 'drawn with Tapline: no freehand stroke' }]);
+    expect(t.excluded).toEqual([
+      { curveId: tapline.id, reason: 'no freehand stroke (drawn with Tapline, or left by the eraser)' },
+    ]);
     await expect(page.getByTestId('tuning-tolerance')).toBeDisabled();
 
     // With the vectorized curve beside it, only that one is tuned.
@@ -216,6 +221,64 @@ test.describe('live tuning of selected curves', () => {
     await page.getByTestId('heatmap-toggle').uncheck();
     await page.getByTestId('tuning-discard').click();
     expect((await colorsOf(page, vectorized))!).toHaveLength(1);
+    expect(errors).toEqual([]);
+  });
+
+  test('an answer made from an older record of the curve never lands; another model drops the tuning', async ({
+    page,
+  }) => {
+    const errors = collectErrors(page);
+    await openApp(page);
+    await waitForVectorizer(page);
+    await drawWave(page);
+    await page.getByTestId('vectorize').click();
+    await page.waitForFunction(() => window.draw2vector!.state().curves.length === 1);
+    const original = (await qaState(page)).curves[0];
+    await page.evaluate((id) => window.draw2vector!.selectCurve(id), original.id);
+    await setTolerance(page, '1');
+    await page.getByTestId('tuning-accept').click();
+    await page.waitForFunction((n) => window.draw2vector!.state().curves[0].keyCount !== n, original.keyCount);
+
+    // Another tolerance asked, and the curve undone before the worker answers (one task: nothing answers between).
+    await page.evaluate(() => {
+      const input = document.querySelector<HTMLInputElement>('[data-testid="tuning-tolerance"]')!;
+      input.value = '0.2';
+      input.dispatchEvent(new Event('change'));
+      window.draw2vector!.undo();
+    });
+    await page.waitForFunction(() => !window.draw2vector!.state().tuning.pending);
+    let t = await tuning(page);
+    expect(t.preview).toBeNull();
+    expect(t.stale).toMatch(/changed while it was re-vectorized/);
+    await expect(page.getByTestId('tuning-status')).toContainText('changed while it was re-vectorized');
+    await expect(page.getByTestId('tuning-accept')).toBeDisabled();
+    let state = await qaState(page);
+    expect(state.curves[0].keys).toEqual(original.keys);
+    // The curve as it is now tunes as usual.
+    await setTolerance(page, '0.3');
+    t = await tuning(page);
+    expect(t.stale).toBeNull();
+    expect(t.preview![0].curveId).toBe(original.id);
+
+    // A drag step waiting for its debounce and a preview: another model drops both, nothing lands there.
+    await page.evaluate(() => {
+      const slider = document.querySelector<HTMLInputElement>('[data-testid="tuning-tolerance-slider"]')!;
+      slider.value = String(Number(slider.max) / 2);
+      slider.dispatchEvent(new Event('input'));
+    });
+    expect((await tuning(page)).pending).toBe(true);
+    const loads = (await qaState(page)).loadCount;
+    await page.getByTestId('library-select').selectOption('rock-slab-lite');
+    await waitForLoad(page, loads);
+    t = await tuning(page);
+    expect(t.active).toBe(false);
+    expect(t.pending).toBe(false);
+    expect(t.preview).toBeNull();
+    expect(t.tradeoff).toBeNull();
+    expect(t.tradeoffPending).toBe(false);
+    await expect(page.getByTestId('tuning-panel')).toBeHidden();
+    state = await qaState(page);
+    expect(state.curves).toEqual([]);
     expect(errors).toEqual([]);
   });
 });

@@ -51,6 +51,14 @@ test('hololens2: one training attempt through the 3D panel', async ({ page }) =>
   await enterXr(page, 'ar');
   await page.waitForFunction(() => window.draw2vector!.state().xr.sources.length === 2);
   expect(await panelLabel(page, 'study-task')).toBe('Training');
+  // The method steps through its values on the panel, like the task; back to Freehand for the training.
+  expect(await panelLabel(page, 'study-method')).toBe('Freehand');
+  await pressPanelItem(page, 'right', 'study-method');
+  await expect.poll(async () => (await qaState(page)).study?.method).toBe('freehand-vectorize');
+  await frames(page, 2);
+  expect(await panelLabel(page, 'study-method')).toBe('Vectorize');
+  for (let i = 0; i < 3; i++) await pressPanelItem(page, 'right', 'study-method');
+  await expect.poll(async () => (await qaState(page)).study?.method).toBe('freehand');
 
   // Start on the panel: study mode opens (the reference copy beside the model) and the training runs.
   await pressPanelItem(page, 'right', 'study-start');
@@ -77,12 +85,19 @@ test('hololens2: one training attempt through the 3D panel', async ({ page }) =>
   const attempt = study.attempts[0];
   expect(attempt).toMatchObject({ task: 'training', method: 'freehand', attempt: 1, referenceKind: 'dots' });
   expect(attempt.strokeId).toBe((await qaState(page)).strokes[0].id);
-  expect(attempt.durationMs).toBeGreaterThan(0);
   expect(attempt.dotsReached).toBeGreaterThan(0);
   expect(attempt.freehand!.pointCount).toBeGreaterThan(10);
+  for (const [name, v] of Object.entries(attempt.freehand!)) expect(Number.isFinite(v), `freehand.${name}`).toBe(true);
+  // The duration is the stroke's own sample-timestamp span.
+  const samples = (await page.evaluate((id) => window.draw2vector!.strokeSamples(id), attempt.strokeId!))!;
+  expect(attempt.durationMs).toBeGreaterThan(0);
+  expect(attempt.durationMs).toBe(samples[samples.length - 1].t - samples[0].t);
+  // The panel's narrow label shows the short status; the full line is in the QA state.
   await frames(page, 2);
-  expect(await panelLabel(page, 'study-status')).toBe(study.status);
   expect(study.status).toMatch(/^Attempt 1: /);
+  const seconds = `${(attempt.durationMs / 1000).toFixed(1)} s`;
+  expect(study.shortStatus).toBe(attempt.done ? `1: done ${seconds}` : `1: ${seconds} repeat`);
+  expect(await panelLabel(page, 'study-status')).toBe(study.shortStatus);
 
   // Finish on the panel ends the task; the questionnaire waits on the page.
   await pressPanelItem(page, 'right', 'study-finish');

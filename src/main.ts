@@ -273,6 +273,14 @@ async function start(): Promise<void> {
   shell.onHelp = () => help.toggle();
   window.addEventListener('keydown', (e) => {
     if (e.target instanceof HTMLInputElement) return;
+    // Behind the modal help every key rests, undo included; ? (or Escape, natively) closes it.
+    if (help.isOpen) {
+      if (e.key === '?') {
+        e.preventDefault();
+        help.close();
+      }
+      return;
+    }
     // Undo: Ctrl+Z (⌘Z); redo: Ctrl+Shift+Z or Ctrl+Y.
     if ((e.ctrlKey || e.metaKey) && !e.altKey) {
       const key = e.key.toLowerCase();
@@ -287,11 +295,9 @@ async function start(): Promise<void> {
     if (e.target instanceof HTMLSelectElement || e.target instanceof HTMLTextAreaElement) return;
     if (e.key === '?') {
       e.preventDefault();
-      help.toggle();
+      help.open();
       return;
     }
-    // Behind the modal help, the drawing keys rest (Escape closes it natively).
-    if (help.isOpen) return;
     if (drawing.handleKey(e)) {
       e.preventDefault();
       return;

@@ -196,6 +196,8 @@ export interface QAState {
   loading: boolean;
   /** Successful loads so far; wait for it to grow after opening a file. */
   loadCount: number;
+  /** Loads whose result was dropped because a newer load or Cancel superseded them (they finished anyway). */
+  loadsDropped: number;
   model: QAModelState | null;
   mode: 'freehand' | 'vector' | 'eraser';
   brush: { color: [number, number, number]; radius: number; projection: string } | null;
@@ -264,10 +266,12 @@ export interface QAState {
   } | null;
   /**
    * Study mode: `open` (the reference copy shows), `active` (a task runs), `task`, `participant`, `method`,
-   * `timeLimitMs`, `deltaPctD` (δ, % of D), `reference` (`kind`, `pointCount`, `closed`, `sample`: ≤ 64 of its
-   * points) or null, `dots` (the training's ten dots, model space, in order; aim with `modelToScreen`) or null,
-   * `copyOffset` (model units), `attempts` (the scored records, as in the results CSV), `answers`
-   * (questionnaires), `status` (the panel's line), `computing`, `questionnaireOpen`. Null before study mode exists.
+   * `timeLimitMs`, `deltaPctD` (δ, % of D), `reference` (`kind`, `pointCount`, `closed`, `curveId`, `sample`: ≤ 64
+   * of its points, `points`: all, flat xyz) or null, `dots` (the training's ten dots, model space, in order; aim
+   * with `modelToScreen`) or null, `copyOffset` (model units), `hiddenCurveIds` (reference curves hidden while
+   * study mode is open), `restored`, `attempts` (the scored records, as in the results CSV), `answers`
+   * (questionnaires), `status` (the panel's line), `shortStatus` (the XR panel's), `computing`,
+   * `questionnaireOpen`. Null before study mode exists.
    */
   study: QAStudyState | null;
 }
@@ -470,6 +474,7 @@ export function installQAHandle(deps: {
         ready: deps.isReady(),
         loading: models.loading,
         loadCount: models.loadCount,
+        loadsDropped: models.droppedLoads,
         model: m
           ? {
               name: m.name,

@@ -1,16 +1,24 @@
 /**
  * The Analysis panel: the paper's metrics (point counts, data size, deviation, smoothness) for each stroke that
  * has a curve and for the whole drawing, with charts like the paper's figures. The figures are the metrics
- * report (core/metrics/report.ts) computed in the vectorize worker on its surface: the same figures as the
- * export's metrics.json and `draw2vector metrics --model`. Recomputed when the document changes (debounced)
- * while the panel is open; an older answer never replaces a newer one. A bar picks its stroke: the curve is
+ * report (core/metrics/report.ts) computed in the vectorize worker on its surface, of the strokes the export
+ * measures (core/metrics/documentPairs.ts; "Include hidden" counts): the same figures as the export's
+ * metrics.json and `draw2vector metrics --model` on its strokes CSV. Recomputed when the document changes
+ * (debounced) while the panel is open; an older answer never replaces a newer one. A bar picks its stroke: the curve is
  * selected and the stroke's paint outlined in the 3D view; selecting a curve anywhere highlights its bars.
  * Loaded lazily (its own chunk, with Chart.js) the first time it opens.
  */
 import './analysis.css';
 import { coordinateDecimals } from '../core/csv/numberFormat';
 import type { CurveId, StrokeId } from '../core/document/ids';
-import { type MetricsPair, type MetricsReport, metricsPairsOfDocument, metricsReportCsv } from '../core/metrics/report';
+import {
+  copyMetricsPair,
+  MetricsPairCache,
+  type MetricsPairing,
+  metricsPairing,
+  type UnpairedReason,
+} from '../core/metrics/documentPairs';
+import { type MetricsPair, type MetricsReport, metricsReportCsv } from '../core/metrics/report';
 import { boundsCenter, boundsDiagonal } from '../core/model/inspectMesh';
 import { orientationAxesOf } from '../core/orientation/curveOrientation';
 import { StrokeOutline } from '../scene/curves/StrokeOutline';
@@ -85,7 +93,18 @@ export class AnalysisPanel {
   private lastSelection: string | null = null;
   /** Export metrics waiting for the report of the current revision. */
   private waiters: ((report: MetricsReport | null) => void)[] = [];
+  /** The pairing the shown report was measured on (which curve each stroke's figures are of, what was left out). */
+  private pairing: MetricsPairing | null = null;
+  /** Pairs already rounded into file space, per stroke record: an unchanged stroke is not paired again. */
+  private readonly pairCache = new MetricsPairCache();
+  /** A request failed right after another model opened: retried once (the worker may not have had it yet). */
+  private retryAfterSwitch = false;
   private readonly onState = () => this.followDrawing();
+  /** "Include hidden" decides which strokes the export measures, so the panel's too. */
+  private readonly onIncludeHidden = () => {
+    this.revision++;
+    if (this.isOpen) this.recompute();
+  };
 
   constructor(private readonly deps: AnalysisPanelDeps) {
     const viewport = deps.shell.canvas.parentElement as HTMLElement;
@@ -121,6 +140,7 @@ export class AnalysisPanel {
     // Under the drop overlay, the progress bar and the messages (later siblings): they stay on top.
     viewport.insertBefore(panel, viewport.querySelector('.drop-overlay'));
     deps.drawing.stateListeners.add(this.onState);
+    deps.shell.includeHidden.addEventListener('change', this.onIncludeHidden);
     this.followDrawing();
   }
 
@@ -135,8 +155,10 @@ export class AnalysisPanel {
     this.element.hidden = !open;
     this.toggleButton?.setAttribute('aria-pressed', String(open));
     if (open) {
+      // Another model since it was open: watching it recomputes (once the vectorizer has it too).
+      const switched = this.deps.drawing.session !== this.session;
       this.followDrawing();
-      this.recompute();
+      if (!switched) this.recompute();
     } else {
       this.cancelTimer();
       this.outline?.show(null, null);
@@ -160,6 +182,7 @@ export class AnalysisPanel {
   dispose(): void {
     this.cancelTimer();
     this.deps.drawing.stateListeners.delete(this.onState);
+    this.deps.shell.includeHidden.removeEventListener('change', this.onIncludeHidden);
     this.unsubscribeDoc();
     this.outline?.dispose();
     this.charts.dispose();
@@ -184,6 +207,8 @@ export class AnalysisPanel {
     this.outline = null;
     this.session = session;
     this.report = null;
+    this.pairing = null;
+    this.error = null;
     this.strokes = [];
     this.total = null;
     this.highlighted = null;
@@ -197,7 +222,14 @@ export class AnalysisPanel {
       this.revision++;
       if (this.isOpen) this.schedule();
     });
-    if (this.isOpen) this.recompute();
+    // Not at once: the drawing switches model (and refreshes, which calls this) before the vectorizer is given
+    // the new model (main.ts onModelChanged); a request now would be refused. A microtask runs after both.
+    if (this.isOpen) {
+      this.retryAfterSwitch = true;
+      queueMicrotask(() => {
+        if (this.isOpen && this.session === session) this.recompute();
+      });
+    }
   }
 
   private schedule(): void {
@@ -221,20 +253,28 @@ export class AnalysisPanel {
     const session = this.session;
     this.computing = true;
     this.renderStatus();
-    const job = session ? metricsJobOf(session) : null;
+    const job = session ? metricsJobOf(session, this.deps.shell.includeHidden.checked, this.pairCache) : null;
+    // The worker takes the pairs' buffers: it gets copies, the cache keeps its own.
     const asked = job
-      ? this.deps.vectorizer.metricsReport(job.pairs, job.options)
+      ? this.deps.vectorizer.metricsReport(job.pairs.map(copyMetricsPair), job.options)
       : Promise.reject(new Error('no model is open.'));
     asked.then(
       (report) => {
         // Replaced by a newer request (which answers instead), or the drawing changed meanwhile.
-        if (generation !== this.generation || report === null || session !== this.session) return;
+        if (generation !== this.generation || report === null || session !== this.session || !job) return;
         this.computing = false;
         this.error = null;
-        this.setReport(report, revision);
+        this.retryAfterSwitch = false;
+        this.setReport(report, revision, job.pairing);
       },
       (error: unknown) => {
         if (generation !== this.generation) return;
+        if (this.retryAfterSwitch && session === this.session) {
+          // Just after a model switch the worker may not hold the model yet: once more, after a rest.
+          this.retryAfterSwitch = false;
+          this.schedule();
+          return;
+        }
         this.computing = false;
         const text = error instanceof Error ? error.message : String(error);
         this.error = `The figures could not be computed: ${text.replace(/\.?$/, '.')} Nothing drawn was changed.`;
@@ -247,11 +287,11 @@ export class AnalysisPanel {
     );
   }
 
-  private setReport(report: MetricsReport, revision: number): void {
-    const s = this.session;
+  private setReport(report: MetricsReport, revision: number, pairing: MetricsPairing): void {
     this.report = report;
     this.reportRevision = revision;
-    this.strokes = analysisStrokes(report, curveOfStroke(s ? s.doc.getCurves() : []));
+    this.pairing = pairing;
+    this.strokes = analysisStrokes(report, curveOfStroke(pairing.pairs));
     this.total = report.strokes.length > 0 ? analysisTotal(report) : null;
     this.charts.render(barCharts(report), spreadData(report));
     // The outlined stroke may be gone (erased, undone): the outline goes with it.
@@ -332,11 +372,13 @@ export class AnalysisPanel {
     if (this.error) status.textContent = this.error;
     else if (this.computing) status.textContent = 'Computing…';
     else if (!this.report) status.textContent = '';
-    else if (this.report.strokes.length === 0) status.textContent = NOTHING_TO_MEASURE;
-    else
-      status.textContent = `${this.report.strokes.length} stroke${this.report.strokes.length === 1 ? '' : 's'} measured`;
+    else {
+      const n = this.report.strokes.length;
+      const measured = n === 0 ? NOTHING_TO_MEASURE : `${n} stroke${n === 1 ? '' : 's'} measured.`;
+      status.textContent = [measured, ...unpairedNotes(this.pairing)].join(' ');
+    }
     status.title =
-      'Figures of every visible stroke that has a curve, computed in the vectorize worker like `draw2vector metrics --model`';
+      'Figures of the strokes the export measures (visible ones, or all with Include hidden) that have one curve, computed in the vectorize worker like `draw2vector metrics --model` on the exported strokes CSV';
   }
 
   private render(): void {
@@ -359,18 +401,21 @@ export class AnalysisPanel {
 }
 
 /**
- * The current drawing's metrics job: paired and measured as ExportController.metricsFiles does for the ZIP's
- * metrics (visible, non-eraser strokes that have a curve; file space, coordinates rounded as the strokes CSV
- * writes them), so the panel's figures are the export's and the CLI's on that CSV.
+ * The current drawing's metrics job: paired by the rule ExportController.metricsFiles uses for the ZIP's
+ * metrics (`metricsPairing`: the strokes CSV's pairs; hidden strokes and curves only with `includeHidden`),
+ * in file space with coordinates rounded as the strokes CSV writes them, so the panel's figures are the
+ * export's and the CLI's on that CSV. Pairs come from `cache` when their records did not change.
  */
-export function metricsJobOf(s: ModelSession): { pairs: MetricsPair[]; options: MetricsJobOptions } {
-  // Every shown curve is measured against its stroke, also when Bitmap after hid the stroke's paint: the
-  // figures are the curve's (the export, like the strokes CSV, leaves hidden strokes out unless asked).
-  const pairs = metricsPairsOfDocument(
-    s.doc.getStrokes().filter((r) => !r.erase),
-    s.doc.getCurves().filter((c) => s.doc.isShown(c)),
-    { offset: s.model.frame.offset, decimals: coordinateDecimals(s.diagonal) },
-  );
+export function metricsJobOf(
+  s: ModelSession,
+  includeHidden: boolean,
+  cache: MetricsPairCache,
+): { pairing: MetricsPairing; pairs: MetricsPair[]; options: MetricsJobOptions } {
+  const pairing = metricsPairing(s.doc, includeHidden);
+  const pairs = cache.pairsOf(pairing.pairs, {
+    offset: s.model.frame.offset,
+    decimals: coordinateDecimals(s.diagonal),
+  });
   const options: MetricsJobOptions = {
     modelDiagonal: boundsDiagonal(s.model.bounds),
     diagonalSource: 'model',
@@ -379,7 +424,27 @@ export function metricsJobOf(s: ModelSession): { pairs: MetricsPair[]; options: 
     surfaceOffset: s.model.frame.offset,
     orientationAxes: orientationAxesOf(s.model.frame),
   };
-  return { pairs, options };
+  return { pairing, pairs, options };
+}
+
+/** Why curves of the drawing were not measured, one sentence per reason (with what to do about it). */
+function unpairedNotes(pairing: MetricsPairing | null): string[] {
+  if (!pairing) return [];
+  const counts = new Map<UnpairedReason, number>();
+  for (const u of pairing.unpaired) counts.set(u.reason, (counts.get(u.reason) ?? 0) + 1);
+  const notes: string[] = [];
+  const curves = (n: number) => `${n} curve${n === 1 ? '' : 's'} not measured`;
+  const hidden = counts.get('stroke-hidden');
+  if (hidden)
+    notes.push(
+      `${curves(hidden)}: ${hidden === 1 ? 'its stroke is' : 'their strokes are'} hidden (tick Include hidden in the Drawing menu to measure them, as the export then does).`,
+    );
+  const several = counts.get('several-curves');
+  if (several)
+    notes.push(`${curves(several)}: ${several === 1 ? 'its stroke has' : 'their strokes have'} more than one curve.`);
+  const layer = counts.get('other-layer');
+  if (layer) notes.push(`${curves(layer)}: on another layer than ${layer === 1 ? 'its stroke' : 'their strokes'}.`);
+  return notes;
 }
 
 const NOTHING_TO_MEASURE =

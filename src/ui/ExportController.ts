@@ -9,15 +9,10 @@ import { BundleError, readZip } from '../core/bundle/zipBundle';
 import { coordinateDecimals } from '../core/csv/numberFormat';
 import { parseStrokesCsv } from '../core/csv/parseStrokesCsv';
 import type { DocOp } from '../core/document/DrawingDocument';
-import type { LayerId } from '../core/document/ids';
 import { csvStrokesToImport } from '../core/export/documentCsv';
 import { exportFileName } from '../core/files/fileNames';
-import {
-  buildMetricsReport,
-  metricsPairsOfDocument,
-  metricsReportCsv,
-  metricsReportJson,
-} from '../core/metrics/report';
+import { metricsPairing, metricsPairsOf } from '../core/metrics/documentPairs';
+import { buildMetricsReport, metricsReportCsv, metricsReportJson } from '../core/metrics/report';
 import { boundsDiagonal } from '../core/model/inspectMesh';
 import { orientationAxesOf } from '../core/orientation/curveOrientation';
 import { SESSION_EXTENSION } from '../core/session/sessionFile';
@@ -83,6 +78,13 @@ export class ExportController {
     };
     const action = formats[command];
     if (!action) return false;
+    if (this.busy && this.cancelled) {
+      this.shell.showMessage(
+        'info',
+        'The cancelled export is still finishing in the background: try again in a moment.',
+      );
+      return true;
+    }
     if (this.busy || !this.drawing.session) return true;
     this.busy = true;
     this.cancelled = false;
@@ -213,12 +215,11 @@ export class ExportController {
   /** metrics.json and metrics.csv: the same report as `draw2vector metrics --json` on the exported CSV with --model. */
   private metricsFiles(strokesCsvName: string): ExportFile[] {
     const s = this.session();
-    const visible = (r: { visible: boolean; layerId: LayerId }) => this.includeHidden || s.doc.isShown(r);
-    const pairs = metricsPairsOfDocument(
-      s.doc.getStrokes().filter((r) => !r.erase && visible(r)),
-      s.doc.getCurves().filter(visible),
-      { offset: s.model.frame.offset, decimals: coordinateDecimals(s.diagonal) },
-    );
+    // The Analysis panel's rule (the strokes CSV's pairs), so metrics.csv, the panel and the CLI agree.
+    const pairs = metricsPairsOf(metricsPairing(s.doc, this.includeHidden).pairs, {
+      offset: s.model.frame.offset,
+      decimals: coordinateDecimals(s.diagonal),
+    });
     if (pairs.length === 0) return [];
     const report = buildMetricsReport(pairs, {
       modelDiagonal: boundsDiagonal(s.model.bounds),

@@ -25,6 +25,8 @@ const STAGE_LABEL: Record<LoadStage, string> = {
 export class ModelController {
   loading = false;
   loadCount = 0;
+  /** Loads that finished (loaded or failed) after a newer load or Cancel superseded them: their result was dropped. */
+  droppedLoads = 0;
   /** The library entry shown in the picker; null for a file or URL. */
   currentLibraryId: string | null = null;
   /** Where the current model came from (the files, URL or generator), for saving and reopening it. */
@@ -55,7 +57,10 @@ export class ModelController {
         const [a, b] = STAGE_SPAN[stage];
         this.shell.setProgress(a + (b - a) * fraction, STAGE_LABEL[stage], cancel);
       });
-      if (generation !== this.generation) return false;
+      if (generation !== this.generation) {
+        this.droppedLoads++;
+        return false;
+      }
       this.viewer.setModel(model);
       this.loadCount++;
       this.currentLibraryId = libraryId;
@@ -66,7 +71,10 @@ export class ModelController {
       this.onModelChanged(model);
       return true;
     } catch (error) {
-      if (generation !== this.generation) return false;
+      if (generation !== this.generation) {
+        this.droppedLoads++;
+        return false;
+      }
       const text =
         error instanceof ModelLoadError ? error.message : `Loading failed: ${(error as Error)?.message ?? error}`;
       const kept = this.model ? ` The current model (${this.model.name}) stays open.` : '';

@@ -11,11 +11,19 @@ import type { CurveId, StrokeId } from '../core/document/ids';
 import type { CurveRecord, StrokeRecord } from '../core/document/records';
 import { S, SAMPLE_STRIDE } from '../core/document/samples';
 import { boundsDiagonal } from '../core/model/inspectMesh';
-import { attemptStatus, dotsReference, type StudyAttempt, scoreStudyAttempt } from '../core/study/attempt';
+import {
+  attemptShortStatus,
+  attemptStatus,
+  dotsReference,
+  type StudyAttempt,
+  scoreStudyAttempt,
+} from '../core/study/attempt';
 import { writeStudyResultsCsv } from '../core/study/resultsCsv';
 import {
+  type CustomReference,
   emptyStudyState,
   parseStudyState,
+  type StudySettings,
   type StudyState,
   StudyStateError,
   serializeStudyState,
@@ -23,6 +31,8 @@ import {
 import {
   dotsAlong,
   projectOntoSurface,
+  STUDY_METHOD_LABELS,
+  STUDY_METHODS,
   STUDY_TASK_LABELS,
   STUDY_TASKS,
   type StudyLayout,
@@ -36,7 +46,7 @@ import type { Viewer } from '../scene/Viewer';
 import { STUDY_KEY, type StudyStorage } from '../storage/StudyStore';
 import type { StudyTruthRequest, StudyTruthResponse } from '../workers/studyTruth.worker';
 import type { AppShell } from './AppShell';
-import type { DrawingController } from './DrawingController';
+import type { DrawingController, DrawingState, ModelSession } from './DrawingController';
 import { downloadBlob } from './download';
 import type { ModelController } from './ModelController';
 import { QuestionnaireDialog, StudyPanel, type StudyPanelIntents } from './StudyPanel';
@@ -53,8 +63,24 @@ export interface QAStudyState {
   timeLimitMs: number;
   deltaPctD: number;
   faintOverlay: boolean;
-  /** `sample`: at most 64 of its points, evenly picked in order (model space), to aim at. */
-  reference: { kind: string; pointCount: number; closed: boolean; sample: [number, number, number][] } | null;
+  /**
+   * `sample`: at most 64 of its points, evenly picked in order (model space), to aim at; `points`: all of them
+   * (what attempts are scored against); `curveId`: the curve a `curve` reference was copied from.
+   */
+  reference: {
+    kind: string;
+    pointCount: number;
+    closed: boolean;
+    curveId: string | null;
+    sample: [number, number, number][];
+    points: number[];
+  } | null;
+  /** Curves hidden in the drawable view while study mode is open (the custom references' curves). */
+  hiddenCurveIds: string[];
+  /** The saved study was read (Start is refused before). */
+  restored: boolean;
+  /** The XR panel's short status. */
+  shortStatus: string;
   /** The training dots, model space, in their order; null when the model has none. */
   dots: [number, number, number][] | null;
   /** Model-space offset of the reference copy from the drawable model. */
@@ -70,8 +96,20 @@ export interface QAStudyState {
 
 /** What the XR panel's Study row shows and does. */
 export interface XrStudyHook {
-  xrState(): { task: StudyTaskId; running: boolean; status: string };
+  /** `status` is the short one (the panel's label is narrow); state().study.status has the full line. */
+  xrState(): { task: StudyTaskId; method: StudyMethod; running: boolean; status: string };
   xrPress(id: string): void;
+}
+
+/** What an attempt is scored with, taken when its stroke (or Tapline curve) ended. */
+interface AttemptContext {
+  model: LoadedModel;
+  session: ModelSession;
+  settings: Omit<StudySettings, 'customReferences'>;
+  reference: StudyReference;
+  dots: Float64Array | null;
+  /** Tapline: when the task started or the previous attempt ended, ms since the epoch. */
+  since: number;
 }
 
 /** Reference points are laid onto the mesh from this far at most, as a fraction of D. */
@@ -82,6 +120,29 @@ export class StudyController implements XrStudyHook {
   private open = false;
   private running = false;
   private status = 'Choose a task and press Start.';
+  /** The XR panel's version of {@link status}. */
+  private shortStatus = 'Ready';
+  /** The saved study was read (or there was none): attempts before that would be overwritten by it. */
+  private isRestored = false;
+  /** Attempts are scored one after the other, in the order their strokes ended. */
+  private attemptQueue: Promise<void> = Promise.resolve();
+  /** Whether Vectorize runs (from the drawing's state); attempts wait for it rather than be refused. */
+  private vectorizerBusy = false;
+  private readonly vectorizerIdle: (() => void)[] = [];
+  private selectedCurveId: string | null = null;
+  /** Each built-in reference request's id: an answer to an older one is ignored. */
+  private layoutRequest = 0;
+  /** Copies of the custom references' points, by reference (the saved state keeps them as plain arrays). */
+  private readonly customPoints = new WeakMap<CustomReference, Float64Array>();
+  private readonly onDrawingState = (state: DrawingState) => {
+    this.vectorizerBusy = state.vector.vectorizing;
+    if (!this.vectorizerBusy) for (const resolve of this.vectorizerIdle.splice(0)) resolve();
+    // Only a new selection changes the panel ("Selected curve as reference"); every refresh would be wasteful.
+    const selected = state.vector.selected?.id ?? null;
+    if (selected === this.selectedCurveId) return;
+    this.selectedCurveId = selected;
+    this.render();
+  };
   private view: ReferenceView | null = null;
   private model: LoadedModel | null = null;
   /** The built-in references of the current model (the generated rock), laid onto its mesh; null otherwise. */
@@ -110,20 +171,24 @@ export class StudyController implements XrStudyHook {
   ) {
     const intents: StudyPanelIntents = {
       toggle: () => this.setOpen(!this.open),
-      setParticipant: (id) => this.changeSettings({ participant: id || this.state.settings.participant }),
+      setParticipant: (id) =>
+        this.unlessRunning() && this.changeSettings({ participant: id || this.state.settings.participant }),
       setTask: (task) => this.setTask(task),
-      setMethod: (method) => this.changeSettings({ method }),
+      setMethod: (method) => this.setMethod(method),
       setTimeLimit: (seconds) => {
+        if (!this.unlessRunning()) return;
         if (Number.isFinite(seconds) && seconds >= 0) this.changeSettings({ timeLimitMs: seconds * 1000 });
         else this.refuse('The time limit must be a number of seconds ≥ 0.');
       },
       setDelta: (pct) => {
+        if (!this.unlessRunning()) return;
         if (Number.isFinite(pct) && pct > 0 && pct <= 10) this.changeSettings({ deltaPctD: pct });
         else this.refuse('δ must be between 0 and 10 % of the model diagonal.');
       },
       setFaintOverlay: (on) => this.changeSettings({ faintOverlay: on }),
-      useSelectedCurve: () => this.useSelectedCurve(),
+      useSelectedCurve: () => this.unlessRunning() && this.useSelectedCurve(),
       useBuiltInReference: () => {
+        if (!this.unlessRunning()) return;
         const refs = { ...this.state.settings.customReferences };
         delete refs[this.state.settings.task];
         this.changeSettings({ customReferences: refs });
@@ -134,6 +199,7 @@ export class StudyController implements XrStudyHook {
     };
     this.panel = new StudyPanel(shell.panelHost, toolbar, intents);
     this.questionnaire = new QuestionnaireDialog(document.body);
+    drawing.stateListeners.add(this.onDrawingState);
     this.restored = storage.then(async (s) => {
       this.storage = s;
       if (!s) {
@@ -146,7 +212,9 @@ export class StudyController implements XrStudyHook {
       const text = await s.load(STUDY_KEY).catch(() => null);
       if (text === null) return;
       try {
-        this.state = parseStudyState(text);
+        const notes: string[] = [];
+        this.state = parseStudyState(text, notes);
+        if (notes.length) this.shell.showMessage('warning', `Study restored, but ${notes.join('; ')}.`);
       } catch (error) {
         // Not loaded, and kept aside (never overwritten): nothing of the earlier participants is lost.
         const backup = `study:broken:${Date.now()}`;
@@ -158,8 +226,22 @@ export class StudyController implements XrStudyHook {
         );
       }
     });
-    void this.restored.then(() => this.render());
+    void this.restored
+      .catch(() => {})
+      .then(() => {
+        this.isRestored = true;
+        this.updateScene();
+        this.render();
+      });
     this.render();
+  }
+
+  dispose(): void {
+    this.drawing.stateListeners.delete(this.onDrawingState);
+    this.unsubscribeDoc();
+    this.disposeView();
+    this.worker?.terminate();
+    this.worker = null;
   }
 
   /** A new model: the study scene is rebuilt on it (or goes), and its built-in references are computed. */
@@ -167,6 +249,9 @@ export class StudyController implements XrStudyHook {
     if (this.running) this.stop('Stopped: another model was opened.');
     this.disposeView();
     this.model = model;
+    // An answer still on its way is for the old model.
+    this.layoutRequest++;
+    this.computing = false;
     this.layout = null;
     this.layoutFor = null;
     this.unsubscribeDoc();
@@ -182,14 +267,16 @@ export class StudyController implements XrStudyHook {
     if (!open) {
       if (this.running) this.stop('Stopped: study mode closed.');
       this.disposeView();
+      this.hideReferenceCurves();
     } else this.showScene();
     this.render();
   }
 
   // ---- XR panel ----
 
-  xrState(): { task: StudyTaskId; running: boolean; status: string } {
-    return { task: this.state.settings.task, running: this.running, status: this.status };
+  xrState(): { task: StudyTaskId; method: StudyMethod; running: boolean; status: string } {
+    const s = this.state.settings;
+    return { task: s.task, method: s.method, running: this.running, status: this.shortStatus };
   }
 
   xrPress(id: string): void {
@@ -198,6 +285,10 @@ export class StudyController implements XrStudyHook {
       const i = STUDY_TASKS.indexOf(this.state.settings.task);
       this.setOpen(true);
       this.setTask(STUDY_TASKS[(i + 1) % STUDY_TASKS.length]);
+    } else if (id === 'study-method') {
+      if (this.running) return;
+      const i = STUDY_METHODS.indexOf(this.state.settings.method);
+      this.setMethod(STUDY_METHODS[(i + 1) % STUDY_METHODS.length]);
     } else if (id === 'study-start') {
       this.setOpen(true);
       if (this.running) this.stop('Stopped.');
@@ -225,8 +316,18 @@ export class StudyController implements XrStudyHook {
       deltaPctD: s.deltaPctD,
       faintOverlay: s.faintOverlay,
       reference: ref
-        ? { kind: ref.kind, pointCount: ref.points.length / 3, closed: ref.closed, sample: sampleOf(ref.points, 64) }
+        ? {
+            kind: ref.kind,
+            pointCount: ref.points.length / 3,
+            closed: ref.closed,
+            curveId: ref.curveId,
+            sample: sampleOf(ref.points, 64),
+            points: Array.from(ref.points),
+          }
         : null,
+      hiddenCurveIds: this.hiddenCurveIds(),
+      restored: this.isRestored,
+      shortStatus: this.shortStatus,
       dots: s.task === 'training' ? dotList : null,
       copyOffset: o ? [o.x, o.y, o.z] : null,
       attempts: structuredClone(this.state.attempts),
@@ -243,26 +344,33 @@ export class StudyController implements XrStudyHook {
     const s = this.state.settings;
     if (!this.drawing.session || !this.model) return this.refuse('Open a model first.');
     if (this.drawing.readOnly) return this.refuse('This drawing is read-only here: the study cannot record attempts.');
+    // The saved study replaces the state when it arrives: attempts made before would be lost.
+    if (!this.isRestored) return this.refuse('The saved study is still being restored: press Start again in a moment.');
     if (s.task === 'training' ? !this.dots() : !this.reference()) {
+      // Not computed yet, or the worker failed: ask (again); the task starts when the references arrive.
+      if (!this.computing && this.layoutFor === null && this.open) this.requestLayout(this.model);
       if (this.computing) {
         // Pressed while the rock's traces are computed (study mode just opened, as from the XR panel): it starts then.
         this.startWhenReady = true;
-        this.status = 'Starting once the references are computed…';
+        this.setStatus('Starting once the references are computed…', 'Computing…');
         this.render();
         return false;
       }
       return this.refuse(
         `${STUDY_TASK_LABELS[s.task]} has no reference on this model: select a curve and press "Selected curve as reference".`,
+        'No reference',
       );
     }
     this.running = true;
     this.since = Date.now();
     // The method's tool: Tapline draws in vector mode; everything else (and the training) with the brush.
     this.drawing.setToolMode(s.method === 'tapline' && s.task !== 'training' ? 'vector' : 'freehand');
-    this.status =
+    this.setStatus(
       s.task === 'training'
         ? `Training: join dots 1–10 in one stroke within ${(s.timeLimitMs / 1000).toFixed(1)} s.`
-        : `${STUDY_TASK_LABELS[s.task]}: replicate the reference on the model (${s.method === 'tapline' ? 'a Tapline curve' : 'one stroke'}).`;
+        : `${STUDY_TASK_LABELS[s.task]}: replicate the reference on the model (${s.method === 'tapline' ? 'a Tapline curve' : 'one stroke'}).`,
+      'Go: draw',
+    );
     this.render();
     return true;
   }
@@ -270,7 +378,7 @@ export class StudyController implements XrStudyHook {
   private stop(status: string): void {
     this.running = false;
     this.startWhenReady = false;
-    this.status = status;
+    this.setStatus(status, 'Stopped');
     this.render();
   }
 
@@ -278,18 +386,18 @@ export class StudyController implements XrStudyHook {
   private async finishTask(): Promise<void> {
     const s = this.state.settings;
     this.running = false;
-    this.status = `${STUDY_TASK_LABELS[s.task]} finished: questionnaire.`;
+    this.setStatus(`${STUDY_TASK_LABELS[s.task]} finished: questionnaire.`, 'Questionnaire');
     this.render();
     const participant = s.participant;
     const task = s.task;
     const answers = await this.questionnaire.ask(`${STUDY_TASK_LABELS[task]} — ${participant}`);
     if (!answers) {
-      this.status = `${STUDY_TASK_LABELS[task]} finished (questionnaire skipped).`;
+      this.setStatus(`${STUDY_TASK_LABELS[task]} finished (questionnaire skipped).`, 'Finished');
       this.render();
       return;
     }
     this.state.answers.push({ participant, task, ...answers, answeredAt: Date.now() });
-    this.status = `${STUDY_TASK_LABELS[task]} finished: answers saved.`;
+    this.setStatus(`${STUDY_TASK_LABELS[task]} finished: answers saved.`, 'Answers saved');
     void this.save();
     this.render();
   }
@@ -301,40 +409,72 @@ export class StudyController implements XrStudyHook {
     // An eraser stroke's curve pieces arrive with it: neither is an attempt.
     if (added.some((r) => r.typeName === 'stroke' && r.erase)) return;
     const tapline = s.method === 'tapline' && s.task !== 'training';
-    if (tapline) {
-      const curve = added.find((r): r is CurveRecord => r.typeName === 'curve' && r.sourceStrokeId === null);
-      if (curve) this.recordAttempt(null, curve);
-      return;
-    }
-    const stroke = added.find((r): r is StrokeRecord => r.typeName === 'stroke');
-    if (stroke) void this.strokeAttempt(stroke);
+    const curve = tapline
+      ? added.find((r): r is CurveRecord => r.typeName === 'curve' && r.sourceStrokeId === null)
+      : undefined;
+    const stroke = tapline ? undefined : added.find((r): r is StrokeRecord => r.typeName === 'stroke');
+    if (!curve && !stroke) return;
+    // Everything the attempt is scored with is taken now, at the stroke's end: later changes are not its own.
+    const context = this.attemptContext();
+    if (!context) return;
+    this.since = Date.now();
+    const run = () => (stroke ? this.strokeAttempt(stroke, context) : this.recordAttempt(context, null, curve ?? null));
+    // One after the other: a second attempt's vectorize waits for the first's, and attempts keep their order.
+    this.attemptQueue = this.attemptQueue.then(run).catch((error: unknown) => {
+      this.refuse(`The attempt could not be recorded: ${(error as Error)?.message ?? error}`);
+    });
   }
 
-  private async strokeAttempt(stroke: StrokeRecord): Promise<void> {
-    const s = this.state.settings;
-    if (s.method === 'freehand' || s.method === 'tapline') return this.recordAttempt(stroke, null);
+  private attemptContext(): AttemptContext | null {
+    const model = this.model;
+    const session = this.drawing.session;
+    if (!model || !session) return null;
+    const { customReferences: _, ...settings } = this.state.settings;
+    const training = settings.task === 'training';
+    const dots = training ? this.dots() : null;
+    const reference = training ? (dots ? dotsReference(dots) : null) : this.reference();
+    if (!reference) return null;
+    return { model, session, settings, reference, dots, since: this.since };
+  }
+
+  /** Resolves once no Vectorize runs (CurveActions refuses a second one while one does). */
+  private vectorizerFree(): Promise<void> {
+    if (!this.vectorizerBusy) return Promise.resolve();
+    return new Promise((resolve) => this.vectorizerIdle.push(resolve));
+  }
+
+  private async strokeAttempt(stroke: StrokeRecord, context: AttemptContext): Promise<void> {
+    const method = context.settings.method;
+    if (method === 'freehand' || method === 'tapline' || context.settings.task === 'training')
+      return this.recordAttempt(context, stroke, null);
+    this.setStatus('Vectorizing the attempt…', 'Vectorizing…');
+    this.render();
+    await this.vectorizerFree();
+    if (!this.stillCurrent(context)) return;
     // Vectorize with Follow on or off as the method says; the setting is read when the job starts.
     const follow = this.drawing.follow.settings;
     const before = follow.enabled;
-    follow.enabled = s.method === 'freehand-follow';
+    follow.enabled = method === 'freehand-follow';
     const job = this.drawing.curveActions.vectorize([stroke.id as StrokeId]);
     follow.enabled = before;
-    this.status = 'Vectorizing the attempt…';
-    this.render();
     const ids = await job.catch(() => [] as CurveId[]);
-    const doc = this.drawing.session?.doc;
-    const curve = ids.length && doc ? (doc.getCurve(ids[0]) ?? null) : null;
-    this.recordAttempt(stroke, curve);
+    if (!this.stillCurrent(context)) return;
+    const curve = ids.length ? (context.session.doc.getCurve(ids[0]) ?? null) : null;
+    this.recordAttempt(context, stroke, curve);
   }
 
-  private recordAttempt(stroke: StrokeRecord | null, curve: CurveRecord | null): void {
-    const model = this.model;
-    if (!model) return;
-    const s = this.state.settings;
+  /** False, and says so, when another model (or drawing) came since the attempt's stroke ended. */
+  private stillCurrent(context: AttemptContext): boolean {
+    if (this.model === context.model && this.drawing.session === context.session) return true;
+    this.setStatus('An attempt was dropped: another model was opened before it was scored.', 'Attempt dropped');
+    this.render();
+    return false;
+  }
+
+  private recordAttempt(context: AttemptContext, stroke: StrokeRecord | null, curve: CurveRecord | null): void {
+    if (!this.stillCurrent(context)) return;
+    const s = context.settings;
     const training = s.task === 'training';
-    const dots = training ? this.dots() : null;
-    const reference = training ? (dots ? dotsReference(dots) : null) : this.reference();
-    if (!reference) return;
     const number = this.state.attempts.filter((a) => a.participant === s.participant && a.task === s.task).length + 1;
     let attempt: StudyAttempt;
     try {
@@ -343,64 +483,111 @@ export class StudyController implements XrStudyHook {
         task: s.task,
         method: s.method,
         attempt: number,
-        reference,
-        dots,
-        modelDiagonal: boundsDiagonal(model.bounds),
+        reference: context.reference,
+        dots: context.dots,
+        modelDiagonal: boundsDiagonal(context.model.bounds),
         deltaPctD: s.deltaPctD,
         timeLimitMs: s.timeLimitMs,
         startedAt: stroke?.createdAt ?? curve?.createdAt ?? Date.now(),
         stroke: stroke ? strokePointsAndTimes(stroke) : null,
         curve: curve ? { id: curve.id, points: curve.points, keys: curve.keys, closed: curve.closed } : null,
-        durationMs: stroke ? undefined : Math.max(0, (curve?.createdAt ?? Date.now()) - this.since),
+        durationMs: stroke ? undefined : Math.max(0, (curve?.createdAt ?? Date.now()) - context.since),
       });
     } catch (error) {
-      this.refuse(`The attempt could not be scored: ${(error as Error).message}`);
+      this.refuse(`The attempt could not be scored: ${(error as Error).message}`, 'Not scored');
       return;
     }
-    this.since = Date.now();
     this.state.attempts.push(attempt);
-    this.status = attemptStatus(attempt);
-    if (training && attempt.done) this.running = false;
+    this.setStatus(attemptStatus(attempt), attemptShortStatus(attempt));
+    if (training && attempt.done && this.state.settings.task === 'training') this.running = false;
     void this.save();
     this.render();
   }
 
   // ---- references ----
 
+  /** True when no task runs; else refuses (the inputs are locked while one does). */
+  private unlessRunning(): boolean {
+    return this.running
+      ? this.refuse('Stop the task first: its settings are locked while it runs.', 'Stop first')
+      : true;
+  }
+
   private setTask(task: StudyTaskId): void {
     if (this.running) return;
     this.changeSettings({ task });
-    this.status = `${STUDY_TASK_LABELS[task]}: press Start.`;
+    this.setStatus(`${STUDY_TASK_LABELS[task]}: press Start.`, 'Press Start');
     this.render();
   }
 
+  private setMethod(method: StudyMethod): void {
+    if (!this.unlessRunning()) return;
+    this.changeSettings({ method });
+    this.setStatus(`Method: ${STUDY_METHOD_LABELS[method]}. Press Start.`, 'Press Start');
+    this.render();
+  }
+
+  /**
+   * Copies the selected curve's points into the study as this task's reference, and hides the curve in the
+   * drawable view while study mode is open: editing or erasing it later does not change the reference.
+   */
   private useSelectedCurve(): boolean {
-    const curve = this.drawing.vectorTool?.selectedCurve();
+    const tool = this.drawing.vectorTool;
+    const curve = tool?.selectedCurve();
     if (!curve || curve.points.length < 6) return this.refuse('Select a curve first (Vector tool: tap it).');
+    if (!this.model) return this.refuse('Open a model first.');
+    const copy: CustomReference = {
+      curveId: curve.id,
+      modelHash: this.model.contentHash,
+      points: Array.from(openPoints(curve)),
+      closed: curve.closed,
+    };
     this.changeSettings({
-      customReferences: { ...this.state.settings.customReferences, [this.state.settings.task]: curve.id },
+      customReferences: { ...this.state.settings.customReferences, [this.state.settings.task]: copy },
     });
+    // Its handles would still show (and invite editing) on the hidden curve.
+    tool?.select(null);
+    this.setStatus(`${STUDY_TASK_LABELS[this.state.settings.task]}: the curve is the reference now.`, 'Reference set');
+    this.render();
     return true;
   }
 
   /** The running task's reference: a curve made the reference, else the built-in one. */
   private reference(task = this.state.settings.task): StudyReference | null {
-    const custom = this.customCurve(task);
-    if (custom) return { kind: 'curve', points: openPoints(custom), closed: custom.closed, curveId: custom.id };
+    const custom = this.customReference(task);
+    if (custom) return custom;
     if (task === 'training') return this.dots() ? dotsReference(this.dots() as Float64Array) : null;
     if (!this.layout) return null;
     return task === 'task1' ? this.layout.fault : this.layout.outline;
   }
 
   private dots(): Float64Array | null {
-    const custom = this.customCurve('training');
-    if (custom) return dotsAlong(openPoints(custom));
+    const custom = this.customReference('training');
+    if (custom) return dotsAlong(custom.points);
     return this.layout?.dots ?? null;
   }
 
-  private customCurve(task: StudyTaskId): CurveRecord | null {
-    const id = this.state.settings.customReferences[task];
-    return id ? (this.drawing.session?.doc.getCurve(id as CurveId) ?? null) : null;
+  private customReference(task: StudyTaskId): StudyReference | null {
+    const ref = this.state.settings.customReferences[task];
+    if (!ref || ref.modelHash !== this.model?.contentHash) return null;
+    let points = this.customPoints.get(ref);
+    if (!points) {
+      points = Float64Array.from(ref.points);
+      this.customPoints.set(ref, points);
+    }
+    return { kind: 'curve', points, closed: ref.closed, curveId: ref.curveId };
+  }
+
+  /** The custom references' curves, hidden in the drawable view while study mode is open. */
+  private hiddenCurveIds(): string[] {
+    if (!this.open) return [];
+    const hash = this.model?.contentHash;
+    const refs = Object.values(this.state.settings.customReferences).filter((r) => r.modelHash === hash);
+    return [...new Set(refs.map((r) => r.curveId))];
+  }
+
+  private hideReferenceCurves(): void {
+    this.drawing.session?.curves.setHidden(this.hiddenCurveIds() as CurveId[]);
   }
 
   private showScene(): void {
@@ -419,6 +606,7 @@ export class StudyController implements XrStudyHook {
   }
 
   private updateScene(): void {
+    this.hideReferenceCurves();
     const view = this.view;
     const model = this.model;
     if (!view || !model) return;
@@ -437,14 +625,21 @@ export class StudyController implements XrStudyHook {
     if (model.format !== 'generated' || source?.kind !== 'generated') return;
     this.layoutFor = model;
     this.computing = true;
+    const id = ++this.layoutRequest;
     this.worker ??= new Worker(new URL('../workers/studyTruth.worker.ts', import.meta.url), { type: 'module' });
     const worker = this.worker;
     worker.onmessage = (event: MessageEvent<StudyTruthResponse>) => {
-      if (this.model !== model) return;
-      this.computing = false;
       const data = event.data;
+      // An answer to an older request (another model, or one asked before a retry) is not this model's.
+      if (data.id !== this.layoutRequest || this.model !== model) return;
+      this.computing = false;
       if ('error' in data) {
-        this.refuse(`The rock's references could not be computed: ${data.error}`);
+        this.layoutFor = null;
+        this.startWhenReady = false;
+        this.refuse(
+          `The rock's references could not be computed: ${data.error}. Press Start to try again.`,
+          'No reference',
+        );
       } else if (data.layout) {
         this.layout = this.laidOnMesh(data.layout);
       }
@@ -456,11 +651,19 @@ export class StudyController implements XrStudyHook {
       }
     };
     worker.onerror = (event) => {
+      // The worker itself failed (it did not load, or threw outside its handler): a new one on the next try.
+      worker.terminate();
+      if (this.worker === worker) this.worker = null;
+      if (id !== this.layoutRequest) return;
       this.computing = false;
-      this.refuse(`The rock's references could not be computed: ${event.message}`);
-      this.render();
+      this.layoutFor = null;
+      this.startWhenReady = false;
+      this.refuse(
+        `The rock's references could not be computed (${event.message || 'the worker failed'}). Press Start to try again.`,
+        'No reference',
+      );
     };
-    worker.postMessage({ options: source.options ?? {}, bounds: model.bounds } satisfies StudyTruthRequest);
+    worker.postMessage({ id, options: source.options ?? {}, bounds: model.bounds } satisfies StudyTruthRequest);
   }
 
   /** The truth lies on the analytic rock; the mesh is a little off it: every point moves onto the mesh. */
@@ -515,11 +718,17 @@ export class StudyController implements XrStudyHook {
   }
 
   /** Says why something was refused, in the status line and a message; false, for `return this.refuse(…)`. */
-  private refuse(message: string): false {
-    this.status = message;
+  private refuse(message: string, short = 'See the page'): false {
+    this.setStatus(message, short);
     this.shell.showMessage('warning', `Study: ${message}`);
     this.render();
     return false;
+  }
+
+  /** The status line, and its short form for the XR panel's narrow label. */
+  private setStatus(full: string, short: string): void {
+    this.status = full;
+    this.shortStatus = short;
   }
 
   private render(): void {

@@ -2,9 +2,11 @@
  * Live tuning of the selected curves: a change of the vectorizer's settings re-vectorizes each selected
  * curve's freehand stroke in the worker and shows the result as a preview, coloured by its distance from the
  * stroke (the heat map), without touching the document; Accept writes every preview in one `doc.apply` (one
- * undo step), Discard, Escape, a new selection or another model drop it. Curves without a stroke (Tapline, or
- * whose stroke was removed) are left out, with a note. The trade-off curve (size against deviation over a
- * range of tolerances) is computed in the worker once tuning starts.
+ * undo step), Discard, Escape, a new selection or another model drop it; so does an edit of a tuned curve (a
+ * preview, or an answer still in the worker, made from an older record never lands). Curves without a stroke
+ * (Tapline curves and eraser pieces, or whose stroke was removed) are left out, with a note. The trade-off
+ * curve (size against deviation over a range of tolerances) is computed in the worker once tuning starts, one
+ * tolerance per job, so that previews and other jobs get their turn between them; it fills in as they come.
  */
 
 import { minimalRowsBytes } from '../core/csv/minimalRows';
@@ -40,6 +42,13 @@ import type { VectorizeController } from './VectorizeController';
 /** A slider drag re-vectorizes at most this often (ms): each drag step would otherwise queue a job. */
 const DRAG_DEBOUNCE_MS = 120;
 
+/** Why a selected curve without a source stroke is not tuned (a Tapline curve and an eraser piece look alike). */
+export const NO_FREEHAND_STROKE = 'no freehand stroke (drawn with Tapline, or left by the eraser)';
+
+/** Said when a preview was made from a record of the curve that has changed since. */
+const STALE_PREVIEW =
+  'The curve changed while it was re-vectorized (a key dragged, an undo): change a setting to preview it again.';
+
 /** A curve re-vectorized with the panel's settings, not yet in the document. */
 interface Preview {
   curveId: CurveId;
@@ -71,6 +80,10 @@ export interface TuningQaState {
   settings: TuningSettings & { tolerance: number };
   /** Jobs of the current settings still in the worker. */
   pending: boolean;
+  /** Tolerances of the trade-off still to come from the worker. */
+  tradeoffPending: boolean;
+  /** The note shown when a preview was dropped because its curve changed meanwhile. */
+  stale: string | null;
   preview:
     | { curveId: string; keyCount: number; pointCount: number; maxDistance: number; meanDistance: number }[]
     | null;
@@ -85,14 +98,18 @@ export class TuningController {
   private settings: TuningSettings = { ...DEFAULT_TUNING };
   private heatmapOn = false;
   private session: ModelSession | null = null;
-  /** The selection the state is for (ids joined): another one drops the preview. */
-  private selectionKey = '';
+  /** The selection the state is for (ids joined; null before the first, and after another model opened). */
+  private selectionKey: string | null = null;
   /** Bumped by every run and every drop: answers of an older generation are ignored. */
   private generation = 0;
   private pendingJobs = 0;
   private previews: Preview[] | null = null;
   private readonly heat = new Map<CurveId, Heat>();
+  /** The record whose heat map is being measured, per curve: not asked again until it answers. */
+  private readonly heatInFlight = new Map<CurveId, CurveRecord>();
   private heatPending = 0;
+  /** Set when a preview was dropped because its curve changed while it was computed (cleared by a new run). */
+  private stale: string | null = null;
   /** Tuning has started for this selection (the trade-off curve is computed from then on). */
   private tuned = false;
   private tradeoff: TradeoffPoint[] | null = null;
@@ -134,8 +151,11 @@ export class TuningController {
   update(): void {
     const s = this.drawing.session;
     if (s !== this.session) {
+      // Another model: nothing of the old one's tuning may land on it (a pending drag step, jobs, the trade-off).
+      this.cancelDebounce();
+      this.drop();
       this.session = s;
-      this.selectionKey = '';
+      this.selectionKey = null;
       this.heat.clear();
       this.freehandBytes.clear();
     }
@@ -143,10 +163,13 @@ export class TuningController {
     const key = ids.join(',');
     if (key !== this.selectionKey) {
       this.selectionKey = key;
+      this.cancelDebounce();
       this.drop();
+      this.stale = null;
       this.tuned = false;
       this.tradeoff = null;
       this.tradeoffKey = '';
+      this.tradeoffPending = false;
       this.tradeoffError = null;
       this.error = null;
       this.settingsFromSelection();
@@ -167,8 +190,7 @@ export class TuningController {
       this.refuse((error as Error).message);
       return;
     }
-    if (this.debounce !== null) clearTimeout(this.debounce);
-    this.debounce = null;
+    this.cancelDebounce();
     if (live) {
       this.debounce = setTimeout(() => {
         this.debounce = null;
@@ -183,6 +205,13 @@ export class TuningController {
     const s = this.session;
     const previews = this.previews;
     if (!s || !previews || this.pendingJobs > 0 || this.drawing.readOnly) return;
+    // A preview of an older record of its curve would overwrite the edit made since (update() drops it first,
+    // but Accept must never write one).
+    if (previews.some((p) => s.doc.getCurve(p.curveId) !== p.base)) {
+      this.drop();
+      this.refuse(`Not accepted: ${STALE_PREVIEW}`);
+      return;
+    }
     const follow = this.followSettings(s);
     // A Catmull-Rom curve keeps its kind and points per span, so that later key edits lay it the same way.
     const { smoothing, catmullRomKind, samplesPerSpan } = this.settings;
@@ -191,7 +220,6 @@ export class TuningController {
     const spline = smoothing === 'catmull-rom' ? { spline: isDefault ? null : { catmullRomKind, samplesPerSpan } } : {};
     const ops: DocOp[] = [];
     for (const p of previews) {
-      if (!s.doc.getCurve(p.curveId)) continue;
       const { keys, curve: points, closed } = p.curve;
       ops.push({
         type: 'updateCurve',
@@ -218,8 +246,7 @@ export class TuningController {
 
   /** Drops the preview: the curves show as the document has them. */
   discard(): void {
-    if (this.debounce !== null) clearTimeout(this.debounce);
-    this.debounce = null;
+    this.cancelDebounce();
     this.drop();
     this.refreshHeat();
     this.render();
@@ -248,6 +275,8 @@ export class TuningController {
       excluded: excluded.map(({ curve, reason }) => ({ curveId: curve.id, reason })),
       settings: { ...this.settings, tolerance: fractionOf(this.settings.tolerancePct) },
       pending: this.pendingJobs > 0 || this.debounce !== null,
+      tradeoffPending: this.tradeoffPending,
+      stale: this.stale,
       preview:
         this.previews?.map((p) => {
           const range = p.distances ? distanceRange(p.distances) : { max: Number.NaN, mean: Number.NaN };
@@ -284,7 +313,7 @@ export class TuningController {
       const curve = s.doc.getCurve(id);
       if (!curve) continue;
       const stroke = curve.sourceStrokeId ? s.doc.getStroke(curve.sourceStrokeId) : undefined;
-      if (curve.sourceStrokeId === null) excluded.push({ curve, reason: 'drawn with Tapline: no freehand stroke' });
+      if (curve.sourceStrokeId === null) excluded.push({ curve, reason: NO_FREEHAND_STROKE });
       else if (!stroke) excluded.push({ curve, reason: 'its freehand stroke was removed' });
       else if (stroke.samples.length < SAMPLE_STRIDE) excluded.push({ curve, reason: 'its stroke has no samples' });
       else eligible.push(curve);
@@ -318,6 +347,7 @@ export class TuningController {
     this.pendingJobs = eligible.length;
     this.tuned = true;
     this.error = null;
+    this.stale = null;
     const current = () => generation === this.generation && this.session === s;
     eligible.forEach((curve, i) => {
       const strokeId = curve.sourceStrokeId as StrokeId;
@@ -340,7 +370,10 @@ export class TuningController {
           this.pendingJobs--;
           if (this.pendingJobs > 0) return;
           const done = results.filter((p): p is Preview => p !== null);
-          this.previews = done.length ? done : null;
+          // A key dragged or an undo while the jobs ran: the answer is of an older record, and does not land.
+          const fresh = done.filter((p) => s.doc.getCurve(p.curveId) === p.base);
+          if (fresh.length < done.length) this.stale = STALE_PREVIEW;
+          this.previews = fresh.length ? fresh : null;
           this.showOverlays();
           this.render();
         });
@@ -357,15 +390,26 @@ export class TuningController {
     this.previews = null;
     if (hadOverlays) this.session?.curves.clearOverlays();
     this.heat.clear();
+    // Their answers are ignored now (another generation): the curves may be asked again.
+    this.heatInFlight.clear();
   }
 
-  /** With the toggle on and no preview: measures each tunable curve whose record has no heat map yet. */
+  private cancelDebounce(): void {
+    if (this.debounce !== null) clearTimeout(this.debounce);
+    this.debounce = null;
+  }
+
+  /**
+   * With the toggle on and no preview: measures each tunable curve whose record has no heat map yet, once per
+   * record (not again while it is measured), and not during a key drag (a new record every frame).
+   */
   private refreshHeat(): void {
     const s = this.session;
-    if (!s || !this.heatmapOn || this.previews !== null) return;
+    if (!s || !this.heatmapOn || this.previews !== null || s.vector.isDragging) return;
     const generation = this.generation;
     for (const curve of this.targets().eligible) {
-      if (this.heat.get(curve.id)?.record === curve) continue;
+      if (this.heat.get(curve.id)?.record === curve || this.heatInFlight.get(curve.id) === curve) continue;
+      this.heatInFlight.set(curve.id, curve);
       this.heatPending++;
       const strokeId = curve.sourceStrokeId as StrokeId;
       this.vectorizer
@@ -381,6 +425,7 @@ export class TuningController {
           if (generation === this.generation) this.error = `Heat map: ${(error as Error).message}`;
         })
         .finally(() => {
+          if (this.heatInFlight.get(curve.id) === curve) this.heatInFlight.delete(curve.id);
           this.heatPending--;
           this.render();
         });
@@ -431,7 +476,12 @@ export class TuningController {
     }
   }
 
-  /** The trade-off curve for the tuned strokes and the settings but the tolerance, once tuning started. */
+  /**
+   * The trade-off curve for the tuned strokes and the settings but the tolerance, once tuning started: one job
+   * per tolerance, the next sent when the last answered, so a preview, a Vectorize or the metrics asked for
+   * meanwhile wait for one tolerance at most, not for all of them. The chart fills in as points arrive; other
+   * settings (or strokes) start it afresh and stop the old one.
+   */
   private requestTradeoff(): void {
     const { eligible } = this.targets();
     if (!this.tradeoffWanted || !this.tuned || eligible.length === 0) return;
@@ -442,23 +492,37 @@ export class TuningController {
     this.tradeoffKey = key;
     this.tradeoffPending = true;
     this.tradeoffError = null;
+    this.tradeoff = null;
     const settings = vectorizeSettingsOf(this.settings);
     delete settings.tolerance;
-    this.vectorizer.tradeoff(strokeIds, settings, tradeoffTolerances()).then(
-      (points) => {
-        if (key !== this.tradeoffKey || !points) return;
-        this.tradeoff = points;
+    const tolerances = tradeoffTolerances();
+    const points: TradeoffPoint[] = [];
+    const next = (): void => {
+      if (key !== this.tradeoffKey) return;
+      if (points.length === tolerances.length) {
         this.tradeoffPending = false;
         this.render();
-      },
-      (error: unknown) => {
-        if (key !== this.tradeoffKey) return;
-        this.tradeoffPending = false;
-        this.tradeoffKey = '';
-        this.tradeoffError = `Trade-off not computed: ${(error as Error).message}`;
-        this.render();
-      },
-    );
+        return;
+      }
+      this.vectorizer.tradeoff(strokeIds, settings, [tolerances[points.length]]).then(
+        (answer) => {
+          // Null: a newer trade-off superseded it in the worker (and runs instead).
+          if (key !== this.tradeoffKey || !answer) return;
+          points.push(...answer);
+          this.tradeoff = points.slice();
+          this.render();
+          next();
+        },
+        (error: unknown) => {
+          if (key !== this.tradeoffKey) return;
+          this.tradeoffPending = false;
+          this.tradeoffKey = '';
+          this.tradeoffError = `Trade-off not computed: ${(error as Error).message}`;
+          this.render();
+        },
+      );
+    };
+    next();
   }
 
   /** The current setting on the trade-off chart: the previews' size and deviation, else the toggle's curves'. */
@@ -576,7 +640,7 @@ export class TuningController {
       tradeoffStatus: this.tradeoffError
         ? this.tradeoffError
         : this.tradeoffPending
-          ? 'computing the trade-off…'
+          ? `computing the trade-off… (${this.tradeoff?.length ?? 0} of ${tradeoffTolerances().length} tolerances)`
           : this.tradeoff
             ? `10 tolerances, 0.05–3 % of D${this.settings.follow ? ' (without Follow)' : ''}; ◆ current setting`
             : 'Shown once tuning starts.',
@@ -593,7 +657,7 @@ export class TuningController {
       return `Preview: ${before} → ${after} key points${far}. Accept or Discard.`;
     }
     if (this.heatPending > 0) return 'measuring the heat map…';
-    return 'Change a setting to preview.';
+    return this.stale ?? 'Change a setting to preview.';
   }
 
   private emptyState(): TuningPanelState {

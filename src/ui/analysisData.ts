@@ -3,7 +3,7 @@
  * figure anew: each stroke's figures with its curve, the whole drawing's, and the charts' series. Pure (no DOM,
  * no Chart.js), so it is unit-tested; field names are the report's.
  */
-import type { CurveRecord } from '../core/document/records';
+import type { RecordPair } from '../core/metrics/documentPairs';
 import type { MetricsReport, ReportStrokeMetrics } from '../core/metrics/report';
 import { meanOf } from '../core/metrics/stats';
 
@@ -58,17 +58,11 @@ export interface SpreadData {
 }
 
 /**
- * The curve each stroke was measured with: the newest curve whose `sourceStrokeId` is the stroke's, the rule
- * `metricsPairsOfDocument` pairs them by.
+ * The curve each stroke was measured with: the pairs the report was computed from (`metricsPairing`, the
+ * export's rule), so a bar or row of a stroke selects exactly the curve its figures are of.
  */
-export function curveOfStroke(curves: readonly CurveRecord[]): Map<string, string> {
-  const newest = new Map<string, CurveRecord>();
-  for (const c of curves) {
-    if (c.sourceStrokeId === null) continue;
-    const seen = newest.get(c.sourceStrokeId);
-    if (!seen || c.createdAt >= seen.createdAt) newest.set(c.sourceStrokeId, c);
-  }
-  return new Map([...newest].map(([strokeId, c]) => [strokeId, c.id]));
+export function curveOfStroke(pairs: readonly RecordPair[]): Map<string, string> {
+  return new Map(pairs.map(({ stroke, curve }) => [stroke.id, curve.id]));
 }
 
 /** Each stroke of the report with its curve id (null when the drawing no longer has it). */

@@ -12,20 +12,23 @@ import { rockStudyLayout, type StudyLayout } from '../core/study/tasks';
 const SPACING_M = 0.003;
 
 export interface StudyTruthRequest {
+  /** Echoed in the answer: the controller ignores answers to requests it no longer waits for. */
+  id: number;
   options: RockSlabOptions;
   bounds: Bounds3;
 }
 
-export type StudyTruthResponse = { layout: StudyLayout | null } | { error: string };
+export type StudyTruthResponse = { id: number; layout: StudyLayout | null } | { id: number; error: string };
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 scope.onmessage = (event: MessageEvent<StudyTruthRequest>) => {
+  const id = event.data.id;
   try {
     const { options, bounds } = event.data;
     const layout = rockStudyLayout(rockSlabTruthTraces(options, { spacingM: SPACING_M }), bounds, SPACING_M);
     const transfer = layout ? [layout.fault.points.buffer, layout.outline.points.buffer, layout.dots.buffer] : [];
-    scope.postMessage({ layout } satisfies StudyTruthResponse, transfer as ArrayBuffer[]);
+    scope.postMessage({ id, layout } satisfies StudyTruthResponse, transfer as ArrayBuffer[]);
   } catch (error) {
-    scope.postMessage({ error: (error as Error)?.message ?? String(error) } satisfies StudyTruthResponse);
+    scope.postMessage({ id, error: (error as Error)?.message ?? String(error) } satisfies StudyTruthResponse);
   }
 };

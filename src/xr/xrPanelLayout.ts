@@ -138,29 +138,41 @@ export function xrPanelRows(state: DrawingState): PanelRow[] {
     },
     {
       // Then the paper's study (ui/StudyController.ts), on the same row (a row more would not fit HoloLens 2's
-      // field of view): the task steps through its values; the questionnaire after Finish is asked on the page.
+      // field of view): the task and the method step through their values; the status is the short one ("2: 14.3 s
+      // repeat"); the questionnaire after Finish is asked on the page.
       label: 'Drawing',
       items: [
         { id: 'save-drawing', label: 'Save', width: 1.1 },
         { id: 'export-all', label: 'Export all', width: 1.4 },
         { id: 'start-over', label: 'Start over', width: 1.6 },
         { id: 'study-task', label: 'Training', width: 1.2 },
+        { id: 'study-method', label: 'Freehand', width: 1.1 },
         { id: 'study-start', label: 'Start', kind: 'toggle', width: 0.9 },
-        { id: 'study-status', label: '', kind: 'label', width: 2.4 },
+        { id: 'study-status', label: '', kind: 'label', width: 1.6 },
         { id: 'study-finish', label: 'Finish', width: 0.9 },
       ],
     },
   ];
 }
 
+type XrStudyMethod = 'freehand' | 'freehand-vectorize' | 'freehand-follow' | 'tapline';
+/** The study methods, short for the panel's button (the desktop list has the long names). */
+export const XR_STUDY_METHOD_LABELS: Record<XrStudyMethod, string> = {
+  freehand: 'Freehand',
+  'freehand-vectorize': 'Vectorize',
+  'freehand-follow': 'Follow',
+  tapline: 'Tapline',
+};
+
 /** The study items' states (Drawing row) from the study's state (null: study mode not available). */
 export function xrStudyItemStates(
-  study: { task: 'training' | 'task1' | 'task2'; running: boolean; status: string } | null,
+  study: { task: 'training' | 'task1' | 'task2'; method: XrStudyMethod; running: boolean; status: string } | null,
 ): [string, ItemState][] {
   if (!study) return [['study-status', { label: '' }]];
   const task = study.task === 'training' ? 'Training' : study.task === 'task1' ? 'Task 1' : 'Task 2';
   return [
     ['study-task', { label: task, disabled: study.running }],
+    ['study-method', { label: XR_STUDY_METHOD_LABELS[study.method], disabled: study.running }],
     ['study-start', { active: study.running, label: study.running ? 'Stop' : 'Start' }],
     ['study-status', { label: study.status }],
   ];

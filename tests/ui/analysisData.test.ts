@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import type { CurveRecord } from '../../src/core/document/records';
+import type { RecordPair } from '../../src/core/metrics/documentPairs';
 import { buildMetricsReport, type MetricsPair } from '../../src/core/metrics/report';
 import { PlaneSurface } from '../../src/core/surface/analyticSurfaces';
 import { KEY_STRIDE } from '../../src/core/vectorize/types';
@@ -32,12 +32,12 @@ const report = buildMetricsReport([pair('a', 21, 0.02), pair('b', 41, 0.01), pai
   surface: plane,
 });
 
-const curve = (id: string, sourceStrokeId: string | null, createdAt: number) =>
-  ({ id, sourceStrokeId, createdAt }) as unknown as CurveRecord;
+const pairOf = (strokeId: string, curveId: string) =>
+  ({ stroke: { id: strokeId }, curve: { id: curveId } }) as unknown as RecordPair;
 
 describe('the Analysis panel data', () => {
-  it('pairs each stroke with its newest curve, as metricsPairsOfDocument does', () => {
-    const map = curveOfStroke([curve('c1', 'a', 1), curve('c2', 'a', 5), curve('c3', null, 9), curve('c4', 'b', 2)]);
+  it('maps each stroke to the curve it was measured with: the pairs of the report, nothing else', () => {
+    const map = curveOfStroke([pairOf('a', 'c2'), pairOf('b', 'c4')]);
     expect([...map]).toEqual([
       ['a', 'c2'],
       ['b', 'c4'],

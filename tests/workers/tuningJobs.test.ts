@@ -73,6 +73,26 @@ describe('the tradeoff job', () => {
     expect(points[points.length - 1].maxPctD).toBeGreaterThan(points[0].maxPctD);
   });
 
+  it('gives the same points one tolerance per job, as the app asks for them (other jobs run in between)', () => {
+    const service = serviceOn(flat);
+    const one = (tolerance: number) => {
+      const { result } = service.handle({
+        kind: 'tradeoff',
+        modelKey: 'm',
+        strokes,
+        settings: { smoothing: 'catmull-rom' },
+        tolerances: [tolerance],
+        modelDiagonal: D,
+        decimals,
+      });
+      if (result.kind !== 'tradeoff') throw new Error(`expected a trade-off, got ${result.kind}`);
+      return result.points;
+    };
+    const split = tolerances.flatMap(one);
+    expect(split).toHaveLength(tolerances.length);
+    expect(split).toEqual(run());
+  });
+
   it('gives the figures of the metrics functions, tolerance by tolerance', () => {
     const points = run();
     const i = 4;

@@ -43,16 +43,15 @@
  * meaning gets a new schema name. (`orientationAxes` and `orientation` were added within version 1: nothing
  * that was there changed meaning.)
  */
-import { coordinateDecimals, formatNumber } from '../csv/numberFormat';
-import { UNIT_DECIMALS } from '../csv/writeStrokesCsv';
+import { coordinateDecimals } from '../csv/numberFormat';
 import type { CurveRecord, StrokeRecord } from '../document/records';
-import { S, SAMPLE_STRIDE } from '../document/samples';
 import type { Vec3 } from '../georef/modelFrame';
 import { type CurveOrientation, curveOrientation, meanKeyNormal } from '../orientation/curveOrientation';
 import { type OrientationAxes, Y_UP_AXES } from '../orientation/planeFit';
 import type { SurfaceQuery } from '../surface/SurfaceQuery';
-import { K, KEY_STRIDE } from '../vectorize/types';
+import { KEY_STRIDE } from '../vectorize/types';
 import type { DeviationStats } from './deviation';
+import { metricsPairsOf, pairWrittenRecords } from './documentPairs';
 import { curveToFreehandOnSurface } from './onSurfaceDeviation';
 import { maxOf, meanOf } from './stats';
 import { computeStrokeMetrics, type MetricsSummary, type StrokeMetrics, summarizeMetrics } from './strokeMetrics';
@@ -423,58 +422,15 @@ export interface DocumentPairsOptions {
 }
 
 /**
- * Pairs each freehand stroke with its curve (the curve whose `sourceStrokeId` is the stroke's id; the newest
- * one if several), in the order of `strokes`. Eraser strokes and strokes without a curve are left out; the
- * caller chooses which strokes (visible, hidden) to pass. Points and rays come from the samples.
+ * Pairs each freehand stroke with its curve by the strokes CSV's rule (documentPairs.ts: the only curve
+ * vectorized from it, on its layer), in the order of `strokes`. The caller passes the records the export
+ * writes (visible, or hidden too); eraser strokes are skipped. Points and rays come from the samples. The app
+ * chooses its records with `metricsPairing` (documentPairs.ts), which also compares layers by name.
  */
 export function metricsPairsOfDocument(
   strokes: readonly StrokeRecord[],
   curves: readonly CurveRecord[],
   options: DocumentPairsOptions = {},
 ): MetricsPair[] {
-  const curveOf = new Map<string, CurveRecord>();
-  for (const c of curves) {
-    if (c.sourceStrokeId === null) continue;
-    const seen = curveOf.get(c.sourceStrokeId);
-    if (!seen || c.createdAt >= seen.createdAt) curveOf.set(c.sourceStrokeId, c);
-  }
-  const offset = options.offset ?? [0, 0, 0];
-  const round =
-    options.decimals === undefined
-      ? (v: number) => v
-      : (v: number) => Number(formatNumber(v, options.decimals as number));
-  // Ray directions as the CSV writes unit vectors (6 decimals), when rounding like it.
-  const roundUnit =
-    options.decimals === undefined ? (v: number) => v : (v: number) => Number(formatNumber(v, UNIT_DECIMALS));
-  /** Writes the positions (the first 3 of each `stride` values) of `from` into `out`, moved to file space. */
-  const place = (from: Float64Array, stride: number, out: Float64Array) => {
-    for (let i = 0; i < from.length; i += stride) {
-      for (let k = 0; k < 3; k++) out[i + k] = round(from[i + k] + offset[k]);
-    }
-  };
-  const pairs: MetricsPair[] = [];
-  for (const stroke of strokes) {
-    const curve = curveOf.get(stroke.id);
-    if (stroke.erase || !curve) continue;
-    const n = stroke.samples.length / SAMPLE_STRIDE;
-    const freehand = new Float64Array(3 * n);
-    const rayDirections = new Float64Array(3 * n);
-    for (let i = 0; i < n; i++) {
-      const b = i * SAMPLE_STRIDE;
-      for (let k = 0; k < 3; k++) {
-        freehand[3 * i + k] = round(stroke.samples[b + S.px + k] + offset[k]);
-        rayDirections[3 * i + k] = roundUnit(stroke.samples[b + S.dx + k]);
-      }
-    }
-    // Key records keep their normal (rounded as the CSV writes it), mesh and face; only the positions move.
-    const keys = curve.keys.slice();
-    place(curve.keys, KEY_STRIDE, keys);
-    for (let b = 0; b < keys.length; b += KEY_STRIDE) {
-      for (let k = 0; k < 3; k++) keys[b + K.nx + k] = roundUnit(keys[b + K.nx + k]);
-    }
-    const points = new Float64Array(curve.points.length);
-    place(curve.points, 3, points);
-    pairs.push({ id: stroke.id, freehand, rayDirections, vector: { keys, curve: points, closed: curve.closed } });
-  }
-  return pairs;
+  return metricsPairsOf(pairWrittenRecords(strokes, curves).pairs, options);
 }

@@ -169,3 +169,14 @@ export function attemptStatus(a: StudyAttempt): string {
   if (!best) return `Attempt ${a.attempt}: ${seconds} — nothing to score${a.note ? ` (${a.note})` : ''}`;
   return `Attempt ${a.attempt}: ${seconds} — ${what} deviation ${best.meanPctD.toFixed(2)} % D (max ${best.maxPctD.toFixed(2)}), coverage ${(100 * best.coverage).toFixed(0)} %`;
 }
+
+/**
+ * The status for the XR panel's narrow label: "2: 14.3 s repeat" / "3: done 12.1 s" for training, "1: 0.84 % D"
+ * (the curve's mean deviation, else the stroke's) for the tasks. The full line is {@link attemptStatus}.
+ */
+export function attemptShortStatus(a: StudyAttempt): string {
+  const seconds = `${(a.durationMs / 1000).toFixed(1)} s`;
+  if (a.task === 'training') return a.done ? `${a.attempt}: done ${seconds}` : `${a.attempt}: ${seconds} repeat`;
+  const best = a.curve ?? a.freehand;
+  return best ? `${a.attempt}: ${best.meanPctD.toFixed(2)} % D` : `${a.attempt}: no score`;
+}

@@ -3,6 +3,8 @@
  * questionnaire, in one table (a spreadsheet filters on the `row` column). The project's CSV conventions, as in
  * metrics.csv: numbers in full (shortest round-trip form), null as an empty cell, booleans true/false, "\n"
  * line endings, a field quoted only when it holds a comma, a quote or a line break; parsed with papaparse.
+ * Typed text (participant ids, notes) that a spreadsheet would take for a formula (= + - @, tab, CR first) is
+ * written after a single quote ', as is text that starts with one; the parser takes that quote off again.
  * Pure.
  */
 import Papa from 'papaparse';
@@ -61,6 +63,21 @@ function cell(value: Cell): string {
   return quoteField(value);
 }
 
+/** Text a spreadsheet would run as a formula, or that starts with the escaping quote itself. */
+const FORMULA_START = /^[=+\-@\t\r']/;
+
+/** Typed text, made safe to open in a spreadsheet (see the module comment). */
+export function escapeFormula(text: string): string {
+  return FORMULA_START.test(text) ? `'${text}` : text;
+}
+
+/** The text {@link escapeFormula} was given. */
+export function unescapeFormula(text: string): string {
+  return text.startsWith("'") ? text.slice(1) : text;
+}
+
+const typed = (text: string | null): string | null => (text === null ? null : escapeFormula(text));
+
 function stageCells(s: StageScore | null): Cell[] {
   return STAGE_FIELDS.map((f) => (s ? s[f] : null));
 }
@@ -74,7 +91,7 @@ export function writeStudyResultsCsv(
   for (const a of attempts) {
     const cells: Cell[] = [
       'attempt',
-      a.participant,
+      typed(a.participant),
       a.task,
       a.method,
       a.attempt,
@@ -86,7 +103,7 @@ export function writeStudyResultsCsv(
       a.deltaPctD,
       a.done,
       a.dotsReached,
-      a.note,
+      typed(a.note),
       a.referenceKind,
       a.referencePoints,
       a.referenceClosed,
@@ -105,9 +122,9 @@ export function writeStudyResultsCsv(
       cells[RESULTS_COLUMNS.indexOf(name)] = value;
     };
     at('row', 'questionnaire');
-    at('participant', q.participant);
+    at('participant', typed(q.participant));
     at('task', q.task);
-    at('note', q.note === '' ? null : q.note);
+    at('note', q.note === '' ? null : typed(q.note));
     at('responsiveness', q.responsiveness);
     at('editing', q.editing);
     at('detail', q.detail);
@@ -145,6 +162,10 @@ export function parseStudyResultsCsv(text: string, fileName = 'study-results.csv
     const raw = (c: string) => (rec[index.get(c) as number] ?? '').trim();
     const text = (c: string) => raw(c);
     const optionalText = (c: string) => (raw(c) === '' ? null : rec[index.get(c) as number]);
+    const optionalNote = () => {
+      const note = optionalText('note');
+      return note === null ? null : unescapeFormula(note);
+    };
     const number = (c: string): number => {
       const v = raw(c);
       const n = Number(v);
@@ -169,12 +190,12 @@ export function parseStudyResultsCsv(text: string, fileName = 'study-results.csv
         return v;
       };
       answers.push({
-        participant: text('participant'),
+        participant: unescapeFormula(text('participant')),
         task,
         responsiveness: rating('responsiveness'),
         editing: rating('editing'),
         detail: rating('detail'),
-        note: optionalText('note') ?? '',
+        note: unescapeFormula(optionalText('note') ?? ''),
         answeredAt: number('answered_at'),
       });
       continue;
@@ -190,7 +211,7 @@ export function parseStudyResultsCsv(text: string, fileName = 'study-results.csv
       return Object.fromEntries(STAGE_FIELDS.map((f, i) => [f, values[i]])) as unknown as StageScore;
     };
     attempts.push({
-      participant: text('participant'),
+      participant: unescapeFormula(text('participant')),
       task,
       method,
       attempt: number('attempt'),
@@ -202,7 +223,7 @@ export function parseStudyResultsCsv(text: string, fileName = 'study-results.csv
       deltaPctD: number('delta_pct_d'),
       done: optionalBool('done'),
       dotsReached: optionalNumber('dots_reached'),
-      note: optionalText('note'),
+      note: optionalNote(),
       referenceKind: text('reference_kind') as ReferenceKind,
       referencePoints: number('reference_points'),
       referenceClosed: bool('reference_closed'),

@@ -10,7 +10,21 @@ import { DEFAULT_COVERAGE_DELTA, DEFAULT_TRAINING_LIMIT_MS } from './scores';
 import { STUDY_METHODS, STUDY_TASKS, type StudyMethod, type StudyTaskId } from './tasks';
 
 export const STUDY_STATE_FORMAT = 'draw2vector-study';
-export const STUDY_STATE_VERSION = 1;
+/** 2: a custom reference holds a copy of its curve's points (1 held only the curve's id). */
+export const STUDY_STATE_VERSION = 2;
+
+/**
+ * A drawn curve made a task's reference: a copy of its points, taken when it was made the reference, so that
+ * editing or erasing the curve afterwards leaves the task's reference as it was.
+ */
+export interface CustomReference {
+  curveId: string;
+  /** The model it lies on (its content hash): on another model it is no reference. */
+  modelHash: string;
+  /** On-surface polyline, xyz stride 3, the first point not repeated when closed. */
+  points: number[];
+  closed: boolean;
+}
 
 export interface StudySettings {
   participant: string;
@@ -19,8 +33,8 @@ export interface StudySettings {
   timeLimitMs: number;
   deltaPctD: number;
   faintOverlay: boolean;
-  /** Curves of the drawing made a task's reference (by curve id), per task. */
-  customReferences: Partial<Record<StudyTaskId, string>>;
+  /** Curves of the drawing made a task's reference (copies of their points), per task. */
+  customReferences: Partial<Record<StudyTaskId, CustomReference>>;
 }
 
 export interface StudyState {
@@ -151,19 +165,42 @@ function answers(value: unknown, field: string): QuestionnaireAnswers {
   };
 }
 
-/** Checks a saved study (parsed JSON) and returns it as typed state; throws a {@link StudyStateError}. */
-export function validateStudyState(value: unknown): StudyState {
+function customReference(value: unknown, field: string): CustomReference {
+  const o = object(value, field);
+  const points = o.points;
+  if (!Array.isArray(points) || points.length < 6 || points.length % 3 !== 0)
+    fail(`${field}.points`, 'must be at least two xyz points');
+  for (const v of points as unknown[])
+    if (typeof v !== 'number' || !Number.isFinite(v)) fail(`${field}.points`, 'must hold finite numbers');
+  return {
+    curveId: string(o, 'curveId', field),
+    modelHash: string(o, 'modelHash', field),
+    points: points as number[],
+    closed: bool(o, 'closed', field),
+  };
+}
+
+/**
+ * Checks a saved study (parsed JSON) and returns it as typed state; throws a {@link StudyStateError}. A
+ * version 1 study loads with its attempts and answers; its custom references named curves only, without
+ * their points, so they are left out and `notes` (when given) says so.
+ */
+export function validateStudyState(value: unknown, notes?: string[]): StudyState {
   const o = object(value, 'the file');
   if (o.format !== STUDY_STATE_FORMAT) fail('format', `must be "${STUDY_STATE_FORMAT}"`);
-  if (o.version !== STUDY_STATE_VERSION)
+  if (o.version !== STUDY_STATE_VERSION && o.version !== 1)
     fail('version', `must be ${STUDY_STATE_VERSION} (got ${JSON.stringify(o.version)}; a newer app wrote it?)`);
   const s = object(o.settings, 'settings');
   const refs = object(s.customReferences, 'settings.customReferences');
-  const customReferences: Partial<Record<StudyTaskId, string>> = {};
-  for (const [task, id] of Object.entries(refs)) {
+  const customReferences: Partial<Record<StudyTaskId, CustomReference>> = {};
+  for (const [task, ref] of Object.entries(refs)) {
     if (!STUDY_TASKS.includes(task as StudyTaskId)) fail(`settings.customReferences.${task}`, 'is not a task');
-    if (typeof id !== 'string') fail(`settings.customReferences.${task}`, 'must be a curve id');
-    customReferences[task as StudyTaskId] = id;
+    if (o.version === 1) {
+      if (typeof ref !== 'string') fail(`settings.customReferences.${task}`, 'must be a curve id');
+      notes?.push(`the reference curve of ${task} (saved by an older version, without its points) was not kept`);
+      continue;
+    }
+    customReferences[task as StudyTaskId] = customReference(ref, `settings.customReferences.${task}`);
   }
   const settings: StudySettings = {
     participant: string(s, 'participant', 'settings'),
@@ -186,14 +223,14 @@ export function validateStudyState(value: unknown): StudyState {
 }
 
 /** Reads saved text: JSON that is not, or does not follow the schema, throws a {@link StudyStateError}. */
-export function parseStudyState(text: string): StudyState {
+export function parseStudyState(text: string, notes?: string[]): StudyState {
   let json: unknown;
   try {
     json = JSON.parse(text);
   } catch (error) {
     throw new StudyStateError(`saved study: not JSON (${(error as Error).message})`);
   }
-  return validateStudyState(json);
+  return validateStudyState(json, notes);
 }
 
 export function serializeStudyState(state: StudyState): string {

@@ -88,6 +88,8 @@ export class CurveViews {
   /** The eraser preview's lines, and the curves they stand in for (hidden meanwhile). */
   private readonly previewLines: Line2[] = [];
   private readonly previewed = new Set<CurveId>();
+  /** Curves hidden by the view alone (study mode's reference curve), the document unchanged. */
+  private readonly hidden = new Set<CurveId>();
   private readonly overlays = new Map<CurveId, CurveOverlay>();
   private readonly unsubscribe: () => void;
   private width = 1;
@@ -281,6 +283,13 @@ export class CurveViews {
     this.refreshVisibility();
   }
 
+  /** Hides these curves in the view (and shows the ones hidden before); the document is not changed. */
+  setHidden(ids: readonly CurveId[]): void {
+    this.hidden.clear();
+    for (const id of ids) this.hidden.add(id);
+    this.refreshVisibility();
+  }
+
   /** The Tapline in progress: its on-surface points (model space, xyz) and keys, or null when none. */
   setDraft(points: Float64Array | null, keys: Float64Array | null): void {
     if (this.draft) {
@@ -362,7 +371,7 @@ export class CurveViews {
   }
 
   private applyVisibility(view: CurveView): void {
-    const shown = this.doc.isShown(view.record);
+    const shown = this.doc.isShown(view.record) && !this.hidden.has(view.record.id);
     const overlay = this.overlays.get(view.record.id);
     if (view.line) view.line.visible = shown && !this.previewed.has(view.record.id) && !overlay;
     if (overlay?.line) overlay.line.visible = shown;

@@ -54,6 +54,9 @@ export class ReferenceView {
   private readonly origin: [number, number, number];
   private readonly dotGeometry = new SphereGeometry(1, 16, 12);
   private readonly textures: CanvasTexture[] = [];
+  /** Made on first use and kept for every later dot set (δ or the task changes often): one per number. */
+  private dotMaterial: MeshBasicMaterial | null = null;
+  private readonly labelMaterials: SpriteMaterial[] = [];
   /** Model-space offset of the copy from the drawable model. */
   readonly offset = new Vector3();
 
@@ -107,11 +110,12 @@ export class ReferenceView {
   /** The training dots, numbered 1…n, on the drawable copy (radius: δ, where a stroke must pass); null clears. */
   setDots(dots: Float64Array | null, radius: number): void {
     for (const child of [...this.onDrawable.children]) if (child.userData.studyDot) this.onDrawable.remove(child);
-    for (const t of this.textures) t.dispose();
-    this.textures.length = 0;
     if (!dots) return;
-    const material = new MeshBasicMaterial({ color: DOT_COLOR, transparent: true, opacity: 0.85 });
-    this.materials.push(material);
+    if (!this.dotMaterial) {
+      this.dotMaterial = new MeshBasicMaterial({ color: DOT_COLOR, transparent: true, opacity: 0.85 });
+      this.materials.push(this.dotMaterial);
+    }
+    const material = this.dotMaterial;
     for (let i = 0; i < dots.length / 3; i++) {
       const dot = new Mesh(this.dotGeometry, material);
       dot.position.set(dots[3 * i], dots[3 * i + 1], dots[3 * i + 2]);
@@ -119,7 +123,8 @@ export class ReferenceView {
       dot.userData.studyDot = true;
       dot.name = `study-dot-${i + 1}`;
       dot.renderOrder = 2;
-      const label = new Sprite(this.labelMaterial(String(i + 1)));
+      this.labelMaterials[i] ??= this.labelMaterial(String(i + 1));
+      const label = new Sprite(this.labelMaterials[i]);
       label.position.set(dots[3 * i], dots[3 * i + 1] + 2.6 * radius, dots[3 * i + 2] + radius);
       label.scale.setScalar(3.2 * radius);
       label.userData.studyDot = true;

@@ -339,18 +339,21 @@ describe('metricsPairsOfDocument', () => {
     };
   }
 
-  it('pairs each stroke with its newest curve, leaving out erasers and strokes without a curve', () => {
+  it('pairs each stroke with its only curve, as the strokes CSV does; erasers and strokes with none or two left out', () => {
     const strokes = [
       stroke('stroke:a', [
         [0, 0, 0],
         [1, 0, 0],
       ]),
       stroke('stroke:b', [[0, 1, 0]]),
+      stroke('stroke:c', [[0, 3, 0]]),
       stroke('stroke:e', [[0, 2, 0]], { erase: true }),
     ];
     const curves = [
-      curve('curve:old', 'stroke:a', 1, 10),
-      curve('curve:new', 'stroke:a', 2, 20),
+      curve('curve:a', 'stroke:a', 2, 20),
+      // Two curves of one stroke: the CSV gives each its own id, so `draw2vector metrics` pairs neither.
+      curve('curve:c1', 'stroke:c', 1, 10),
+      curve('curve:c2', 'stroke:c', 3, 11),
       curve('curve:e', 'stroke:e', 3, 30),
       curve('curve:free', null, 4, 40),
     ];

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { attemptStatus, dotsReference, scoreStudyAttempt } from '../../../src/core/study/attempt';
+import { attemptShortStatus, attemptStatus, dotsReference, scoreStudyAttempt } from '../../../src/core/study/attempt';
 import type { StudyReference } from '../../../src/core/study/tasks';
 import { KEY_STRIDE } from '../../../src/core/vectorize/types';
 
@@ -42,6 +42,7 @@ describe('scoreStudyAttempt', () => {
     expect(a.done).toBeNull();
     expect(a.timeLimitMs).toBeNull();
     expect(attemptStatus(a)).toBe('Attempt 3: 0.5 s — curve deviation 0.50 % D (max 0.50), coverage 100 %');
+    expect(attemptShortStatus(a)).toBe('3: 0.50 % D');
   });
 
   it('training: done within the limit, "repeat" over it, the missed dot named', () => {
@@ -67,6 +68,8 @@ describe('scoreStudyAttempt', () => {
     const slow = scoreStudyAttempt({ ...base, attempt: 2, timeLimitMs: 500, stroke: through });
     expect(slow.done).toBe(false);
     expect(attemptStatus(slow)).toBe('Attempt 2: 9.0 s — not done: it took 9.0 s, over the 0.5 s limit, repeat');
+    expect(attemptShortStatus(slow)).toBe('2: 9.0 s repeat');
+    expect(attemptShortStatus({ ...slow, done: true })).toBe('2: done 9.0 s');
     const short = scoreStudyAttempt({
       ...base,
       timeLimitMs: 20_000,

@@ -1,7 +1,14 @@
+import Papa from 'papaparse';
 import { describe, expect, it } from 'vitest';
 import { CsvFormatError } from '../../../src/core/csv/CsvFormatError';
 import type { QuestionnaireAnswers } from '../../../src/core/study/questionnaire';
-import { parseStudyResultsCsv, RESULTS_COLUMNS, writeStudyResultsCsv } from '../../../src/core/study/resultsCsv';
+import {
+  escapeFormula,
+  parseStudyResultsCsv,
+  RESULTS_COLUMNS,
+  unescapeFormula,
+  writeStudyResultsCsv,
+} from '../../../src/core/study/resultsCsv';
 import { sampleAttempt } from './fixtures';
 
 const answers: QuestionnaireAnswers = {
@@ -41,6 +48,26 @@ describe('study results CSV', () => {
     const parsed = parseStudyResultsCsv(text);
     expect(parsed.attempts).toEqual([sampleAttempt(), training]);
     expect(parsed.answers).toEqual([answers]);
+  });
+
+  it('writes typed text that a spreadsheet would run as a formula after a quote, and reads it back as typed', () => {
+    const risky = ['=HYPERLINK("http://x")', '+1', '-2+3', '@SUM(A1)', '\tP07', '\r=1', "'quoted", "''", 'P08'];
+    const attempts = risky.map((participant, i) =>
+      sampleAttempt({ participant, attempt: i + 1, note: risky[(i + 1) % risky.length] }),
+    );
+    const qs = risky.map((participant) => ({ ...answers, participant, note: participant }));
+    const text = writeStudyResultsCsv(attempts, qs);
+    const parsed = parseStudyResultsCsv(text);
+    expect(parsed.attempts).toEqual(attempts);
+    expect(parsed.answers).toEqual(qs);
+    // No cell of the file starts with a formula character; the plain id is written as it is.
+    const cells = Papa.parse<string[]>(text.trimEnd()).data.flat();
+    expect(cells.filter((c) => /^[=+@\t\r]/.test(c) || (c.startsWith('-') && !/^-[\d.]/.test(c)))).toEqual([]);
+    expect(cells).toContain('\'=HYPERLINK("http://x")');
+    expect(cells).toContain("''quoted");
+    expect(cells).toContain('P08');
+    expect(escapeFormula('-2+3')).toBe("'-2+3");
+    expect(unescapeFormula(escapeFormula("'x"))).toBe("'x");
   });
 
   it('refuses a bad cell naming the row and the column', () => {
