@@ -17,9 +17,10 @@ const xrSpecs = /xr[A-Za-z]*\.spec\.ts$/;
 
 export default defineConfig({
   testDir: 'e2e',
-  // Two cores and software WebGL: generous timeouts; locally one test at a time, in CI two spec files at once
-  // (the suite outgrew 25 minutes run one by one).
-  workers: process.env.CI ? 2 : 1,
+  // Two cores and software WebGL: generous timeouts; locally one test at a time, in CI three spec files at once
+  // (the suite outgrew 25 minutes run one by one; most of a test's time is waiting on frames, workers and loads,
+  // so three fit on two cores).
+  workers: process.env.CI ? 3 : 1,
   fullyParallel: false,
   timeout: 180_000,
   expect: { timeout: 60_000 },
