@@ -2,6 +2,7 @@ import { existsSync, readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { test } from '@playwright/test';
+import { decideSharedScan } from '../tests/helpers/sharedScans';
 
 /** One entry of ../shared/models/models.json: a real scan and the figures a loader must reproduce. */
 export interface SharedModel {
@@ -28,15 +29,14 @@ export function sharedModels(): SharedModel[] {
 }
 
 /**
- * Skips the current test with a visible reason when the scans are missing, except under CI=true,
- * where a missing scan is a failure: CI must prove every model loads.
+ * Skips the current test with a visible reason when the scans are missing, or fails it where the scans are
+ * required (D2V_REQUIRE_SHARED=1, as .ci/run sets): CI must prove every model loads.
  */
 export function requireSharedModels(): void {
   const present = existsSync(resolve(SHARED_MODELS_DIR, 'models.json'));
-  if (present) return;
-  const reason = `shared scans not found at ${SHARED_MODELS_DIR} (set D2V_SHARED_MODELS or place ../shared beside the project)`;
-  if (process.env.CI) throw new Error(reason);
-  test.skip(true, reason);
+  const decision = decideSharedScan('the shared scans (models.json)', SHARED_MODELS_DIR, present);
+  if (decision.kind === 'fail') throw new Error(decision.reason);
+  if (decision.kind === 'skip') test.skip(true, decision.reason);
 }
 
 export function sharedModelPath(file: string): string {

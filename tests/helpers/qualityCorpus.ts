@@ -4,7 +4,8 @@
  * deviation-floor test and the baselines bench, so that they all score the same strokes.
  */
 import { generateCorpus, type SimulatedStroke } from '../../src/core/corpus';
-import { sharedModelPath, sharedModels } from './sharedModels';
+import { SHARED_MODELS_DIR, sharedModelPath, sharedModels } from './sharedModels';
+import { decideSharedScan } from './sharedScans';
 import { loadTestSurface, rockSlabSurface, type TestSurface } from './surfaces';
 
 export const QUALITY_SEED = 20_261_213;
@@ -35,8 +36,8 @@ export function qualityCorpusOf(surface: TestSurface): SimulatedStroke[] {
 }
 
 /**
- * The rock and every quality scan found, each with its corpus. A missing scan is skipped, except under
- * CI=true, where it is an error.
+ * The rock and every quality scan found, each with its corpus. A missing scan is left out, except where the
+ * scans are required (D2V_REQUIRE_SHARED=1), where it is an error.
  */
 export async function loadQualityCorpus(): Promise<CorpusModel[]> {
   const out: CorpusModel[] = [];
@@ -45,7 +46,8 @@ export async function loadQualityCorpus(): Promise<CorpusModel[]> {
   const available = new Set(sharedModels().map((m) => m.file));
   for (const file of QUALITY_SCANS) {
     if (!available.has(file)) {
-      if (process.env.CI) throw new Error(`shared scan ${file} is missing`);
+      const decision = decideSharedScan(`shared scan ${file}`, SHARED_MODELS_DIR, false);
+      if (decision.kind === 'fail') throw new Error(decision.reason);
       continue;
     }
     const surface = await loadTestSurface(sharedModelPath(file));

@@ -2,6 +2,7 @@ import { existsSync, readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import type { TestContext } from 'vitest';
+import { decideSharedScan } from './sharedScans';
 
 /** The shared scans, for Vitest: the same place and rules as e2e/sharedModels.ts. */
 export interface SharedModel {
@@ -30,13 +31,18 @@ export function sharedModelPath(file: string): string {
 }
 
 /**
- * Skips the test with the reason when the scan is missing, except under CI=true, where a missing
- * scan is a failure: CI must prove the real files work.
+ * The path of a shared scan; when it is missing the test is skipped with the reason, or fails where the scans
+ * are required (D2V_REQUIRE_SHARED=1; see sharedScans.ts).
  */
-export function requireSharedModel(ctx: TestContext, file: string): string {
-  const path = sharedModelPath(file);
-  if (existsSync(path)) return path;
-  const reason = `shared scan ${file} not found in ${SHARED_MODELS_DIR} (set D2V_SHARED_MODELS or place ../shared beside the project)`;
-  if (process.env.CI) throw new Error(reason);
-  return ctx.skip(reason);
+export function requireSharedModel(
+  ctx: Pick<TestContext, 'skip'>,
+  file: string,
+  env: Record<string, string | undefined> = process.env,
+  dir: string = SHARED_MODELS_DIR,
+): string {
+  const path = resolve(dir, file);
+  const decision = decideSharedScan(`shared scan ${file}`, dir, existsSync(path), env);
+  if (decision.kind === 'fail') throw new Error(decision.reason);
+  if (decision.kind === 'skip') return ctx.skip(decision.reason);
+  return path;
 }

@@ -206,7 +206,7 @@ describe('generateUVAtlas', () => {
     expect(atlas.vertexMap.length).toBeLessThan(1.5 * (sphere.positions.length / 3));
   });
 
-  it('charts the Stanford bunny (69,451 triangles) from ../shared/models', async (ctx) => {
+  it('charts the Stanford bunny (69,451 triangles) from the shared scans', async (ctx) => {
     const path = requireSharedModel(ctx, 'stanford-bunny/stanford-bunny.obj');
     const bytes = readFileSync(path);
     const parsed = parseMeshFile('obj', bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength));

@@ -16,7 +16,7 @@ import { evaluateVectorizer } from '../../../src/core/corpus/evaluateVectorizer'
 import { BvhSurfaceQuery, surfaceEntriesOf } from '../../../src/scene/surface/BvhSurfaceQuery';
 import { deviationFloor } from '../../helpers/deviationFloor';
 import { qualityCorpusOf } from '../../helpers/qualityCorpus';
-import { sharedModelPath, sharedModels } from '../../helpers/sharedModels';
+import { requireSharedModel } from '../../helpers/sharedModels';
 
 const FILE = 'nefertiti-lowres/nefertiti-lowres.obj';
 const STROKE = 'sim-0010';
@@ -24,11 +24,9 @@ const STROKE = 'sim-0010';
 const STEP = 0.0002;
 const REACH = 0.0065;
 
-const available = sharedModels().some((m) => m.file === FILE);
-
-describe.skipIf(!available && !process.env.CI)('the max-deviation floor of the quality corpus', () => {
-  it(`no surface path between the ends of Nefertiti ${STROKE} stays within 0.5% of D of its freehand polyline`, async () => {
-    const { model, diagonal: D } = await loadModelFile(sharedModelPath(FILE));
+describe('the max-deviation floor of the quality corpus', () => {
+  it(`no surface path between the ends of Nefertiti ${STROKE} stays within 0.5% of D of its freehand polyline`, async (ctx) => {
+    const { model, diagonal: D } = await loadModelFile(requireSharedModel(ctx, FILE));
     const surface = BvhSurfaceQuery.fromModel(model);
     const corpus = qualityCorpusOf({ name: FILE, surface, bounds: model.bounds, diagonal: D, triangleCount: 0 });
     const stroke = corpus.find((s) => s.id === STROKE);
