@@ -2,6 +2,8 @@ import { existsSync } from 'node:fs';
 import { delimiter, join } from 'node:path';
 import basicSsl from '@vitejs/plugin-basic-ssl';
 import { defineConfig } from 'vitest/config';
+import { APP_SECURITY_HEADERS } from './src/core/security/contentSecurityPolicy.ts';
+import { contentSecurityPolicy } from './vite.csp.ts';
 
 /**
  * `npm start` (mode "start") opens the app in a browser where there is a desktop to open one on. Without one
@@ -18,7 +20,7 @@ function canOpenBrowser(): boolean {
 // preview.https) use mode "https": TLS with a self-signed certificate on the LAN, because HoloLens 2 Edge
 // offers WebXR only to secure origins.
 export default defineConfig(({ mode }) => ({
-  plugins: mode === 'https' ? [basicSsl()] : [],
+  plugins: [contentSecurityPolicy(), ...(mode === 'https' ? [basicSsl()] : [])],
   // No SPA fallback: a wrong model URL must answer 404, not index.html.
   appType: 'mpa',
   server: {
@@ -27,7 +29,14 @@ export default defineConfig(({ mode }) => ({
     host: mode === 'https' ? '0.0.0.0' : '127.0.0.1',
     open: mode === 'start' && canOpenBrowser(),
   },
-  preview: { port: 4173, strictPort: true, host: mode === 'https' ? '0.0.0.0' : '127.0.0.1' },
+  // The CSP travels as response headers on every file, workers' scripts included (a worker takes its policy
+  // from its own response); the build's index.html carries a <meta> copy for hosts that send none.
+  preview: {
+    port: 4173,
+    strictPort: true,
+    host: mode === 'https' ? '0.0.0.0' : '127.0.0.1',
+    headers: APP_SECURITY_HEADERS,
+  },
   // three-mesh-bvh's worker entry uses `new URL(..., import.meta.url)`, which the dev pre-bundler once broke.
   optimizeDeps: { exclude: ['three-mesh-bvh'], include: ['xatlas-web'] },
   worker: { format: 'es' },

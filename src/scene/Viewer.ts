@@ -4,21 +4,19 @@ import {
   DirectionalLight,
   Group,
   HemisphereLight,
-  type Material,
-  type Mesh,
   MOUSE,
   PerspectiveCamera,
   type Quaternion,
   type Ray,
   Scene,
   SRGBColorSpace,
-  type Texture,
   Vector2,
   Vector3,
   WebGLRenderer,
 } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { boundsCenter, boundsDiagonal } from '../core/model/inspectMesh';
+import { disposeModelTree } from './loading/disposeModel';
 import type { LoadedModel } from './loading/loadModel';
 
 const _ndc = new Vector2();
@@ -99,7 +97,7 @@ export class Viewer {
   setModel(model: LoadedModel): void {
     if (this.model) {
       this.modelPivot.remove(this.model.root);
-      disposeModel(this.model);
+      disposeModelTree(this.model.root);
     }
     this.model = model;
     this.modelPivot.add(model.root);
@@ -317,18 +315,4 @@ export class Viewer {
     if (this.paused || !this.needsRender) return;
     this.renderNow();
   }
-}
-
-function disposeModel(model: LoadedModel): void {
-  model.root.traverse((o) => {
-    const mesh = o as Mesh;
-    if (!mesh.isMesh) return;
-    mesh.geometry.boundsTree = undefined;
-    mesh.geometry.dispose();
-    const materials = (Array.isArray(mesh.material) ? mesh.material : [mesh.material]) as Material[];
-    for (const m of materials) {
-      for (const value of Object.values(m)) if ((value as Texture)?.isTexture) (value as Texture).dispose();
-      m.dispose();
-    }
-  });
 }

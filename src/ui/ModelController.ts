@@ -1,4 +1,5 @@
 import { boundsSize } from '../core/model/inspectMesh';
+import { disposeModelTree } from '../scene/loading/disposeModel';
 import {
   type LoadedModel,
   type LoadStage,
@@ -8,6 +9,7 @@ import {
   type ModelSource,
 } from '../scene/loading/loadModel';
 import type { Viewer } from '../scene/Viewer';
+import { isAbortError } from '../workers/abort';
 import type { AppShell } from './AppShell';
 
 /** Share of the progress bar per stage: download, parse, then checks and BVH build. */
@@ -20,18 +22,21 @@ const STAGE_LABEL: Record<LoadStage, string> = {
 
 /**
  * Loads models into the viewer. A failed load leaves the current model (and everything drawn on
- * it) in place and says why; a newer load supersedes one still running.
+ * it) in place and says why; a newer load (or Cancel) supersedes one still running: its download is
+ * aborted, its worker job abandoned, whatever it built freed, and it reports nothing.
  */
 export class ModelController {
   loading = false;
   loadCount = 0;
-  /** Loads that finished (loaded or failed) after a newer load or Cancel superseded them: their result was dropped. */
+  /** Loads that a newer load or Cancel superseded: aborted, or their late result dropped. */
   droppedLoads = 0;
   /** The library entry shown in the picker; null for a file or URL. */
   currentLibraryId: string | null = null;
   /** Where the current model came from (the files, URL or generator), for saving and reopening it. */
   currentSource: ModelSource | null = null;
   private generation = 0;
+  /** Aborts the running load's download and worker jobs when a newer load or Cancel supersedes it. */
+  private running: AbortController | null = null;
   onModelChanged: (model: LoadedModel) => void = () => {};
 
   constructor(
@@ -47,17 +52,23 @@ export class ModelController {
   /** Resolves true when `source` became the current model, false when it failed or was superseded. */
   async load(source: ModelSource, libraryId: string | null = null): Promise<boolean> {
     const generation = ++this.generation;
+    this.running?.abort();
+    const running = new AbortController();
+    this.running = running;
     this.loading = true;
     // With a model open, a load can be cancelled: the open model (and its drawing) simply stays.
     const cancel = this.model ? () => this.cancelLoad(generation) : undefined;
     this.shell.setProgress(0, 'Starting', cancel);
+    const onProgress = (stage: LoadStage, fraction: number) => {
+      if (generation !== this.generation) return;
+      const [a, b] = STAGE_SPAN[stage];
+      this.shell.setProgress(a + (b - a) * fraction, STAGE_LABEL[stage], cancel);
+    };
     try {
-      const model = await loadModel(source, this.services, (stage, fraction) => {
-        if (generation !== this.generation) return;
-        const [a, b] = STAGE_SPAN[stage];
-        this.shell.setProgress(a + (b - a) * fraction, STAGE_LABEL[stage], cancel);
-      });
+      const model = await loadModel(source, this.services, onProgress, running.signal);
       if (generation !== this.generation) {
+        // Finished just as it was superseded (between its last checkpoint and here): never shown, so freed now.
+        disposeModelTree(model.root);
         this.droppedLoads++;
         return false;
       }
@@ -71,7 +82,7 @@ export class ModelController {
       this.onModelChanged(model);
       return true;
     } catch (error) {
-      if (generation !== this.generation) {
+      if (generation !== this.generation || (running.signal.aborted && isAbortError(error))) {
         this.droppedLoads++;
         return false;
       }
@@ -83,6 +94,7 @@ export class ModelController {
       console.warn(text);
       return false;
     } finally {
+      if (this.running === running) this.running = null;
       if (generation === this.generation) {
         this.loading = false;
         this.shell.setProgress(null);
@@ -94,6 +106,8 @@ export class ModelController {
   private cancelLoad(generation: number): void {
     if (generation !== this.generation) return;
     this.generation++;
+    this.running?.abort();
+    this.running = null;
     this.loading = false;
     this.shell.setProgress(null);
     this.shell.selectLibrary(this.currentLibraryId);

@@ -1,6 +1,7 @@
 import type * as NodeFs from 'node:fs';
 import type * as NodeModule from 'node:module';
 import createXatlasModule, { type XatlasModule } from 'xatlas-web';
+import { withEmbindWithoutEval } from './embindWithoutEval';
 
 /**
  * Loads xatlas (the npm package `xatlas-web`, an Emscripten build that bundles its WebAssembly,
@@ -59,15 +60,18 @@ export function createXatlasInstance(): XatlasModule {
     added.push('self');
   }
   try {
-    const instance = createXatlasModule({
-      instantiateWasm(imports, receiveInstance) {
-        const created = new WebAssembly.Instance(wasm, imports);
-        receiveInstance(created);
-        return created.exports;
-      },
-      print() {},
-      printErr() {},
-    });
+    // Its embind glue would build functions with `new Function`, which the app's CSP forbids.
+    const instance = withEmbindWithoutEval(() =>
+      createXatlasModule({
+        instantiateWasm(imports, receiveInstance) {
+          const created = new WebAssembly.Instance(wasm, imports);
+          receiveInstance(created);
+          return created.exports;
+        },
+        print() {},
+        printErr() {},
+      }),
+    );
     if (typeof instance.createAtlas !== 'function') throw new Error('xatlas did not initialise synchronously');
     return instance;
   } finally {

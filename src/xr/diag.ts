@@ -4,6 +4,8 @@
  * also `window.__xrDiagReport`; under `?xr=emulate,diag` it describes the emulated device (for tests).
  */
 
+import { downloadBlob } from '../ui/download';
+
 /** Optional features the session test asks for; the report says which were granted. */
 const OPTIONAL_FEATURES = [
   'local-floor',
@@ -160,11 +162,7 @@ export function showDiagnostics(host: HTMLElement): XrDiagReport {
   });
   download.addEventListener('click', () => {
     const blob = new Blob([JSON.stringify(report, null, 2)], { type: 'application/json' });
-    const a = el('a');
-    a.href = URL.createObjectURL(blob);
-    a.download = `xr-diag-${report.createdAt.replace(/[:.]/g, '-')}.json`;
-    a.click();
-    setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
+    downloadBlob(blob, `xr-diag-${report.createdAt.replace(/[:.]/g, '-')}.json`);
   });
 
   void collect(report).then(render);

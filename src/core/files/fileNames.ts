@@ -71,6 +71,23 @@ export function sanitizeFileStem(name: string): string {
   return stem === '' ? FALLBACK_STEM : stem.replace(WINDOWS_RESERVED, '$1_$2');
 }
 
+/**
+ * A whole file name as it goes to the browser's download: the same rules as {@link sanitizeFileStem} for the
+ * stem, its extension (one or two, ".d2v.json") kept, at most {@link MAX_FILE_NAME_LENGTH} characters. Every
+ * download passes through it (`downloadBlob`), whatever built the name; names built by {@link exportFileName}
+ * come out unchanged.
+ */
+export function sanitizeDownloadName(name: string): string {
+  const trimmed = name.normalize('NFC').trim();
+  const ext = /(?:\.[A-Za-z0-9]{1,12}){1,2}$/.exec(trimmed)?.[0] ?? '';
+  const stem = truncate(
+    clean(trimmed.slice(0, trimmed.length - ext.length)),
+    MAX_FILE_NAME_LENGTH - ext.length,
+    MAX_FILE_NAME_BYTES - utf8Length(ext),
+  );
+  return `${stem || FALLBACK_STEM}${ext}`.replace(WINDOWS_RESERVED, '$1_$2');
+}
+
 /** The model's own name: the last segment of a path or URL, percent-decoded for URLs, without its extension. */
 function modelStem(modelName: string): string {
   let name = modelName.trim();

@@ -5,21 +5,23 @@ import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { KTX2Loader } from 'three/addons/loaders/KTX2Loader.js';
 // The decoders ship with three and are served from our own origin (no CDN): Vite emits them as assets.
-import basisJsUrl from 'three/examples/jsm/libs/basis/basis_transcoder.js?url';
 import basisWasmUrl from 'three/examples/jsm/libs/basis/basis_transcoder.wasm?url';
 import dracoWasmUrl from 'three/examples/jsm/libs/draco/draco_decoder.wasm?url';
 import dracoJsUrl from 'three/examples/jsm/libs/draco/draco_wasm_wrapper.js?url';
 import type { Bounds3 } from '../../core/model/inspectMesh';
 import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
+import { basisTranscoderUrl } from '../../workers/basisTranscoderEvalFree';
 import type { SurfaceJobMesh, SurfaceJobResult } from '../../workers/surfaceJob';
 import { WorkerClient } from '../../workers/WorkerClient';
 import type { ModelLoaderServices } from './loadModel';
 import type { ParsedMeshFile } from './parseMeshFile';
+import { QuietTexturesPlugin } from './quietTextures';
 
 const DECODER_URLS: Record<string, string> = {
   'draco_wasm_wrapper.js': dracoJsUrl,
   'draco_decoder.wasm': dracoWasmUrl,
-  'basis_transcoder.js': basisJsUrl,
+  // Behind an eval-free stand-in for `Function`: the app's CSP forbids eval, also in the blob worker.
+  'basis_transcoder.js': basisTranscoderUrl(),
   'basis_transcoder.wasm': basisWasmUrl,
 };
 
@@ -48,18 +50,22 @@ export function createBrowserServices(renderer: WebGLRenderer): ModelLoaderServi
   );
   return {
     createGLTFLoader(manager: LoadingManager) {
-      return new GLTFLoader(manager).setDRACOLoader(draco).setKTX2Loader(ktx2).setMeshoptDecoder(MeshoptDecoder);
+      return new GLTFLoader(manager)
+        .setDRACOLoader(draco)
+        .setKTX2Loader(ktx2)
+        .setMeshoptDecoder(MeshoptDecoder)
+        .register((parser) => new QuietTexturesPlugin(parser));
     },
-    parseMeshFile: (format, bytes) => parse.run({ format, bytes }, [bytes]),
-    prepareSurfaces(meshes, onProgress) {
+    parseMeshFile: (format, bytes, signal) => parse.run({ format, bytes }, [bytes], undefined, signal),
+    prepareSurfaces(meshes, onProgress, signal) {
       const transfer = new Set<ArrayBuffer>();
       for (const m of meshes) {
         transfer.add(m.positions.buffer as ArrayBuffer);
         if (m.index) transfer.add(m.index.buffer as ArrayBuffer);
       }
-      return surface.run(meshes, [...transfer], onProgress);
+      return surface.run(meshes, [...transfer], onProgress, signal);
     },
-    generateRockSlab: (options) => generator.run(options),
+    generateRockSlab: (options, signal) => generator.run(options, [], undefined, signal),
     dispose() {
       draco.dispose();
       ktx2.dispose();

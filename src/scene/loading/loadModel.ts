@@ -19,16 +19,20 @@ import {
 import type { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { MTLLoader } from 'three/addons/loaders/MTLLoader.js';
 import { MeshBVH } from 'three-mesh-bvh';
+import { fetchFailureReason, quoteUrl, refusedModelUrl } from '../../core/files/modelUrl';
 import { chooseOffset, type ModelFrame, plainFrame, type Vec3 } from '../../core/georef/modelFrame';
 import { type Bounds3, boundsDiagonal, type MeshInspection } from '../../core/model/inspectMesh';
 import { detectModelFormat, extensionOf, isModelFile, type ModelFormat } from '../../core/model/modelFormat';
 import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
+import { abortError, isAbortError, throwIfAborted } from '../../workers/abort';
 import type { SurfaceJobMesh, SurfaceJobResult, SurfaceUVAtlas } from '../../workers/surfaceJob';
 import { rockSlabContentHash, sha256Hex } from './contentHash';
+import { disposeModelTree } from './disposeModel';
 import { isZeroOffset } from './fileCoordinates';
 import { readGltfGeoreference } from './gltfGeoreference';
 import { geometryFromPayload } from './meshPayload';
 import { diagnoseObj, type ParsedMeshFile } from './parseMeshFile';
+import { removeUndecodableTextures } from './quietTextures';
 
 /** Where a model comes from. Companion files (MTL, textures, .bin) are matched by file name. */
 export type ModelSource =
@@ -84,15 +88,20 @@ export class ModelLoadError extends Error {
 export type LoadStage = 'download' | 'parse' | 'surface';
 export type LoadProgress = (stage: LoadStage, fraction: number) => void;
 
-/** The thread-hopping parts of loading, injected so Node tests run them inline and the app in workers. */
+/**
+ * The thread-hopping parts of loading, injected so Node tests run them inline and the app in workers. A
+ * `signal` that aborts (a newer load superseded this one) rejects the job with an AbortError and frees its
+ * worker for the next job.
+ */
 export interface ModelLoaderServices {
   createGLTFLoader(manager: LoadingManager): GLTFLoader;
-  parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer): Promise<ParsedMeshFile>;
+  parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer, signal?: AbortSignal): Promise<ParsedMeshFile>;
   prepareSurfaces(
     meshes: SurfaceJobMesh[],
     onProgress: (fraction: number) => void,
+    signal?: AbortSignal,
   ): Promise<{ meshes: SurfaceJobResult[]; bounds: Bounds3 | null }>;
-  generateRockSlab(options: RockSlabOptions): Promise<GeneratedMesh>;
+  generateRockSlab(options: RockSlabOptions, signal?: AbortSignal): Promise<GeneratedMesh>;
   fetch?: typeof fetch;
 }
 
@@ -101,15 +110,22 @@ export const MAX_FILE_BYTES = 1.5 * 1024 ** 3;
 /** Beyond this the BVH and GPU buffers exceed what a HoloLens 2 or a typical tab can hold. */
 export const MAX_TRIANGLES = 30_000_000;
 
+/**
+ * Reads, parses and checks a model. When `signal` aborts, the load stops at once where it waits (the
+ * download, a worker job) or at the next stage, frees what it built, and rejects with an AbortError.
+ */
 export async function loadModel(
   source: ModelSource,
   services: ModelLoaderServices,
   onProgress: LoadProgress = () => {},
+  signal?: AbortSignal,
 ): Promise<LoadedModel> {
-  if (source.kind === 'generated') return loadGenerated(source.options ?? {}, services, onProgress);
-  const input = await readSource(source, services, onProgress);
+  throwIfAborted(signal);
+  if (source.kind === 'generated') return loadGenerated(source.options ?? {}, services, onProgress, signal);
+  const input = await readSource(source, services, onProgress, signal);
   try {
-    return await loadBytes(input, services, onProgress);
+    throwIfAborted(signal);
+    return await loadBytes(input, services, onProgress, signal);
   } finally {
     input.dispose();
   }
@@ -130,8 +146,9 @@ async function readSource(
   source: Exclude<ModelSource, { kind: 'generated' }>,
   services: ModelLoaderServices,
   onProgress: LoadProgress,
+  signal: AbortSignal | undefined,
 ): Promise<ResolvedInput> {
-  if (source.kind === 'url') return fetchSource(source.url, services.fetch ?? fetch, onProgress);
+  if (source.kind === 'url') return fetchSource(source.url, services.fetch ?? fetch, onProgress, signal);
   const companions = new Map<string, Blob>();
   let main: { name: string; bytes: ArrayBuffer };
   if (source.kind === 'bytes') {
@@ -184,18 +201,25 @@ function pickMainFile(files: File[]): File {
   );
 }
 
-async function fetchSource(url: string, fetchImpl: typeof fetch, onProgress: LoadProgress): Promise<ResolvedInput> {
+async function fetchSource(
+  url: string,
+  fetchImpl: typeof fetch,
+  onProgress: LoadProgress,
+  signal: AbortSignal | undefined,
+): Promise<ResolvedInput> {
+  const page = globalThis.location?.href ?? 'http://localhost/';
+  const refused = refusedModelUrl(url, page);
+  if (refused) throw new ModelLoadError(quoteUrl(url), refused);
   onProgress('download', 0);
   let response: Response;
   try {
-    response = await fetchImpl(url);
+    response = await fetchImpl(url, { signal });
   } catch (error) {
-    throw new ModelLoadError(
-      url,
-      `could not be downloaded: the server is unreachable or does not allow cross-origin requests (CORS) (${errorText(error)})`,
-    );
+    if (signal?.aborted || isAbortError(error)) throw abortError(signal);
+    throw new ModelLoadError(url, fetchFailureReason(url, page, errorText(error)));
   }
   if (!response.ok) {
+    void response.body?.cancel();
     throw new ModelLoadError(
       url,
       `the server answered HTTP ${response.status}${response.statusText ? ` ${response.statusText}` : ''}`,
@@ -211,7 +235,7 @@ async function fetchSource(url: string, fetchImpl: typeof fetch, onProgress: Loa
       `the file is ${formatBytes(total)}, more than the ${formatBytes(MAX_FILE_BYTES)} a browser tab can load`,
     );
   }
-  const bytes = await readBody(url, response, total, onProgress);
+  const bytes = await readBody(url, response, total, onProgress, signal);
   onProgress('download', 1);
   const base = new URL(url, globalThis.location?.href ?? 'http://localhost/');
   const name = decodeURIComponent(base.pathname.split('/').pop() || url);
@@ -234,6 +258,7 @@ async function readBody(
   response: Response,
   total: number,
   onProgress: LoadProgress,
+  signal: AbortSignal | undefined,
 ): Promise<ArrayBuffer> {
   if (!response.body) return response.arrayBuffer();
   const reader = response.body.getReader();
@@ -256,6 +281,9 @@ async function readBody(
       if (total > 0) onProgress('download', Math.min(1, received / total));
     }
   } catch (error) {
+    // Aborting the fetch's signal errors the body stream: the connection is closed, the bytes are dropped.
+    if (signal?.aborted || isAbortError(error)) throw abortError(signal);
+    void reader.cancel().catch(() => {});
     if (error instanceof ModelLoadError) throw error;
     throw new ModelLoadError(url, `the download broke off after ${formatBytes(received)} (${errorText(error)})`);
   }
@@ -266,6 +294,7 @@ async function loadBytes(
   input: ResolvedInput,
   services: ModelLoaderServices,
   onProgress: LoadProgress,
+  signal: AbortSignal | undefined,
 ): Promise<LoadedModel> {
   const format = detectModelFormat(input.name, new Uint8Array(input.bytes, 0, Math.min(512, input.bytes.byteLength)));
   if (!format) {
@@ -284,18 +313,27 @@ async function loadBytes(
   let root: Group;
   let frame: ModelFrame;
   if (format === 'glb' || format === 'gltf') {
-    const gltf = await parseGltf(input, services);
+    const gltf = await parseGltf(input, services, signal);
     root = gltf.root;
     const { georeference, warnings: georefWarnings } = readGltfGeoreference(gltf.json, input.name);
     warnings.push(...georefWarnings);
+    const withoutTexture = removeUndecodableTextures(root);
+    if (withoutTexture > 0) {
+      warnings.push(
+        `${input.name}: the textures of ${withoutTexture} material(s) could not be decoded (corrupt or truncated images); shown without them.`,
+      );
+    }
     frame = { offset: recentreGltf(root), up: 'y', georeference };
   } else {
-    const parsed = await parseMeshText(format, input, services, warnings);
+    const parsed = await parseMeshText(format, input, services, warnings, signal);
     root = parsed.root;
     frame = { offset: parsed.offset, up: 'z', georeference: null };
   }
   onProgress('parse', 1);
-  const contentHash = await hashing;
+  const contentHash = await hashing.catch((error: unknown) => {
+    disposeModelTree(root);
+    throw error;
+  });
   return acceptModel(
     root,
     {
@@ -310,6 +348,7 @@ async function loadBytes(
     services,
     onProgress,
     (problem) => (format === 'obj' ? (diagnoseObj(input.bytes) ?? problem) : problem),
+    signal,
   );
 }
 
@@ -335,10 +374,17 @@ function recentreGltf(root: Group): Vec3 {
   return offset;
 }
 
-async function parseGltf(input: ResolvedInput, services: ModelLoaderServices): Promise<{ root: Group; json: unknown }> {
+async function parseGltf(
+  input: ResolvedInput,
+  services: ModelLoaderServices,
+  signal: AbortSignal | undefined,
+): Promise<{ root: Group; json: unknown }> {
   const manager = new LoadingManager();
   manager.setURLModifier((url) => input.resolveResource(url));
   const loader = services.createGLTFLoader(manager);
+  // GLTFLoader's own parsing cannot be interrupted, but its requests (.bin buffers, textures) can.
+  const abortRequests = () => manager.abort();
+  signal?.addEventListener('abort', abortRequests, { once: true });
   try {
     const gltf = await loader.parseAsync(input.bytes, input.resourcePath);
     const root = gltf.scene ?? gltf.scenes[0];
@@ -348,10 +394,13 @@ async function parseGltf(input: ResolvedInput, services: ModelLoaderServices): P
     group.add(root);
     return { root: group, json: gltf.parser.json };
   } catch (error) {
+    if (signal?.aborted) throw abortError(signal);
     throw new ModelLoadError(
       input.label,
       `could not be read as glTF: the file is truncated or corrupt (${errorText(error)})`,
     );
+  } finally {
+    signal?.removeEventListener('abort', abortRequests);
   }
 }
 
@@ -360,19 +409,23 @@ async function parseMeshText(
   input: ResolvedInput,
   services: ModelLoaderServices,
   warnings: string[],
+  signal: AbortSignal | undefined,
 ): Promise<{ root: Group; offset: Vec3 }> {
   let parsed: ParsedMeshFile;
   // The worker takes ownership of the bytes; keep a copy for the OBJ diagnosis on failure.
   const bytes = input.bytes.slice(0);
   try {
-    parsed = await services.parseMeshFile(format, bytes);
+    parsed = await services.parseMeshFile(format, bytes, signal);
   } catch (error) {
+    if (signal?.aborted || isAbortError(error)) throw abortError(signal);
     throw new ModelLoadError(
       input.label,
       `could not be read as ${format.toUpperCase()}: the file is truncated or corrupt (${errorText(error)})`,
     );
   }
-  const materials = format === 'obj' ? await loadObjMaterials(parsed.mtllib, input, warnings) : null;
+  throwIfAborted(signal);
+  const materials = format === 'obj' ? await loadObjMaterials(parsed.mtllib, input, warnings, signal) : null;
+  throwIfAborted(signal);
   const group = new Group();
   for (const payload of parsed.meshes) {
     const geometry = geometryFromPayload(payload);
@@ -391,11 +444,14 @@ async function loadObjMaterials(
   libraries: string[],
   input: ResolvedInput,
   warnings: string[],
+  signal: AbortSignal | undefined,
 ): Promise<Map<string, Material> | null> {
   if (libraries.length === 0) return null;
   const out = new Map<string, Material>();
   const manager = new LoadingManager();
   manager.setURLModifier((url) => input.resolveResource(url));
+  // An aborted MTL request fails like a missing one; the caller drops the load right after.
+  signal?.addEventListener('abort', () => manager.abort(), { once: true });
   for (const lib of libraries) {
     const url = input.resolveResource(input.resourcePath + lib);
     const isCompanion = url.startsWith('blob:');
@@ -439,10 +495,11 @@ async function loadGenerated(
   options: RockSlabOptions,
   services: ModelLoaderServices,
   onProgress: LoadProgress,
+  signal: AbortSignal | undefined,
 ): Promise<LoadedModel> {
   onProgress('parse', 0);
   const hashing = rockSlabContentHash(options);
-  const g = await services.generateRockSlab(options);
+  const g = await services.generateRockSlab(options, signal);
   const geometry = geometryFromPayload({
     name: g.name,
     positions: g.positions,
@@ -486,6 +543,7 @@ async function loadGenerated(
     services,
     onProgress,
     (p) => p,
+    signal,
   );
 }
 
@@ -494,7 +552,8 @@ type ModelFacts = Pick<LoadedModel, 'name' | 'format' | 'units' | 'frame' | 'con
 
 /**
  * Checks every mesh and builds its BVH in the surface worker, then turns the results into a
- * LoadedModel, or throws a ModelLoadError that says what is wrong with the file.
+ * LoadedModel, or throws a ModelLoadError that says what is wrong with the file. A model refused or
+ * superseded (`signal` aborted) is disposed here: its geometry, textures and images are freed at once.
  */
 async function acceptModel(
   root: Group,
@@ -503,6 +562,27 @@ async function acceptModel(
   services: ModelLoaderServices,
   onProgress: LoadProgress,
   explain: (problem: string) => string,
+  signal: AbortSignal | undefined,
+): Promise<LoadedModel> {
+  try {
+    throwIfAborted(signal);
+    const model = await checkModel(root, facts, warnings, services, onProgress, explain, signal);
+    throwIfAborted(signal);
+    return model;
+  } catch (error) {
+    disposeModelTree(root);
+    throw error;
+  }
+}
+
+async function checkModel(
+  root: Group,
+  facts: ModelFacts,
+  warnings: string[],
+  services: ModelLoaderServices,
+  onProgress: LoadProgress,
+  explain: (problem: string) => string,
+  signal: AbortSignal | undefined,
 ): Promise<LoadedModel> {
   const { name, label } = facts;
   root.updateMatrixWorld(true);
@@ -538,7 +618,7 @@ async function acceptModel(
   }
 
   onProgress('surface', 0);
-  const prepared = await services.prepareSurfaces(jobs, (f) => onProgress('surface', f));
+  const prepared = await services.prepareSurfaces(jobs, (f) => onProgress('surface', f), signal);
 
   const accepted: Mesh[] = [];
   let triangleCount = 0;
