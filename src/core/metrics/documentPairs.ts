@@ -15,8 +15,9 @@ import { UNIT_DECIMALS } from '../csv/writeStrokesCsv';
 import type { LayerId, StrokeId } from '../document/ids';
 import type { CurveRecord, StrokeRecord } from '../document/records';
 import { S, SAMPLE_STRIDE } from '../document/samples';
+import type { Vec3 } from '../georef/modelFrame';
 import { K, KEY_STRIDE } from '../vectorize/types';
-import type { DocumentPairsOptions, MetricsPair } from './report';
+import type { MetricsPair } from './report';
 
 /** A stroke and the curve it is measured with (document records). */
 export interface RecordPair {
@@ -182,4 +183,29 @@ export function copyMetricsPair(pair: MetricsPair): MetricsPair {
     rayDirections: pair.rayDirections?.slice() ?? null,
     vector: { keys: pair.vector.keys.slice(), curve: pair.vector.curve.slice(), closed: pair.vector.closed },
   };
+}
+
+/** Options of {@link metricsPairsOfDocument}. */
+export interface DocumentPairsOptions {
+  /** Added to model-space coordinates (the model frame's offset), to measure in file space as the CSV holds it. */
+  offset?: Vec3;
+  /**
+   * Round coordinates to this many decimals as the strokes CSV writes them, so that the figures are those
+   * `draw2vector metrics` computes from the exported CSV. Unset: full precision.
+   */
+  decimals?: number;
+}
+
+/**
+ * Pairs each freehand stroke with its curve by the strokes CSV's rule (documentPairs.ts: the only curve
+ * vectorized from it, on its layer), in the order of `strokes`. The caller passes the records the export
+ * writes (visible, or hidden too); eraser strokes are skipped. Points and rays come from the samples. The app
+ * chooses its records with `metricsPairing` (documentPairs.ts), which also compares layers by name.
+ */
+export function metricsPairsOfDocument(
+  strokes: readonly StrokeRecord[],
+  curves: readonly CurveRecord[],
+  options: DocumentPairsOptions = {},
+): MetricsPair[] {
+  return metricsPairsOf(pairWrittenRecords(strokes, curves).pairs, options);
 }

@@ -44,14 +44,12 @@
  * that was there changed meaning.)
  */
 import { coordinateDecimals } from '../csv/numberFormat';
-import type { CurveRecord, StrokeRecord } from '../document/records';
 import type { Vec3 } from '../georef/modelFrame';
 import { type CurveOrientation, curveOrientation, meanKeyNormal } from '../orientation/curveOrientation';
 import { type OrientationAxes, Y_UP_AXES } from '../orientation/planeFit';
 import type { SurfaceQuery } from '../surface/SurfaceQuery';
 import { KEY_STRIDE } from '../vectorize/types';
 import type { DeviationStats } from './deviation';
-import { metricsPairsOf, pairWrittenRecords } from './documentPairs';
 import { curveToFreehandOnSurface } from './onSurfaceDeviation';
 import { maxOf, meanOf } from './stats';
 import { computeStrokeMetrics, type MetricsSummary, type StrokeMetrics, summarizeMetrics } from './strokeMetrics';
@@ -408,29 +406,4 @@ function cell(value: Cell): string {
   if (typeof value === 'number') return Number.isFinite(value) ? String(value) : '';
   if (typeof value === 'boolean') return String(value);
   return /[",\r\n]/.test(value) ? `"${value.replace(/"/g, '""')}"` : value;
-}
-
-/** Options of {@link metricsPairsOfDocument}. */
-export interface DocumentPairsOptions {
-  /** Added to model-space coordinates (the model frame's offset), to measure in file space as the CSV holds it. */
-  offset?: Vec3;
-  /**
-   * Round coordinates to this many decimals as the strokes CSV writes them, so that the figures are those
-   * `draw2vector metrics` computes from the exported CSV. Unset: full precision.
-   */
-  decimals?: number;
-}
-
-/**
- * Pairs each freehand stroke with its curve by the strokes CSV's rule (documentPairs.ts: the only curve
- * vectorized from it, on its layer), in the order of `strokes`. The caller passes the records the export
- * writes (visible, or hidden too); eraser strokes are skipped. Points and rays come from the samples. The app
- * chooses its records with `metricsPairing` (documentPairs.ts), which also compares layers by name.
- */
-export function metricsPairsOfDocument(
-  strokes: readonly StrokeRecord[],
-  curves: readonly CurveRecord[],
-  options: DocumentPairsOptions = {},
-): MetricsPair[] {
-  return metricsPairsOf(pairWrittenRecords(strokes, curves).pairs, options);
 }

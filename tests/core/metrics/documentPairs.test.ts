@@ -13,8 +13,8 @@ import {
   metricsPairing,
   metricsPairOfRecords,
   metricsPairsOf,
+  metricsPairsOfDocument,
 } from '../../../src/core/metrics/documentPairs';
-import { metricsPairsOfDocument } from '../../../src/core/metrics/report';
 import { KEY_STRIDE } from '../../../src/core/vectorize/types';
 
 /** The model's diagonal: 3 decimals in the CSV, so rounding shows. */

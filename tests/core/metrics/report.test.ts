@@ -4,12 +4,12 @@ import { formatNumber } from '../../../src/core/csv/numberFormat';
 import type { CurveId, LayerId, StrokeId } from '../../../src/core/document/ids';
 import type { CurveRecord, StrokeRecord } from '../../../src/core/document/records';
 import { S, SAMPLE_STRIDE } from '../../../src/core/document/samples';
+import { metricsPairsOfDocument } from '../../../src/core/metrics/documentPairs';
 import {
   buildMetricsReport,
   METRICS_SCHEMA,
   type MetricsPair,
   MetricsReportError,
-  metricsPairsOfDocument,
   metricsReportCsv,
   metricsReportJson,
   pairsDiagonal,
