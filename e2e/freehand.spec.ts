@@ -3,6 +3,10 @@ import type { QASample } from '../src/qa/qaHandle';
 import { collectErrors, openApp, qaState, waitForLoad } from './helpers';
 import { requireSharedModels, sharedModelPath } from './sharedModels';
 
+// Its tests are independent (each opens its own page): let CI's workers share them instead of one worker running
+// the whole file while the others wait.
+test.describe.configure({ mode: 'parallel' });
+
 type Vec3 = [number, number, number];
 const screenOf = async (page: Page, p: Vec3) => (await page.evaluate((q) => window.draw2vector!.modelToScreen(q), p))!;
 const hitAt = (page: Page, x: number, y: number) =>

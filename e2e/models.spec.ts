@@ -3,6 +3,10 @@ import { expect, test } from '@playwright/test';
 import { collectErrors, openApp, qaState, waitForLoad } from './helpers';
 import { requireSharedModels, SHARED_MODELS_DIR, sharedModelPath, sharedModels } from './sharedModels';
 
+// Its tests are independent (each opens its own page): let CI's workers share them instead of one worker running
+// the whole file while the others wait.
+test.describe.configure({ mode: 'parallel' });
+
 const models = sharedModels();
 
 test('the shared scans are present', () => {

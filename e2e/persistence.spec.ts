@@ -15,6 +15,10 @@ import {
 } from './persistence';
 import { requireSharedModels, sharedModelPath } from './sharedModels';
 
+// Its tests are independent (each opens its own page): let CI's workers share them instead of one worker running
+// the whole file while the others wait.
+test.describe.configure({ mode: 'parallel' });
+
 /**
  * No work is ever lost: autosave to IndexedDB and restore after a reload, a crash and a relaunch; models opened
  * from disk; session files; another model's session; a full quota; a second tab. Every test runs on a browser
