@@ -44,7 +44,8 @@ import type { LoadedModel } from '../scene/loading/loadModel';
 import { ReferenceView } from '../scene/study/ReferenceView';
 import type { Viewer } from '../scene/Viewer';
 import { STUDY_KEY, type StudyStorage } from '../storage/StudyStore';
-import type { StudyTruthRequest, StudyTruthResponse } from '../workers/studyTruth.worker';
+import type { StudyTruthRequest, StudyTruthResult } from '../workers/studyTruth.worker';
+import { WorkerClient } from '../workers/WorkerClient';
 import type { AppShell } from './AppShell';
 import type { DrawingController, DrawingState, ModelSession } from './DrawingController';
 import { downloadBlob } from './download';
@@ -151,7 +152,11 @@ export class StudyController implements XrStudyHook {
   private computing = false;
   /** Start was pressed while computing: the task starts when the references arrive. */
   private startWhenReady = false;
-  private worker: Worker | null = null;
+  /** Job ids, crash recovery (a new worker on the next try) and disposal: the app's one worker client. */
+  private readonly truthWorker = new WorkerClient<StudyTruthRequest, StudyTruthResult>(
+    'The study reference worker',
+    () => new Worker(new URL('../workers/studyTruth.worker.ts', import.meta.url), { type: 'module' }),
+  );
   private unsubscribeDoc: () => void = () => {};
   /** When the running task started or the last attempt ended (Tapline durations), ms since the epoch. */
   private since = 0;
@@ -240,8 +245,7 @@ export class StudyController implements XrStudyHook {
     this.drawing.stateListeners.delete(this.onDrawingState);
     this.unsubscribeDoc();
     this.disposeView();
-    this.worker?.terminate();
-    this.worker = null;
+    this.truthWorker.dispose();
   }
 
   /** A new model: the study scene is rebuilt on it (or goes), and its built-in references are computed. */
@@ -626,44 +630,33 @@ export class StudyController implements XrStudyHook {
     this.layoutFor = model;
     this.computing = true;
     const id = ++this.layoutRequest;
-    this.worker ??= new Worker(new URL('../workers/studyTruth.worker.ts', import.meta.url), { type: 'module' });
-    const worker = this.worker;
-    worker.onmessage = (event: MessageEvent<StudyTruthResponse>) => {
-      const data = event.data;
-      // An answer to an older request (another model, or one asked before a retry) is not this model's.
-      if (data.id !== this.layoutRequest || this.model !== model) return;
-      this.computing = false;
-      if ('error' in data) {
+    this.truthWorker.run({ options: source.options ?? {}, bounds: model.bounds }).then(
+      (layout) => {
+        // An answer to an older request (another model, or one asked before a retry) is not this model's.
+        if (id !== this.layoutRequest || this.model !== model) return;
+        this.computing = false;
+        if (layout) this.layout = this.laidOnMesh(layout);
+        this.updateScene();
+        this.render();
+        if (this.startWhenReady && this.open) {
+          this.startWhenReady = false;
+          this.start();
+        }
+      },
+      (error: Error) => {
+        // The job threw, or the worker itself failed (the client starts a new one on the next try).
+        if (id !== this.layoutRequest || this.model !== model) return;
+        this.computing = false;
         this.layoutFor = null;
         this.startWhenReady = false;
         this.refuse(
-          `The rock's references could not be computed: ${data.error}. Press Start to try again.`,
+          `The rock's references could not be computed: ${error.message}. Press Start to try again.`,
           'No reference',
         );
-      } else if (data.layout) {
-        this.layout = this.laidOnMesh(data.layout);
-      }
-      this.updateScene();
-      this.render();
-      if (this.startWhenReady && this.open) {
-        this.startWhenReady = false;
-        this.start();
-      }
-    };
-    worker.onerror = (event) => {
-      // The worker itself failed (it did not load, or threw outside its handler): a new one on the next try.
-      worker.terminate();
-      if (this.worker === worker) this.worker = null;
-      if (id !== this.layoutRequest) return;
-      this.computing = false;
-      this.layoutFor = null;
-      this.startWhenReady = false;
-      this.refuse(
-        `The rock's references could not be computed (${event.message || 'the worker failed'}). Press Start to try again.`,
-        'No reference',
-      );
-    };
-    worker.postMessage({ id, options: source.options ?? {}, bounds: model.bounds } satisfies StudyTruthRequest);
+        this.updateScene();
+        this.render();
+      },
+    );
   }
 
   /** The truth lies on the analytic rock; the mesh is a little off it: every point moves onto the mesh. */

@@ -405,8 +405,8 @@ function lineMaterial(color: number, width: number): LineMaterial {
   return material;
 }
 
-/** The curves' depth bias on a LineMaterial (see {@link LINE_DEPTH_BIAS}). */
-function withLineDepthBias(material: LineMaterial): void {
+/** The curves' depth bias on a LineMaterial (see {@link LINE_DEPTH_BIAS}); also the study's reference lines. */
+export function withLineDepthBias(material: LineMaterial): void {
   withViewDepthBias(material, LINE_DEPTH_BIAS, (shader) => {
     shader.vertexShader = shader.vertexShader.replace(
       'bool perspective = ( projectionMatrix[ 2 ][ 3 ] == - 1.0 ); // 4th entry in the 3rd column',

@@ -13,7 +13,6 @@ import {
   SRGBColorSpace,
   Vector2,
   Vector3,
-  type WebGLProgramParametersWithUniforms,
   type WebGLRenderer,
 } from 'three';
 import type { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -21,6 +20,7 @@ import { Line2 } from 'three/addons/lines/Line2.js';
 import { LineGeometry } from 'three/addons/lines/LineGeometry.js';
 import { LineMaterial } from 'three/addons/lines/LineMaterial.js';
 import { boundsCenter, boundsSize } from '../../core/model/inspectMesh';
+import { withLineDepthBias } from '../curves/CurveViews';
 import type { LoadedModel } from '../loading/loadModel';
 
 /** The reference line: thick, as the paper's "thick line represents a fault". CSS pixels. */
@@ -29,8 +29,6 @@ const REFERENCE_COLOR = 0xffd23a;
 /** The faint overlay on the drawable copy. */
 const OVERLAY_OPACITY = 0.35;
 const DOT_COLOR = 0xffd23a;
-/** As CurveViews: lines lie on the surface and are pulled this fraction of their view distance towards the eye. */
-const LINE_DEPTH_BIAS = 0.003;
 /** The copy stands this many model widths (along the view's right axis) beside the drawable model. */
 export const COPY_SPACING = 1.1;
 const BUFFER_SIZE = new Vector2();
@@ -199,14 +197,7 @@ export class ReferenceView {
       transparent: opacity < 1,
       opacity,
     });
-    material.onBeforeCompile = (shader: WebGLProgramParametersWithUniforms) => {
-      shader.vertexShader = shader.vertexShader.replace(
-        'bool perspective = ( projectionMatrix[ 2 ][ 3 ] == - 1.0 ); // 4th entry in the 3rd column',
-        `bool perspective = ( projectionMatrix[ 2 ][ 3 ] == - 1.0 );
-      if ( perspective ) { start.xyz *= ${(1 - LINE_DEPTH_BIAS).toFixed(6)}; end.xyz *= ${(1 - LINE_DEPTH_BIAS).toFixed(6)}; }`,
-      );
-    };
-    material.customProgramCacheKey = () => `d2v-depth-bias-${LINE_DEPTH_BIAS}`;
+    withLineDepthBias(material);
     this.lineMaterials.push(material);
     const geometry = new LineGeometry();
     geometry.setPositions(positions);
