@@ -40,6 +40,8 @@ export interface VectorToolView {
   setHover(id: CurveId | null): void;
   /** The curves selected together (Shift/Ctrl+tap), highlighted; empty for none. */
   setGroup(ids: readonly CurveId[]): void;
+  /** Curves the view keeps out of sight although the document shows them (study references): not pickable. */
+  hides?(id: CurveId): boolean;
 }
 
 /**
@@ -388,7 +390,7 @@ export class VectorTool {
     let index = -1;
     let bestDistance = tolerance;
     for (const curve of this.doc.getCurves()) {
-      if (curve.id === except || !this.doc.isShown(curve)) continue;
+      if (curve.id === except || !this.pickable(curve)) continue;
       const near = nearestKey(curve.keys, p.x, p.y, p.z);
       if (near.index >= 0 && near.distance <= bestDistance) {
         source = curve.keys;
@@ -401,12 +403,17 @@ export class VectorTool {
     return true;
   }
 
+  /** Shown by the document and not hidden by the view: what a tap may select or snap to. */
+  private pickable(curve: CurveRecord): boolean {
+    return this.doc.isShown(curve) && !this.view.hides?.(curve.id);
+  }
+
   /** The visible curve nearest to p within the tolerance (topmost layer first on ties). */
   private curveNear(p: SurfacePoint, tolerance: number): CurveRecord | null {
     let best: CurveRecord | null = null;
     let bestDistance = tolerance;
     for (const curve of this.doc.getCurves()) {
-      if (!this.doc.isShown(curve)) continue;
+      if (!this.pickable(curve)) continue;
       const near = nearestOnCurve(curve.points, curve.keyIndex, curve.closed, p.x, p.y, p.z);
       if (near.distance <= bestDistance) {
         best = curve;

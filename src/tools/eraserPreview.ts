@@ -6,6 +6,8 @@ import { S, SAMPLE_STRIDE, type SampleBuffer } from '../core/document/samples';
 /** Where the preview shows: each touched curve's kept parts in place of the curve, or nothing. */
 export interface ErasePreviewView {
   setErasePreview(kept: ReadonlyMap<CurveId, readonly Float64Array[]> | null): void;
+  /** Curves kept out of sight by the view (study references): the eraser leaves them alone. */
+  hides?(id: CurveId): boolean;
 }
 
 /**
@@ -36,7 +38,7 @@ export class EraserCurvePreview {
     const n = samples.length;
     if (n === this.count) return;
     this.append(samples, n);
-    const curves = this.doc.getCurves().filter((c) => this.doc.isShown(c));
+    const curves = this.doc.getCurves().filter((c) => this.doc.isShown(c) && !this.view.hides?.(c.id));
     const grown = this.preview!.update(curves, this.points.subarray(0, this.count * 3));
     if (grown.length === 0) return;
     for (const id of grown) this.kept.set(id as CurveId, this.preview!.kept(id) ?? []);

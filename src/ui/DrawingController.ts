@@ -288,9 +288,9 @@ export class DrawingController {
     // Live editing lays a few spans per frame: cutting sections needs no adjacency, which would stall the
     // main thread for a few hundred ms on the first tap of a big mesh.
     const surface = BvhSurfaceQuery.fromModel(model, { sectionWalk: false });
-    // The eraser cuts the curves it touches in the same undo step as its paint stroke.
-    eraser.finishOps = (samples, radius) => curveEraseOps(doc, samples, radius, surface);
     const curves = new CurveViews(doc, boundsCenter(model.bounds), requestRender);
+    // The eraser cuts the curves it touches in the same undo step as its paint stroke.
+    eraser.finishOps = (samples, radius) => curveEraseOps(doc, samples, radius, surface, (id) => curves.hides(id));
     model.root.add(curves.group);
     const discs = new OrientationDiscs();
     model.root.add(discs.group);

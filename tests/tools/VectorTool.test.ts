@@ -57,7 +57,7 @@ describe('VectorTool (Tapline and key-point editing)', () => {
     diagonal = boundsDiagonal(model.bounds);
   });
 
-  function setup() {
+  function setup(hidden: ReadonlySet<string> = new Set()) {
     const doc = new DrawingDocument({ ids: createIdFactory('v'), now: () => 1 });
     const history = new History(doc);
     const projector = new SurfaceProjector(model.meshes, model.root);
@@ -69,6 +69,7 @@ describe('VectorTool (Tapline and key-point editing)', () => {
       setDraft: (points: Float64Array | null) => drafts.push(points),
       setHover: (id: string | null) => hovered.push(id),
       setGroup: (ids: readonly string[]) => groups.push([...ids]),
+      hides: (id: string) => hidden.has(id),
     };
     const tool = new VectorTool(
       doc,
@@ -262,6 +263,38 @@ describe('VectorTool (Tapline and key-point editing)', () => {
     projector.pick(ray, hit);
     tool.hover(hit);
     expect(hovered.at(-1)).toBeNull();
+  });
+
+  it('a curve the view hides (a study reference) is neither hovered, selected nor snapped to', () => {
+    const hidden = new Set<string>();
+    const { tool, pointer, hovered, projector, doc } = setup(hidden);
+    pointer.tap(-0.6, 0.3);
+    pointer.tap(0.0, 0.3);
+    const id = tool.finishDraft()!;
+    tool.select(null);
+    hidden.add(id);
+    const hit = new SurfaceHit();
+    const ray = pointer.sample.ray;
+    ray.origin.set(0, 0.6, 3);
+    ray.direction.set(-0.3, 0.3, 0.23).sub(ray.origin).normalize();
+    expect(projector.pick(ray, hit)).toBe(true);
+    tool.hover(hit);
+    expect(hovered.at(-1)).toBeNull();
+    // A tap on it starts a Tapline instead of selecting it, and a tap on its key does not snap there.
+    pointer.tap(-0.3, 0.3);
+    expect(tool.selection).toBeNull();
+    expect(tool.isDrawingTapline).toBe(true);
+    pointer.tap(-0.597, 0.302);
+    const next = tool.finishDraft()!;
+    const key = Array.from(doc.getCurve(next)!.keys.subarray(KEY_STRIDE, 2 * KEY_STRIDE));
+    expect(key).not.toEqual(Array.from(doc.getCurve(id)!.keys.subarray(0, KEY_STRIDE)));
+    // Shown again: hovered (away from the new curve, which starts at x = −0.3).
+    hidden.delete(id);
+    tool.select(null);
+    ray.direction.set(-0.1, 0.3, 0.23).sub(ray.origin).normalize();
+    expect(projector.pick(ray, hit)).toBe(true);
+    tool.hover(hit);
+    expect(hovered.at(-1)).toBe(id);
   });
 
   it("Tapline taps and dragged keys snap exactly to other curves' key points nearby; off, they do not", () => {

@@ -76,6 +76,16 @@ describe('the eraser on curves', () => {
     expect(doc.getCurves()).toEqual([original]);
   });
 
+  it('leaves a curve the view hides (a study reference) alone: nothing out of sight is erased', () => {
+    const { doc, original } = setup();
+    const across = eraserSamples([
+      [2, -1],
+      [2, 1],
+    ]);
+    expect(curveEraseOps(doc, across, 0.25, plane, (id) => id === original.id)).toEqual([]);
+    expect(curveEraseOps(doc, across, 0.25, plane, () => false)).not.toEqual([]);
+  });
+
   it('removes a curve it covers entirely and leaves untouched curves alone', () => {
     const { doc, original } = setup();
     expect(

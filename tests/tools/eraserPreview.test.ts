@@ -67,4 +67,19 @@ describe('EraserCurvePreview (the eraser stroke shows live what it will leave of
     preview.frame(null, 0.05);
     expect(shown).toEqual([]);
   });
+
+  it('leaves curves the view hides alone (study references)', () => {
+    const doc = testDocument();
+    doc.apply({ type: 'addCurve', curve: curveInput(doc.activeLayerId, lineCurve()) });
+    const [line] = doc.getCurves();
+    const shown: unknown[] = [];
+    const view = { setErasePreview: (kept: unknown) => shown.push(kept), hides: (id: CurveId) => id === line.id };
+    const preview = new EraserCurvePreview(doc, view);
+    const samples = new SampleBuffer(4);
+    appendSample(samples, 0.5, 0.5);
+    appendSample(samples, 0.5, -0.5);
+    preview.frame(samples, 0.05);
+    preview.frame(null, 0.05);
+    expect(shown).toEqual([]);
+  });
 });

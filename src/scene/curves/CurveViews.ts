@@ -283,6 +283,11 @@ export class CurveViews {
     this.refreshVisibility();
   }
 
+  /** Whether the view keeps this curve out of sight ({@link setHidden}); the tools do not pick it either. */
+  hides(id: CurveId): boolean {
+    return this.hidden.has(id);
+  }
+
   /** Hides these curves in the view (and shows the ones hidden before); the document is not changed. */
   setHidden(ids: readonly CurveId[]): void {
     this.hidden.clear();
