@@ -43,6 +43,8 @@ export function createNodeServices(options: NodeServiceOptions = {}): ModelLoade
         onProgress,
       ),
     generateRockSlab: async (options) => generateRockSlab(options),
+    // SkipTexturesPlugin or NodeTextures' plugin: each reads (within the model's folder) or skips every image.
+    readsTexturesItself: true,
   };
 }
 

@@ -205,7 +205,15 @@ export interface QAState {
   activeLayerId: string | null;
   strokes: QAStroke[];
   /** Paint targets: whether the model can be painted, texels and GPU bytes in use. */
-  paint: { paintable: boolean; gpuBytes: number; sizes: number[] } | null;
+  paint: {
+    paintable: boolean;
+    gpuBytes: number;
+    sizes: number[];
+    /** The last change that repainted layers from the document: layers, strokes replayed, main-thread ms. */
+    lastRebuild: { layers: number; strokes: number; ms: number } | null;
+  } | null;
+  /** What three's renderer holds on the GPU (`renderer.info`): geometries, textures, shader programs (read-only). */
+  renderer: { geometries: number; textures: number; programs: number };
   /** CPU cost of the per-frame paint submit while drawing (stamp upload + GPU command encoding). */
   paintFrames: { frames: number; medianMs: number; p95Ms: number; maxMs: number; meanDrawCalls: number };
   cursor: { visible: boolean; color: string; point: [number, number, number] | null };
@@ -229,8 +237,8 @@ export interface QAState {
   /** Whether vector-mode taps and dragged keys snap to other curves' key points. */
   snapToKeys: boolean;
   modelScale: number;
-  /** Undo and redo steps of the current model's document. */
-  history: { undo: number; redo: number };
+  /** Undo and redo steps of the current model's document, and the bytes of records they keep alive (estimate). */
+  history: { undo: number; redo: number; heldBytes: number };
   messages: ShellMessage[];
   frameCount: number;
   /** WebXR: what the browser offers (`supported`), and the session's state (empty until the XR module loads). */
@@ -296,6 +304,8 @@ export interface Draw2VectorHandle {
   redo(): boolean;
   /** Stops and resumes rendering (benchmarks measure loading without software-GL frames). */
   setRenderingPaused(paused: boolean): void;
+  /** `state().frameCount` without the snapshot: polled every animation frame on drawings of thousands of records. */
+  frameCount(): number;
   /** Every sample of a stroke, or null if it does not exist. */
   strokeSamples(id: string): QASample[] | null;
   /**
@@ -443,8 +453,9 @@ export function installQAHandle(deps: {
   study?: () => QAStudyState;
 }): Draw2VectorHandle {
   const { viewer, shell, models, cursor, drawing, vectorizer } = deps;
-  // surfaceDistance: one query per model, built on first use (the BVHs exist already).
-  let surfaceOf: { model: LoadedModel; query: BvhSurfaceQuery } | null = null;
+  // surfaceDistance: one query per model, built on first use (the BVHs exist already); weakly held, so a model
+  // replaced since is not kept alive by the handle.
+  const surfaceQueries = new WeakMap<LoadedModel, BvhSurfaceQuery>();
   const closest = createSurfacePoint();
   const ray = new Ray();
   const hit = new SurfaceHit();
@@ -523,8 +534,14 @@ export function installQAHandle(deps: {
               paintable: drawing.session.paint.isPaintable,
               gpuBytes: drawing.session.paint.gpuBytes,
               sizes: drawing.session.model.meshes.map((_, i) => drawing.session!.paint.sizeOf(i)),
+              lastRebuild: drawing.session.sync.lastRebuild,
             }
           : null,
+        renderer: {
+          geometries: viewer.renderer.info.memory.geometries,
+          textures: viewer.renderer.info.memory.textures,
+          programs: viewer.renderer.info.programs?.length ?? 0,
+        },
         paintFrames: drawing.frameStats.summary(),
         cursor: {
           visible: cursor.visible,
@@ -546,7 +563,11 @@ export function installQAHandle(deps: {
         draftKeys: drawing.vectorTool?.draftKeyCount ?? 0,
         snapToKeys: drawing.snapsToKeys,
         modelScale: viewer.modelScale,
-        history: { undo: drawing.session?.history.undoCount ?? 0, redo: drawing.session?.history.redoCount ?? 0 },
+        history: {
+          undo: drawing.session?.history.undoCount ?? 0,
+          redo: drawing.session?.history.redoCount ?? 0,
+          heldBytes: drawing.session?.history.heldBytes ?? 0,
+        },
         messages: shell.log.slice(-20),
         frameCount: viewer.frameCount,
         xr: { ...(deps.xr()?.qaState() ?? NO_XR), supported: shell.xrSupport },
@@ -609,6 +630,9 @@ export function installQAHandle(deps: {
     },
     setRenderingPaused(paused) {
       viewer.setPaused(paused);
+    },
+    frameCount() {
+      return viewer.frameCount;
     },
     undo() {
       return drawing.undo();
@@ -713,8 +737,9 @@ export function installQAHandle(deps: {
     surfaceDistance(x, y, z) {
       const m = models.model;
       if (!m) return null;
-      if (surfaceOf?.model !== m) surfaceOf = { model: m, query: BvhSurfaceQuery.fromModel(m) };
-      if (!surfaceOf.query.closestPoint(x, y, z, Infinity, closest)) return null;
+      const query = surfaceQueries.get(m) ?? BvhSurfaceQuery.fromModel(m);
+      surfaceQueries.set(m, query);
+      if (!query.closestPoint(x, y, z, Infinity, closest)) return null;
       return Math.hypot(closest.x - x, closest.y - y, closest.z - z);
     },
   };

@@ -5,6 +5,7 @@ import {
   Group,
   HemisphereLight,
   MOUSE,
+  type Object3D,
   PerspectiveCamera,
   type Quaternion,
   type Ray,
@@ -51,6 +52,8 @@ export class Viewer {
   private scale = 1;
   private needsRender = true;
   private paused = false;
+  /** Automatic frames wait while a model's shaders compile ({@link compileBeforeShowing}). */
+  private compiling = 0;
   private rendered = 0;
   private readonly light = new DirectionalLight(0xffffff, 2.2);
   /** True until the user navigates: a resize then re-frames instead of cropping the model. */
@@ -197,6 +200,30 @@ export class Viewer {
     this.needsRender = true;
   }
 
+  /**
+   * Compiles the programs of the model's materials (as patched by the paint engine) and waits until they
+   * are linked, with automatic desktop frames held meanwhile: with KHR_parallel_shader_compile the GPU
+   * process compiles them while the main thread runs, where the first frame would block on them
+   * (0.1–0.3 s under software WebGL). Frames rendered on request ({@link renderNow}) and XR frames
+   * do not wait: they compile what they still need, as before. Resolves when the programs are ready; at
+   * once without KHR_parallel_shader_compile (the first frame then waits for what is left of the compile).
+   */
+  async compileBeforeShowing(root: Object3D): Promise<void> {
+    // Without the extension its status cannot be asked without blocking (three would also warn on every
+    // call): the programs are only started, so the GPU process compiles them while the main thread goes on.
+    if (!this.renderer.extensions.has('KHR_parallel_shader_compile')) {
+      this.renderer.compile(root, this.camera, this.scene);
+      return;
+    }
+    this.compiling++;
+    try {
+      await this.renderer.compileAsync(root, this.camera, this.scene);
+    } finally {
+      this.compiling--;
+      this.requestRender();
+    }
+  }
+
   /** Pauses rendering (benchmarks measure loading without software-GL frames in the way). */
   setPaused(paused: boolean): void {
     this.paused = paused;
@@ -312,7 +339,7 @@ export class Viewer {
       this.renderNow();
       return;
     }
-    if (this.paused || !this.needsRender) return;
+    if (this.paused || this.compiling > 0 || !this.needsRender) return;
     this.renderNow();
   }
 }

@@ -305,6 +305,7 @@ export class AppShell {
       button.type = 'button';
       button.className = 'message-action';
       button.textContent = action.label;
+      button.title = action.label;
       button.dataset.testid = action.testId;
       button.addEventListener('click', () => {
         item.remove();

@@ -5,7 +5,8 @@
  * (they need the surface) run here. Progress shows in the bar.
  * Also the strokes CSV import and reading a bundle's session file (both validate before touching the drawing).
  */
-import { BundleError, readZip } from '../core/bundle/zipBundle';
+import { readBundleSession } from '../core/bundle/bundleSession';
+import { BundleError } from '../core/bundle/zipBundle';
 import { coordinateDecimals } from '../core/csv/numberFormat';
 import { parseStrokesCsv } from '../core/csv/parseStrokesCsv';
 import type { DocOp } from '../core/document/DrawingDocument';
@@ -15,7 +16,6 @@ import { metricsPairing, metricsPairsOf } from '../core/metrics/documentPairs';
 import { buildMetricsReport, metricsReportCsv, metricsReportJson } from '../core/metrics/report';
 import { boundsDiagonal } from '../core/model/inspectMesh';
 import { orientationAxesOf } from '../core/orientation/curveOrientation';
-import { SESSION_EXTENSION } from '../core/session/sessionFile';
 import { exportGlb, type GlbJob, type GlbWorkerRun } from '../scene/export/glbExport';
 import { exportTextureMaps } from '../scene/export/textureMaps';
 import type { ExportFile, ExportJobRequest, ExportJobResult, TextFormat } from '../workers/exportJob';
@@ -41,17 +41,21 @@ const MIME: Record<string, string> = {
 };
 
 export class ExportController {
+  // The export workers hold nothing between jobs: each ends when idle (exports are rare; a worker's heap is not).
   private readonly worker = new WorkerClient<ExportJobRequest, ExportJobResult>(
     'Export worker',
     () => new Worker(new URL('../workers/export.worker.ts', import.meta.url), { type: 'module' }),
+    true,
   );
   private readonly pngWorker = new WorkerClient<PngJob, Uint8Array>(
     'PNG worker',
     () => new Worker(new URL('../workers/png.worker.ts', import.meta.url), { type: 'module' }),
+    true,
   );
   private readonly glbWorker = new WorkerClient<GlbJob, ArrayBuffer>(
     'GLB worker',
     () => new Worker(new URL('../workers/glb.worker.ts', import.meta.url), { type: 'module' }),
+    true,
   );
   /** One export at a time: a second click while one runs is ignored (the bar shows the first). */
   private busy = false;
@@ -279,11 +283,7 @@ export class ExportController {
   async sessionFromBundle(file: File): Promise<{ name: string; text: string }> {
     if (file.size > MAX_IMPORT_BYTES)
       throw new BundleError(file.name, `the file is larger than ${MAX_IMPORT_BYTES / 1024 ** 2} MiB`);
-    const entries = readZip(new Uint8Array(await file.arrayBuffer()), file.name);
-    const sessions = [...entries.keys()].filter((n) => n.toLowerCase().endsWith(SESSION_EXTENSION));
-    if (sessions.length === 0) throw new BundleError(file.name, `holds no session file (${SESSION_EXTENSION})`);
-    const name = sessions[0];
-    return { name, text: new TextDecoder().decode(entries.get(name)) };
+    return readBundleSession(new Uint8Array(await file.arrayBuffer()), file.name);
   }
 
   /**

@@ -8,7 +8,9 @@ import {
   type ModelLoaderServices,
   type ModelSource,
 } from '../scene/loading/loadModel';
+import { uploadInSteps } from '../scene/uploadInSteps';
 import type { Viewer } from '../scene/Viewer';
+import { yieldToMain } from '../scene/yieldToMain';
 import { isAbortError } from '../workers/abort';
 import type { AppShell } from './AppShell';
 
@@ -66,20 +68,29 @@ export class ModelController {
     };
     try {
       const model = await loadModel(source, this.services, onProgress, running.signal);
-      if (generation !== this.generation) {
-        // Finished just as it was superseded (between its last checkpoint and here): never shown, so freed now.
+      const isCurrent = () => generation === this.generation;
+      // The main thread's share of showing a model runs as several tasks, none long (issue 15): its
+      // buffers and textures go to the GPU one per task, then the model is shown and the drawing set up on it
+      // in a task of its own, then its shaders compile before the first frame that draws it.
+      if (isCurrent()) this.shell.setProgress(1, 'Preparing the view', cancel);
+      if (!isCurrent() || !(await uploadInSteps(this.viewer.renderer, model.root, isCurrent))) {
+        // Superseded after its last checkpoint or while it was uploaded: never shown, so freed now.
         disposeModelTree(model.root);
         this.droppedLoads++;
         return false;
       }
       this.viewer.setModel(model);
-      this.loadCount++;
       this.currentLibraryId = libraryId;
       this.currentSource = source;
       this.shell.selectLibrary(libraryId);
       this.shell.setStatus(describeModel(model));
       for (const w of model.warnings) this.shell.showMessage('warning', w);
       this.onModelChanged(model);
+      // Shown now: a newer load or Cancel from here on replaces it like any open model.
+      this.shell.setProgress(1, 'Preparing the view');
+      await yieldToMain();
+      await this.viewer.compileBeforeShowing(model.root);
+      this.loadCount++;
       return true;
     } catch (error) {
       if (generation !== this.generation || (running.signal.aborted && isAbortError(error))) {
@@ -89,7 +100,9 @@ export class ModelController {
       const text =
         error instanceof ModelLoadError ? error.message : `Loading failed: ${(error as Error)?.message ?? error}`;
       const kept = this.model ? ` The current model (${this.model.name}) stays open.` : '';
-      this.shell.showMessage('error', text + kept);
+      // Problems are worded to follow the file name and may end without a full stop; the next sentence needs one.
+      const sentence = kept && !/[.!?]$/.test(text) ? `${text}.` : text;
+      this.shell.showMessage('error', sentence + kept);
       this.shell.selectLibrary(this.currentLibraryId);
       console.warn(text);
       return false;

@@ -12,6 +12,7 @@ import type { SignedAxis, UpAxis } from '../core/georef/modelFrame';
 import { boundsDiagonal } from '../core/model/inspectMesh';
 import { reprojectSnapshot } from '../core/session/reproject';
 import {
+  checkSessionSize,
   parseSessionFile,
   SESSION_EXTENSION,
   type SessionFile,
@@ -409,8 +410,11 @@ export class PersistenceController {
     for (const file of files) {
       try {
         const role = await roleOf(file);
-        if (role === 'session') await this.openSessionText(await file.text(), file.name);
-        else if (role === 'bundle') {
+        if (role === 'session') {
+          // Before reading: a text that large would not even fit in a string.
+          checkSessionSize(file.size, file.name);
+          await this.openSessionText(await file.text(), file.name);
+        } else if (role === 'bundle') {
           const inner = await this.deps.sessionFromBundle(file);
           await this.openSessionText(inner.text, `${file.name}: ${inner.name}`);
         } else if (role === 'strokes-csv') await this.deps.importCsv(file);

@@ -156,6 +156,7 @@ export class StudyController implements XrStudyHook {
   private readonly truthWorker = new WorkerClient<StudyTruthRequest, StudyTruthResult>(
     'The study reference worker',
     () => new Worker(new URL('../workers/studyTruth.worker.ts', import.meta.url), { type: 'module' }),
+    true, // asked once per model: it ends when idle
   );
   private unsubscribeDoc: () => void = () => {};
   /** When the running task started or the last attempt ended (Tapline durations), ms since the epoch. */

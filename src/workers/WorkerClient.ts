@@ -22,6 +22,11 @@ export class WorkerClient<Request, Result> {
   constructor(
     private readonly name: string,
     private readonly createWorker: () => Worker,
+    /**
+     * Terminate the worker as soon as it has no job left (the next request starts a new one): for workers that
+     * hold nothing between jobs, so an idle one does not keep its heap (or a WebAssembly heap that never shrinks).
+     */
+    private readonly releaseWhenIdle = false,
   ) {}
 
   run(
@@ -68,6 +73,10 @@ export class WorkerClient<Request, Result> {
         return;
       }
       this.pending.delete(reply.jobId);
+      if (this.releaseWhenIdle && this.pending.size === 0) {
+        this.worker?.terminate();
+        this.worker = null;
+      }
       if (reply.kind === 'done') job.resolve(reply.result);
       else job.reject(new Error(reply.message));
     };

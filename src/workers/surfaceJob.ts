@@ -1,6 +1,7 @@
 import { BufferAttribute, BufferGeometry } from 'three';
 import { MeshBVH, type SerializedBVH } from 'three-mesh-bvh';
 import { type Bounds3, inspectTriangleMesh, type MeshInspection, unionBounds } from '../core/model/inspectMesh';
+import { type UVGroups, uvGroupsOf } from '../scene/painting/NearbyTriangles';
 import { generateUVAtlas } from './uvAtlas';
 
 /**
@@ -19,6 +20,16 @@ export interface SurfaceJobMesh {
   matrix: number[];
   /** The geometry has no 'uv' attribute: generate a UV atlas before building the BVH. */
   needsUVs: boolean;
+  /**
+   * The geometry's plain float UVs, lent like the positions (null when it has none, or they are
+   * normalized or interleaved): the paint engine's UV-bounds groups are made from them here.
+   */
+  uvs?: Float32Array | null;
+  /**
+   * Also return a copy of the positions and the BVH ({@link SurfaceJobResult.copy}), made here
+   * rather than on the main thread: the vectorize worker takes it (~0.2 s of main thread at 1M triangles).
+   */
+  copyForWorkers?: boolean;
 }
 
 /** A generated atlas: the mesh's vertices were split along chart seams. */
@@ -48,6 +59,16 @@ export interface SurfaceJobResult {
   uvAtlas: SurfaceUVAtlas | null;
   /** Why a mesh that needed UVs has no atlas (too big, or generation failed); null otherwise. */
   uvAtlasSkipped: string | null;
+  /** The lent UVs handed back (null when none were lent). */
+  uvs: Float32Array | null;
+  /**
+   * What the main thread would otherwise compute while it shows the model (null for a refused mesh):
+   * the area of its triangles in mesh-local units, and the paint engine's UV-bounds groups of the
+   * BVH (null without UVs: lent or from the atlas).
+   */
+  facts: { surfaceArea: number; uvGroups: UVGroups[] | null } | null;
+  /** With `copyForWorkers`: a copy of the final positions and of the serialized BVH (its own buffers). */
+  copy: { positions: Float32Array; bvh: SerializedBVH } | null;
 }
 
 /**
@@ -85,6 +106,8 @@ export function prepareSurfaces(
     let index = m.index;
     let uvAtlas: SurfaceUVAtlas | null = null;
     let uvAtlasSkipped: string | null = null;
+    let facts: SurfaceJobResult['facts'] = null;
+    let copy: SurfaceJobResult['copy'] = null;
     let bvhStart = done;
     if (isUsable(inspection) && m.needsUVs) {
       if (!atlasAllowed) {
@@ -120,10 +143,18 @@ export function prepareSurfaces(
         onProgress: (p: number) => onProgress((bvhStart + p * corners) / total),
       });
       bvh = MeshBVH.serialize(built, { cloneBuffers: false });
+      const finalIndex = geometry.index!.array;
+      const uvs = uvAtlas?.uvs ?? m.uvs ?? null;
+      facts = {
+        surfaceArea: triangleArea(positions, finalIndex),
+        uvGroups: uvs ? uvGroupsOf(built, finalIndex, uvs) : null,
+      };
+      if (m.copyForWorkers)
+        copy = { positions: positions.slice(), bvh: MeshBVH.serialize(built, { cloneBuffers: true }) };
     }
     done += weightOf(m);
     onProgress(Math.min(1, done / total));
-    results.push({ inspection, modelBounds, bvh, positions, uvAtlas, uvAtlasSkipped });
+    results.push({ inspection, modelBounds, bvh, positions, uvAtlas, uvAtlasSkipped, uvs: m.uvs ?? null, facts, copy });
   }
   return { meshes: results, bounds };
 }
@@ -138,6 +169,27 @@ function remapPositions(positions: Float32Array, vertexMap: Uint32Array): Float3
     out[3 * v + 2] = positions[o + 2];
   }
   return out;
+}
+
+/** The area of the triangles, summed in their order, with the paint engine's arithmetic (three's Vector3). */
+function triangleArea(p: Float32Array, index: ArrayLike<number>): number {
+  let area = 0;
+  for (let i = 0; i + 2 < index.length; i += 3) {
+    const a = 3 * index[i];
+    const b = 3 * index[i + 1];
+    const c = 3 * index[i + 2];
+    const ex = p[b] - p[a];
+    const ey = p[b + 1] - p[a + 1];
+    const ez = p[b + 2] - p[a + 2];
+    const fx = p[c] - p[a];
+    const fy = p[c + 1] - p[a + 1];
+    const fz = p[c + 2] - p[a + 2];
+    const nx = ey * fz - ez * fy;
+    const ny = ez * fx - ex * fz;
+    const nz = ex * fy - ey * fx;
+    area += Math.sqrt(nx * nx + ny * ny + nz * nz) / 2;
+  }
+  return area;
 }
 
 function sequentialIndex(vertexCount: number): Uint32Array {
@@ -177,9 +229,16 @@ export function surfaceResultTransferables(results: SurfaceJobResult[]): ArrayBu
       if (r.uvAtlas.vertexMap.buffer instanceof ArrayBuffer) out.add(r.uvAtlas.vertexMap.buffer);
       if (r.uvAtlas.uvs.buffer instanceof ArrayBuffer) out.add(r.uvAtlas.uvs.buffer);
     }
-    if (r.bvh) {
-      for (const root of r.bvh.roots) if (root instanceof ArrayBuffer) out.add(root);
-      if (r.bvh.index && r.bvh.index.buffer instanceof ArrayBuffer) out.add(r.bvh.index.buffer);
+    for (const bvh of [r.bvh, r.copy?.bvh]) {
+      if (!bvh) continue;
+      for (const root of bvh.roots) if (root instanceof ArrayBuffer) out.add(root);
+      if (bvh.index && bvh.index.buffer instanceof ArrayBuffer) out.add(bvh.index.buffer);
+    }
+    if (r.copy && r.copy.positions.buffer instanceof ArrayBuffer) out.add(r.copy.positions.buffer);
+    if (r.uvs && r.uvs.buffer instanceof ArrayBuffer) out.add(r.uvs.buffer);
+    for (const g of r.facts?.uvGroups ?? []) {
+      if (g.groupNodes.buffer instanceof ArrayBuffer) out.add(g.groupNodes.buffer);
+      if (g.groupBounds.buffer instanceof ArrayBuffer) out.add(g.groupBounds.buffer);
     }
   }
   return [...out];

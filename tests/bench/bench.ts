@@ -17,6 +17,8 @@ export interface BenchOptions {
 export interface BenchEntry {
   /** Unique and stable across runs, so results can be compared over time. */
   name: string;
+  /** A group `--only=<group>` selects exactly (other names may contain the same text, e.g. "long" in "longest"). */
+  group?: string;
   /** Unit of every sample, e.g. 'ms' or 'µs/ray'. */
   unit: string;
   /** Facts about the input (triangle count, ray count, hit rate…); the runner saves them. Filled by `run` too. */

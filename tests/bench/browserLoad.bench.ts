@@ -1,13 +1,18 @@
 /**
  * Browser bench: how long the main thread blocks while the real app loads a 1M-triangle GLB
- * (download, glTF parse, checks and BVH build in the surface worker) with rendering paused.
+ * (download, glTF parse, checks and BVH build in the surface worker) with rendering paused, and
+ * how long the first frame that shows it takes once rendering resumes.
  *
  * The app is a production build (`vite build` into a temp directory) served by `vite preview`;
  * the GLB is written next to the build, so the preview server streams it like any static asset
  * (same origin, real Content-Length). Each repetition opens a fresh page in a new context, waits
  * for the start-up load, pauses rendering, then types the model URL into the URL field and
- * records every `longtask` entry until the load has finished.
+ * records every `longtask` entry until the load has finished. Then it resumes rendering and times
+ * the first rendered frame: from the resume to the end of the animation frame that rendered the
+ * model (the render call, with whatever GPU uploads and shader compiles it still does), the long
+ * task of that frame, and the next animation frame (the GPU process caught up with it).
  */
+import { mkdir, writeFile } from 'node:fs/promises';
 import type { Browser, Page } from '@playwright/test';
 import { type BenchEntry, type BenchOptions, median, once } from './bench';
 import {
@@ -31,7 +36,21 @@ interface LoadRun {
   longTasks: { startMs: number; durationMs: number; stage: string }[];
   /** When each stage shown by the progress bar began, in order ('loaded' ends the list). */
   stages: { label: string; startMs: number }[];
+  /** The first frame after rendering resumed (ms from the resume): rendered, its longest task, the next frame. */
+  firstFrame: FirstFrame;
 }
+
+interface FirstFrame {
+  /** Resume → end of the animation frame whose render showed the model. */
+  renderedMs: number;
+  /** Longest task between the resume and the next animation frame (0 when none reached 50 ms). */
+  longestTaskMs: number;
+  /** Resume → the animation frame after it (the frame went through the GPU process). */
+  nextFrameMs: number;
+}
+
+/** The raw CPU profile of the `--profile` run, for Chrome DevTools' Performance panel. */
+const PROFILE_FILE = 'bench-results/browser-load.cpuprofile';
 
 export function entries(options: BenchOptions): BenchEntry[] {
   const repetitions = options.quick ? 1 : 3;
@@ -62,6 +81,24 @@ export function entries(options: BenchOptions): BenchEntry[] {
       run: metric((r) => r.longTasks.length),
     },
     { name: 'browser: load 1M GLB, wall time', unit: 'ms', meta: wallMeta, run: metric((r) => r.wallMs) },
+    {
+      name: 'browser: load 1M GLB, first frame rendered',
+      unit: 'ms',
+      meta: {},
+      run: metric((r) => r.firstFrame.renderedMs),
+    },
+    {
+      name: 'browser: load 1M GLB, first frame, longest task',
+      unit: 'ms',
+      meta: {},
+      run: metric((r) => r.firstFrame.longestTaskMs),
+    },
+    {
+      name: 'browser: load 1M GLB, first frame, next frame',
+      unit: 'ms',
+      meta: {},
+      run: metric((r) => r.firstFrame.nextFrameMs),
+    },
   ];
 }
 
@@ -93,6 +130,9 @@ async function measureLoads(
       const { lines, ...details } = summary;
       meta.profile = details;
       for (const line of lines) options.log(line);
+      await mkdir('bench-results', { recursive: true });
+      await writeFile(PROFILE_FILE, JSON.stringify(profiled.profile));
+      options.log(`raw profile (minified names) → ${PROFILE_FILE}`);
     }
     return runs;
   });
@@ -108,8 +148,10 @@ async function loadOnce(browser: Browser, base: string, profiled: { profile?: Cp
     await submitModelUrl(page, new URL(MODEL_PATH, base).href);
     await waitForLoadAfter(page, before, 300_000);
     await page.waitForTimeout(500); // long-task entries are delivered after their task
+    const frame = await page.evaluate(timeFirstFrame);
+    await page.waitForTimeout(300);
     if (stopProfile) profiled!.profile = await stopProfile();
-    return await readProbe(page, before, errors);
+    return await readProbe(page, before, errors, frame);
   });
 }
 
@@ -147,7 +189,39 @@ function installProbe(): number {
   return before;
 }
 
-async function readProbe(page: Page, before: number, errors: string[]): Promise<LoadRun> {
+/**
+ * Runs in the page: resumes rendering and resolves with the resume time, the end of the animation
+ * frame that rendered (the viewer's animation-loop callback was registered in an earlier frame, so
+ * it runs before this probe's callback in the same frame) and the start of the frame after it.
+ * frameCount is read in a task of its own, so the QA state's cost stays out of the frame.
+ */
+function timeFirstFrame(): Promise<{ resumed: number; rendered: number; next: number }> {
+  const handle = window.draw2vector!;
+  const before = handle.state().frameCount;
+  const resumed = performance.now();
+  handle.setRenderingPaused(false);
+  return new Promise((resolve, reject) => {
+    let frames = 0;
+    const wait = () =>
+      requestAnimationFrame(() => {
+        const end = performance.now();
+        setTimeout(() => {
+          if (handle.state().frameCount > before) {
+            requestAnimationFrame(() => resolve({ resumed, rendered: end, next: performance.now() }));
+          } else if (++frames > 600) reject(new Error('no frame rendered within 600 animation frames'));
+          else wait();
+        });
+      });
+    wait();
+  });
+}
+
+async function readProbe(
+  page: Page,
+  before: number,
+  errors: string[],
+  frame: { resumed: number; rendered: number; next: number },
+): Promise<LoadRun> {
   const { probe, state } = await page.evaluate(() => ({
     probe: (
       window as unknown as {
@@ -185,7 +259,13 @@ async function readProbe(page: Page, before: number, errors: string[]): Promise<
       durationMs: round1(t.duration),
       stage: stagesDuring(t.start - probe.submit, t.start + t.duration - probe.submit),
     }));
-  return { wallMs: round1(probe.loaded - probe.submit), triangleCount, longTasks, stages };
+  const frameTasks = probe.tasks.filter((t) => t.start + t.duration > frame.resumed && t.start <= frame.next);
+  const firstFrame: FirstFrame = {
+    renderedMs: round1(frame.rendered - frame.resumed),
+    longestTaskMs: round1(Math.max(0, ...frameTasks.map((t) => t.duration))),
+    nextFrameMs: round1(frame.next - frame.resumed),
+  };
+  return { wallMs: round1(probe.loaded - probe.submit), triangleCount, longTasks, stages, firstFrame };
 }
 
 /** Median time spent in each progress stage over the runs. */
@@ -203,5 +283,7 @@ function stageMedians(runs: LoadRun[]): Record<string, number> {
 
 function describeRun(r: LoadRun): string {
   const tasks = r.longTasks.map((t) => `${Math.round(t.durationMs)} ms @${Math.round(t.startMs)} (${t.stage})`);
-  return `wall ${Math.round(r.wallMs)} ms, ${r.longTasks.length} long tasks: ${tasks.join(', ') || 'none'}`;
+  const f = r.firstFrame;
+  const frame = `first frame ${Math.round(f.renderedMs)} ms (task ${Math.round(f.longestTaskMs)} ms, next frame ${Math.round(f.nextFrameMs)} ms)`;
+  return `wall ${Math.round(r.wallMs)} ms, ${r.longTasks.length} long tasks: ${tasks.join(', ') || 'none'}; ${frame}`;
 }

@@ -21,8 +21,16 @@ export interface CpuProfile {
 }
 
 export interface ProfileSummary {
-  /** Busy stretches of ≥ 50 ms (consecutive non-idle samples), each with its heaviest functions. */
-  stretches: { startMs: number; durationMs: number; top: { fn: string; ms: number }[] }[];
+  /**
+   * Busy stretches of ≥ 50 ms (consecutive non-idle samples), each with its heaviest functions: by
+   * nearest app frame (`top`) and by self time (`selfTop`: builtins and WebGL calls by name).
+   */
+  stretches: {
+    startMs: number;
+    durationMs: number;
+    top: { fn: string; ms: number }[];
+    selfTop: { fn: string; ms: number }[];
+  }[];
   /** Over the whole load: self time per function (leaf frames, builtins and GC included). */
   selfTop: { fn: string; ms: number }[];
   /** Over the whole load: time per nearest app frame (src/…) on the stack. */
@@ -60,13 +68,14 @@ export function summarizeProfile(profile: CpuProfile, buildDir: string): Profile
   const app = new Map<string, number>();
   const stretches: ProfileSummary['stretches'] = [];
   let t = 0;
-  let stretch: { start: number; end: number; app: Map<string, number> } | null = null;
+  let stretch: { start: number; end: number; app: Map<string, number>; self: Map<string, number> } | null = null;
   const closeStretch = () => {
     if (stretch && stretch.end - stretch.start >= 50) {
       stretches.push({
         startMs: round1(stretch.start),
         durationMs: round1(stretch.end - stretch.start),
         top: top(stretch.app, 4),
+        selfTop: top(stretch.self, 4),
       });
     }
     stretch = null;
@@ -84,9 +93,10 @@ export function summarizeProfile(profile: CpuProfile, buildDir: string): Profile
     add(self, fn, ms);
     const owner = appOf(id);
     add(app, owner, ms);
-    stretch ??= { start: t, end: t, app: new Map() };
+    stretch ??= { start: t, end: t, app: new Map(), self: new Map() };
     stretch.end = t + ms;
     add(stretch.app, owner, ms);
+    add(stretch.self, fn, ms);
   }
   closeStretch();
 
@@ -95,7 +105,7 @@ export function summarizeProfile(profile: CpuProfile, buildDir: string): Profile
   const list = (items: { fn: string; ms: number }[]) => items.map((x) => `${x.fn} ${x.ms} ms`).join(', ');
   const lines = [
     `main thread, busy stretches ≥ 50 ms (profiler time, the profiler slows code down):`,
-    ...stretches.map((s) => `  ${s.durationMs} ms at ${s.startMs} ms: ${list(s.top)}`),
+    ...stretches.map((s) => `  ${s.durationMs} ms at ${s.startMs} ms: ${list(s.top)}; self: ${list(s.selfTop)}`),
     `main thread, by nearest app function: ${list(appTop)}`,
     `main thread, self time: ${list(selfTop)}`,
   ];

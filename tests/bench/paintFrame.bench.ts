@@ -389,7 +389,7 @@ function timerResolution(): { isolated: boolean; stepMs: number } {
 }
 
 /** Where the profiled stroke's main-thread time went, per rendered frame (profiler time: inflated). */
-interface Breakdown {
+export interface Breakdown {
   frames: number;
   /** Inclusive ms per frame: the paint submit, the pointer path, the rest of the frame's render. */
   submitMsPerFrame: number;
@@ -408,7 +408,7 @@ interface Breakdown {
  * the pointer path (under mouseAdapter: projection, gap filling, stroke append) and the rest of
  * rendering (under Viewer.renderNow), naming the heaviest steps of each through the source maps.
  */
-function breakDown(profile: CpuProfile, buildDir: string, frames: number): Breakdown {
+export function breakDown(profile: CpuProfile, buildDir: string, frames: number): Breakdown {
   const resolve = sourceResolver(buildDir);
   const parent = new Map<number, number>();
   for (const n of profile.nodes) for (const c of n.children ?? []) parent.set(c, n.id);

@@ -9,6 +9,7 @@ import type { BenchEntry, BenchOptions } from './bench';
 import * as browserLoad from './browserLoad.bench';
 import * as curves from './curves.bench';
 import * as follow from './follow.bench';
+import * as longSession from './longSession.bench';
 import * as paintFrame from './paintFrame.bench';
 import * as projection from './projection.bench';
 import * as surface from './surface.bench';
@@ -28,6 +29,7 @@ const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [
   paintFrame,
   xrFrameBrowser,
   autosaveBrowser,
+  longSession,
 ];
 
 export function allEntries(options: BenchOptions): BenchEntry[] {

@@ -5,6 +5,7 @@
 //   npm run bench                    full run (a few minutes on 2 cores)
 //   npm run bench -- --quick         1M rock only, fewer rays, one browser repetition
 //   npm run bench -- --only=browser  entries whose name contains "browser" (case-insensitive)
+//   npm run bench -- --only=long     a group: the long-session entries (longSession.bench.ts)
 //   npm run bench -- --profile       also one CPU-profiled browser load: where main-thread time goes
 //   npm run bench -- --out=path.json another output file
 //
@@ -47,7 +48,10 @@ const { module: registry } = await runnerImport(resolve(root, 'tests/bench/regis
   root,
   logLevel: 'error',
 });
-const entries = registry.allEntries(options).filter((e) => !only || e.name.toLowerCase().includes(only));
+const all = registry.allEntries(options);
+// A group name selects its entries exactly; any other text, the entries whose name contains it.
+const grouped = all.some((e) => e.group === only);
+const entries = all.filter((e) => !only || (grouped ? e.group === only : e.name.toLowerCase().includes(only)));
 
 const results = [];
 let failed = false;

@@ -1,5 +1,14 @@
 import Papa from 'papaparse';
+import {
+  MAX_ABS_COORDINATE,
+  MAX_CSV_CHARS,
+  MAX_CSV_COLUMNS,
+  MAX_CSV_ROWS,
+  MAX_CSV_TEXT_CELL,
+  MAX_UNKNOWN_COLUMN_WARNINGS,
+} from '../files/drawingLimits';
 import { CsvFormatError } from './CsvFormatError';
+import { unescapeFormula } from './formulaCells';
 import {
   type CsvFreehand,
   type CsvStroke,
@@ -34,30 +43,39 @@ export function parseStrokesCsv(text: string, fileName = 'strokes.csv'): ParsedS
   const fail = (row: number | null, column: string | null, problem: string): never => {
     throw new CsvFormatError(fileName, row, column, problem);
   };
+  if (text.length > MAX_CSV_CHARS) fail(null, null, `the file is larger than ${MAX_CSV_CHARS / 1024 ** 2} MiB`);
   const body = text.charCodeAt(0) === 0xfeff ? text.slice(1) : text;
   if (body.trim() === '') fail(null, null, 'the file is empty');
 
-  // No header mode and no skipping of empty lines: record i is row i + 1, as the messages count.
-  const parsed = Papa.parse<string[]>(body, { delimiter: ',', header: false, skipEmptyLines: false });
-  const quoteError = parsed.errors.find((e) => e.type === 'Quotes');
-  if (quoteError) fail(rowOf(quoteError.row), null, `a quoted field is not closed (${quoteError.message})`);
-  const records = parsed.data;
-
-  let headerIndex = 0;
-  while (headerIndex < records.length && isBlank(records[headerIndex])) headerIndex++;
-  const header = readHeader(records[headerIndex], headerIndex + 1, fail);
-  const warnings = header.unknown.map(
-    (name) => `${fileName}: column "${name}" is not part of the strokes CSV format and is ignored`,
-  );
-
-  const builder = new StrokesBuilder(header, fail);
+  // Row by row (papaparse's step), so that no array of every row is held: the rows' memory is the limit.
+  // No header mode and no skipping of empty lines: the n-th record is row n, as the messages count.
+  let read: { header: Header; builder: StrokesBuilder } | null = null;
+  let row = 0;
   let dataRows = 0;
-  for (let i = headerIndex + 1; i < records.length; i++) {
-    if (isBlank(records[i])) continue;
-    dataRows++;
-    builder.addRow(records[i], i + 1);
-  }
+  Papa.parse<string[]>(body, {
+    delimiter: ',',
+    header: false,
+    skipEmptyLines: false,
+    step: (result) => {
+      row++;
+      if (row > MAX_CSV_ROWS) fail(row, null, `the file has more than ${MAX_CSV_ROWS.toLocaleString('en-US')} rows`);
+      const quoteError = result.errors.find((e) => e.type === 'Quotes');
+      if (quoteError) fail(row, null, `a quoted field is not closed (${quoteError.message})`);
+      const fields = result.data;
+      if (isBlank(fields)) return;
+      if (!read) {
+        const header = readHeader(fields, row, fail);
+        read = { header, builder: new StrokesBuilder(header, fail) };
+        return;
+      }
+      dataRows++;
+      read.builder.addRow(fields, row);
+    },
+  });
+  if (!read) return fail(null, null, 'the file is empty');
+  const { header, builder } = read as { header: Header; builder: StrokesBuilder };
   if (dataRows === 0) fail(null, null, 'the file has a header row but no data rows');
+  const warnings = unknownColumnWarnings(header.unknown, fileName);
 
   return {
     fileName,
@@ -78,8 +96,25 @@ interface Header {
   groups: PointGroup[];
 }
 
-function readHeader(fields: string[] | undefined, row: number, fail: Fail): Header {
-  if (!fields) return fail(null, null, 'the file is empty');
+/** One warning per unknown column, or one for all of them when there are many (a file must not flood the messages). */
+function unknownColumnWarnings(unknown: readonly string[], fileName: string): string[] {
+  if (unknown.length <= MAX_UNKNOWN_COLUMN_WARNINGS)
+    return unknown.map(
+      (name) => `${fileName}: column "${clip(name)}" is not part of the strokes CSV format and is ignored`,
+    );
+  const shown = unknown.slice(0, MAX_UNKNOWN_COLUMN_WARNINGS).map((name) => `"${clip(name)}"`);
+  return [
+    `${fileName}: ${unknown.length} columns (${shown.join(', ')}, …) are not part of the strokes CSV format and are ignored`,
+  ];
+}
+
+function readHeader(fields: string[], row: number, fail: Fail): Header {
+  if (fields.length > MAX_CSV_COLUMNS)
+    fail(
+      row,
+      null,
+      `the header has ${fields.length.toLocaleString('en-US')} columns; at most ${MAX_CSV_COLUMNS} are read`,
+    );
   const index = new Map<string, number>();
   const unknown: string[] = [];
   fields.forEach((raw, position) => {
@@ -163,8 +198,10 @@ class StrokesBuilder {
       const position = header.index.get(column);
       return position === undefined ? '' : fields[position];
     };
-    const id = cell('stroke_id');
+    // Text cells may carry the writer's formula escape (a leading '): see formulaCells.ts.
+    const id = unescapeFormula(cell('stroke_id'));
     if (id.trim() === '') fail(row, 'stroke_id', 'is empty: every row needs a stroke id');
+    if (id.length > MAX_CSV_TEXT_CELL) fail(row, 'stroke_id', `is longer than ${MAX_CSV_TEXT_CELL} characters`);
     const stage = cell('stage').trim().toLowerCase();
     if (!(STAGES as readonly string[]).includes(stage)) {
       fail(row, 'stage', `${quoteOrEmpty(cell('stage'))} is not a stage: use ${STAGES.join(' or ')}`);
@@ -210,7 +247,8 @@ class StrokesBuilder {
         stroke.vectorColor = this.agree(stroke, stroke.vectorColor, color.toLowerCase(), row, 'color');
       else stroke.color = this.agree(stroke, stroke.color, color.toLowerCase(), row, 'color');
     }
-    const layer = cell('layer');
+    const layer = unescapeFormula(cell('layer'));
+    if (layer.length > MAX_CSV_TEXT_CELL) fail(row, 'layer', `is longer than ${MAX_CSV_TEXT_CELL} characters`);
     if (layer !== '') stroke.layer = this.agree(stroke, stroke.layer, layer, row, 'layer');
     const radius = cell('radius');
     if (stage === 'freehand' && radius.trim() !== '') {
@@ -280,6 +318,7 @@ class StrokesBuilder {
     }
     const value = Number(text);
     if (!Number.isFinite(value)) this.fail(row, column, `"${text}" is out of range (not a finite number)`);
+    if (Math.abs(value) > MAX_ABS_COORDINATE) this.fail(row, column, `${text} is out of range (beyond ±1e12)`);
     return value;
   }
 
@@ -428,7 +467,7 @@ function quoteOrEmpty(raw: string): string {
   return raw.trim() === '' ? '(empty)' : `"${raw}"`;
 }
 
-/** papaparse counts data rows from 0; messages count rows from 1. */
-function rowOf(index: number | undefined): number | null {
-  return index === undefined ? null : index + 1;
+/** A column name as a message quotes it: a hostile one can be megabytes long. */
+function clip(name: string): string {
+  return name.length > 40 ? `${name.slice(0, 40)}…` : name;
 }

@@ -1,3 +1,4 @@
+import { escapeFormula } from './formulaCells';
 import { MINIMAL_COLUMNS } from './minimalRows';
 import { formatNumber } from './numberFormat';
 import {
@@ -70,7 +71,7 @@ export function writeStrokesCsv(
   const list = isMap(strokes) ? strokes.values() : strokes;
   for (const stroke of list) {
     if (stroke.id.trim() === '') throw new Error('writeStrokesCsv: a stroke has an empty id');
-    const id = quoteField(stroke.id);
+    const id = quoteField(escapeFormula(stroke.id));
     for (const c of [stroke.color, stroke.vector?.color ?? null]) {
       if (c !== null && !/^#[0-9a-fA-F]{6}$/.test(c))
         throw new Error(`writeStrokesCsv: stroke "${stroke.id}" has the colour "${c}", not #rrggbb`);
@@ -90,7 +91,7 @@ export function writeStrokesCsv(
       // Vector rows carry the curve's own colour when it has one: a vectorized stroke keeps both colours.
       const color = stage === 'vector' ? (stroke.vector?.color ?? stroke.color) : stroke.color;
       if (withColor) s += `,${color?.toLowerCase() ?? ''}`;
-      if (withLayer) s += `,${quoteField(stroke.layer ?? '')}`;
+      if (withLayer) s += `,${quoteField(escapeFormula(stroke.layer ?? ''))}`;
       if (withRadius) s += `,${stage === 'freehand' ? radius : ''}`;
       if (withClosed) s += `,${closed}`;
       return s;

@@ -18,6 +18,7 @@
  *
  * Pure: no three.js, no DOM.
  */
+import { escapeFormula } from '../csv/formulaCells';
 import { formatNumber } from '../csv/numberFormat';
 import { quoteField } from '../csv/writeStrokesCsv';
 import { curveLength } from '../curves/measure';
@@ -123,7 +124,7 @@ export function writeCurvesCsv(rows: Iterable<CurveCsvRow>, options: { decimals?
     lines.push(
       [
         quoteField(row.curveId),
-        quoteField(row.layer ?? ''),
+        quoteField(escapeFormula(row.layer ?? '')), // a layer name could be a formula to a spreadsheet
         row.color.toLowerCase(),
         row.closed ? '1' : '0',
         measure(row.length, 'length'),

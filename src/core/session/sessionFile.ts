@@ -19,6 +19,7 @@
  */
 import { DocumentError, type DocumentSnapshot, describeValue } from '../document/records';
 import { decodeDocument, encodeDocument } from '../document/serialize';
+import { MAX_ABS_COORDINATE, outOfRangeValue } from '../files/drawingLimits';
 import { SIGNED_AXES, type SignedAxis, type UpAxis } from '../georef/modelFrame';
 
 export const SESSION_FORMAT = 'draw2vector-session';
@@ -98,8 +99,7 @@ type Json = Record<string, unknown>;
  * {@link DocumentError} whose message starts with `fileName` and names the field; never returns a partial session.
  */
 export function parseSessionFile(text: string, fileName: string): SessionFile {
-  if (text.length > MAX_SESSION_BYTES)
-    throw new DocumentError(`${fileName}: the file is larger than ${MAX_SESSION_BYTES / 1024 ** 2} MiB`);
+  checkSessionSize(text.length, fileName);
   let value: unknown;
   try {
     value = JSON.parse(text);
@@ -144,8 +144,21 @@ export function parseSessionFile(text: string, fileName: string): SessionFile {
       triangleCount: count(bvh.triangleCount, fileName, 'bvh.triangleCount'),
     },
     settings: readSettings(settings, fileName),
-    document: decodeDocument(file.document, `${fileName}: document`),
+    document: documentInRange(decodeDocument(file.document, `${fileName}: document`), fileName),
   };
+}
+
+/** The document, unless a point of it is absurdly far (see `MAX_ABS_COORDINATE`). */
+function documentInRange(document: DocumentSnapshot, fileName: string): DocumentSnapshot {
+  const problem = outOfRangeValue(document);
+  if (problem) throw new DocumentError(`${fileName}: document: ${problem}, beyond ±${MAX_ABS_COORDINATE}`);
+  return document;
+}
+
+/** Throws a {@link DocumentError} for a session file over {@link MAX_SESSION_BYTES}: check a file's size before reading it. */
+export function checkSessionSize(size: number, fileName: string): void {
+  if (size > MAX_SESSION_BYTES)
+    throw new DocumentError(`${fileName}: the file is larger than ${MAX_SESSION_BYTES / 1024 ** 2} MiB`);
 }
 
 /** Whether a session's faces can be used as they are on a model with this hash and BVH signature. */

@@ -9,6 +9,7 @@
  */
 import Papa from 'papaparse';
 import { CsvFormatError } from '../csv/CsvFormatError';
+import { escapeFormula, unescapeFormula } from '../csv/formulaCells';
 import { quoteField } from '../csv/writeStrokesCsv';
 import type { StageScore, StudyAttempt } from './attempt';
 import { isRating, type QuestionnaireAnswers } from './questionnaire';
@@ -61,19 +62,6 @@ function cell(value: Cell): string {
   }
   if (typeof value === 'boolean') return value ? 'true' : 'false';
   return quoteField(value);
-}
-
-/** Text a spreadsheet would run as a formula, or that starts with the escaping quote itself. */
-const FORMULA_START = /^[=+\-@\t\r']/;
-
-/** Typed text, made safe to open in a spreadsheet (see the module comment). */
-export function escapeFormula(text: string): string {
-  return FORMULA_START.test(text) ? `'${text}` : text;
-}
-
-/** The text {@link escapeFormula} was given. */
-export function unescapeFormula(text: string): string {
-  return text.startsWith("'") ? text.slice(1) : text;
 }
 
 const typed = (text: string | null): string | null => (text === null ? null : escapeFormula(text));

@@ -2,7 +2,6 @@ import type { LoadingManager, WebGLRenderer } from 'three';
 import { LoadingManager as Manager } from 'three';
 import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
-import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { KTX2Loader } from 'three/addons/loaders/KTX2Loader.js';
 // The decoders ship with three and are served from our own origin (no CDN): Vite emits them as assets.
 import basisWasmUrl from 'three/examples/jsm/libs/basis/basis_transcoder.wasm?url';
@@ -13,9 +12,11 @@ import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
 import { basisTranscoderUrl } from '../../workers/basisTranscoderEvalFree';
 import type { SurfaceJobMesh, SurfaceJobResult } from '../../workers/surfaceJob';
 import { WorkerClient } from '../../workers/WorkerClient';
+import { BufferViewsInTasksPlugin } from './bufferViewsInTasks';
 import type { ModelLoaderServices } from './loadModel';
 import type { ParsedMeshFile } from './parseMeshFile';
 import { QuietTexturesPlugin } from './quietTextures';
+import { scopedGltfLoaders } from './scopedDecoders';
 
 const DECODER_URLS: Record<string, string> = {
   'draco_wasm_wrapper.js': dracoJsUrl,
@@ -34,11 +35,13 @@ function decoderManager(): LoadingManager {
 
 /** The app's loader services: Draco/KTX2/meshopt decoders, and the parse, surface and generator workers. */
 export function createBrowserServices(renderer: WebGLRenderer): ModelLoaderServices & { dispose(): void } {
-  const draco = new DRACOLoader(decoderManager()).setDecoderPath('/decoders/');
   const ktx2 = new KTX2Loader(decoderManager()).setTranscoderPath('/decoders/').detectSupport(renderer);
+  // Decoder workers only while a glTF is parsed: a DRACOLoader per load (scopedDecoders.ts).
+  const gltfLoader = scopedGltfLoaders(() => new DRACOLoader(decoderManager()).setDecoderPath('/decoders/'), ktx2);
   const parse = new WorkerClient<{ format: 'obj' | 'ply'; bytes: ArrayBuffer }, ParsedMeshFile>(
     'Parse worker',
     () => new Worker(new URL('../../workers/parse.worker.ts', import.meta.url), { type: 'module' }),
+    true,
   );
   const surface = new WorkerClient<SurfaceJobMesh[], { meshes: SurfaceJobResult[]; bounds: Bounds3 | null }>(
     'Surface worker',
@@ -47,14 +50,14 @@ export function createBrowserServices(renderer: WebGLRenderer): ModelLoaderServi
   const generator = new WorkerClient<RockSlabOptions, GeneratedMesh>(
     'Rock generator',
     () => new Worker(new URL('../../workers/rockSlab.worker.ts', import.meta.url), { type: 'module' }),
+    true,
   );
   return {
     createGLTFLoader(manager: LoadingManager) {
-      return new GLTFLoader(manager)
-        .setDRACOLoader(draco)
-        .setKTX2Loader(ktx2)
+      return gltfLoader(manager)
         .setMeshoptDecoder(MeshoptDecoder)
-        .register((parser) => new QuietTexturesPlugin(parser));
+        .register((parser) => new QuietTexturesPlugin(parser))
+        .register((parser) => new BufferViewsInTasksPlugin(parser));
     },
     parseMeshFile: (format, bytes, signal) => parse.run({ format, bytes }, [bytes], undefined, signal),
     prepareSurfaces(meshes, onProgress, signal) {
@@ -62,12 +65,14 @@ export function createBrowserServices(renderer: WebGLRenderer): ModelLoaderServi
       for (const m of meshes) {
         transfer.add(m.positions.buffer as ArrayBuffer);
         if (m.index) transfer.add(m.index.buffer as ArrayBuffer);
+        if (m.uvs) transfer.add(m.uvs.buffer as ArrayBuffer);
       }
-      return surface.run(meshes, [...transfer], onProgress, signal);
+      // The vectorize worker's copy of each surface is made in the surface worker, off the main thread.
+      const jobs = meshes.map((m) => ({ ...m, copyForWorkers: true }));
+      return surface.run(jobs, [...transfer], onProgress, signal);
     },
     generateRockSlab: (options, signal) => generator.run(options, [], undefined, signal),
     dispose() {
-      draco.dispose();
       ktx2.dispose();
       parse.dispose();
       surface.dispose();

@@ -20,18 +20,24 @@ import type { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { MTLLoader } from 'three/addons/loaders/MTLLoader.js';
 import { MeshBVH } from 'three-mesh-bvh';
 import { fetchFailureReason, quoteUrl, refusedModelUrl } from '../../core/files/modelUrl';
+import { quoteResource, type ResourceScope, refusedResource } from '../../core/files/resourceUri';
 import { chooseOffset, type ModelFrame, plainFrame, type Vec3 } from '../../core/georef/modelFrame';
+import { ModelFileProblem, RefusedResourceProblem } from '../../core/model/gltfPreflight';
 import { type Bounds3, boundsDiagonal, type MeshInspection } from '../../core/model/inspectMesh';
 import { detectModelFormat, extensionOf, isModelFile, type ModelFormat } from '../../core/model/modelFormat';
+import { count, MAX_FILE_BYTES, MAX_TRIANGLES, MAX_VERTICES } from '../../core/model/parseLimits';
 import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
 import { abortError, isAbortError, throwIfAborted } from '../../workers/abort';
 import type { SurfaceJobMesh, SurfaceJobResult, SurfaceUVAtlas } from '../../workers/surfaceJob';
+import { yieldToMain } from '../yieldToMain';
 import { rockSlabContentHash, sha256Hex } from './contentHash';
 import { disposeModelTree } from './disposeModel';
 import { isZeroOffset } from './fileCoordinates';
 import { readGltfGeoreference } from './gltfGeoreference';
+import { DropImagesPlugin, preflightGltf } from './gltfPreflight';
 import { geometryFromPayload } from './meshPayload';
 import { diagnoseObj, type ParsedMeshFile } from './parseMeshFile';
+import { keepPreparedMesh } from './preparedMeshes';
 import { removeUndecodableTextures } from './quietTextures';
 
 /** Where a model comes from. Companion files (MTL, textures, .bin) are matched by file name. */
@@ -103,12 +109,15 @@ export interface ModelLoaderServices {
   ): Promise<{ meshes: SurfaceJobResult[]; bounds: Bounds3 | null }>;
   generateRockSlab(options: RockSlabOptions, signal?: AbortSignal): Promise<GeneratedMesh>;
   fetch?: typeof fetch;
+  /**
+   * True when the GLTFLoader plugins these services register read or skip every texture themselves (the
+   * CLI's): loadModel then leaves a glTF's images to them instead of checking and dropping them.
+   */
+  readsTexturesItself?: boolean;
 }
 
-/** Browsers cap one ArrayBuffer at about 2 GiB; refuse earlier with a message instead of crashing. */
-export const MAX_FILE_BYTES = 1.5 * 1024 ** 3;
-/** Beyond this the BVH and GPU buffers exceed what a HoloLens 2 or a typical tab can hold. */
-export const MAX_TRIANGLES = 30_000_000;
+/** The loaders' limits (see core/model/parseLimits.ts), kept importable from here. */
+export { MAX_FILE_BYTES, MAX_TRIANGLES };
 
 /**
  * Reads, parses and checks a model. When `signal` aborts, the load stops at once where it waits (the
@@ -137,8 +146,15 @@ interface ResolvedInput {
   bytes: ArrayBuffer;
   /** Base path for relative resources of URL loads ('' for files). */
   resourcePath: string;
-  /** Maps a resource URI to a fetchable URL (blob URLs for companion files). */
-  resolveResource(uri: string): string;
+  /** Where the model's URIs may lead (core/files/resourceUri.ts). */
+  scope: ResourceScope;
+  /** The opened companion file a URI names, or null (always null for URL loads). */
+  companion(uri: string): Blob | null;
+  /**
+   * Maps a resource URI to a URL to read (blob URLs for companion files), or null when the model may not
+   * read it: a model from disk never makes the app fetch anything, one from a URL only from its own server.
+   */
+  resolveResource(uri: string): string | null;
   dispose(): void;
 }
 
@@ -173,10 +189,13 @@ async function readSource(
     name: main.name,
     bytes: main.bytes,
     resourcePath: '',
+    scope: { kind: 'files', isCompanion: (uri) => companions.has(baseName(uri)) },
+    companion: (uri) => companions.get(baseName(uri)) ?? null,
     resolveResource(uri: string) {
       const key = baseName(uri);
       const blob = companions.get(key);
-      if (!blob) return uri;
+      // data: and blob: URLs (GLTFLoader's own, for images inside the file) are read from memory.
+      if (!blob) return /^(data|blob):/i.test(uri) ? uri : null;
       let url = urls.get(key);
       if (!url) {
         url = URL.createObjectURL(blob);
@@ -239,12 +258,15 @@ async function fetchSource(
   onProgress('download', 1);
   const base = new URL(url, globalThis.location?.href ?? 'http://localhost/');
   const name = decodeURIComponent(base.pathname.split('/').pop() || url);
+  const scope: ResourceScope = { kind: 'url', modelUrl: base.href };
   return {
     label: url,
     name,
     bytes,
     resourcePath: base.href.slice(0, base.href.lastIndexOf('/') + 1),
-    resolveResource: (uri) => uri,
+    scope,
+    companion: () => null,
+    resolveResource: (uri) => (/^(data|blob):/i.test(uri) || !refusedResource(uri, scope) ? uri : null),
     dispose() {},
   };
 }
@@ -253,6 +275,9 @@ async function fetchSource(
  * Streams the body for the progress bar. With a Content-Length, chunks go straight into one
  * buffer of that size (a second full copy of a big model costs the main thread ~100 ms).
  */
+/** The longest stretch of one task that reads the body (chunks keep arriving while it runs). */
+const READ_SLICE_MS = 25;
+
 async function readBody(
   url: string,
   response: Response,
@@ -264,8 +289,14 @@ async function readBody(
   const reader = response.body.getReader();
   let bytes = new Uint8Array(total > 0 ? total : 1 << 20);
   let received = 0;
+  let sliceStart = performance.now();
   try {
     for (;;) {
+      // Chunks already buffered resolve read() at once, in microtasks of one task: end the task now and then.
+      if (performance.now() - sliceStart > READ_SLICE_MS) {
+        await yieldToMain();
+        sliceStart = performance.now();
+      }
       const { done, value } = await reader.read();
       if (done) break;
       if (received + value.length > MAX_FILE_BYTES)
@@ -309,11 +340,14 @@ async function loadBytes(
   const hashing = sha256Hex(input.bytes);
   hashing.catch(() => {}); // awaited below; a failed parse must not leave it unhandled
   onProgress('parse', 0);
+  // That copy (~0.1 s for a big model) and the parse's own copies are two tasks, not one long one.
+  await yieldToMain();
+  throwIfAborted(signal);
   const warnings: string[] = [];
   let root: Group;
   let frame: ModelFrame;
   if (format === 'glb' || format === 'gltf') {
-    const gltf = await parseGltf(input, services, signal);
+    const gltf = await parseGltf(input, format, services, warnings, signal);
     root = gltf.root;
     const { georeference, warnings: georefWarnings } = readGltfGeoreference(gltf.json, input.name);
     warnings.push(...georefWarnings);
@@ -376,17 +410,35 @@ function recentreGltf(root: Group): Vec3 {
 
 async function parseGltf(
   input: ResolvedInput,
+  format: 'glb' | 'gltf',
   services: ModelLoaderServices,
+  warnings: string[],
   signal: AbortSignal | undefined,
 ): Promise<{ root: Group; json: unknown }> {
+  // Counts, ranges, references, the node tree and URIs first: GLTFLoader trusts them all.
+  const checked = await preflightGltf(input.bytes, format, input).catch((error: unknown) => {
+    if (error instanceof RefusedResourceProblem) throw new ModelLoadError(input.label, error.message);
+    if (error instanceof ModelFileProblem)
+      throw new ModelLoadError(input.label, `could not be read as glTF: ${error.message}`);
+    throw error;
+  });
+  throwIfAborted(signal);
   const manager = new LoadingManager();
-  manager.setURLModifier((url) => input.resolveResource(url));
+  manager.setURLModifier(guardedUrls(input));
   const loader = services.createGLTFLoader(manager);
+  if (!services.readsTexturesItself) {
+    const opened = (uri: string) => (input.scope.kind === 'files' ? input.resolveResource(uri) : null);
+    loader.register((parser) => new DropImagesPlugin(parser, checked.droppedImages, opened));
+    for (const problem of checked.droppedImages.values())
+      warnings.push(`${input.name}: ${problem}; the model is loaded without it.`);
+  }
   // GLTFLoader's own parsing cannot be interrupted, but its requests (.bin buffers, textures) can.
   const abortRequests = () => manager.abort();
   signal?.addEventListener('abort', abortRequests, { once: true });
   try {
-    const gltf = await loader.parseAsync(input.bytes, input.resourcePath);
+    // A .gltf's JSON is parsed once, by the preflight; a GLB goes whole, for its BIN chunk.
+    const data = checked.container.binary ? input.bytes : (checked.container.json as unknown as ArrayBuffer);
+    const gltf = await loader.parseAsync(data, input.resourcePath);
     const root = gltf.scene ?? gltf.scenes[0];
     if (!root) throw new Error('the file has no scene');
     const group = new Group();
@@ -402,6 +454,18 @@ async function parseGltf(
   } finally {
     signal?.removeEventListener('abort', abortRequests);
   }
+}
+
+/**
+ * The loading manager's URL modifier: every request three's loaders make for a model goes through it. The
+ * checks refuse every URI a file names before; this guard also stops what a loader builds itself.
+ */
+function guardedUrls(input: ResolvedInput): (url: string) => string {
+  return (url) => {
+    const resolved = input.resolveResource(url);
+    if (resolved === null) throw new Error(`refused to read ${quoteResource(url)}: not a file opened with the model`);
+    return resolved;
+  };
 }
 
 async function parseMeshText(
@@ -424,6 +488,8 @@ async function parseMeshText(
     );
   }
   throwIfAborted(signal);
+  for (const warning of parsed.warnings ?? []) warnings.push(`${input.name} ${warning}.`);
+  if (parsed.problem) throw new ModelLoadError(input.label, parsed.problem);
   const materials = format === 'obj' ? await loadObjMaterials(parsed.mtllib, input, warnings, signal) : null;
   throwIfAborted(signal);
   const group = new Group();
@@ -449,21 +515,25 @@ async function loadObjMaterials(
   if (libraries.length === 0) return null;
   const out = new Map<string, Material>();
   const manager = new LoadingManager();
-  manager.setURLModifier((url) => input.resolveResource(url));
+  manager.setURLModifier(guardedUrls(input));
   // An aborted MTL request fails like a missing one; the caller drops the load right after.
   signal?.addEventListener('abort', () => manager.abort(), { once: true });
   for (const lib of libraries) {
-    const url = input.resolveResource(input.resourcePath + lib);
-    const isCompanion = url.startsWith('blob:');
-    if (!isCompanion && !input.resourcePath) {
+    const reference = input.resourcePath ? resolvedUrl(lib, input.resourcePath) : lib;
+    const url = reference === null ? null : input.resolveResource(reference);
+    if (url === null) {
+      const reason = reference === null ? 'is not a valid address' : refusedResource(reference, input.scope);
       warnings.push(
-        `${input.name} refers to the material library "${lib}", which was not given: add it (and its textures) to the same selection to see the colours.`,
+        input.scope.kind === 'files' && !/^[a-z][a-z0-9+.-]*:/i.test(lib)
+          ? `${input.name} refers to the material library "${lib}", which was not given: add it (and its textures) to the same selection to see the colours.`
+          : `${input.name}: the material library ${quoteResource(lib)} ${reason}; default colours are used.`,
       );
       continue;
     }
     try {
       const loader = new MTLLoader(manager);
       const creator = await loader.loadAsync(url);
+      dropUnreadableMaps(creator, lib, reference!, input, warnings);
       creator.setManager(manager);
       creator.preload();
       for (const name of Object.keys(creator.materialsInfo)) {
@@ -478,6 +548,45 @@ async function loadObjMaterials(
     }
   }
   return out;
+}
+
+/** The texture keys MTLLoader reads (lower-cased, as it stores them). */
+const MTL_MAP_KEYS = ['map_kd', 'map_ks', 'map_ke', 'norm', 'map_bump', 'bump', 'disp', 'map_d'];
+
+/**
+ * Takes off an MTL's texture maps that the model may not read (not opened with it, a web address, …) before
+ * MTLLoader asks for them, with a warning that names each: the materials keep their colours.
+ */
+function dropUnreadableMaps(
+  creator: MTLLoader.MaterialCreator,
+  lib: string,
+  libUrl: string,
+  input: ResolvedInput,
+  warnings: string[],
+): void {
+  for (const [material, info] of Object.entries(creator.materialsInfo)) {
+    const entries = info as unknown as Record<string, unknown>;
+    for (const key of MTL_MAP_KEYS) {
+      const value = entries[key];
+      if (typeof value !== 'string') continue;
+      const file = creator.getTextureParams(value, {}).url as string;
+      const reference = input.scope.kind === 'url' ? resolvedUrl(file, libUrl) : file;
+      const reason = reference === null ? 'is not a valid address' : refusedResource(reference, input.scope);
+      if (!reason) continue;
+      delete entries[key];
+      warnings.push(
+        `${input.name}: the material "${material}" of "${lib}" names the texture ${quoteResource(file)}, which ${reason}; it is shown without it.`,
+      );
+    }
+  }
+}
+
+function resolvedUrl(reference: string, base: string): string | null {
+  try {
+    return new URL(reference, base).href;
+  } catch {
+    return null;
+  }
 }
 
 function defaultMaterial(geometry: BufferGeometry): Material {
@@ -597,25 +706,35 @@ async function checkModel(
   const exclusive = exclusivelyOwnedBuffers(meshes);
   let vertexTotal = 0;
   let triangleEstimate = 0;
-  const jobs: SurfaceJobMesh[] = meshes.map((mesh) => {
-    const geometry = mesh.geometry;
+  // Counted before anything is copied for the worker: instances of one big mesh would each copy it.
+  for (const { geometry } of meshes) {
     const position = geometry.getAttribute('position');
     vertexTotal += position.count;
     triangleEstimate += (geometry.index ? geometry.index.count : position.count) / 3;
+  }
+  if (triangleEstimate > MAX_TRIANGLES) {
+    throw new ModelLoadError(
+      label,
+      `the model has ${count(Math.round(triangleEstimate))} triangles; at most ${count(MAX_TRIANGLES)} can be loaded (decimate it first)`,
+    );
+  }
+  if (vertexTotal > MAX_VERTICES) {
+    throw new ModelLoadError(
+      label,
+      `the model has ${count(vertexTotal)} vertices; at most ${count(MAX_VERTICES)} can be loaded (decimate it first)`,
+    );
+  }
+  const jobs: SurfaceJobMesh[] = meshes.map((mesh) => {
+    const geometry = mesh.geometry;
     return {
       positions: lendOrCopyPositions(geometry, exclusive),
       index: geometry.index ? lendOrCopyIndex(geometry.index, exclusive) : null,
       groups: geometry.groups.map((g) => ({ start: g.start, count: g.count, materialIndex: g.materialIndex ?? 0 })),
       matrix: new Matrix4().multiplyMatrices(rootInverse, mesh.matrixWorld).toArray(),
       needsUVs: !geometry.getAttribute('uv'),
+      uvs: lendableUVs(geometry, exclusive),
     };
   });
-  if (triangleEstimate > MAX_TRIANGLES) {
-    throw new ModelLoadError(
-      label,
-      `the model has ${Math.round(triangleEstimate).toLocaleString('en-US')} triangles; at most ${MAX_TRIANGLES.toLocaleString('en-US')} can be loaded (decimate it first)`,
-    );
-  }
 
   onProgress('surface', 0);
   const prepared = await services.prepareSurfaces(jobs, (f) => onProgress('surface', f), signal);
@@ -655,6 +774,7 @@ async function checkModel(
     }
     if (result.uvAtlasSkipped) atlasSkipped = result.uvAtlasSkipped;
     geometry.boundsTree = MeshBVH.deserialize(result.bvh, geometry, { setIndex: true });
+    keepPreparedMesh(geometry, result);
     if (!geometry.getAttribute('normal')) geometry.computeVertexNormals();
     geometry.computeBoundingBox();
     geometry.computeBoundingSphere();
@@ -687,6 +807,12 @@ async function checkModel(
   }
   if (boundsDiagonal(prepared.bounds) === 0)
     throw new ModelLoadError(label, 'all vertices sit at one point: the model has no extent');
+  if (degenerate === triangleCount) {
+    throw new ModelLoadError(
+      label,
+      `all ${count(triangleCount)} triangles are degenerate (zero-area): there is no surface to draw on`,
+    );
+  }
   return {
     name,
     sourceLabel: label,
@@ -754,6 +880,13 @@ function lendOrCopyPositions(geometry: BufferGeometry, exclusive: Set<ArrayBuffe
     out[3 * i + 2] = a.getZ(i);
   }
   return out;
+}
+
+/** Plain float UVs the worker may borrow for the paint engine's UV groups; null when they cannot be lent (never copied). */
+function lendableUVs(geometry: BufferGeometry, exclusive: Set<ArrayBufferLike>): Float32Array | null {
+  const a = geometry.getAttribute('uv');
+  const plain = a instanceof BufferAttribute && a.array instanceof Float32Array && a.itemSize === 2 && !a.normalized;
+  return plain && isLendable(a.array as Float32Array, exclusive) ? (a.array as Float32Array) : null;
 }
 
 function lendOrCopyIndex(index: BufferAttribute, exclusive: Set<ArrayBufferLike>): Uint32Array | Uint16Array {
@@ -858,11 +991,19 @@ function takeBackLentArrays(geometry: BufferGeometry, result: SurfaceJobResult):
   }
   const index = geometry.index;
   if (index && index.array.byteLength === 0 && result.bvh?.index) index.array = result.bvh.index;
+  const uv = geometry.getAttribute('uv');
+  if (uv instanceof BufferAttribute && uv.array.byteLength === 0 && result.uvs?.length === uv.count * 2)
+    uv.array = result.uvs;
 }
 
 function baseName(uri: string): string {
   const clean = uri.split(/[?#]/)[0].replace(/\\/g, '/');
-  return decodeURIComponent(clean.slice(clean.lastIndexOf('/') + 1)).toLowerCase();
+  const last = clean.slice(clean.lastIndexOf('/') + 1);
+  try {
+    return decodeURIComponent(last).toLowerCase();
+  } catch {
+    return last.toLowerCase(); // a bad % escape: no companion has that name
+  }
 }
 
 function errorText(error: unknown): string {

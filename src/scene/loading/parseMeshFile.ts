@@ -2,6 +2,8 @@ import { BufferAttribute, Mesh, type Object3D } from 'three';
 import { OBJLoader } from 'three/addons/loaders/OBJLoader.js';
 import { PLYLoader } from 'three/addons/loaders/PLYLoader.js';
 import type { Vec3 } from '../../core/georef/modelFrame';
+import { ModelFileProblem } from '../../core/model/gltfPreflight';
+import { checkObjSize, checkPly, decodeModelText, textEncodingOf } from '../../core/model/meshTextPreflight';
 import {
   isZeroOffset,
   objVertexBounds,
@@ -24,6 +26,10 @@ export interface ParsedMeshFile {
    * (see `chooseOffset` in core/georef/modelFrame.ts); it was subtracted in float64, before any float32.
    */
   offset: Vec3;
+  /** Why the file is refused (a bad PLY header, counts beyond the limits), worded to follow "<file>: ". */
+  problem?: string;
+  /** What the loader should know but did not refuse (UTF-16 text), worded to follow "<file>: ". */
+  warnings?: string[];
 }
 
 /**
@@ -33,6 +39,22 @@ export interface ParsedMeshFile {
  * offset is taken off before three's loaders store them as float32 (see fileCoordinates.ts).
  */
 export function parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer): ParsedMeshFile {
+  // UTF-16 text (with its byte-order mark) is read as such: three's loaders expect UTF-8.
+  const encoding = textEncodingOf(new Uint8Array(bytes, 0, Math.min(2, bytes.byteLength)));
+  const warnings =
+    encoding === 'utf-8' ? [] : [`is ${encoding.toUpperCase()} text; it was read as such (most tools expect UTF-8)`];
+  try {
+    if (encoding !== 'utf-8' && format === 'ply') bytes = new TextEncoder().encode(decodeModelText(bytes)).buffer;
+    // Declared counts against the limits and the data, before three's loaders allocate for them.
+    if (format === 'ply') checkPly(bytes);
+    return { ...parseChecked(format, bytes), warnings };
+  } catch (error) {
+    if (!(error instanceof ModelFileProblem)) throw error;
+    return { meshes: [], mtllib: [], offset: [0, 0, 0], problem: error.message, warnings };
+  }
+}
+
+function parseChecked(format: 'obj' | 'ply', bytes: ArrayBuffer): ParsedMeshFile {
   if (format === 'ply') {
     // Declared double, ASCII positions come out of PLYLoader as the float64 the text says.
     const geometry = new PLYLoader().parse(plyWithDoublePositions(bytes));
@@ -50,7 +72,8 @@ export function parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer): Parsed
     if (!payload.index) payload.index = new Uint32Array(0);
     return { meshes: [payload], mtllib: [], offset };
   }
-  let text = new TextDecoder().decode(bytes);
+  let text = decodeModelText(bytes);
+  checkObjSize(text);
   const offset = offsetFor(objVertexBounds(text));
   // Almost every file: the text goes to OBJLoader untouched. Far ones get their vertex lines re-centred.
   if (!isZeroOffset(offset)) text = shiftObjVertices(text, offset);
@@ -77,7 +100,7 @@ export function parseMeshFile(format: 'obj' | 'ply', bytes: ArrayBuffer): Parsed
  * (three's OBJLoader turns those into NaN). Only called when something is already wrong.
  */
 export function diagnoseObj(bytes: ArrayBuffer): string | null {
-  const lines = new TextDecoder().decode(bytes).split(/\r?\n/);
+  const lines = decodeModelText(bytes).split(/\r?\n/);
   let vertexCount = 0;
   for (let i = 0; i < lines.length; i++) {
     const line = lines[i].trim();

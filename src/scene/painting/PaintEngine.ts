@@ -31,6 +31,7 @@ import islandMaskFrag from '../../../shaders/islandMask.frag.glsl?raw';
 import stampFrag from '../../../shaders/paintStamp.frag.glsl?raw';
 import uvSpaceVert from '../../../shaders/uvSpace.vert.glsl?raw';
 import { isEraseStamp, STAMP_FLOATS, STAMP_RADIUS, stampOpacity } from '../../core/paint/strokeStamps';
+import { preparedSurfaceArea, preparedUVGroups } from '../loading/preparedMeshes';
 import { PREMULTIPLIED_OVER } from './blending';
 import { NearbyTriangles } from './NearbyTriangles';
 import { RawDisplayPass } from './RawDisplayPass';
@@ -170,15 +171,7 @@ export class PaintEngine {
       RAW_FRAGMENT_HEADER + stampFrag,
       RAW_FRAGMENT_HEADER,
     );
-    this.maskMaterial = rawMaterial(uvSpaceVert, islandMaskFrag, {
-      uniforms: {
-        localCenter: { value: new Vector3() },
-        localToModel: { value: new Matrix3() },
-        normalToModel: { value: new Matrix3() },
-      },
-      side: DoubleSide,
-      blending: NoBlending,
-    });
+    this.maskMaterial = sharedMaskMaterial(renderer);
     this.blendMaterial = rawMaterial(fullscreenVert, compositeFrag, {
       uniforms: { layer: { value: null } },
       ...PREMULTIPLIED_OVER,
@@ -225,7 +218,8 @@ export class PaintEngine {
       const bvh = mesh.geometry.boundsTree as MeshBVH;
       // Runs of the mesh's own index need a BVH that keeps triangles in index order, and multi-draw.
       const copyIndices = bvh.indirect || !this.stampPass.drawsRanges || !drawRanges;
-      const triangles = new NearbyTriangles(bvh, mesh.geometry.index!.array, uv, 4096, copyIndices);
+      const groups = preparedUVGroups(mesh.geometry) ?? undefined;
+      const triangles = new NearbyTriangles(bvh, mesh.geometry.index!.array, uv, 4096, copyIndices, groups);
       const surface: MeshSurface = {
         mesh,
         geometry: mesh.geometry,
@@ -598,7 +592,6 @@ export class PaintEngine {
     }
     this.unsubscribeRestore();
     this.stampPass.dispose();
-    this.maskMaterial.dispose();
     this.blendMaterial.dispose();
     this.copyMaterial.dispose();
     this.displayPass.dispose();
@@ -760,6 +753,30 @@ function compositeFunction(layers: number): string {
   return `${source}vec4 composite(vec2 q) {\n  vec4 c = vec4(0.0);\n  vec4 l;\n${body}  return c;\n}\n`;
 }
 
+const maskMaterials = new WeakMap<WebGLRenderer, RawShaderMaterial>();
+
+/**
+ * The island-mask material, one per renderer and never disposed: every engine sets its uniforms before
+ * its pass, and its program outlives the engines, so the next model's engine does not compile it again
+ * in the task that shows the model (~0.1 s under software WebGL).
+ */
+function sharedMaskMaterial(renderer: WebGLRenderer): RawShaderMaterial {
+  let material = maskMaterials.get(renderer);
+  if (!material) {
+    material = rawMaterial(uvSpaceVert, islandMaskFrag, {
+      uniforms: {
+        localCenter: { value: new Vector3() },
+        localToModel: { value: new Matrix3() },
+        normalToModel: { value: new Matrix3() },
+      },
+      side: DoubleSide,
+      blending: NoBlending,
+    });
+    maskMaterials.set(renderer, material);
+  }
+  return material;
+}
+
 /** A raw shader pass material: GLSL ES 1.00 with our own preamble, no depth. */
 function rawMaterial(vertex: string, fragment: string, parameters: ShaderMaterialParameters): RawShaderMaterial {
   return new RawShaderMaterial({
@@ -804,6 +821,9 @@ function surfaceArea(mesh: Mesh): number {
   const n = index ? index.count : p.count;
   const scale = new Vector3().setFromMatrixScale(mesh.matrixWorld);
   const s2 = Math.abs(scale.x * scale.y);
+  // Measured by the surface worker while the model loaded (~0.1 s of main thread at 1M triangles).
+  const measured = preparedSurfaceArea(g);
+  if (measured !== null) return measured * s2;
   let area = 0;
   for (let i = 0; i < n; i += 3) {
     const a = index ? index.getX(i) : i;

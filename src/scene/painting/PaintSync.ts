@@ -5,9 +5,14 @@ import type { StrokeRecord } from '../../core/document/records';
 import { SAMPLE_STRIDE } from '../../core/document/samples';
 import { STAMP_FLOATS, writeStrokeStamps } from '../../core/paint/strokeStamps';
 import type { LayerSnapshot, PaintEngine } from './PaintEngine';
+import { STAMPS_PER_DRAW } from './RawStampPass';
 
-/** Stamps per replay batch (one PaintEngine.stamp call). */
-const REPLAY_BATCH = 512;
+/**
+ * Stamps per replay batch (one PaintEngine.stamp call): one draw's worth, as a live frame submits them. Each call
+ * draws the triangles in its stamps' box; batches of a whole stroke (512 stamps) made each of their draws rasterize
+ * every triangle under the stroke's full extent: the 1 M-point long session took 24 s to replay on the 1 M rock.
+ */
+const REPLAY_BATCH = STAMPS_PER_DRAW;
 /** A checkpoint of a layer is taken every this many strokes added to it. */
 export const CHECKPOINT_EVERY = 16;
 /** Checkpoints kept per layer (each costs one layer of GPU memory). */
@@ -37,6 +42,11 @@ export class PaintSync {
   private readonly sinceCheckpoint = new Map<LayerId, number>();
   /** Strokes replayed by the last rebuild (tests and the QA handle read it). */
   lastReplayCount = 0;
+  /**
+   * The last change that rebuilt layers (a loaded session or autosave, an undo, a removal): layers rebuilt, strokes
+   * replayed and the milliseconds this thread spent submitting them (the GPU finishes later). For the QA handle.
+   */
+  lastRebuild: { layers: number; strokes: number; ms: number } | null = null;
   private readonly replay = new Float32Array(REPLAY_BATCH * STAMP_FLOATS);
   private readonly unsubscribe: () => void;
   repaintCount = 0;
@@ -69,6 +79,9 @@ export class PaintSync {
     for (let i = from; i < strokes.length; i++) this.paintStroke(strokes[i]);
     this.lastReplayCount = strokes.length - from;
     this.sinceCheckpoint.set(layerId, strokes.length - from);
+    // A long replay (an opened session, a restored autosave) is kept as a checkpoint at once: otherwise the
+    // first undo after it would replay the whole layer again, until CHECKPOINT_EVERY new strokes made one.
+    if (strokes.length - from >= CHECKPOINT_EVERY) this.takeCheckpoint(layerId, strokes);
     this.repaintCount++;
   }
 
@@ -107,13 +120,14 @@ export class PaintSync {
   private strokeAdded(layerId: LayerId): void {
     const count = (this.sinceCheckpoint.get(layerId) ?? 0) + 1;
     this.sinceCheckpoint.set(layerId, count);
-    if (count < CHECKPOINT_EVERY) return;
+    if (count >= CHECKPOINT_EVERY) this.takeCheckpoint(layerId, this.doc.getStrokes(layerId));
+  }
+
+  /** Copies the layer's paint, which holds exactly `strokes` (the layer's strokes, in order), as a checkpoint. */
+  private takeCheckpoint(layerId: LayerId, strokes: readonly StrokeRecord[]): void {
     this.engine.flush();
     const list = this.checkpoints.get(layerId) ?? [];
-    list.push({
-      strokeIds: this.doc.getStrokes(layerId).map((s) => s.id),
-      snapshot: this.engine.snapshotLayer(layerId),
-    });
+    list.push({ strokeIds: strokes.map((s) => s.id), snapshot: this.engine.snapshotLayer(layerId) });
     while (list.length > CHECKPOINTS_PER_LAYER) this.engine.disposeSnapshot(list.shift()!.snapshot);
     this.checkpoints.set(layerId, list);
     this.sinceCheckpoint.set(layerId, 0);
@@ -139,7 +153,15 @@ export class PaintSync {
 
   private onChange(diff: DocumentDiff): void {
     const repaint = new Set<LayerId>();
+    const appended: StrokeRecord[] = [];
     let layersChanged = false;
+    // The newest stroke of each layer, looked up once per layer: a loaded session adds thousands of strokes in
+    // one diff, and filtering the layer's strokes for each of them would be quadratic.
+    const newest = new Map<LayerId, StrokeId | undefined>();
+    const newestOf = (layerId: LayerId) => {
+      if (!newest.has(layerId)) newest.set(layerId, this.doc.getStrokes(layerId).at(-1)?.id);
+      return newest.get(layerId);
+    };
     // Curves are vectors, drawn by their own views: they never touch the paint.
     for (const r of Object.values(diff.added)) {
       if (r.typeName === 'curve') continue;
@@ -148,14 +170,12 @@ export class PaintSync {
         continue;
       }
       // Strokes are appended in creation order; one that sorts before existing ones needs a rebuild.
-      const strokes = this.doc.getStrokes(r.layerId);
-      if (strokes[strokes.length - 1]?.id !== r.id) {
+      if (newestOf(r.layerId) !== r.id) {
         this.livePainted.delete(r.id);
         repaint.add(r.layerId);
         continue;
       }
-      if (!this.livePainted.delete(r.id)) this.paintStroke(r);
-      this.strokeAdded(r.layerId);
+      appended.push(r);
     }
     for (const [from, to] of Object.values(diff.updated)) {
       if (from.typeName === 'layer') layersChanged = true;
@@ -170,8 +190,28 @@ export class PaintSync {
         this.dropCheckpoints(r.id);
       } else if (r.typeName === 'stroke') repaint.add(r.layerId);
     }
+    for (const r of appended) {
+      // A layer rebuilt below paints its new strokes itself: painted here too, and counted towards a checkpoint,
+      // the checkpoint would hold this stroke alone under the ids of the whole layer.
+      if (repaint.has(r.layerId)) {
+        this.livePainted.delete(r.id);
+        continue;
+      }
+      if (!this.livePainted.delete(r.id)) this.paintStroke(r);
+      this.strokeAdded(r.layerId);
+    }
     if (layersChanged) this.syncLayers();
-    for (const id of repaint) if (this.doc.getLayer(id)) this.repaintLayer(id);
+    if (repaint.size === 0) return;
+    const started = performance.now();
+    let layers = 0;
+    let strokes = 0;
+    for (const id of repaint) {
+      if (!this.doc.getLayer(id)) continue;
+      this.repaintLayer(id);
+      layers++;
+      strokes += this.lastReplayCount;
+    }
+    this.lastRebuild = { layers, strokes, ms: performance.now() - started };
   }
 
   private syncLayers(): void {

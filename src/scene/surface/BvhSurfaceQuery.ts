@@ -2,6 +2,7 @@ import { Box3, BufferAttribute, BufferGeometry, Matrix4, type Object3D } from 't
 import { MeshBVH, type SerializedBVH, type ShapecastCallbacks } from 'three-mesh-bvh';
 import type { SurfacePoint, SurfaceQuery } from '../../core/surface/SurfaceQuery';
 import type { LoadedModel } from '../loading/loadModel';
+import { takeSurfaceCopy } from '../loading/preparedMeshes';
 import { ClosestMesh, ClosestOverMeshes } from './closestOverMeshes';
 import { type AttributeReader, attributeReader } from './faceAttributes';
 import { BvhHit, PackedBvh, RayQuery } from './packedBvh';
@@ -100,8 +101,9 @@ export function surfaceEntriesOf(model: Pick<LoadedModel, 'root' | 'meshes'>): S
  * main thread keeps its own geometry and BVH and the transfer list can be handed over whole. Cost per
  * mesh: 12 bytes per vertex (Float32 positions), the index (4 bytes per corner for Uint32), and the BVH
  * nodes (32 bytes per node, roughly 0.2 nodes per triangle with the default leaf size): about 26 MB and
- * a few milliseconds of copying for a 1M-triangle scan. Interleaved or normalized positions are read
- * through three's accessors (slower, ~10 ns per vertex).
+ * 0.1–0.2 s of main thread for a 1M-triangle scan (fresh memory), unless the surface worker made the
+ * copy while the model loaded (preparedMeshes.ts), which is used once. Interleaved or normalized
+ * positions are read through three's accessors (slower, ~10 ns per vertex).
  */
 export function serializeSurfaces(entries: readonly SurfaceMeshEntry[]): {
   payload: SerializedSurfaces;
@@ -110,8 +112,10 @@ export function serializeSurfaces(entries: readonly SurfaceMeshEntry[]): {
   const transfer = new Set<ArrayBuffer>();
   const meshes = entries.map((entry, i): SerializedSurfaceMesh => {
     const bvh = bvhOf(entry.geometry, i);
-    const serialized = MeshBVH.serialize(bvh, { cloneBuffers: true });
-    const positions = plainPositions(entry.geometry);
+    // The surface worker made this copy while the model loaded; else it is made here.
+    const made = takeSurfaceCopy(entry.geometry);
+    const serialized = made?.bvh ?? MeshBVH.serialize(bvh, { cloneBuffers: true });
+    const positions = made?.positions ?? plainPositions(entry.geometry);
     transfer.add(positions.buffer as ArrayBuffer);
     for (const root of serialized.roots) if (root instanceof ArrayBuffer) transfer.add(root);
     if (serialized.index && serialized.index.buffer instanceof ArrayBuffer) transfer.add(serialized.index.buffer);

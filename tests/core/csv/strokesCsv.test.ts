@@ -1,3 +1,4 @@
+import Papa from 'papaparse';
 import { describe, expect, it } from 'vitest';
 import { CsvFormatError } from '../../../src/core/csv/CsvFormatError';
 import { minimalRowsBytes } from '../../../src/core/csv/minimalRows';
@@ -518,6 +519,26 @@ describe('writeStrokesCsv', () => {
       "x,1",vector,curve,1,1,1,1,,,,,,,,#00aaff,0
       "
     `);
+  });
+
+  it('writes layer names and ids a spreadsheet would run as formulas after a quote, and reads them back', () => {
+    const risky = { ...stroke('=1+1', 2, 1), layer: '=HYPERLINK("http://x","y")', vector: null };
+    const quoted = { ...stroke("'kept", 2, 2), layer: '@SUM(A1)', vector: null };
+    const text = writeStrokesCsv([risky, quoted], { decimals: 3, columns: ['layer'] });
+    const cells = text
+      .split('\n')
+      .slice(1)
+      .filter(Boolean)
+      .map((line) => Papa.parse<string[]>(line).data[0]);
+    // No cell starts as a formula: the id (first) and the layer (last) begin with the quote.
+    for (const row of cells) {
+      expect(row[0].startsWith("'")).toBe(true);
+      expect(row.at(-1)!.startsWith("'")).toBe(true);
+    }
+    const parsed = parseStrokesCsv(text);
+    expect([...parsed.strokes.keys()]).toEqual(['=1+1', "'kept"]);
+    expect(parsed.strokes.get('=1+1')!.layer).toBe('=HYPERLINK("http://x","y")');
+    expect(parsed.strokes.get("'kept")!.layer).toBe('@SUM(A1)');
   });
 
   it('writes minimal rows byte for byte as minimalRowsBytes counts them', () => {

@@ -1,14 +1,9 @@
 import Papa from 'papaparse';
 import { describe, expect, it } from 'vitest';
 import { CsvFormatError } from '../../../src/core/csv/CsvFormatError';
+import { escapeFormula, unescapeFormula } from '../../../src/core/csv/formulaCells';
 import type { QuestionnaireAnswers } from '../../../src/core/study/questionnaire';
-import {
-  escapeFormula,
-  parseStudyResultsCsv,
-  RESULTS_COLUMNS,
-  unescapeFormula,
-  writeStudyResultsCsv,
-} from '../../../src/core/study/resultsCsv';
+import { parseStudyResultsCsv, RESULTS_COLUMNS, writeStudyResultsCsv } from '../../../src/core/study/resultsCsv';
 import { sampleAttempt } from './fixtures';
 
 const answers: QuestionnaireAnswers = {
