@@ -57,6 +57,9 @@ test('draw and vectorize, then export CSV, PNG, GLB, DXF and ZIP: each file hold
   page,
 }) => {
   const errors = collectErrors(page);
+  // Export workers end when idle: record every worker the page starts.
+  const workersStarted: string[] = [];
+  page.on('worker', (w) => workersStarted.push(w.url()));
   await openApp(page, '?model=rock-slab-lite');
   await waitForVectorizer(page);
   await drawAcross(page, 0.45, 1);
@@ -164,12 +167,16 @@ test('draw and vectorize, then export CSV, PNG, GLB, DXF and ZIP: each file hold
   const metrics = JSON.parse(new TextDecoder().decode(bundle.get('metrics.json')));
   expect(metrics.schema).toBe('draw2vector-metrics/1');
   expect(metrics.strokes).toHaveLength(2);
-  // The heavy parts ran in workers: text formats and ZIP, PNG encoding, GLTFExporter.
-  for (const worker of ['export.worker', 'png.worker', 'glb.worker'])
+  // The heavy parts ran in workers: text formats and ZIP, PNG encoding, GLTFExporter; idle, they have ended.
+  for (const worker of ['export.worker', 'png.worker', 'glb.worker']) {
     expect(
-      page.workers().some((w) => w.url().includes(worker)),
+      workersStarted.some((url) => url.includes(worker)),
       worker,
     ).toBe(true);
+    await expect
+      .poll(() => page.workers().some((w) => w.url().includes(worker)), { message: `${worker} ended` })
+      .toBe(false);
+  }
   expect(errors).toEqual([]);
 });
 

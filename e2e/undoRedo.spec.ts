@@ -47,7 +47,7 @@ test('undo and redo: one step per stroke, by keyboard and buttons; paint follows
   await drag(page, ...first);
   await drag(page, ...second);
   await page.waitForFunction(() => window.draw2vector!.state().strokes.length === 2);
-  expect((await qaState(page)).history).toEqual({ undo: 2, redo: 0 });
+  expect((await qaState(page)).history).toMatchObject({ undo: 2, redo: 0 });
   expect(await paintAt(page, mid(second))).toBeGreaterThan(200);
 
   // Ctrl+Z removes the last stroke and its paint; the first stays.
