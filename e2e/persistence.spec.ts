@@ -55,7 +55,8 @@ test('a reload restores every stroke and curve, and says the undo history starts
     after.messages.some((m) => /Restored 2 strokes/.test(m.text) && /undo history is not restored/.test(m.text)),
   ).toBe(true);
   expect(after.history.undo).toBe(0);
-  // The restored strokes are painted again.
+  // The restored strokes are painted again (a large restore replays in slices: wait for them).
+  await page.evaluate(() => window.draw2vector!.whenPainted());
   expect((await page.evaluate(() => window.draw2vector!.paintedTexels(0)))!.count).toBeGreaterThan(0);
   expect(errors).toEqual([]);
   await context.close();

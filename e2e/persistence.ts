@@ -18,10 +18,11 @@ export async function launchProfile(userDataDir: string): Promise<BrowserContext
   });
 }
 
-/** Opens the app at `query` and waits for its first load and the autosave's restore. */
+/** Opens the app at `query` and waits for its first load, the autosave's restore and the restored paint. */
 export async function openAndWait(page: Page, query = ''): Promise<void> {
   await page.goto(`/${query}`);
   await page.waitForFunction(() => window.draw2vector?.state().ready === true, null, { timeout: 120_000 });
+  await page.evaluate(() => window.draw2vector!.whenPainted());
 }
 
 /**

@@ -211,6 +211,8 @@ export interface QAState {
     sizes: number[];
     /** The last change that repainted layers from the document: layers, strokes replayed, main-thread ms. */
     lastRebuild: { layers: number; strokes: number; ms: number } | null;
+    /** Strokes a sliced replay (a large open or restore) has still to paint: 0 once the paint shows the document. */
+    replaying: number;
   } | null;
   /** What three's renderer holds on the GPU (`renderer.info`): geometries, textures, shader programs (read-only). */
   renderer: { geometries: number; textures: number; programs: number };
@@ -299,6 +301,8 @@ export interface Draw2VectorHandle {
   readPixel(x: number, y: number): [number, number, number, number];
   /** Fraction of canvas pixels that differ from the background colour (a render smoke test). */
   coverage(): number;
+  /** Resolves once the paint shows the whole document (a large open or restore replays it in slices). */
+  whenPainted(): Promise<void>;
   /** Undoes / redoes one step, as Ctrl+Z / Ctrl+Shift+Z do; false when refused or nothing to do. */
   undo(): boolean;
   redo(): boolean;
@@ -351,7 +355,24 @@ declare global {
   }
 }
 
+/**
+ * Curve listings per record (an edit makes a new record) and model frame: state() is polled on drawings of thousands
+ * of curves, and a listing copies keys and measures length and orientation. Only a closed curve's area is read anew
+ * (the worker measures it later). Callers get a shallow copy; its arrays are shared, read-only.
+ */
+const curveListings = new WeakMap<CurveRecord, { frame: unknown; listing: QACurve }>();
+
 function describeCurve(c: CurveRecord, drawing: DrawingController): QACurve {
+  const frame = drawing.session?.model.frame;
+  const cached = curveListings.get(c);
+  if (cached && cached.frame === frame)
+    return { ...cached.listing, area: c.closed ? drawing.curveActions.measure(c).area : null };
+  const listing = listCurve(c, drawing);
+  curveListings.set(c, { frame, listing });
+  return { ...listing };
+}
+
+function listCurve(c: CurveRecord, drawing: DrawingController): QACurve {
   const keys: number[] = [];
   for (let k = 0; k < c.keys.length; k += KEY_STRIDE) keys.push(c.keys[k], c.keys[k + 1], c.keys[k + 2]);
   const measured = drawing.curveActions.measure(c);
@@ -535,6 +556,7 @@ export function installQAHandle(deps: {
               gpuBytes: drawing.session.paint.gpuBytes,
               sizes: drawing.session.model.meshes.map((_, i) => drawing.session!.paint.sizeOf(i)),
               lastRebuild: drawing.session.sync.lastRebuild,
+              replaying: drawing.session.sync.replayPending,
             }
           : null,
         renderer: {
@@ -615,6 +637,9 @@ export function installQAHandle(deps: {
       const py = Math.floor((rect.bottom - y) * ratio);
       const p = readCanvas(px, py, 1, 1);
       return [p[0], p[1], p[2], p[3]];
+    },
+    whenPainted() {
+      return drawing.session?.sync.whenReplayed() ?? Promise.resolve();
     },
     coverage() {
       const gl = viewer.renderer.getContext();

@@ -6,13 +6,17 @@
  * A failed write (a full quota, a closed database) never stops drawing: the document lives on in memory,
  * the UI warns once, and the next change tries again with the whole document (the stored copy may have
  * missed a change, so increments would no longer add up).
+ *
+ * A whole write is staged over several transactions (see `AutosaveStore.writeSnapshot`); changes committed
+ * meanwhile are written after it, in order, so that none lands in the generation it is about to replace.
  */
 import type { DiffSource, DrawingDocument } from '../core/document/DrawingDocument';
 import type { DocumentDiff } from '../core/document/diff';
 import { DocumentError, type DocumentSnapshot } from '../core/document/records';
-import { DOCUMENT_FORMAT, decodeDocument, SCHEMA_VERSION } from '../core/document/serialize';
+import { SCHEMA_VERSION } from '../core/document/serialize';
 import type { BvhSignature, SessionModelRef, SessionSettings } from '../core/session/sessionFile';
-import type { AutosaveStore, StoredDrawing } from './AutosaveStore';
+import { type AutosaveStore, STORAGE_FORMAT, type StoredDrawing } from './AutosaveStore';
+import { decodeStoredDrawing } from './decodeStoredDrawing';
 
 export interface AutosaveState {
   /** Committed changes of the open drawing since it was opened (or restored). */
@@ -104,6 +108,11 @@ export class Autosave {
   private readonly inFlight = new Map<Promise<void>, AutosaveTarget>();
   /** Numbers every write across attaches: a whole write covers the failed writes started before it. */
   private writeSequence = 0;
+  /**
+   * Per storage key, the last write queued behind a whole write still in flight (absent: none, writes start at
+   * once). Later writes of that drawing wait for it, so that they land in the order of the changes.
+   */
+  private readonly queueTail = new Map<string, { done: Promise<void>; settled: boolean }>();
 
   constructor(
     private readonly store: AutosaveStore | null,
@@ -156,18 +165,20 @@ export class Autosave {
       if (this.target !== target) return { restored: null, stored: null };
       if (saved) {
         stored = saved.drawing;
-        const decoded = decodeDocument(
-          {
-            format: DOCUMENT_FORMAT,
-            schemaVersion: saved.drawing.schemaVersion,
-            activeLayerId: saved.drawing.activeLayerId,
-            records: saved.records,
-          },
+        const decoded = await decodeStoredDrawing(
+          saved.drawing,
+          saved.records,
           `the autosaved drawing of ${target.model.name}`,
+          () => this.target === target,
         );
+        if (!decoded || this.target !== target) return { restored: null, stored: null };
         restored = target.prepare ? target.prepare(decoded, saved.drawing) : decoded;
-        // Migrated or re-derived records must be stored as restored, or the row would describe records it does not hold.
-        const transformed = restored !== decoded || saved.drawing.schemaVersion !== SCHEMA_VERSION;
+        // Migrated or re-derived records must be stored as restored, or the row would describe records it does not
+        // hold; a format 1 drawing is moved to the current storage format.
+        const transformed =
+          restored !== decoded ||
+          saved.drawing.schemaVersion !== SCHEMA_VERSION ||
+          saved.drawing.storageFormat !== STORAGE_FORMAT;
         const known = this.known.get(target.key);
         if (isEmptyDocument(target.doc) || !known || known.updatedAt !== saved.drawing.updatedAt) {
           // A fresh page, or another tab saved this drawing after this tab last wrote or read it: the stored copy wins.
@@ -247,11 +258,30 @@ export class Autosave {
     const whole = diff === null || this.needsSnapshot;
     const sequence = ++this.writeSequence;
     const startedAt = performance.now();
-    let started: Promise<void>;
-    try {
-      started = whole ? store.writeSnapshot(drawing, target.doc.getSnapshot()) : store.writeDiff(drawing, diff);
-    } catch (error) {
-      started = Promise.reject(error);
+    // Taken now: the write holds the document as of this change even when it starts later.
+    const snapshot = whole ? target.doc.getSnapshot() : null;
+    const start = (): Promise<void> => {
+      try {
+        return snapshot ? store.writeSnapshot(drawing, snapshot) : store.writeDiff(drawing, diff as DocumentDiff);
+      } catch (error) {
+        return Promise.reject(error);
+      }
+    };
+    const ahead = this.queueTail.get(target.key);
+    // Behind a whole write: wait for it. A change after a failed one fails too (its base is not on disk; the
+    // failure makes the next write whole); a whole write starts anyway.
+    const started =
+      ahead && !ahead.settled
+        ? ahead.done.then(start, (error: unknown) => (snapshot ? start() : Promise.reject(error)))
+        : start();
+    if (snapshot || (ahead && !ahead.settled)) {
+      const tail = { done: started, settled: false };
+      this.queueTail.set(target.key, tail);
+      const settle = () => {
+        tail.settled = true;
+        if (this.queueTail.get(target.key) === tail) this.queueTail.delete(target.key);
+      };
+      started.then(settle, settle);
     }
     this.needsSnapshot = false;
     this.askPersistence();

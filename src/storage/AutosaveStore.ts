@@ -5,12 +5,21 @@
  * Stores:
  * - `drawings`: one row per drawing (key: `library:<id>`, `url:<url>`, `file:<sha-256>`): the model reference,
  *   the BVH signature, settings, the active layer, the schema version and the revision.
- * - `records`: one row per document record ([drawing key, record id] → the record's JSON as session files
- *   hold it), so that a new stroke writes that stroke, not the whole document.
+ * - `records`: one row per document record ([records key, record id] → the record), so that a new stroke
+ *   writes that stroke, not the whole document. Since storage format 2 ({@link STORAGE_FORMAT}) a drawing's
+ *   records live under its current generation's key (`<drawing key>\0<generation>`, named by the drawing's row)
+ *   and keep their typed arrays; format 1 rows (no `storageFormat` in the row) live under the drawing key and
+ *   hold samples as base64 text, as session files do. Both are read; the next whole write moves a format 1
+ *   drawing to format 2.
  * - `files`: the bytes of models opened from disk (a file cannot reopen itself after a reload), up to
  *   {@link MAX_STORED_FILE_BYTES}.
  * - `app`: what was open last (`last`) and the last model opened from disk (`lastFile`), for the next start.
  * - `sessions`: session files saved explicitly (Save drawing, also from the XR panel).
+ *
+ * A whole write (an opened session, Start over, recovery) is staged in several bounded transactions under a new
+ * generation, and a last transaction switches the drawing's row to it and deletes the other generations: a
+ * crash in between leaves the previous complete drawing (its row still names the old generation), never a mix,
+ * and no single task clones the whole drawing.
  *
  * Writes use `durability: 'strict'`: `complete` fires only once the data is on disk, so that a revision
  * reported saved survives a crash of the browser, not only of the tab.
@@ -18,7 +27,7 @@
 import { type DBSchema, type IDBPDatabase, openDB } from 'idb';
 import type { DocumentDiff } from '../core/document/diff';
 import type { DocRecord, DocumentSnapshot } from '../core/document/records';
-import { encodeRecord } from '../core/document/serialize';
+import { encodeStoredRecord } from '../core/document/serialize';
 import type { BvhSignature, SessionModelRef, SessionSettings } from '../core/session/sessionFile';
 
 export const DB_NAME = 'draw2vector';
@@ -26,6 +35,16 @@ const DB_VERSION = 1;
 
 /** Models opened from disk are kept in IndexedDB up to this size (all their files together). */
 export const MAX_STORED_FILE_BYTES = 256 * 1024 ** 2;
+
+/** The layout of a drawing's records (see the module comment); rows without `storageFormat` are format 1. */
+export const STORAGE_FORMAT = 2;
+
+/** A whole write's staging transactions hold at most this many records, or this many bytes of arrays. */
+export const STAGE_MAX_RECORDS = 256;
+export const STAGE_MAX_BYTES = 2 * 1024 ** 2;
+
+/** Records read per request while loading (each request's rows are cloned in one task). */
+const LOAD_BATCH = 256;
 
 /** Saved session files kept per drawing (Save drawing, XR panel, end of an XR session). */
 export const KEPT_SESSIONS = 10;
@@ -43,12 +62,24 @@ export interface StoredDrawing {
   updatedAt: number;
   strokeCount: number;
   curveCount: number;
+  /** {@link STORAGE_FORMAT} of the records; absent: format 1. */
+  storageFormat?: number;
+  /** Format 2: the generation holding the records (set by the store). */
+  generation?: string;
 }
 
 export interface StoredRecord {
+  /** The records key: the drawing key (format 1) or its generation's key (format 2). */
   drawing: string;
   id: string;
+  /** The record as `encodeStoredRecord` writes it (format 1: `encodeRecord`, base64 arrays). */
   json: Record<string, unknown>;
+}
+
+/** Progress of a whole write, for callers that show it (and tests that interrupt it). */
+export interface StageProgress {
+  written: number;
+  total: number;
 }
 
 export interface StoredFiles {
@@ -106,14 +137,27 @@ export class AutosaveStore {
     return new AutosaveStore(db);
   }
 
-  /** The drawing's row and records (as JSON), or null when nothing is stored under `key`. */
+  /**
+   * The drawing's row and its current generation's records (as stored: decode them with `decodeStoredRecords`),
+   * or null when nothing is stored under `key`. One transaction (a consistent copy), read in batches so that no
+   * task clones every row.
+   */
   async loadDrawing(key: string): Promise<{ drawing: StoredDrawing; records: Record<string, unknown>[] } | null> {
     const tx = this.db.transaction(['drawings', 'records'], 'readonly');
     const drawing = await tx.objectStore('drawings').get(key);
     if (!drawing) return null;
-    const rows = await tx.objectStore('records').index('byDrawing').getAll(key);
+    const recordsKey = recordsKeyOf(drawing);
+    const store = tx.objectStore('records');
+    const records: Record<string, unknown>[] = [];
+    let range = IDBKeyRange.bound([recordsKey, ''], [recordsKey, '\uffff']);
+    for (;;) {
+      const rows = await store.getAll(range, LOAD_BATCH);
+      for (const r of rows) records.push(r.json);
+      if (rows.length < LOAD_BATCH) break;
+      range = IDBKeyRange.bound([recordsKey, rows[rows.length - 1].id], [recordsKey, '\uffff'], true);
+    }
     await tx.done;
-    return { drawing, records: rows.map((r) => r.json) };
+    return { drawing, records };
   }
 
   /** The row only (for "Reopen outcrop.glb (37 strokes)" offers). */
@@ -127,22 +171,58 @@ export class AutosaveStore {
    */
   writeDiff(drawing: StoredDrawing, diff: DocumentDiff): Promise<void> {
     const tx = this.db.transaction(['drawings', 'records'], 'readwrite', { durability: 'strict' });
+    const drawings = tx.objectStore('drawings');
     const records = tx.objectStore('records');
-    for (const record of Object.values(diff.added)) void records.put(row(drawing.key, record));
-    for (const [, to] of Object.values(diff.updated)) void records.put(row(drawing.key, to));
-    for (const id of Object.keys(diff.removed)) void records.delete([drawing.key, id]);
-    void tx.objectStore('drawings').put(drawing);
+    // Encoded before the transaction's first request returns: an encoding error throws here, not in a callback.
+    const puts = [...Object.values(diff.added), ...Object.values(diff.updated).map(([, to]) => to)].map((record) => ({
+      id: record.id,
+      json: encodeStoredRecord(record),
+    }));
+    // Into the generation the stored row names (read in this transaction: no whole write can switch it meanwhile).
+    void drawings.get(drawing.key).then((current) => {
+      const layout = current ? { storageFormat: current.storageFormat, generation: current.generation } : {};
+      const key = recordsKeyOf({ key: drawing.key, ...layout });
+      for (const { id, json } of puts) void records.put({ drawing: key, id, json });
+      for (const id of Object.keys(diff.removed)) void records.delete([key, id]);
+      void drawings.put({ ...drawing, ...layout });
+    });
     return tx.done;
   }
 
-  /** Replaces the whole drawing (first save, an opened session, a re-projection, recovery after a failed write). */
-  writeSnapshot(drawing: StoredDrawing, snapshot: DocumentSnapshot): Promise<void> {
+  /**
+   * Replaces the whole drawing (first save, an opened session, a re-projection, recovery after a failed write):
+   * stages the records under a new generation in transactions of at most {@link STAGE_MAX_RECORDS} records or
+   * {@link STAGE_MAX_BYTES}, then switches the row to it and deletes every other generation in one last
+   * transaction. Resolves once that one is on disk. The caller must not write this drawing meanwhile (the
+   * Autosave queues its changes behind it).
+   */
+  async writeSnapshot(
+    drawing: StoredDrawing,
+    snapshot: DocumentSnapshot,
+    onProgress?: (progress: StageProgress) => void,
+  ): Promise<void> {
+    const generation = `${drawing.updatedAt.toString(36)}.${Math.random().toString(36).slice(2, 10)}`;
+    const stored: StoredDrawing = { ...drawing, storageFormat: STORAGE_FORMAT, generation };
+    const recordsKey = recordsKeyOf(stored);
+    const all = snapshot.records;
+    let next = 0;
+    while (next < all.length) {
+      const tx = this.db.transaction('records', 'readwrite', { durability: 'strict' });
+      const records = tx.objectStore('records');
+      let bytes = 0;
+      const end = Math.min(all.length, next + STAGE_MAX_RECORDS);
+      while (next < end && (bytes === 0 || bytes + arrayBytes(all[next]) <= STAGE_MAX_BYTES)) {
+        bytes += arrayBytes(all[next]);
+        void records.put(row(recordsKey, all[next++]));
+      }
+      await tx.done;
+      onProgress?.({ written: next, total: all.length });
+    }
     const tx = this.db.transaction(['drawings', 'records'], 'readwrite', { durability: 'strict' });
     const records = tx.objectStore('records');
-    void records.delete(IDBKeyRange.bound([drawing.key, ''], [drawing.key, '\uffff']));
-    for (const record of snapshot.records) void records.put(row(drawing.key, record));
-    void tx.objectStore('drawings').put(drawing);
-    return tx.done;
+    for (const range of otherGenerations(drawing.key, recordsKey)) void records.delete(range);
+    void tx.objectStore('drawings').put(stored);
+    await tx.done;
   }
 
   /**
@@ -157,9 +237,11 @@ export class AutosaveStore {
       return null;
     }
     const backup = `${key}:broken:${Date.now()}`;
-    const rows = await tx.objectStore('records').index('byDrawing').getAll(key);
+    const rows = await tx.objectStore('records').index('byDrawing').getAll(recordsKeyOf(drawing));
+    // Kept under the backup key itself (the format 1 place); each row keeps its own encoding.
     for (const r of rows) void tx.objectStore('records').put({ ...r, drawing: backup });
-    void tx.objectStore('drawings').put({ ...drawing, key: backup });
+    const { generation: _moved, ...row } = drawing;
+    void tx.objectStore('drawings').put({ ...row, key: backup, storageFormat: undefined });
     await tx.done;
     return backup;
   }
@@ -167,7 +249,7 @@ export class AutosaveStore {
   /** Forgets a drawing (Start over). */
   async deleteDrawing(key: string): Promise<void> {
     const tx = this.db.transaction(['drawings', 'records'], 'readwrite', { durability: 'strict' });
-    void tx.objectStore('records').delete(IDBKeyRange.bound([key, ''], [key, '\uffff']));
+    for (const range of otherGenerations(key, null)) void tx.objectStore('records').delete(range);
     void tx.objectStore('drawings').delete(key);
     await tx.done;
   }
@@ -221,6 +303,31 @@ export class AutosaveStore {
   }
 }
 
-function row(drawing: string, record: DocRecord): StoredRecord {
-  return { drawing, id: record.id, json: encodeRecord(record) };
+function row(recordsKey: string, record: DocRecord): StoredRecord {
+  return { drawing: recordsKey, id: record.id, json: encodeStoredRecord(record) };
+}
+
+/** Where a drawing's records live: its generation's key (format 2), else the drawing key (format 1). */
+function recordsKeyOf(drawing: Pick<StoredDrawing, 'key' | 'storageFormat' | 'generation'>): string {
+  return drawing.storageFormat && drawing.generation ? `${drawing.key}\u0000${drawing.generation}` : drawing.key;
+}
+
+/**
+ * Key ranges of every records key of drawing `key` but `keep`: its format 1 rows and all its generations (an
+ * interrupted whole write's staging too). Drawing keys hold no NUL, so `<key>\0…` belongs to this drawing only.
+ */
+function otherGenerations(key: string, keep: string | null): IDBKeyRange[] {
+  const legacy = IDBKeyRange.bound([key, ''], [key, '\uffff']);
+  const first = [`${key}\u0000`];
+  const last = [`${key}\u0001`];
+  if (keep === null) return [legacy, IDBKeyRange.bound(first, last)];
+  return [legacy, IDBKeyRange.bound(first, [keep], false, true), IDBKeyRange.bound([keep, '\uffff'], last)];
+}
+
+/** The bytes of a record's typed arrays (what its clone copies). */
+function arrayBytes(record: DocRecord): number {
+  if (record.typeName === 'stroke') return record.samples.byteLength;
+  if (record.typeName === 'curve')
+    return record.keys.byteLength + record.points.byteLength + record.keyIndex.byteLength;
+  return 0;
 }

@@ -81,11 +81,9 @@ export interface ModelSession {
   radiusRange: [number, number];
 }
 
-/**
- * Connects the drawing tool, the document, GPU paint and the drawing panel for the current model.
- * Documents are kept per model source while the page lives, so opening another model and coming
- * back finds the drawing again; the autosave (PersistenceController) keeps them across reloads.
- */
+/** A press during a sliced paint replay says why it does not paint, at most this often. */
+const REPLAY_NOTICE_INTERVAL_MS = 4000;
+
 /** The intents that change the document: refused while the drawing is read-only. */
 const MUTATING_INTENTS = [
   'clearLayer',
@@ -104,7 +102,14 @@ const MUTATING_INTENTS = [
   'deleteCurve',
 ] as const;
 
+/**
+ * Connects the drawing tool, the document, GPU paint and the drawing panel for the current model.
+ * Documents are kept per model source while the page lives, so opening another model and coming
+ * back finds the drawing again; the autosave (PersistenceController) keeps them across reloads.
+ */
 export class DrawingController {
+  /** When {@link noticeReplay} last spoke (ms, performance.now). */
+  private lastReplayNotice = Number.NEGATIVE_INFINITY;
   /**
    * True while the drawing must not change: another tab holds it (Web Locks), or it is being restored from the
    * autosave (a stroke drawn meanwhile would race the restore). Presses do not draw, edits and undo do nothing.
@@ -275,6 +280,14 @@ export class DrawingController {
     this.eraserBrush.radius = diagonal * DEFAULT_RADIUS_FRACTION * 2;
     const paint = new PaintEngine(this.viewer.renderer, model.meshes, model.root);
     const sync = new PaintSync(doc, paint);
+    // A large replay (an opened session, a restore) runs in slices: the bar counts it, the layers show as they fill.
+    sync.onReplayProgress = (done, total) => {
+      this.shell.setProgress(
+        total > 0 ? done / total : null,
+        `Painting ${done.toLocaleString('en-US')} / ${total.toLocaleString('en-US')} strokes`,
+      );
+      this.viewer.requestRender();
+    };
     // A lost WebGL context comes back with empty paint targets: paint is derived, so repaint it.
     paint.onContextRestored = () => {
       sync.repaintAll();
@@ -359,11 +372,27 @@ export class DrawingController {
     return done;
   }
 
+  /** Says once per few seconds why a press does not paint while an opened drawing's paint is replayed. */
+  private noticeReplay(pending: number): void {
+    const now = performance.now();
+    if (now - this.lastReplayNotice < REPLAY_NOTICE_INTERVAL_MS) return;
+    this.lastReplayNotice = now;
+    this.shell.showMessage(
+      'info',
+      `The drawing's paint is still being redrawn (${pending.toLocaleString('en-US')} strokes left): painting resumes when it is done.`,
+    );
+  }
+
   /** Whether a press should draw (it hits the model) instead of orbiting. */
   claim(sample: PointerSample): boolean {
     const s = this.session;
     if (!s || this.readOnly) return false;
     if (this.toolMode === 'vector') return s.vector.claim(sample);
+    // Paint waits for a sliced replay: a stroke painted live onto a half-replayed layer would restart its replay.
+    if (s.sync.replaying) {
+      this.noticeReplay(s.sync.replayPending);
+      return false;
+    }
     return (this.toolMode === 'eraser' ? s.eraser : s.tool).claim(sample);
   }
 

@@ -13,7 +13,6 @@ import { boundsDiagonal } from '../core/model/inspectMesh';
 import { reprojectSnapshot } from '../core/session/reproject';
 import {
   checkSessionSize,
-  parseSessionFile,
   SESSION_EXTENSION,
   type SessionFile,
   type SessionModelRef,
@@ -26,6 +25,8 @@ import { bvhSignatureOf } from '../scene/surface/bvhSignature';
 import { surfaceUvReader } from '../scene/surface/surfaceUv';
 import type { Autosave, AutosaveState } from '../storage/Autosave';
 import { type AutosaveStore, type LastOpened, MAX_STORED_FILE_BYTES } from '../storage/AutosaveStore';
+import { isAbortError } from '../workers/abort';
+import { SessionFileClient } from '../workers/SessionFileClient';
 import type { AppShell } from './AppShell';
 import type { DrawingController } from './DrawingController';
 import { downloadBlob } from './download';
@@ -58,6 +59,8 @@ export class PersistenceController {
   /** Resolves when the current model's drawing is attached (restored or created in the store); never rejects. */
   attached: Promise<void> = Promise.resolve();
   private attachGeneration = 0;
+  /** Session files are read, parsed and decoded in a worker: a 5,000-stroke one took ~10 s of this thread. */
+  private readonly sessionReader = new SessionFileClient();
 
   constructor(private readonly deps: PersistenceDeps) {}
 
@@ -413,10 +416,10 @@ export class PersistenceController {
         if (role === 'session') {
           // Before reading: a text that large would not even fit in a string.
           checkSessionSize(file.size, file.name);
-          await this.openSessionText(await file.text(), file.name);
+          await this.openSession(file, file.name);
         } else if (role === 'bundle') {
           const inner = await this.deps.sessionFromBundle(file);
-          await this.openSessionText(inner.text, `${file.name}: ${inner.name}`);
+          await this.openSession(inner.text, `${file.name}: ${inner.name}`);
         } else if (role === 'strokes-csv') await this.deps.importCsv(file);
         else
           this.deps.shell.showMessage(
@@ -424,6 +427,8 @@ export class PersistenceController {
             `${file.name}: not a drawing (a .d2v.json session, a .zip bundle or a strokes .csv).`,
           );
       } catch (error) {
+        // Superseded by a newer file opened meanwhile: that one reports.
+        if (isAbortError(error)) continue;
         this.deps.shell.showMessage(
           'error',
           `${(error as Error).message.startsWith(file.name) ? '' : `${file.name}: `}${(error as Error).message} The current drawing is unchanged.`,
@@ -432,8 +437,20 @@ export class PersistenceController {
     }
   }
 
-  private async openSessionText(text: string, fileName: string): Promise<void> {
-    const session = parseSessionFile(text, fileName);
+  /** A session file (the File, or a bundle's text): parsed in the worker, then applied to the current model. */
+  private async openSession(source: Blob | string, fileName: string): Promise<void> {
+    const { shell } = this.deps;
+    const label = `Reading ${fileName}`;
+    shell.setProgress(0, label);
+    let session: SessionFile;
+    try {
+      session = await this.sessionReader.read(source, fileName, (fraction) => shell.setProgress(fraction, label));
+    } catch (error) {
+      // A superseded read leaves the bar to the newer one.
+      if (!isAbortError(error)) shell.setProgress(null);
+      throw error;
+    }
+    shell.setProgress(null);
     const model = this.deps.models.model;
     if (!model) throw new Error(`${fileName}: no model is open`);
     const match = sessionMatchesModel(session, model.contentHash, bvhSignatureOf(model));
@@ -442,7 +459,7 @@ export class PersistenceController {
       return;
     }
     // Another model: offer to open it where we can, else ask before re-projecting.
-    const { shell, store } = this.deps;
+    const { store } = this.deps;
     const ref = session.model;
     const entry = ref.libraryId ? this.deps.library().find((e) => e.id === ref.libraryId) : undefined;
     const stored = !entry && store ? await store.getFiles(ref.contentHash).catch(() => undefined) : undefined;

@@ -7,8 +7,9 @@
  * 1. empty drawing: one measured stroke (the app's own paint-submit timer, `state().paintFrames`, as
  *    paintFrame.bench.ts) and one CPU-profiled stroke (pointer path + submit + the rest of the frame's render);
  *    undone again, so the drawing is empty;
- * 2. Open drawing… with the session file: until "Opened …" shows, then until the autosave has it on disk;
- * 3. reload: until "Restored …" shows (the paint replayed from the restored document);
+ * 2. Open drawing… with the session file: until "Opened …" shows and the paint is replayed (`whenPainted`), then
+ *    until the autosave has it on disk;
+ * 3. reload: until "Restored …" shows and the paint is replayed from the restored document;
  * 4. the same two strokes on the long drawing: the ratio to the empty drawing's is the figure (target ≤ 2×);
  * 5. undo and redo of that stroke, several times; Vectorize of every stroke; Remove of their paint (one undo step
  *    that leaves the history holding every sample); undo of that.
@@ -317,6 +318,8 @@ async function runSteps(
   const openStart = await now(page);
   await page.setInputFiles('[data-testid=drawing-input]', sessionPath);
   await waitForMessage(page, /^Opened /, STEP_TIMEOUT_MS);
+  // The paint replays in slices after the message: the open ends when the drawing is painted.
+  await page.evaluate(() => window.draw2vector!.whenPainted());
   const openEnd = await now(page);
   if (stopOpenProfile) {
     const lines = summarizeProfile(await stopOpenProfile(), buildDir).lines.map((l) => `open: ${l}`);
@@ -347,6 +350,7 @@ async function runSteps(
   await page.reload({ timeout: STEP_TIMEOUT_MS });
   await waitReady(page);
   await waitForMessage(page, /^Restored /, STEP_TIMEOUT_MS);
+  await page.evaluate(() => window.draw2vector!.whenPainted());
   const restoredAt = await now(page);
   const restoredState = await state(page);
   if (restoredState.strokes.length !== sessionStrokes)

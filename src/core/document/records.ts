@@ -307,11 +307,29 @@ export function checkCurve(curve: Untrusted<CurveRecord>, where: string): void {
 }
 
 /**
+ * Frozen snapshots (their record list and records frozen too) that passed {@link validateSnapshot}: they cannot
+ * have changed since, so a second check (a restored drawing checked slice by slice, then loaded) is skipped.
+ */
+const validSnapshots = new WeakSet<DocumentSnapshot>();
+
+/**
+ * The field checks {@link validateSnapshot} makes of one record (stroke samples, curve geometry: the costly
+ * part of a big document), so that a caller can make them a slice at a time and then call `validateSnapshot`
+ * with `fieldsChecked`. Record types are checked there.
+ */
+export function checkRecordFields(record: Untrusted<DocRecord>, at: string): void {
+  if (record.typeName === 'stroke') checkStroke(record as Untrusted<StrokeRecord>, at);
+  else if (record.typeName === 'curve') checkCurve(record as Untrusted<CurveRecord>, at);
+}
+
+/**
  * Throws a {@link DocumentError} unless the snapshot is a whole, consistent document: known record types,
  * valid fields, unique ids of the right kind, at least one layer, layer orders exactly 0..n−1, every stroke
  * on an existing layer, and `activeLayerId` (if any) naming a layer. Record `i` is named `records[i]`.
+ * `fieldsChecked`: the caller made {@link checkRecordFields} of every stroke and curve already.
  */
-export function validateSnapshot(snapshot: DocumentSnapshot, where: string): void {
+export function validateSnapshot(snapshot: DocumentSnapshot, where: string, fieldsChecked = false): void {
+  if (validSnapshots.has(snapshot)) return;
   if (typeof snapshot !== 'object' || snapshot === null) fail(where, 'document', 'must be an object', snapshot);
   const records: unknown = snapshot.records;
   if (!Array.isArray(records)) fail(where, 'records', 'must be an array', records);
@@ -336,10 +354,10 @@ export function validateSnapshot(snapshot: DocumentSnapshot, where: string): voi
         break;
       }
       case 'stroke':
-        checkStroke(record as Untrusted<StrokeRecord>, at);
+        if (!fieldsChecked) checkStroke(record as Untrusted<StrokeRecord>, at);
         break;
       case 'curve':
-        checkCurve(record as Untrusted<CurveRecord>, at);
+        if (!fieldsChecked) checkCurve(record as Untrusted<CurveRecord>, at);
         break;
     }
   });
@@ -358,6 +376,8 @@ export function validateSnapshot(snapshot: DocumentSnapshot, where: string): voi
   const active = snapshot.activeLayerId;
   if (active !== undefined && kinds.get(active) !== 'layer')
     fail(where, 'activeLayerId', 'names no layer of this document', active);
+  if (Object.isFrozen(snapshot) && Object.isFrozen(records) && records.every((r) => Object.isFrozen(r)))
+    validSnapshots.add(snapshot);
 }
 
 /** A curve's `spline`: null, or a known Catmull-Rom kind and a whole number of points per span. */

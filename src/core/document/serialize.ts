@@ -166,6 +166,38 @@ export function encodeRecord(record: DocRecord): Json {
   }
 }
 
+/**
+ * One record as the autosave stores it in IndexedDB: like {@link encodeRecord}, but sample, key and point arrays
+ * stay typed arrays (IndexedDB's structured clone copies their bytes; base64 of a million samples takes seconds).
+ * {@link decodeStoredRecords} reads both this and the base64 form of older autosaves.
+ */
+export function encodeStoredRecord(record: DocRecord): Json {
+  return record.typeName === 'layer' ? { ...record } : { ...record, color: [...record.color] };
+}
+
+/**
+ * Decodes a slice of stored records written in `schemaVersion` (migrated record by record, as
+ * {@link decodeDocument} does); `first` is the slice's index in the document, for messages. The caller checks the
+ * assembled document with `validateSnapshot`. Lets a big document be decoded a slice per task.
+ */
+export function decodeStoredRecords(
+  records: readonly unknown[],
+  schemaVersion: unknown,
+  where: string,
+  first: number,
+): DocRecord[] {
+  const version = schemaVersion;
+  if (typeof version !== 'number' || !Number.isInteger(version) || version < 1)
+    throw new DocumentError(`${where}: schemaVersion must be a positive integer (got ${describeValue(version)})`);
+  if (version > SCHEMA_VERSION)
+    throw new DocumentError(
+      `${where}: schemaVersion ${version} was written by a newer Draw2Vector; this version reads up to ${SCHEMA_VERSION}`,
+    );
+  let json: Json = { records };
+  for (let v = version; v < SCHEMA_VERSION; v++) json = MIGRATIONS[v - 1].up(json);
+  return (json.records as unknown[]).map((record, i) => decodeRecord(record, `${where}: records[${first + i}]`));
+}
+
 /** A saved curve's follow settings, frozen (checkCurve validates them); anything else as it is, for the check to name. */
 function followOf(value: unknown): unknown {
   if (typeof value !== 'object' || value === null || Array.isArray(value)) return value;
@@ -182,6 +214,8 @@ function frozenObject(value: unknown): unknown {
 
 function decodeFloats(json: Json, field: string, at: string): Float64Array {
   const text = json[field];
+  // The autosave stores the arrays themselves (see encodeStoredRecord); JSON text never holds one.
+  if (text instanceof Float64Array) return text;
   if (typeof text !== 'string')
     throw new DocumentError(`${at}: ${field} must be a base64 string (got ${describeValue(text)})`);
   const values = base64ToFloat64(text);
@@ -224,7 +258,8 @@ function decodeRecord(value: unknown, at: string): DocRecord {
     case 'curve': {
       const { typeName, id, layerId, color, width, visible, closed, smoothing, follow, spline, sourceStrokeId } = json;
       const { createdAt } = json;
-      const index = json.keyIndex;
+      const stored = json.keyIndex;
+      const index = stored instanceof Int32Array ? Array.from(stored) : stored;
       if (!Array.isArray(index) || index.some((i) => !Number.isInteger(i) || i < 0 || i > 2 ** 31 - 1))
         throw new DocumentError(`${at}: keyIndex must be an array of point indices (got ${describeValue(index)})`);
       return Object.freeze({

@@ -15,6 +15,7 @@ import type { DrawingDocument } from '../../core/document/DrawingDocument';
 import type { CurveId } from '../../core/document/ids';
 import type { CurveRecord } from '../../core/document/records';
 import { KEY_STRIDE } from '../../core/vectorize/types';
+import { type BatchedCurve, type CurveBatch, CurveBatches } from './CurveBatches';
 
 /**
  * Vertices are pulled towards the camera by this fraction of their view distance: curves lie exactly on
@@ -37,10 +38,11 @@ const HANDLE_COLOR = new Color(0xffffff);
 const DRAFT_COLOR = 0x22dd55;
 
 /** Curves for display, in model space (the group is a child of the model's root). */
-interface CurveView {
-  record: CurveRecord;
+interface CurveView extends BatchedCurve {
+  /** Its own line, only while it is hovered or selected (it changes often then); else it is drawn in `batch`. */
   line: Line2 | null;
-  material: LineMaterial;
+  material: LineMaterial | null;
+  batch: CurveBatch | null;
 }
 
 /** A curve drawn with per-vertex colours (the tuning heat map) in place of its own line. */
@@ -66,8 +68,11 @@ function withViewDepthBias(
 }
 
 /**
- * Draws the document's curves with three.js's screen-space lines (Line2 / LineMaterial): crisp at any zoom
- * and model scale, width in CSS pixels. The selected curve shows its key points as handles; a Tapline in
+ * Draws the document's curves with three.js's screen-space lines (LineMaterial): crisp at any zoom
+ * and model scale, width in CSS pixels. Plain curves are merged per layer and drawn width into a few
+ * LineSegments2 with per-vertex colours ({@link CurveBatches}: thousands of curves are a few dozen draw calls,
+ * built over several tasks when they arrive at once); the hovered and the selected curve have a Line2 of their
+ * own, so that hovering and dragging keys rebuild no batch. The selected curve shows its key points as handles; a Tapline in
  * progress shows as a draft; live tuning's preview or heat map draws a curve with per-vertex colours in place of its
  * line ({@link CurveViews.setOverlay}). Follows the document through its change events; holds no state of its own
  * besides the view objects, the selection it is told, and the draft.
@@ -91,6 +96,8 @@ export class CurveViews {
   /** Curves hidden by the view alone (study mode's reference curve), the document unchanged. */
   private readonly hidden = new Set<CurveId>();
   private readonly overlays = new Map<CurveId, CurveOverlay>();
+  private readonly previewMaterials: LineMaterial[] = [];
+  private readonly batches: CurveBatches;
   private readonly unsubscribe: () => void;
   private width = 1;
   private height = 1;
@@ -112,6 +119,14 @@ export class CurveViews {
     this.draftHandles.renderOrder = 3;
     this.draftHandles.frustumCulled = false;
     this.group.add(this.handles, this.draftHandles);
+    this.batches = new CurveBatches(
+      this.views,
+      origin,
+      this.group,
+      (material) => this.configure(material),
+      requestRender,
+      (id) => doc.getLayer(id)?.visible === true,
+    );
     this.unsubscribe = doc.subscribe((diff) => {
       for (const id of Object.keys(diff.removed)) if (id.startsWith('curve:')) this.drop(id as CurveId);
       let layersChanged = false;
@@ -120,6 +135,7 @@ export class CurveViews {
         if (to.typeName === 'curve') this.show(to);
         else if (to.typeName === 'layer') layersChanged = true;
       }
+      if (layersChanged) this.batches.refreshLayers();
       if (layersChanged || Object.keys(diff.removed).length) this.refreshVisibility();
       this.refreshHandles();
     });
@@ -133,8 +149,13 @@ export class CurveViews {
     this.width = width;
     this.height = height;
     this.pixelRatio = pixelRatio;
-    for (const view of this.views.values()) view.material.resolution.set(width * pixelRatio, height * pixelRatio);
-    for (const o of this.overlays.values()) o.material.resolution.set(width * pixelRatio, height * pixelRatio);
+    const materials = [
+      ...[...this.views.values()].map((v) => v.material),
+      ...[...this.overlays.values()].map((o) => o.material),
+      ...[...this.batches.all()].map((b) => b.material),
+      ...this.previewMaterials,
+    ];
+    for (const material of materials) material?.resolution.set(width * pixelRatio, height * pixelRatio);
     this.draftMaterial.resolution.set(width * pixelRatio, height * pixelRatio);
     this.handleMaterial.size = HANDLE_SIZE * pixelRatio;
     (this.draftHandles.material as PointsMaterial).size = HANDLE_SIZE * pixelRatio;
@@ -142,7 +163,12 @@ export class CurveViews {
 
   /** Shows the key points of `id` as handles (`key` highlighted), or none. */
   setSelection(id: CurveId | null, key: number | null = null): void {
+    const previous = this.selected?.id ?? null;
     this.selected = id ? { id, key } : null;
+    if (previous !== id) {
+      this.restyle(previous);
+      this.restyle(id);
+    }
     this.refreshHandles();
   }
 
@@ -169,7 +195,7 @@ export class CurveViews {
 
   private restyle(id: CurveId | null): void {
     const view = id ? this.views.get(id) : undefined;
-    if (view) view.material.linewidth = this.widthOf(view.record);
+    if (view) this.place(view, false);
     const overlay = id ? this.overlays.get(id) : undefined;
     if (overlay && view) overlay.material.linewidth = this.widthOf(view.record) + OVERLAY_EXTRA_WIDTH;
   }
@@ -189,8 +215,7 @@ export class CurveViews {
     const source = points ?? view.record.points;
     const width = this.widthOf(view.record) + OVERLAY_EXTRA_WIDTH;
     const material = new LineMaterial({ color: 0xffffff, linewidth: width, vertexColors: true });
-    withLineDepthBias(material);
-    material.resolution.set(this.width * this.pixelRatio, this.height * this.pixelRatio);
+    this.configure(material);
     const overlay: CurveOverlay = { line: null, material, colors, points };
     const n = source.length / 3;
     if (n >= 2 && colors.length >= n * 3) {
@@ -266,15 +291,20 @@ export class CurveViews {
       line.geometry.dispose();
     }
     this.previewLines.length = 0;
+    for (const material of this.previewMaterials) material.dispose();
+    this.previewMaterials.length = 0;
     this.previewed.clear();
     for (const [id, pieces] of kept ?? []) {
       const view = this.views.get(id);
       if (!view) continue;
       this.previewed.add(id);
+      if (pieces.length === 0) continue;
+      const material = this.curveMaterial(view.record);
+      this.previewMaterials.push(material);
       for (const piece of pieces) {
         const geometry = new LineGeometry();
         geometry.setPositions(this.relative(piece, 3));
-        const line = new Line2(geometry, view.material);
+        const line = new Line2(geometry, material);
         line.renderOrder = 1;
         this.previewLines.push(line);
         this.group.add(line);
@@ -318,6 +348,7 @@ export class CurveViews {
     this.setErasePreview(null);
     this.clearOverlays();
     for (const id of [...this.views.keys()]) this.drop(id);
+    this.batches.dispose();
     this.handles.geometry.dispose();
     this.handleMaterial.dispose();
     this.setDraft(null, null);
@@ -327,45 +358,88 @@ export class CurveViews {
     this.group.removeFromParent();
   }
 
+  /** Rebuilds the merged lines that wait for it now (they are otherwise built after the current task). */
+  flush(): void {
+    this.batches.flush();
+  }
+
+  /** Draw objects the curves take now: merged lines, own lines and overlays (one draw call each). */
+  drawObjects(): { batches: number; ownLines: number; overlays: number; pending: boolean } {
+    let batches = 0;
+    for (const b of this.batches.all()) if (b.line) batches++;
+    let ownLines = 0;
+    for (const v of this.views.values()) if (v.line) ownLines++;
+    let overlays = 0;
+    for (const o of this.overlays.values()) if (o.line) overlays++;
+    return { batches, ownLines, overlays, pending: this.batches.pending };
+  }
+
   private show(record: CurveRecord): void {
     let view = this.views.get(record.id);
     if (!view) {
-      view = { record, line: null, material: lineMaterial(0xffffff, record.width) };
-      view.material.resolution.set(this.width * this.pixelRatio, this.height * this.pixelRatio);
+      view = { record, line: null, material: null, batch: null, inBatch: false };
       this.views.set(record.id, view);
     }
     view.record = record;
     // Heat colours of the curve's own points are stale once it changes (a preview's stay until replaced).
     if (this.overlays.get(record.id)?.points === null) this.dropOverlay(record.id);
-    view.material.color.setRGB(record.color[0], record.color[1], record.color[2], 'srgb');
-    view.material.linewidth = this.widthOf(record);
-    if (view.line) {
-      this.group.remove(view.line);
-      view.line.geometry.dispose();
-      view.line = null;
-    }
-    // A one-point curve has no line; its key shows as a handle when selected.
-    if (record.points.length >= 6) {
+    this.place(view, true);
+    this.requestRender();
+  }
+
+  /**
+   * Puts the curve where it is drawn now: its own line (hovered or selected) or its layer's batch at its drawn
+   * width; `changed`: its record is new, so whatever draws it is rebuilt.
+   */
+  private place(view: CurveView, changed: boolean): void {
+    const { record } = view;
+    const drawable = record.points.length >= 6;
+    const own = drawable && (record.id === this.hovered || record.id === this.selected?.id);
+    if (view.line && (!own || changed)) this.dropOwnLine(view);
+    if (own && !view.line) {
+      view.material = this.curveMaterial(record);
       const geometry = new LineGeometry();
       geometry.setPositions(this.relative(record.points, 3));
       view.line = new Line2(geometry, view.material);
       view.line.renderOrder = 1;
       view.line.name = record.id;
       this.group.add(view.line);
+    } else if (own && view.material) {
+      view.material.linewidth = this.widthOf(record);
+    }
+    // A one-point curve has no line; its key shows as a handle when selected.
+    const width = this.widthOf(record);
+    const batched = drawable && !own;
+    const batch = view.batch;
+    if (batch && (!batched || batch.layerId !== record.layerId || batch.width !== width)) {
+      view.batch = null;
+      this.batches.remove(batch, record.id);
+    }
+    if (batched && !view.batch) {
+      view.batch = this.batches.batchFor(record.layerId, width);
+      this.batches.add(view.batch, record.id);
+    } else if (view.batch && changed) {
+      this.batches.markDirty(view.batch);
     }
     this.applyVisibility(view);
-    this.requestRender();
+  }
+
+  private dropOwnLine(view: CurveView): void {
+    if (view.line) {
+      this.group.remove(view.line);
+      view.line.geometry.dispose();
+      view.line = null;
+    }
+    view.material?.dispose();
+    view.material = null;
   }
 
   private drop(id: CurveId): void {
     const view = this.views.get(id);
     if (!view) return;
     this.dropOverlay(id);
-    if (view.line) {
-      this.group.remove(view.line);
-      view.line.geometry.dispose();
-    }
-    view.material.dispose();
+    this.dropOwnLine(view);
+    if (view.batch) this.batches.remove(view.batch, id);
     this.views.delete(id);
     this.requestRender();
   }
@@ -376,10 +450,30 @@ export class CurveViews {
   }
 
   private applyVisibility(view: CurveView): void {
-    const shown = this.doc.isShown(view.record) && !this.hidden.has(view.record.id);
-    const overlay = this.overlays.get(view.record.id);
-    if (view.line) view.line.visible = shown && !this.previewed.has(view.record.id) && !overlay;
-    if (overlay?.line) overlay.line.visible = shown;
+    const { record } = view;
+    const overlay = this.overlays.get(record.id);
+    const plain = !this.hidden.has(record.id) && !this.previewed.has(record.id) && !overlay;
+    if (view.line) view.line.visible = this.doc.isShown(record) && plain;
+    if (overlay?.line) overlay.line.visible = this.doc.isShown(record) && !this.hidden.has(record.id);
+    // The layer's visibility is the batch's own; only the curve's own state changes the batch's content.
+    const inBatch = view.batch !== null && record.visible && plain;
+    if (inBatch !== view.inBatch) {
+      view.inBatch = inBatch;
+      if (view.batch) this.batches.markDirty(view.batch);
+    }
+  }
+
+  private curveMaterial(record: CurveRecord): LineMaterial {
+    const material = new LineMaterial({ color: 0xffffff, linewidth: this.widthOf(record), worldUnits: false });
+    material.color.setRGB(record.color[0], record.color[1], record.color[2], 'srgb');
+    this.configure(material);
+    return material;
+  }
+
+  /** The curves' depth bias and the current resolution, on a new material. */
+  private configure(material: LineMaterial): void {
+    withLineDepthBias(material);
+    material.resolution.set(this.width * this.pixelRatio, this.height * this.pixelRatio);
   }
 
   private refreshHandles(): void {

@@ -4,6 +4,7 @@ import type { LayerId, StrokeId } from '../../core/document/ids';
 import type { StrokeRecord } from '../../core/document/records';
 import { SAMPLE_STRIDE } from '../../core/document/samples';
 import { STAMP_FLOATS, writeStrokeStamps } from '../../core/paint/strokeStamps';
+import { yieldToFrame } from '../yieldToFrame';
 import type { LayerSnapshot, PaintEngine } from './PaintEngine';
 import { STAMPS_PER_DRAW } from './RawStampPass';
 
@@ -17,6 +18,31 @@ const REPLAY_BATCH = STAMPS_PER_DRAW;
 export const CHECKPOINT_EVERY = 16;
 /** Checkpoints kept per layer (each costs one layer of GPU memory). */
 export const CHECKPOINTS_PER_LAYER = 2;
+
+/**
+ * A change that replays at least this many strokes (an opened session, a restored autosave) is replayed in slices
+ * across tasks; smaller ones (an undo, a removal) stay immediate, so the paint is exact when the change returns.
+ */
+export const SLICED_REPLAY_MIN_STROKES = 200;
+/** Main-thread milliseconds of stamping per slice (one slice per frame), before it yields to input and rendering. */
+export const REPLAY_SLICE_MS = 10;
+
+export interface PaintSyncOptions {
+  /** See {@link SLICED_REPLAY_MIN_STROKES}. */
+  slicedFrom?: number;
+  /** See {@link REPLAY_SLICE_MS}; each slice paints at least one stroke. */
+  sliceMs?: number;
+  /** Ends the current task between slices (default: after the next frame, so that the layers show as they fill). */
+  yieldBetweenSlices?: () => Promise<void>;
+}
+
+/** A layer being rebuilt in slices: `strokes` are the layer's strokes as the document holds them now. */
+interface LayerReplay {
+  strokes: readonly StrokeRecord[];
+  /** Strokes restored from a checkpoint (not replayed). */
+  from: number;
+  next: number;
+}
 
 interface Checkpoint {
   /** The layer's strokes, in order, that the snapshot holds. */
@@ -50,14 +76,31 @@ export class PaintSync {
   private readonly replay = new Float32Array(REPLAY_BATCH * STAMP_FLOATS);
   private readonly unsubscribe: () => void;
   repaintCount = 0;
+  /**
+   * Called after each slice of a sliced replay with the strokes replayed so far and the total, and once with
+   * `null` when no replay is left (the UI shows progress and renders the layers as they fill).
+   */
+  onReplayProgress: ((done: number, total: number) => void) | null = null;
+  private readonly replays = new Map<LayerId, LayerReplay>();
+  private replayLoop: Promise<void> | null = null;
+  /** Strokes replayed and layers finished by the sliced replay under way, and its main-thread ms so far. */
+  private sliced = { strokes: 0, layers: 0, ms: 0 };
+  private disposed = false;
+  private readonly slicedFrom: number;
+  private readonly sliceMs: number;
+  private readonly yieldBetweenSlices: () => Promise<void>;
 
   constructor(
     private readonly doc: DrawingDocument,
     private readonly engine: PaintEngine,
+    options: PaintSyncOptions = {},
   ) {
+    this.slicedFrom = options.slicedFrom ?? SLICED_REPLAY_MIN_STROKES;
+    this.sliceMs = options.sliceMs ?? REPLAY_SLICE_MS;
+    this.yieldBetweenSlices = options.yieldBetweenSlices ?? yieldToFrame;
     this.unsubscribe = doc.subscribe((diff) => this.onChange(diff));
     this.syncLayers();
-    for (const layer of doc.getLayers()) this.repaintLayer(layer.id);
+    this.repaintLayers(doc.getLayers().map((l) => l.id));
   }
 
   /** The tool calls this before committing a stroke it has already painted. */
@@ -65,24 +108,13 @@ export class PaintSync {
     this.livePainted.add(id);
   }
 
-  /** Rebuilds a layer on the GPU from the document (from its newest valid checkpoint). */
+  /** Rebuilds a layer on the GPU from the document (from its newest valid checkpoint), at once. */
   repaintLayer(layerId: LayerId): void {
-    const strokes = this.doc.getStrokes(layerId);
-    const checkpoint = this.newestValidCheckpoint(layerId, strokes);
-    let from = 0;
-    if (checkpoint) {
-      this.engine.restoreLayer(layerId, checkpoint.snapshot);
-      from = checkpoint.strokeIds.length;
-    } else {
-      this.engine.clearLayer(layerId);
-    }
-    for (let i = from; i < strokes.length; i++) this.paintStroke(strokes[i]);
-    this.lastReplayCount = strokes.length - from;
-    this.sinceCheckpoint.set(layerId, strokes.length - from);
-    // A long replay (an opened session, a restored autosave) is kept as a checkpoint at once: otherwise the
-    // first undo after it would replay the whole layer again, until CHECKPOINT_EVERY new strokes made one.
-    if (strokes.length - from >= CHECKPOINT_EVERY) this.takeCheckpoint(layerId, strokes);
-    this.repaintCount++;
+    // An immediate rebuild supersedes a sliced one of the same layer.
+    this.replays.delete(layerId);
+    const replay = this.planReplay(layerId);
+    for (let i = replay.from; i < replay.strokes.length; i++) this.paintStroke(replay.strokes[i]);
+    this.finishReplay(layerId, replay);
   }
 
   /**
@@ -91,7 +123,24 @@ export class PaintSync {
    */
   repaintAll(): void {
     for (const layerId of [...this.checkpoints.keys()]) this.dropCheckpoints(layerId);
-    for (const layer of this.doc.getLayers()) this.repaintLayer(layer.id);
+    this.repaintLayers(this.doc.getLayers().map((l) => l.id));
+  }
+
+  /** Whether a sliced replay is under way: the paint does not show the whole document yet. */
+  get replaying(): boolean {
+    return this.replays.size > 0;
+  }
+
+  /** Strokes the sliced replay under way has still to paint (0 when none runs). */
+  get replayPending(): number {
+    let pending = 0;
+    for (const r of this.replays.values()) pending += r.strokes.length - r.next;
+    return pending;
+  }
+
+  /** Resolves once no sliced replay is left (at once when none runs). */
+  whenReplayed(): Promise<void> {
+    return this.replayLoop ?? Promise.resolve();
   }
 
   /** GPU bytes held by checkpoints. */
@@ -102,9 +151,100 @@ export class PaintSync {
   }
 
   dispose(): void {
+    this.disposed = true;
+    this.replays.clear();
     this.unsubscribe();
     for (const list of this.checkpoints.values()) for (const c of list) this.engine.disposeSnapshot(c.snapshot);
     this.checkpoints.clear();
+  }
+
+  /** Restores the layer's newest valid checkpoint (or clears it): what is left to replay is from `from` on. */
+  private planReplay(layerId: LayerId): LayerReplay {
+    const strokes = this.doc.getStrokes(layerId);
+    const checkpoint = this.newestValidCheckpoint(layerId, strokes);
+    let from = 0;
+    if (checkpoint) {
+      this.engine.restoreLayer(layerId, checkpoint.snapshot);
+      from = checkpoint.strokeIds.length;
+    } else {
+      this.engine.clearLayer(layerId);
+    }
+    return { strokes, from, next: from };
+  }
+
+  /** Called once a layer's paint holds all of `replay.strokes`. */
+  private finishReplay(layerId: LayerId, replay: LayerReplay): void {
+    const replayed = replay.strokes.length - replay.from;
+    this.lastReplayCount = replayed;
+    this.sinceCheckpoint.set(layerId, replayed);
+    // A long replay (an opened session, a restored autosave) is kept as a checkpoint at once: otherwise the
+    // first undo after it would replay the whole layer again, until CHECKPOINT_EVERY new strokes made one.
+    if (replayed >= CHECKPOINT_EVERY) this.takeCheckpoint(layerId, replay.strokes);
+    this.repaintCount++;
+  }
+
+  /**
+   * Rebuilds layers: at once when the replay is short, else in slices (a layer already being sliced restarts from
+   * its newest valid checkpoint, so that it replays the document as it is now).
+   */
+  private repaintLayers(layerIds: Iterable<LayerId>): void {
+    const started = performance.now();
+    const plans = new Map<LayerId, LayerReplay>();
+    let toReplay = 0;
+    for (const id of layerIds) {
+      if (!this.doc.getLayer(id)) continue;
+      this.replays.delete(id);
+      const plan = this.planReplay(id);
+      plans.set(id, plan);
+      toReplay += plan.strokes.length - plan.from;
+    }
+    if (plans.size === 0) return;
+    if (toReplay < this.slicedFrom) {
+      let strokes = 0;
+      for (const [id, plan] of plans) {
+        for (let i = plan.from; i < plan.strokes.length; i++) this.paintStroke(plan.strokes[i]);
+        this.finishReplay(id, plan);
+        strokes += plan.strokes.length - plan.from;
+      }
+      this.lastRebuild = { layers: plans.size, strokes, ms: performance.now() - started };
+      return;
+    }
+    for (const [id, plan] of plans) this.replays.set(id, plan);
+    this.sliced.ms += performance.now() - started;
+    this.replayLoop ??= this.runReplays();
+  }
+
+  /** Paints the queued layer replays a slice per task, until none is left. */
+  private async runReplays(): Promise<void> {
+    try {
+      while (this.replays.size > 0) {
+        // The change that queued the replay (a load, whose autosave may write in the same task) returns first.
+        await this.yieldBetweenSlices();
+        if (this.disposed) return;
+        const started = performance.now();
+        do {
+          const [layerId, replay] = this.replays.entries().next().value as [LayerId, LayerReplay];
+          if (replay.next < replay.strokes.length) {
+            this.paintStroke(replay.strokes[replay.next++]);
+            this.sliced.strokes++;
+          }
+          if (replay.next >= replay.strokes.length) {
+            this.replays.delete(layerId);
+            this.finishReplay(layerId, replay);
+            this.sliced.layers++;
+          }
+        } while (this.replays.size > 0 && performance.now() - started < this.sliceMs);
+        this.sliced.ms += performance.now() - started;
+        if (this.replays.size > 0)
+          this.onReplayProgress?.(this.sliced.strokes, this.sliced.strokes + this.replayPending);
+      }
+      this.lastReplayCount = this.sliced.strokes;
+      this.lastRebuild = { ...this.sliced };
+    } finally {
+      this.sliced = { strokes: 0, layers: 0, ms: 0 };
+      this.replayLoop = null;
+      if (!this.disposed) this.onReplayProgress?.(0, 0);
+    }
   }
 
   private newestValidCheckpoint(layerId: LayerId, strokes: readonly StrokeRecord[]): Checkpoint | null {
@@ -188,6 +328,7 @@ export class PaintSync {
       if (r.typeName === 'layer') {
         layersChanged = true;
         this.dropCheckpoints(r.id);
+        this.replays.delete(r.id);
       } else if (r.typeName === 'stroke') repaint.add(r.layerId);
     }
     for (const r of appended) {
@@ -197,21 +338,19 @@ export class PaintSync {
         this.livePainted.delete(r.id);
         continue;
       }
+      // A layer being sliced paints it in its turn, after the strokes before it; painted live already (out of
+      // order), the layer is replayed again.
+      const sliced = this.replays.get(r.layerId);
+      if (sliced) {
+        if (this.livePainted.delete(r.id)) repaint.add(r.layerId);
+        else sliced.strokes = this.doc.getStrokes(r.layerId);
+        continue;
+      }
       if (!this.livePainted.delete(r.id)) this.paintStroke(r);
       this.strokeAdded(r.layerId);
     }
     if (layersChanged) this.syncLayers();
-    if (repaint.size === 0) return;
-    const started = performance.now();
-    let layers = 0;
-    let strokes = 0;
-    for (const id of repaint) {
-      if (!this.doc.getLayer(id)) continue;
-      this.repaintLayer(id);
-      layers++;
-      strokes += this.lastReplayCount;
-    }
-    this.lastRebuild = { layers, strokes, ms: performance.now() - started };
+    if (repaint.size > 0) this.repaintLayers(repaint);
   }
 
   private syncLayers(): void {

@@ -3,6 +3,7 @@ import type { Line2 } from 'three/addons/lines/Line2.js';
 import { describe, expect, it } from 'vitest';
 import { CurveViews } from '../../../src/scene/curves/CurveViews';
 import { curveInput, makeCurveGeometry, testDocument } from '../../core/document/fixtures';
+import { drawnCurves, visibleIds } from './curveViewsTestKit';
 
 const ORIGIN = [1000, 2000, 3] as const;
 
@@ -18,17 +19,22 @@ function setup() {
 
 describe('CurveViews', () => {
   it('draws each curve as a screen-space line in its colour and width, relative to the origin', () => {
-    const { doc, lines } = setup();
+    const { doc, views } = setup();
     const geometry = makeCurveGeometry(3);
     geometry.points[0] = 1000.25; // a georeferenced-style coordinate: float32 keeps it relative to the origin
     doc.apply({ type: 'addCurve', curve: curveInput(doc.activeLayerId, { ...geometry, color: [1, 0, 0], width: 5 }) });
-    const [line] = lines();
-    expect(line.material.linewidth).toBe(5);
-    expect(line.material.color.r).toBeCloseTo(1, 6);
+    const [curve] = doc.getCurves();
+    const drawn = drawnCurves(views).get(curve.id);
+    expect(drawn).toMatchObject({ by: 'batch', visible: true, width: 5, segments: geometry.points.length / 3 - 1 });
+    expect(drawn?.color[0]).toBeCloseTo(1, 6);
+    expect(drawn?.color[1]).toBeCloseTo(0, 6);
+    expect(drawn?.firstX).toBeCloseTo(1000.25 - ORIGIN[0], 6);
+    // Selected, it has its own line: same colour, width, points and resolution.
+    views.setSelection(curve.id);
+    const own = drawnCurves(views).get(curve.id);
+    expect(own).toEqual({ ...drawn, by: 'own' });
+    const line = views.group.children.find((o) => o.name === curve.id) as Line2;
     expect(line.material.resolution.toArray()).toEqual([1600, 1200]);
-    const start = line.geometry.getAttribute('instanceStart');
-    expect(start.getX(0)).toBeCloseTo(1000.25 - ORIGIN[0], 6);
-    expect(start.count).toBe(geometry.points.length / 3 - 1);
   });
 
   it('follows updates, removals, hidden curves and hidden layers; highlights the hovered curve', () => {
@@ -36,23 +42,30 @@ describe('CurveViews', () => {
     doc.apply({ type: 'addCurve', curve: curveInput(doc.activeLayerId) });
     const [curve] = doc.getCurves();
     doc.apply({ type: 'updateCurve', id: curve.id, changes: { width: 9 } });
-    expect(lines()).toHaveLength(1);
-    expect(lines()[0].material.linewidth).toBe(9);
+    const drawn = () => drawnCurves(views).get(curve.id);
+    expect(drawnCurves(views).size).toBe(1);
+    expect(drawn()?.width).toBe(9);
     views.setHover(curve.id);
-    expect(lines()[0].material.linewidth).toBe(11.5);
+    expect(drawn()).toMatchObject({ by: 'own', width: 11.5 });
     views.setHover(null);
-    expect(lines()[0].material.linewidth).toBe(9);
+    expect(drawn()).toMatchObject({ by: 'batch', width: 9 });
+    expect(lines()).toHaveLength(0);
     doc.apply({ type: 'updateCurve', id: curve.id, changes: { visible: false } });
-    expect(lines()[0].visible).toBe(false);
+    expect(visibleIds(views)).toEqual([]);
     doc.apply([
       { type: 'updateCurve', id: curve.id, changes: { visible: true } },
       { type: 'setLayerVisible', id: doc.activeLayerId, visible: false },
     ]);
-    expect(lines()[0].visible).toBe(false);
+    expect(visibleIds(views)).toEqual([]);
+    // Hovered while its layer is hidden: its own line stays hidden too.
+    views.setHover(curve.id);
+    expect(drawn()).toMatchObject({ by: 'own', visible: false });
+    views.setHover(null);
     doc.apply({ type: 'setLayerVisible', id: doc.activeLayerId, visible: true });
-    expect(lines()[0].visible).toBe(true);
+    expect(visibleIds(views)).toEqual([curve.id]);
     doc.apply({ type: 'removeCurves', ids: [curve.id] });
-    expect(lines()).toHaveLength(0);
+    expect(drawnCurves(views).size).toBe(0);
+    expect(views.group.children.filter((o) => o.name.startsWith('curve'))).toHaveLength(0);
   });
 
   it('shows the selected curve’s keys as handles and the Tapline draft as its own line', () => {
@@ -87,28 +100,21 @@ describe('CurveViews', () => {
     const [a, b] = doc.getCurves();
     const pieces = [new Float64Array([0, 0, 0, 1, 0, 0]), new Float64Array([2, 0, 0, 3, 0, 0, 4, 0, 0])];
     views.setErasePreview(new Map([[a.id, pieces]]));
-    const shown = lines().filter((l) => l.visible);
-    // b as it is, and a's two pieces in a's material (a's own line hidden).
-    expect(shown).toHaveLength(3);
-    expect(shown.filter((l) => l.name === b.id)).toHaveLength(1);
-    const previewLines = shown.filter((l) => l.name !== b.id);
+    // b as it is, and a's two pieces in a's colour and width (a itself not drawn meanwhile).
+    expect(visibleIds(views)).toEqual([b.id]);
+    const previewLines = lines().filter((l) => l.visible);
+    expect(previewLines).toHaveLength(2);
     expect(previewLines.map((l) => l.material.linewidth)).toEqual([4, 4]);
+    expect(previewLines[0].material.color.g).toBeCloseTo(drawnCurves(views).get(b.id)?.color[1] ?? -1, 6);
+    expect(previewLines[0].material.resolution.toArray()).toEqual([1600, 1200]);
     expect(previewLines.map((l) => l.geometry.getAttribute('instanceStart').count)).toEqual([1, 2]);
     expect(previewLines[1].geometry.getAttribute('instanceStart').getX(1)).toBeCloseTo(3 - ORIGIN[0], 6);
     // A curve erased completely shows nothing; clearing brings every curve back as the document has it.
     views.setErasePreview(new Map([[a.id, []]]));
-    expect(
-      lines()
-        .filter((l) => l.visible)
-        .map((l) => l.name),
-    ).toEqual([b.id]);
+    expect(lines()).toHaveLength(0);
+    expect(visibleIds(views)).toEqual([b.id]);
     views.setErasePreview(null);
-    expect(
-      lines()
-        .filter((l) => l.visible)
-        .map((l) => l.name)
-        .sort(),
-    ).toEqual([a.id, b.id].sort());
-    expect(lines()).toHaveLength(2);
+    expect(visibleIds(views)).toEqual([a.id, b.id].sort());
+    expect(lines()).toHaveLength(0);
   });
 });

@@ -10,7 +10,7 @@ import { SAMPLE_STRIDE } from '../../../src/core/document/samples';
 import { History } from '../../../src/core/history/History';
 import { isEraseStamp, STAMP_FLOATS } from '../../../src/core/paint/strokeStamps';
 import type { LayerSnapshot, PaintEngine } from '../../../src/scene/painting/PaintEngine';
-import { CHECKPOINT_EVERY, PaintSync } from '../../../src/scene/painting/PaintSync';
+import { CHECKPOINT_EVERY, PaintSync, type PaintSyncOptions } from '../../../src/scene/painting/PaintSync';
 
 /** A CPU stand-in for the GPU engine: per layer, the end x of every stamp it was given (negated for erase stamps). */
 class RecordingEngine {
@@ -69,12 +69,12 @@ function drawing(count: number, first: number, prefix: string): DocumentSnapshot
   return doc.getSnapshot();
 }
 
-function setup() {
+function setup(options?: PaintSyncOptions) {
   let clock = 0;
   const doc = new DrawingDocument({ ids: createIdFactory('t'), now: () => 1e9 + ++clock });
   const history = new History(doc);
   const engine = new RecordingEngine();
-  const sync = new PaintSync(doc, engine as unknown as PaintEngine);
+  const sync = new PaintSync(doc, engine as unknown as PaintEngine, options);
   const add = (x: number) =>
     doc.apply({
       type: 'addStroke',
@@ -128,5 +128,133 @@ describe('PaintSync after a whole document is loaded', () => {
     const last = doc.getStrokes(layer).at(-1)!;
     doc.apply({ type: 'removeStrokes', ids: [last.id] });
     expect(engine.layers.get(layer)).toEqual(expected(layer));
+  });
+});
+
+/** A second layer holding `count` strokes of x = first + i, added to a snapshot (a session of two layers). */
+function withSecondLayer(snapshot: DocumentSnapshot, count: number, first: number): DocumentSnapshot {
+  const doc = new DrawingDocument({ ids: createIdFactory('two'), now: () => 5e8 });
+  doc.load(snapshot);
+  doc.apply({ type: 'addLayer', name: 'Second' });
+  const second = doc.getLayers().at(-1)!.id;
+  for (let i = 0; i < count; i++)
+    doc.apply({
+      type: 'addStroke',
+      stroke: {
+        layerId: second,
+        color: [0, 1, 0],
+        radius: 0.01,
+        projection: 'spraycan',
+        device: 'mouse',
+        samples: samples(first + i),
+      },
+    });
+  return doc.getSnapshot();
+}
+
+describe('PaintSync replaying a large load in slices', () => {
+  /** One stroke per slice; `between(slice)` runs between slices, as a change coming in from the UI would. */
+  function sliced(between: (slice: number) => void = () => {}) {
+    let slice = 0;
+    return setup({ slicedFrom: 2 * CHECKPOINT_EVERY, sliceMs: 0, yieldBetweenSlices: async () => between(++slice) });
+  }
+  const oneShot = () => setup({ slicedFrom: Number.POSITIVE_INFINITY });
+
+  it('ends with exactly the paint and checkpoints of the one-shot replay, with progress meanwhile', async () => {
+    const loaded = withSecondLayer(drawing(4 * CHECKPOINT_EVERY + 3, 0, 'a'), 2 * CHECKPOINT_EVERY + 1, 700);
+    const a = oneShot();
+    const b = sliced();
+    const progress: [number, number][] = [];
+    b.sync.onReplayProgress = (done, total) => progress.push([done, total]);
+    a.doc.load(loaded);
+    b.doc.load(loaded);
+    expect(a.sync.replaying).toBe(false);
+    expect(b.sync.replaying).toBe(true);
+    const total = 6 * CHECKPOINT_EVERY + 4;
+    expect(b.sync.replayPending).toBe(total);
+    await b.sync.whenReplayed();
+    expect(b.sync.replaying).toBe(false);
+    expect(b.sync.replayPending).toBe(0);
+    for (const layer of a.doc.getLayers()) {
+      expect(b.engine.layers.get(layer.id)).toEqual(a.engine.layers.get(layer.id));
+      expect(b.engine.layers.get(layer.id)).toEqual(b.expected(layer.id));
+    }
+    expect(b.sync.lastRebuild).toMatchObject({ layers: 2, strokes: total });
+    expect(a.sync.lastRebuild).toMatchObject({ layers: 2, strokes: total });
+    // Progress counts up to the whole replay, then says it is over.
+    expect(progress.at(-1)).toEqual([0, 0]);
+    expect(progress.slice(0, -1).every(([done, all], i) => all === total && done === i + 1)).toBe(true);
+    expect(progress.length).toBe(total);
+    // The same checkpoints: the next undo after a new stroke replays nothing on either, an old removal as many.
+    for (const s of [a, b]) {
+      s.add(9999);
+      expect(s.history.undo()).toBe(true);
+      expect(s.sync.lastReplayCount).toBe(0);
+      const third = s.doc.getStrokes(s.doc.activeLayerId)[3 * CHECKPOINT_EVERY + 1];
+      s.doc.apply({ type: 'removeStrokes', ids: [third.id] });
+      await s.sync.whenReplayed();
+      expect(s.engine.layers.get(s.doc.activeLayerId)).toEqual(s.expected(s.doc.activeLayerId));
+    }
+    expect(b.sync.lastReplayCount).toBe(a.sync.lastReplayCount);
+  });
+
+  it('honours a removal, an added stroke and a live-painted stroke arriving during the replay', async () => {
+    let s!: ReturnType<typeof setup>;
+    s = sliced((slice) => {
+      const layer = s.doc.activeLayerId;
+      if (slice === 5) s.doc.apply({ type: 'removeStrokes', ids: [s.doc.getStrokes(layer)[2].id] });
+      if (slice === 9) s.add(4242);
+      if (slice === 14) {
+        // A stroke the tool painted live (out of order, on a half-replayed layer) before committing it.
+        const id = s.doc.createId('stroke');
+        const stamps = new Float32Array(STAMP_FLOATS);
+        stamps[3] = 4343;
+        s.engine.stamp(layer, stamps, 1);
+        s.sync.markLivePainted(id);
+        s.doc.apply({
+          type: 'addStroke',
+          stroke: {
+            id,
+            layerId: layer,
+            color: [0, 0, 1],
+            radius: 0.01,
+            projection: 'spraycan',
+            device: 'mouse',
+            samples: samples(4343),
+          },
+        });
+      }
+    });
+    s.doc.load(drawing(3 * CHECKPOINT_EVERY, 0, 'c'));
+    await s.sync.whenReplayed();
+    const layer = s.doc.activeLayerId;
+    expect(s.doc.getStrokes(layer)).toHaveLength(3 * CHECKPOINT_EVERY + 1);
+    expect(s.engine.layers.get(layer)).toEqual(s.expected(layer));
+  });
+
+  it('leaves no paint of a load that a newer load superseded during its replay', async () => {
+    let s!: ReturnType<typeof setup>;
+    const newer = drawing(2 * CHECKPOINT_EVERY, 300, 'e');
+    s = sliced((slice) => {
+      if (slice === 7) s.doc.load(newer);
+    });
+    s.doc.load(drawing(4 * CHECKPOINT_EVERY, 0, 'd'));
+    await s.sync.whenReplayed();
+    expect(s.doc.getLayers()).toHaveLength(1);
+    const layer = s.doc.activeLayerId;
+    expect(s.engine.layers.get(layer)).toEqual(s.expected(layer));
+    expect(s.engine.layers.get(layer)?.every((x) => x >= 300)).toBe(true);
+    // The sliced replay kept the newer load's checkpoint: undoing a stroke drawn after it replays nothing.
+    s.add(9999);
+    expect(s.history.undo()).toBe(true);
+    expect(s.sync.lastReplayCount).toBe(0);
+    expect(s.engine.layers.get(layer)).toEqual(s.expected(layer));
+  });
+
+  it('keeps small loads immediate', () => {
+    const s = setup();
+    s.doc.load(drawing(CHECKPOINT_EVERY, 0, 'f'));
+    expect(s.sync.replaying).toBe(false);
+    expect(s.engine.layers.get(s.doc.activeLayerId)).toEqual(s.expected(s.doc.activeLayerId));
   });
 });

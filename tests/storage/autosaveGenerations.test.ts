@@ -1,0 +1,324 @@
+/**
+ * The autosave's whole write in several transactions (staged under a new generation, switched in the last one)
+ * and its sliced restore: atomic for a reader at every point, changes made meanwhile kept, format 1 autosaves
+ * (base64 records under the drawing key) still restored and moved to format 2.
+ */
+import 'fake-indexeddb/auto';
+import { afterEach, describe, expect, it } from 'vitest';
+import type { DrawingDocument } from '../../src/core/document/DrawingDocument';
+import type { LayerId } from '../../src/core/document/ids';
+import { encodeRecord, SCHEMA_VERSION, serializeDocument } from '../../src/core/document/serialize';
+import { createRandom } from '../../src/core/math/random';
+import { Autosave, type AutosaveTarget } from '../../src/storage/Autosave';
+import {
+  AutosaveStore,
+  DB_NAME,
+  STAGE_MAX_RECORDS,
+  STORAGE_FORMAT,
+  type StoredDrawing,
+} from '../../src/storage/AutosaveStore';
+import { decodeStoredDrawing } from '../../src/storage/decodeStoredDrawing';
+import { curveInput, makeSamples, strokeInput, testDocument } from '../core/document/fixtures';
+
+const L1 = 'layer:t00000001' as LayerId;
+const KEY = 'library:rock-slab';
+const quiet = { onFailure: () => {}, onRecovered: () => {}, onState: () => {} };
+
+function target(doc = testDocument(), key = KEY): AutosaveTarget {
+  return {
+    key,
+    doc,
+    model: {
+      kind: 'library',
+      libraryId: 'rock-slab',
+      name: 'Rock slab',
+      contentHash: 'h',
+      triangleCount: 10,
+      diagonal: 2,
+    },
+    bvh: { library: 'three-mesh-bvh@0.9.18', options: 'default', triangleCount: 10 },
+    settings: () => ({ brushRadius: 0.01 }),
+  };
+}
+
+/** A document of `strokes` strokes (more than one staging transaction holds when above STAGE_MAX_RECORDS) and a curve. */
+function drawingOf(strokes: number, seed: number): DrawingDocument {
+  const doc = testDocument();
+  const random = createRandom(seed);
+  doc.apply(
+    Array.from({ length: strokes }, () => ({
+      type: 'addStroke' as const,
+      stroke: strokeInput(L1, { samples: makeSamples(5, random, true) }),
+    })),
+  );
+  doc.apply({ type: 'addCurve', curve: curveInput(L1, {}, random) });
+  return doc;
+}
+
+function rowOf(doc: DrawingDocument, updatedAt: number): StoredDrawing {
+  const t = target(doc);
+  return {
+    key: KEY,
+    model: t.model,
+    bvh: t.bvh,
+    settings: t.settings(),
+    activeLayerId: doc.activeLayerId,
+    schemaVersion: SCHEMA_VERSION,
+    revision: 1,
+    updatedAt,
+    strokeCount: doc.getStrokes().length,
+    curveCount: doc.getCurves().length,
+  };
+}
+
+/** What a fresh page would restore: the stored drawing decoded, as JSON text (null: nothing stored). */
+async function storedText(store: AutosaveStore): Promise<string | null> {
+  const saved = await store.loadDrawing(KEY);
+  if (!saved) return null;
+  const snapshot = await decodeStoredDrawing(saved.drawing, saved.records, 'test');
+  // In document order (stored rows come in id order).
+  const doc = testDocument();
+  doc.load(snapshot as NonNullable<typeof snapshot>);
+  return serializeDocument(doc);
+}
+
+/** Every row of the `records` store, through a plain IndexedDB connection. */
+function allRecordRows(): Promise<{ drawing: string; id: string; json: Record<string, unknown> }[]> {
+  return new Promise((resolve, reject) => {
+    const open = indexedDB.open(DB_NAME);
+    open.onerror = () => reject(open.error);
+    open.onsuccess = () => {
+      const db = open.result;
+      const get = db.transaction('records').objectStore('records').getAll();
+      get.onsuccess = () => {
+        db.close();
+        resolve(get.result);
+      };
+      get.onerror = () => reject(get.error);
+    };
+  });
+}
+
+afterEach(async () => {
+  await new Promise<void>((resolve) => {
+    const r = indexedDB.deleteDatabase(DB_NAME);
+    r.onsuccess = r.onerror = r.onblocked = () => resolve();
+  });
+});
+
+describe('autosave whole writes in generations', () => {
+  it('an interrupted whole write leaves the previous complete drawing, and the next whole write clears its staging', async () => {
+    const store = await AutosaveStore.open();
+    const before = drawingOf(3, 1);
+    await store.writeSnapshot(rowOf(before, 1), before.getSnapshot());
+    const big = drawingOf(STAGE_MAX_RECORDS * 2 + 10, 2);
+    let staged = 0;
+    // The tab goes away after the first staging transaction: no later transaction can start.
+    const interrupted = store.writeSnapshot(rowOf(big, 2), big.getSnapshot(), (progress) => {
+      staged = progress.written;
+      store.close();
+    });
+    await expect(interrupted).rejects.toThrow();
+    expect(staged).toBeGreaterThan(0);
+    expect(staged).toBeLessThan(big.getSnapshot().records.length);
+    expect((await allRecordRows()).length).toBeGreaterThan(before.getSnapshot().records.length);
+
+    const reopened = await AutosaveStore.open();
+    expect(await storedText(reopened)).toBe(serializeDocument(before));
+    // Through the Autosave, as after a reload: the previous drawing comes back whole.
+    const autosave = new Autosave(reopened, quiet);
+    const page = target(testDocument());
+    const { restored } = await autosave.attach(page);
+    expect(restored).not.toBeNull();
+    expect(serializeDocument(page.doc)).toBe(serializeDocument(before));
+    // The next whole write (here Start over's load of a smaller drawing) deletes the abandoned staging rows.
+    const after = drawingOf(2, 3);
+    page.doc.load(after.getSnapshot());
+    await autosave.flush();
+    expect(await storedText(reopened)).toBe(serializeDocument(after));
+    expect((await allRecordRows()).length).toBe(after.getSnapshot().records.length);
+    reopened.close();
+  });
+
+  it('a reader during a sliced whole write finds the old or the new drawing, never a mix; savedRevision waits for the switch', async () => {
+    const store = await AutosaveStore.open();
+    const reader = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const t = target();
+    await autosave.attach(t);
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    await autosave.flush();
+    const oldText = serializeDocument(t.doc);
+    const big = drawingOf(STAGE_MAX_RECORDS * 3, 4);
+    t.doc.load(big.getSnapshot());
+    const newText = serializeDocument(t.doc);
+    const seen = new Set<string>();
+    while (autosave.state.savedRevision < autosave.state.revision) {
+      const text = await storedText(reader);
+      expect([oldText, newText]).toContain(text);
+      seen.add(text === oldText ? 'old' : 'new');
+      await new Promise((resolve) => setTimeout(resolve, 0));
+    }
+    // Reported saved: a reader finds the new drawing.
+    expect(await storedText(reader)).toBe(newText);
+    expect(seen.has('old')).toBe(true);
+    await autosave.flush();
+    expect((await reader.getDrawing(KEY))?.storageFormat).toBe(STORAGE_FORMAT);
+    store.close();
+    reader.close();
+  });
+
+  it('changes committed during a whole write are written after it, none lost', async () => {
+    const store = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const t = target();
+    await autosave.attach(t);
+    t.doc.load(drawingOf(STAGE_MAX_RECORDS * 2, 5).getSnapshot());
+    // While it is staged: add a stroke, remove a loaded one, hide another.
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1, { samples: makeSamples(7) }) });
+    const [first, second] = t.doc.getStrokes();
+    t.doc.apply({ type: 'removeStrokes', ids: [first.id] });
+    t.doc.apply({ type: 'setStrokesVisible', ids: [second.id], visible: false });
+    expect(autosave.state.pending).toBeGreaterThan(1);
+    await autosave.flush();
+    expect(autosave.state).toMatchObject({ savedRevision: autosave.state.revision, lastError: null });
+    const page = target(testDocument());
+    await new Autosave(await AutosaveStore.open(), quiet).attach(page);
+    expect(serializeDocument(page.doc)).toBe(serializeDocument(t.doc));
+    store.close();
+  });
+
+  it('a change queued behind a failed whole write is not reported saved; the next write saves everything', async () => {
+    const store = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const t = target();
+    await autosave.attach(t);
+    await autosave.flush();
+    const realWrite = store.writeSnapshot.bind(store);
+    store.writeSnapshot = () => Promise.reject(new DOMException('the quota is full', 'QuotaExceededError'));
+    t.doc.load(drawingOf(4, 6).getSnapshot());
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    await autosave.flush();
+    expect(autosave.state.savedRevision).toBe(0);
+    expect(autosave.state.lastError).toMatch(/QuotaExceededError/);
+    store.writeSnapshot = realWrite;
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    await autosave.flush();
+    expect(autosave.state).toMatchObject({ savedRevision: autosave.state.revision, lastError: null });
+    expect(await storedText(store)).toBe(serializeDocument(t.doc));
+    store.close();
+  });
+
+  it('restores a format 1 autosave (base64 records under the drawing key) and moves it to format 2', async () => {
+    const old = drawingOf(STAGE_MAX_RECORDS + 5, 7);
+    const { storageFormat: _none, generation: _gone, ...row } = rowOf(old, 1);
+    // As the previous version wrote it, through a plain connection.
+    const store0 = await AutosaveStore.open();
+    store0.close();
+    await new Promise<void>((resolve, reject) => {
+      const open = indexedDB.open(DB_NAME);
+      open.onsuccess = () => {
+        const db = open.result;
+        const tx = db.transaction(['drawings', 'records'], 'readwrite');
+        tx.objectStore('drawings').put(row);
+        for (const record of old.getSnapshot().records)
+          tx.objectStore('records').put({ drawing: KEY, id: record.id, json: encodeRecord(record) });
+        tx.oncomplete = () => {
+          db.close();
+          resolve();
+        };
+        tx.onerror = () => reject(tx.error);
+      };
+    });
+    expect(typeof (await allRecordRows()).find((r) => r.json.typeName === 'stroke')?.json.samples).toBe('string');
+    const store = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const page = target(testDocument());
+    const { restored } = await autosave.attach(page);
+    expect(restored).not.toBeNull();
+    expect(serializeDocument(page.doc)).toBe(serializeDocument(old));
+    await autosave.flush();
+    expect((await store.getDrawing(KEY))?.storageFormat).toBe(STORAGE_FORMAT);
+    const rows = await allRecordRows();
+    expect(rows).toHaveLength(old.getSnapshot().records.length);
+    expect(rows.every((r) => r.drawing !== KEY && r.drawing.startsWith(`${KEY}\u0000`))).toBe(true);
+    expect(rows.find((r) => r.json.typeName === 'stroke')?.json.samples).toBeInstanceOf(Float64Array);
+    // And the moved copy restores the same drawing.
+    const again = target(testDocument());
+    await new Autosave(await AutosaveStore.open(), quiet).attach(again);
+    expect(serializeDocument(again.doc)).toBe(serializeDocument(old));
+    store.close();
+  });
+
+  it('a stored stroke whose samples hold an infinite value is refused by name (checked slice by slice)', async () => {
+    const store = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const t = target();
+    await autosave.attach(t);
+    t.doc.load(drawingOf(3, 8).getSnapshot());
+    await autosave.flush();
+    autosave.detach();
+    const rows = await allRecordRows();
+    const index = rows.findIndex((r) => r.json.typeName === 'stroke');
+    const samples = Float64Array.from(rows[index].json.samples as Float64Array);
+    samples[0] = Infinity;
+    await new Promise<void>((resolve) => {
+      const open = indexedDB.open(DB_NAME);
+      open.onsuccess = () => {
+        const db = open.result;
+        const tx = db.transaction('records', 'readwrite');
+        tx.objectStore('records').put({ ...rows[index], json: { ...rows[index].json, samples } });
+        tx.oncomplete = () => {
+          db.close();
+          resolve();
+        };
+      };
+    });
+    const failures: string[] = [];
+    const next = new Autosave(store, { ...quiet, onFailure: (m) => failures.push(m) });
+    const page = target(testDocument());
+    const { restored } = await next.attach(page);
+    await next.flush();
+    expect(restored).toBeNull();
+    expect(failures[0]).toMatch(new RegExp(`records\\[${index}\\]: samples\\[0\\]\\.\\w+ must be finite`));
+    store.close();
+  });
+
+  it('Start over forgets every generation; an unreadable drawing is kept aside with its records', async () => {
+    const store = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const t = target();
+    await autosave.attach(t);
+    t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+    await autosave.flush();
+    // Break a stored stroke: the next page cannot read it, and keeps it as a backup.
+    const rows = await allRecordRows();
+    const stroke = rows.find((r) => r.json.typeName === 'stroke');
+    await new Promise<void>((resolve) => {
+      const open = indexedDB.open(DB_NAME);
+      open.onsuccess = () => {
+        const db = open.result;
+        const tx = db.transaction('records', 'readwrite');
+        tx.objectStore('records').put({ ...stroke, json: { ...stroke?.json, samples: 'not base64!' } });
+        tx.oncomplete = () => {
+          db.close();
+          resolve();
+        };
+      };
+    });
+    const failures: string[] = [];
+    const next = new Autosave(await AutosaveStore.open(), { ...quiet, onFailure: (m) => failures.push(m) });
+    const page = target(testDocument());
+    await next.attach(page);
+    await next.flush();
+    const backup = /kept as "([^"]+)"/.exec(failures[0] ?? '')?.[1];
+    expect(backup).toMatch(/:broken:/);
+    expect((await store.loadDrawing(backup as string))?.records).toHaveLength(rows.length);
+    await next.forget(KEY);
+    expect(await store.loadDrawing(KEY)).toBeNull();
+    expect((await allRecordRows()).filter((r) => r.drawing.startsWith(KEY) && !r.drawing.includes(':broken:'))).toEqual(
+      [],
+    );
+    store.close();
+  });
+});
