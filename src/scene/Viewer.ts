@@ -23,6 +23,9 @@ import type { LoadedModel } from './loading/loadModel';
 const _ndc = new Vector2();
 const _v = new Vector3();
 
+/** Longest wait for a model's shaders before frames go on regardless (they then compile on first use). */
+const COMPILE_WAIT_MAX_MS = 2000;
+
 /**
  * The desktop 3D view: renderer, camera with orbit/pan/zoom (mouse and touch), lights, and the
  * model under a display pivot that re-centres it. The model's own group keeps the file's
@@ -217,7 +220,13 @@ export class Viewer {
     }
     this.compiling++;
     try {
-      await this.renderer.compileAsync(root, this.camera, this.scene);
+      // Bounded: a lost context never reports its programs linked, and frames must not wait forever.
+      let timer: ReturnType<typeof setTimeout> | undefined;
+      const timeout = new Promise<void>((resolve) => {
+        timer = setTimeout(resolve, COMPILE_WAIT_MAX_MS);
+      });
+      await Promise.race([this.renderer.compileAsync(root, this.camera, this.scene), timeout]);
+      clearTimeout(timer);
     } finally {
       this.compiling--;
       this.requestRender();

@@ -215,8 +215,12 @@ export class Autosave {
   detach(): void {
     this.unsubscribe?.();
     this.unsubscribe = null;
-    this.lock?.release();
+    const lock = this.lock;
+    const target = this.target;
     this.lock = null;
+    // The lock is held until this drawing's writes have landed: a staged whole write runs for seconds, and another
+    // tab taking the drawing meanwhile would read the old generation, then lose its changes to this write's switch.
+    if (lock) void this.settledFor(target).then(() => lock.release());
     if (this.retryTimer) clearTimeout(this.retryTimer);
     this.retryTimer = null;
     this.target = null;
@@ -226,6 +230,12 @@ export class Autosave {
   saveAll(): Promise<void> {
     this.state.revision++;
     return this.write(null);
+  }
+
+  /** Resolves once no write of `target` is in flight (writes queued behind a whole write included). */
+  private async settledFor(target: AutosaveTarget | null): Promise<void> {
+    const of = () => [...this.inFlight].filter(([, t]) => t === target).map(([write]) => write);
+    for (let writes = of(); writes.length > 0; writes = of()) await Promise.allSettled(writes);
   }
 
   /** Resolves once every write started so far has finished (success or failure). */

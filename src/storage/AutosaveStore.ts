@@ -179,13 +179,24 @@ export class AutosaveStore {
       json: encodeStoredRecord(record),
     }));
     // Into the generation the stored row names (read in this transaction: no whole write can switch it meanwhile).
-    void drawings.get(drawing.key).then((current) => {
-      const layout = current ? { storageFormat: current.storageFormat, generation: current.generation } : {};
-      const key = recordsKeyOf({ key: drawing.key, ...layout });
-      for (const { id, json } of puts) void records.put({ drawing: key, id, json });
-      for (const id of Object.keys(diff.removed)) void records.delete([key, id]);
-      void drawings.put({ ...drawing, ...layout });
-    });
+    // A put that throws here (a DataCloneError) must fail the write: caught, the transaction aborts and tx.done
+    // rejects; uncaught, the transaction would commit without the records and report them saved.
+    void drawings
+      .get(drawing.key)
+      .then((current) => {
+        const layout = current ? { storageFormat: current.storageFormat, generation: current.generation } : {};
+        const key = recordsKeyOf({ key: drawing.key, ...layout });
+        for (const { id, json } of puts) void records.put({ drawing: key, id, json });
+        for (const id of Object.keys(diff.removed)) void records.delete([key, id]);
+        void drawings.put({ ...drawing, ...layout });
+      })
+      .catch(() => {
+        try {
+          tx.abort();
+        } catch {
+          // Already finished or aborted: tx.done reports it.
+        }
+      });
     return tx.done;
   }
 

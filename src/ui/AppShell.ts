@@ -260,6 +260,11 @@ export class AppShell {
    * Shows the progress bar at `fraction` (0..1) with a label, or hides it with null. With `cancel`, the bar
    * carries a Cancel button that hides it and runs `cancel` (work that can stop without losing anything).
    */
+  /** Whether the bar shows work that can be cancelled (a load, an export): background work leaves it alone. */
+  get progressCancellable(): boolean {
+    return this.cancelProgress !== null && !this.progress.hidden;
+  }
+
   setProgress(fraction: number | null, label = '', cancel?: () => void): void {
     this.cancelProgress = fraction === null ? null : (cancel ?? null);
     this.progressCancel.hidden = this.cancelProgress === null;

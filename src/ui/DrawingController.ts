@@ -282,11 +282,13 @@ export class DrawingController {
     const sync = new PaintSync(doc, paint);
     // A large replay (an opened session, a restore) runs in slices: the bar counts it, the layers show as they fill.
     sync.onReplayProgress = (done, total) => {
+      this.viewer.requestRender();
+      // A load's or an export's bar (with its Cancel) is not taken over, nor hidden when the replay ends.
+      if (this.shell.progressCancellable) return;
       this.shell.setProgress(
         total > 0 ? done / total : null,
         `Painting ${done.toLocaleString('en-US')} / ${total.toLocaleString('en-US')} strokes`,
       );
-      this.viewer.requestRender();
     };
     // A lost WebGL context comes back with empty paint targets: paint is derived, so repaint it.
     paint.onContextRestored = () => {

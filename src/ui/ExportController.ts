@@ -167,9 +167,17 @@ export class ExportController {
     this.deliver(result.files);
   }
 
+  /** Paint is read from the GPU: an opened drawing's sliced replay must be done first, or half of it is missing. */
+  private async paintComplete(s: ModelSession): Promise<void> {
+    if (!s.sync.replaying) return;
+    this.shell.showMessage('info', "Exporting once the drawing's paint is redrawn…");
+    await s.sync.whenReplayed();
+  }
+
   private async pngFiles(): Promise<ExportFile[]> {
     const s = this.session();
     if (!s.paint.isPaintable) return [];
+    await this.paintComplete(s);
     const layers = s.doc.getLayers().map((l) => ({ id: l.id, name: l.name }));
     // Each image is encoded in the PNG worker (its pixels move there, not copied).
     const maps = await exportTextureMaps(s.paint, s.model, layers, (width, height, rgba, options) =>
@@ -196,6 +204,7 @@ export class ExportController {
   /** The model with the paint baked in and the curves, and the curves alone. */
   private async glbFiles(): Promise<ExportFile[]> {
     const s = this.session();
+    await this.paintComplete(s);
     const curves = s.doc.getCurves().filter((c) => this.includeHidden || s.doc.isShown(c));
     const layers = new Map(
       s.doc.getLayers().map((l) => [l.id as string, { name: l.name, visible: l.visible || this.includeHidden }]),

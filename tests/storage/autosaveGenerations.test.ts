@@ -4,7 +4,7 @@
  * (base64 records under the drawing key) still restored and moved to format 2.
  */
 import 'fake-indexeddb/auto';
-import { afterEach, describe, expect, it } from 'vitest';
+import { afterEach, describe, expect, it, vi } from 'vitest';
 import type { DrawingDocument } from '../../src/core/document/DrawingDocument';
 import type { LayerId } from '../../src/core/document/ids';
 import { encodeRecord, SCHEMA_VERSION, serializeDocument } from '../../src/core/document/serialize';
@@ -185,6 +185,72 @@ describe('autosave whole writes in generations', () => {
     const page = target(testDocument());
     await new Autosave(await AutosaveStore.open(), quiet).attach(page);
     expect(serializeDocument(page.doc)).toBe(serializeDocument(t.doc));
+    store.close();
+  });
+
+  it('a tab that leaves a drawing keeps its lock until its whole write has landed: no other tab takes it meanwhile', async () => {
+    // Web Locks as the browser grants them with ifAvailable (Node has none): a name is held until the callback's
+    // promise settles.
+    const held = new Set<string>();
+    const locks = {
+      request(name: string, _options: unknown, callback: (lock: unknown) => unknown) {
+        // The callback runs on a later task, as in the browser.
+        if (held.has(name)) return Promise.resolve().then(() => callback(null));
+        held.add(name);
+        return Promise.resolve()
+          .then(() => callback({ name }))
+          .finally(() => held.delete(name));
+      },
+    };
+    vi.stubGlobal('navigator', { locks });
+    try {
+      const store = await AutosaveStore.open();
+      const leaving = new Autosave(store, quiet);
+      const t = target();
+      await leaving.attach(t);
+      expect(leaving.state.writable).toBe(true);
+      t.doc.load(drawingOf(STAGE_MAX_RECORDS * 2, 8).getSnapshot());
+      leaving.detach(); // the whole write is still being staged
+      const other = new Autosave(await AutosaveStore.open(), quiet);
+      await other.attach(target(testDocument()));
+      expect(other.state.writable).toBe(false);
+      await leaving.flush();
+      await new Promise((resolve) => setTimeout(resolve, 0));
+      const page = target(testDocument());
+      const next = new Autosave(await AutosaveStore.open(), quiet);
+      await next.attach(page);
+      expect(next.state.writable).toBe(true);
+      expect(serializeDocument(page.doc)).toBe(serializeDocument(t.doc));
+      store.close();
+    } finally {
+      vi.unstubAllGlobals();
+    }
+  });
+
+  it('a change whose record put throws (DataCloneError) is not reported saved', async () => {
+    const store = await AutosaveStore.open();
+    const autosave = new Autosave(store, quiet);
+    const t = target();
+    await autosave.attach(t);
+    await autosave.flush();
+    const put = IDBObjectStore.prototype.put;
+    let thrown = 0;
+    IDBObjectStore.prototype.put = function (this: IDBObjectStore, ...args: Parameters<IDBObjectStore['put']>) {
+      if (this.name === 'records' && thrown === 0) {
+        thrown++;
+        throw new DOMException('could not be cloned', 'DataCloneError');
+      }
+      return put.apply(this, args);
+    };
+    try {
+      t.doc.apply({ type: 'addStroke', stroke: strokeInput(L1) });
+      await autosave.flush();
+    } finally {
+      IDBObjectStore.prototype.put = put;
+    }
+    expect(thrown).toBe(1);
+    expect(autosave.state.savedRevision).toBeLessThan(autosave.state.revision);
+    expect(autosave.state.lastError).not.toBeNull();
     store.close();
   });
 

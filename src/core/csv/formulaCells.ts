@@ -13,7 +13,10 @@ export function escapeFormula(text: string): string {
   return FORMULA_START.test(text) ? `'${text}` : text;
 }
 
-/** The text {@link escapeFormula} was given. */
+/**
+ * The text {@link escapeFormula} was given. Only a quote before what the escape protects is taken off: `'A` from
+ * another tool stays `'A` (it was never escaped), `'=1` and `''x` lose their first quote.
+ */
 export function unescapeFormula(text: string): string {
-  return text.startsWith("'") ? text.slice(1) : text;
+  return text.startsWith("'") && FORMULA_START.test(text.slice(1)) ? text.slice(1) : text;
 }

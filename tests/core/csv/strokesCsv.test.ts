@@ -539,6 +539,9 @@ describe('writeStrokesCsv', () => {
     expect([...parsed.strokes.keys()]).toEqual(['=1+1', "'kept"]);
     expect(parsed.strokes.get('=1+1')!.layer).toBe('=HYPERLINK("http://x","y")');
     expect(parsed.strokes.get("'kept")!.layer).toBe('@SUM(A1)');
+    // A quote that escapes nothing (another tool's text) is the text's own.
+    const foreign = parseStrokesCsv("stroke_id,stage,kind,point_index,x,y,z,layer\n'A,freehand,,0,0,0,0,'B\n");
+    expect(foreign.strokes.get("'A")!.layer).toBe("'B");
   });
 
   it('writes minimal rows byte for byte as minimalRowsBytes counts them', () => {
