@@ -72,7 +72,8 @@ function withViewDepthBias(
  * and model scale, width in CSS pixels. Plain curves are merged per layer and drawn width into a few
  * LineSegments2 with per-vertex colours ({@link CurveBatches}: thousands of curves are a few dozen draw calls,
  * built over several tasks when they arrive at once); the hovered and the selected curve have a Line2 of their
- * own, so that hovering and dragging keys rebuild no batch. The selected curve shows its key points as handles; a Tapline in
+ * own (the hovered one over its batch's line, the selected one out of its batch), so that hovering and dragging
+ * keys rebuild no batch. The selected curve shows its key points as handles; a Tapline in
  * progress shows as a draft; live tuning's preview or heat map draws a curve with per-vertex colours in place of its
  * line ({@link CurveViews.setOverlay}). Follows the document through its change events; holds no state of its own
  * besides the view objects, the selection it is told, and the draft.
@@ -407,9 +408,10 @@ export class CurveViews {
     } else if (own && view.material) {
       view.material.linewidth = this.widthOf(record);
     }
-    // A one-point curve has no line; its key shows as a handle when selected.
-    const width = this.widthOf(record);
-    const batched = drawable && !own;
+    // A one-point curve has no line; its key shows as a handle when selected. A hovered curve stays in its batch
+    // (its own wider line draws over it): sweeping the pointer across dense curves rebuilds no batch.
+    const width = record.width + (this.grouped.has(record.id) ? HOVER_EXTRA_WIDTH : 0);
+    const batched = drawable && record.id !== this.selected?.id;
     const batch = view.batch;
     if (batch && (!batched || batch.layerId !== record.layerId || batch.width !== width)) {
       view.batch = null;

@@ -140,6 +140,22 @@ describe('CurveViews with thousands of curves', () => {
     expect(visibleIds(views)).toHaveLength(N - 4);
   });
 
+  it('hovering a batched curve draws its wider line over the batch and rebuilds no batch', () => {
+    const { views, ids } = manyCurves(600);
+    views.flush();
+    const before = batchLines(views).map((b) => b.geometry);
+    views.setHover(ids[7] as CurveId);
+    views.flush();
+    const during = batchLines(views).map((b) => b.geometry);
+    expect(during).toHaveLength(before.length);
+    for (const [i, g] of during.entries()) expect(g).toBe(before[i]);
+    expect(views.drawObjects().ownLines).toBe(1);
+    views.setHover(null);
+    views.flush();
+    for (const [i, b] of batchLines(views).entries()) expect(b.geometry).toBe(before[i]);
+    expect(views.drawObjects().ownLines).toBe(0);
+  });
+
   it('disposes the old merged geometry on every rebuild, and everything on dispose', () => {
     const { views, doc, ids } = manyCurves(N);
     views.flush();
