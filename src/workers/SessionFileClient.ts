@@ -1,3 +1,4 @@
+import { type DocumentSnapshot, validateSnapshot } from '../core/document/records';
 import type { SessionFile } from '../core/session/sessionFile';
 import type { SessionFileRequest } from './sessionFileJob';
 import { WorkerClient } from './WorkerClient';
@@ -23,7 +24,8 @@ export class SessionFileClient {
     const controller = new AbortController();
     this.current = controller;
     try {
-      return await this.worker.run({ source, fileName }, [], onProgress, controller.signal);
+      const session = await this.worker.run({ source, fileName }, [], onProgress, controller.signal);
+      return { ...session, document: checkedInWorker(session.document, `${fileName}: document`) };
     } finally {
       if (this.current === controller) this.current = null;
     }
@@ -37,4 +39,16 @@ export class SessionFileClient {
     this.current?.abort();
     this.worker.dispose();
   }
+}
+
+/**
+ * The worker's document, checked there whole by `parseSessionFile`. Its structured clone arrives unfrozen, so
+ * `DrawingDocument.load` would check every sample again on the main thread (~0.3 s at a million points): frozen
+ * and passed through the structural checks only, it is known valid and loads without that pass.
+ */
+function checkedInWorker(document: DocumentSnapshot, where: string): DocumentSnapshot {
+  for (const record of document.records) Object.freeze(record);
+  const snapshot = Object.freeze({ ...document, records: Object.freeze([...document.records]) });
+  validateSnapshot(snapshot, where, true);
+  return snapshot;
 }

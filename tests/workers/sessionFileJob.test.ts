@@ -1,4 +1,5 @@
 import { describe, expect, it } from 'vitest';
+import { DrawingDocument } from '../../src/core/document/DrawingDocument';
 import type { LayerId } from '../../src/core/document/ids';
 import { serializeDocument } from '../../src/core/document/serialize';
 import { parseSessionFile, type SessionFile, writeSessionFile } from '../../src/core/session/sessionFile';
@@ -108,6 +109,18 @@ describe('session reader worker', () => {
     for (const a of arrays) expect(a.buffer.byteLength).toBe(0);
     const strokes = session.document.records.filter((r) => r.typeName === 'stroke');
     expect(strokes.every((r) => r.samples instanceof Float64Array && r.samples.length > 0)).toBe(true);
+  });
+
+  it('hands the document over frozen (checked in the worker), so loading it skips the per-sample checks', async () => {
+    const { client } = channelClient();
+    const text = sessionText(3);
+    const session = await client.read(new Blob([text]), 'site.d2v.json');
+    expect(Object.isFrozen(session.document)).toBe(true);
+    expect(Object.isFrozen(session.document.records)).toBe(true);
+    expect(session.document.records.every((r) => Object.isFrozen(r))).toBe(true);
+    const doc = new DrawingDocument();
+    doc.load(session.document);
+    expect(serializeDocument(doc)).toBe(serializeDocument(parseSessionFile(text, 's').document));
   });
 
   it('drops a read that a newer one superseded', async () => {
