@@ -204,7 +204,8 @@ export class AutosaveStore {
    * Replaces the whole drawing (first save, an opened session, a re-projection, recovery after a failed write):
    * stages the records under a new generation in transactions of at most {@link STAGE_MAX_RECORDS} records or
    * {@link STAGE_MAX_BYTES}, then switches the row to it and deletes every other generation in one last
-   * transaction. Resolves once that one is on disk. The caller must not write this drawing meanwhile (the
+   * transaction. Resolves once that one is on disk. With no room for the staged copy (QuotaExceededError) it
+   * replaces the old copy in one transaction instead. The caller must not write this drawing meanwhile (the
    * Autosave queues its changes behind it).
    */
   async writeSnapshot(
@@ -217,17 +218,30 @@ export class AutosaveStore {
     const recordsKey = recordsKeyOf(stored);
     const all = snapshot.records;
     let next = 0;
-    while (next < all.length) {
-      const tx = this.db.transaction('records', 'readwrite', { durability: 'strict' });
-      const records = tx.objectStore('records');
-      let bytes = 0;
-      const end = Math.min(all.length, next + STAGE_MAX_RECORDS);
-      while (next < end && (bytes === 0 || bytes + arrayBytes(all[next]) <= STAGE_MAX_BYTES)) {
-        bytes += arrayBytes(all[next]);
-        void records.put(row(recordsKey, all[next++]));
+    try {
+      while (next < all.length) {
+        const tx = this.db.transaction('records', 'readwrite', { durability: 'strict' });
+        const records = tx.objectStore('records');
+        let bytes = 0;
+        const end = Math.min(all.length, next + STAGE_MAX_RECORDS);
+        while (next < end && (bytes === 0 || bytes + arrayBytes(all[next]) <= STAGE_MAX_BYTES)) {
+          bytes += arrayBytes(all[next]);
+          void records.put(row(recordsKey, all[next++]));
+        }
+        await tx.done;
+        onProgress?.({ written: next, total: all.length });
       }
+    } catch (error) {
+      if ((error as DOMException | null)?.name !== 'QuotaExceededError') throw error;
+      // No room for a second copy beside the old one (storage nearly full): replace the old copy in one
+      // transaction, atomic too, at the cost of one long clone, so that saving can recover.
+      const tx = this.db.transaction(['drawings', 'records'], 'readwrite', { durability: 'strict' });
+      const records = tx.objectStore('records');
+      for (const range of otherGenerations(drawing.key, null)) void records.delete(range);
+      for (const record of all) void records.put(row(recordsKey, record));
+      void tx.objectStore('drawings').put(stored);
       await tx.done;
-      onProgress?.({ written: next, total: all.length });
+      return;
     }
     const tx = this.db.transaction(['drawings', 'records'], 'readwrite', { durability: 'strict' });
     const records = tx.objectStore('records');

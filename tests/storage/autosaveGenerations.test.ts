@@ -227,6 +227,34 @@ describe('autosave whole writes in generations', () => {
     }
   });
 
+  it('with no room for a staged copy (QuotaExceededError) the whole write replaces the old copy in one transaction', async () => {
+    const store = await AutosaveStore.open();
+    const before = drawingOf(3, 11);
+    await store.writeSnapshot(rowOf(before, 1), before.getSnapshot());
+    const big = drawingOf(STAGE_MAX_RECORDS * 2 + 5, 12);
+    const put = IDBObjectStore.prototype.put;
+    let puts = 0;
+    let refused = 0;
+    // Storage fills up during the second staging transaction (once): the old copy still takes the space.
+    IDBObjectStore.prototype.put = function (this: IDBObjectStore, ...args: Parameters<IDBObjectStore['put']>) {
+      if (this.name === 'records' && ++puts === STAGE_MAX_RECORDS + 10 && refused === 0) {
+        refused++;
+        throw new DOMException('the quota is full', 'QuotaExceededError');
+      }
+      return put.apply(this, args);
+    };
+    try {
+      await store.writeSnapshot(rowOf(big, 2), big.getSnapshot());
+    } finally {
+      IDBObjectStore.prototype.put = put;
+    }
+    expect(refused).toBe(1);
+    expect(await storedText(store)).toBe(serializeDocument(big));
+    // Only the new copy is left: no staged rows of the refused attempt, no old generation.
+    expect((await allRecordRows()).length).toBe(big.getSnapshot().records.length);
+    store.close();
+  });
+
   it('a change whose record put throws (DataCloneError) is not reported saved', async () => {
     const store = await AutosaveStore.open();
     const autosave = new Autosave(store, quiet);
