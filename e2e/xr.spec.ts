@@ -444,10 +444,12 @@ test.describe('XR: scale-correct drawing and leaving', () => {
     const samples = (await page.evaluate((id) => window.draw2vector!.strokeSamples(id), stroke.id))!;
     expect(samples.length).toBeGreaterThan(5);
     // On the surface: within a millionth of the terrain's size.
-    for (const s of samples) {
-      const d = await page.evaluate((p) => window.draw2vector!.surfaceDistance(p[0], p[1], p[2]), s.p);
-      expect(d!).toBeLessThan(323 * 1e-6);
-    }
+    // One evaluate for all samples: in XR every round trip waits for a frame of the terrain.
+    const distances = await page.evaluate(
+      (points) => points.map((p) => window.draw2vector!.surfaceDistance(p[0], p[1], p[2])),
+      samples.map((s) => s.p),
+    );
+    for (const d of distances) expect(d!).toBeLessThan(323 * 1e-6);
     // The brush the panel shows (world diameter) is the stroke's model radius at the placement's scale.
     const label = (await xrState(page)).panel.items.find((i) => i.id === 'brush-size')!.label;
     const shownMm = parseBrushLabel(label);
