@@ -16,10 +16,6 @@ import {
   xrState,
 } from './xrHelpers';
 
-// Its tests are independent (each opens its own page): let CI's workers share them instead of one worker running
-// the whole file while the others wait.
-test.describe.configure({ mode: 'parallel' });
-
 /**
  * The whole workflow inside an emulated immersive session, on the production build (`?xr=emulate`). Every test
  * first checks that the profile is what it claims, then drives the emulated hands and controllers.
