@@ -1,6 +1,7 @@
 import { randomBytes } from 'node:crypto';
 import { readFile, realpath, rename, rm, stat, writeFile } from 'node:fs/promises';
 import { basename, dirname, isAbsolute, join, relative, resolve, sep } from 'node:path';
+import { classifyReference } from '../core/files/resourceUri';
 import { extensionOf } from '../core/model/modelFormat';
 import type { ModelSource } from '../scene/loading/loadModel';
 import { CliError } from './errors';
@@ -58,9 +59,10 @@ export async function companionPath(
     new CliError(
       `${modelPath}: ${what} is "${reference}", ${problem}: only files in the model's folder (${folder}) and below are read`,
     );
-  const scheme = /^([a-z][a-z0-9+.-]*):/i.exec(reference);
-  if (/^[a-z]:[\\/]/i.test(reference) || /^[\\/]/.test(reference)) throw refuse('an absolute path');
-  if (scheme) throw refuse(`a URL (${scheme[1].toLowerCase()}:)`);
+  const kind = classifyReference(reference);
+  if (kind.kind === 'absolute') throw refuse('an absolute path');
+  if (kind.kind === 'scheme' || kind.kind === 'data')
+    throw refuse(`a URL (${kind.kind === 'data' ? 'data' : kind.scheme}:)`);
   let relativePath = reference;
   if (uriEncoded) {
     try {

@@ -19,6 +19,7 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { boundsCenter, boundsDiagonal } from '../core/model/inspectMesh';
 import { disposeModelTree } from './loading/disposeModel';
 import type { LoadedModel } from './loading/loadModel';
+import { FRAME_WAIT_MAX_MS } from './scheduling';
 
 const _ndc = new Vector2();
 const _v = new Vector3();
@@ -58,6 +59,8 @@ export class Viewer {
   /** Automatic frames wait while a model's shaders compile ({@link compileBeforeShowing}). */
   private compiling = 0;
   private rendered = 0;
+  /** Work waiting for the next tick ({@link nextFrame}). */
+  private readonly frameWaiters: (() => void)[] = [];
   private readonly light = new DirectionalLight(0xffffff, 2.2);
   /** True until the user navigates: a resize then re-frames instead of cropping the model. */
   private isFramed = false;
@@ -93,6 +96,26 @@ export class Viewer {
 
   get frameCount(): number {
     return this.rendered;
+  }
+
+  /**
+   * Resumes after the viewer's next animation-loop tick: a window frame on the desktop, the session's frame in an
+   * immersive session (where window frames stop). Sliced work paced by this keeps the headset's frame rate. A
+   * hidden tab ticks no frames: a timer resumes the work after {@link FRAME_WAIT_MAX_MS} then.
+   */
+  nextFrame(): Promise<void> {
+    return new Promise((resolve) => {
+      const timer = setTimeout(() => {
+        const at = this.frameWaiters.indexOf(done);
+        if (at >= 0) this.frameWaiters.splice(at, 1);
+        resolve();
+      }, FRAME_WAIT_MAX_MS);
+      const done = () => {
+        clearTimeout(timer);
+        resolve();
+      };
+      this.frameWaiters.push(done);
+    });
   }
 
   get currentModel(): LoadedModel | null {
@@ -342,6 +365,7 @@ export class Viewer {
   } | null = null;
 
   private tick(time: number, frame?: XRFrame): void {
+    if (this.frameWaiters.length > 0) this.releaseFrameWaiters();
     if (frame && this.renderer.xr.isPresenting) {
       // A headset needs every frame rendered; the XR work (input, paint, panel) runs first.
       this.xrFrame?.(time, frame);
@@ -350,5 +374,11 @@ export class Viewer {
     }
     if (this.paused || this.compiling > 0 || !this.needsRender) return;
     this.renderNow();
+  }
+
+  /** Resumes the work waiting for a frame, after this tick's render (a microtask runs after the tick returns). */
+  private releaseFrameWaiters(): void {
+    const waiting = this.frameWaiters.splice(0);
+    for (const resume of waiting) resume();
   }
 }

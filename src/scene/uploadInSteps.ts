@@ -11,7 +11,7 @@ import {
   type WebGLRenderer,
   WebGLRenderTarget,
 } from 'three';
-import { yieldToMain } from './yieldToMain';
+import { yieldToMain } from './scheduling';
 
 /**
  * Uploads a model's vertex and index buffers and its textures to the GPU one per task, before the model

@@ -4,7 +4,7 @@
  */
 import { checkRecordFields, type DocRecord, type DocumentSnapshot, validateSnapshot } from '../core/document/records';
 import { decodeStoredRecords } from '../core/document/serialize';
-import { yieldToMain } from '../scene/yieldToMain';
+import { yieldToMain } from '../scene/scheduling';
 import type { StoredDrawing } from './AutosaveStore';
 
 /**

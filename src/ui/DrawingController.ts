@@ -279,7 +279,8 @@ export class DrawingController {
     this.brush.radius = diagonal * DEFAULT_RADIUS_FRACTION;
     this.eraserBrush.radius = diagonal * DEFAULT_RADIUS_FRACTION * 2;
     const paint = new PaintEngine(this.viewer.renderer, model.meshes, model.root);
-    const sync = new PaintSync(doc, paint);
+    // Replay slices are paced by the viewer's frames, which are the session's in XR (window frames stop there).
+    const sync = new PaintSync(doc, paint, { yieldBetweenSlices: () => this.viewer.nextFrame() });
     // A large replay (an opened session, a restore) runs in slices: the bar counts it, the layers show as they fill.
     sync.onReplayProgress = (done, total) => {
       this.viewer.requestRender();

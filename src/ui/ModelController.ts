@@ -8,9 +8,9 @@ import {
   type ModelLoaderServices,
   type ModelSource,
 } from '../scene/loading/loadModel';
+import { yieldToMain } from '../scene/scheduling';
 import { uploadInSteps } from '../scene/uploadInSteps';
 import type { Viewer } from '../scene/Viewer';
-import { yieldToMain } from '../scene/yieldToMain';
 import { isAbortError } from '../workers/abort';
 import type { AppShell } from './AppShell';
 

@@ -18,20 +18,38 @@ export type ResourceScope =
 const SCHEME = /^([a-z][a-z0-9+.-]*):/i;
 
 /**
+ * What kind of reference a model's companion URI or path is, before anything is resolved: the one classifier the
+ * app's loader and the CLI share. A Windows drive (`C:\…`) is an absolute path, not a scheme.
+ */
+export type ReferenceKind =
+  | { kind: 'data' }
+  | { kind: 'scheme'; scheme: string }
+  | { kind: 'absolute' }
+  | { kind: 'relative' };
+
+export function classifyReference(uri: string): ReferenceKind {
+  if (/^data:/i.test(uri)) return { kind: 'data' };
+  if (/^[a-z]:[\\/]/i.test(uri) || /^[\\/]/.test(uri)) return { kind: 'absolute' };
+  const scheme = SCHEME.exec(uri);
+  if (scheme) return { kind: 'scheme', scheme: scheme[1].toLowerCase() };
+  return { kind: 'relative' };
+}
+
+/**
  * Why `uri` must not be read for a model from `scope`, or null when it may. The reason reads after the
  * quoted URI: `its buffer "http://…" is a web address (http:); …`.
  */
 export function refusedResource(uri: string, scope: ResourceScope): string | null {
-  if (/^data:/i.test(uri)) return null;
+  const reference = classifyReference(uri);
+  if (reference.kind === 'data') return null;
   if (scope.kind === 'url') return refusedForUrlModel(uri, scope.modelUrl);
-  const scheme = windowsDrive(uri) ? null : SCHEME.exec(uri);
-  if (scheme) {
-    const name = scheme[1].toLowerCase();
+  if (reference.kind === 'scheme') {
+    const name = reference.scheme;
     const what = name === 'http' || name === 'https' ? `a web address (${name}:)` : `a ${name}: address`;
     return `is ${what}; a model opened from this computer never makes the app fetch anything: open that file together with the model`;
   }
   if (scope.isCompanion(uri)) return null;
-  const outside = windowsDrive(uri) || /^[\\/]/.test(uri) || /(^|[\\/])\.\.([\\/]|$)/.test(safeDecode(uri));
+  const outside = reference.kind === 'absolute' || /(^|[\\/])\.\.([\\/]|$)/.test(safeDecode(uri));
   return `${outside ? 'points outside the opened files' : 'is not among the opened files'}: open it together with the model`;
 }
 
@@ -56,10 +74,6 @@ function refusedForUrlModel(uri: string, modelUrl: string): string | null {
 /** `uri` as a message quotes it (shortened, control characters hidden). */
 export function quoteResource(uri: string): string {
   return `"${quoteUrl(uri)}"`;
-}
-
-function windowsDrive(uri: string): boolean {
-  return /^[a-z]:[\\/]/i.test(uri);
 }
 
 function safeDecode(uri: string): string {

@@ -1,5 +1,5 @@
 import type { GLTFLoaderPlugin, GLTFParser } from 'three/addons/loaders/GLTFLoader.js';
-import { yieldToMain } from '../yieldToMain';
+import { yieldToMain } from '../scheduling';
 
 /**
  * GLTFLoader copies each buffer view out of the binary chunk (`slice`) in promise callbacks of one task:

@@ -29,7 +29,7 @@ import { count, MAX_FILE_BYTES, MAX_TRIANGLES, MAX_VERTICES } from '../../core/m
 import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
 import { abortError, isAbortError, throwIfAborted } from '../../workers/abort';
 import type { SurfaceJobMesh, SurfaceJobResult, SurfaceUVAtlas } from '../../workers/surfaceJob';
-import { yieldToMain } from '../yieldToMain';
+import { yieldToMain } from '../scheduling';
 import { rockSlabContentHash, sha256Hex } from './contentHash';
 import { disposeModelTree } from './disposeModel';
 import { isZeroOffset } from './fileCoordinates';

@@ -4,7 +4,7 @@ import type { LayerId, StrokeId } from '../../core/document/ids';
 import type { StrokeRecord } from '../../core/document/records';
 import { SAMPLE_STRIDE } from '../../core/document/samples';
 import { STAMP_FLOATS, writeStrokeStamps } from '../../core/paint/strokeStamps';
-import { yieldToFrame } from '../yieldToFrame';
+import { yieldToFrame } from '../scheduling';
 import type { LayerSnapshot, PaintEngine } from './PaintEngine';
 import { STAMPS_PER_DRAW } from './RawStampPass';
 
