@@ -46,9 +46,10 @@ describe('CurveViews', () => {
     expect(drawnCurves(views).size).toBe(1);
     expect(drawn()?.width).toBe(9);
     views.setHover(curve.id);
-    expect(drawn()).toMatchObject({ by: 'own', width: 11.5 });
+    // Its wider own line draws over its batch entry, which stays (hovering rebuilds no batch).
+    expect(drawn()).toMatchObject({ by: 'own', width: 11.5, overBatch: true });
     views.setHover(null);
-    expect(drawn()).toMatchObject({ by: 'batch', width: 9 });
+    expect(drawn()).toMatchObject({ by: 'batch', width: 9, overBatch: false });
     expect(lines()).toHaveLength(0);
     doc.apply({ type: 'updateCurve', id: curve.id, changes: { visible: false } });
     expect(visibleIds(views)).toEqual([]);
@@ -76,6 +77,8 @@ describe('CurveViews', () => {
     expect(keyHandles.visible).toBe(false);
     views.setSelection(curve.id, 2);
     expect(keyHandles.visible).toBe(true);
+    // The selected curve leaves its batch: dragging its keys rebuilds no batch, and it is not drawn twice.
+    expect(drawnCurves(views).get(curve.id)).toMatchObject({ by: 'own', overBatch: false });
     expect(keyHandles.geometry.getAttribute('position').count).toBe(4);
     // The selected key is highlighted (yellow), the others white.
     const colors = keyHandles.geometry.getAttribute('color');

@@ -7,6 +7,8 @@ import type { CurveViews } from '../../../src/scene/curves/CurveViews';
 /** How one curve is drawn now: in a merged batch or by its own line (colour linear, as the GPU gets it). */
 export interface DrawnCurve {
   by: 'batch' | 'own';
+  /** Its own line is drawn over its entry in a batch (the hovered curve; the selected one leaves its batch). */
+  overBatch?: boolean;
   visible: boolean;
   width: number;
   color: [number, number, number];
@@ -19,12 +21,19 @@ export interface DrawnCurve {
 export function drawnCurves(views: CurveViews, flush = true): Map<string, DrawnCurve> {
   if (flush) views.flush();
   const out = new Map<string, DrawnCurve>();
+  const ownLines = new Set<string>();
+  const inBatches = new Set<string>();
   for (const o of views.group.children) {
     const line = o as Line2;
     if (line.isLine2 && o.name.startsWith('curve:') && !o.name.endsWith(':overlay')) {
       const c = line.material.color;
+      if (ownLines.has(o.name)) throw new Error(`${o.name} has two own lines`);
+      ownLines.add(o.name);
+      // The hovered curve's own, wider line draws over its batch's: that one is what shows.
+      const under = inBatches.has(o.name);
       out.set(o.name, {
         by: 'own',
+        overBatch: under,
         visible: o.visible,
         width: line.material.linewidth,
         color: [c.r, c.g, c.b],
@@ -36,10 +45,17 @@ export function drawnCurves(views: CurveViews, flush = true): Map<string, DrawnC
       const start = batch.geometry.getAttribute('instanceStart');
       const colors = batch.geometry.getAttribute('instanceColorStart');
       for (const r of batch.userData.ranges as BatchRange[]) {
-        if (out.has(r.id)) throw new Error(`${r.id} drawn twice`);
+        if (inBatches.has(r.id)) throw new Error(`${r.id} drawn twice in batches`);
+        inBatches.add(r.id);
         const s = r.firstSegment;
+        const own = out.get(r.id);
+        if (own) {
+          own.overBatch = true;
+          continue;
+        }
         out.set(r.id, {
           by: 'batch',
+          overBatch: false,
           visible: o.visible,
           width: batch.material.linewidth,
           color: [colors.getX(s), colors.getY(s), colors.getZ(s)],
