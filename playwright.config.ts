@@ -45,7 +45,13 @@ export default defineConfig({
   },
   projects: [
     { name: 'desktop', testIgnore: xrSpecs },
-    { name: 'xr', testMatch: xrSpecs, use: { baseURL: deployed ?? `http://127.0.0.1:${xrPort}` } },
+    {
+      name: 'xr',
+      testMatch: xrSpecs,
+      // The emulated headset renders both eyes into the page's canvas, every frame, in software GL: at 640 × 400 an
+      // XR frame of the light rock takes 73 ms instead of 123 ms at 900 × 640 (of the default rock 170 vs 225 ms).
+      use: { baseURL: deployed ?? `http://127.0.0.1:${xrPort}`, viewport: { width: 640, height: 400 } },
+    },
   ],
   webServer: deployed
     ? undefined

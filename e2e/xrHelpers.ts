@@ -125,3 +125,66 @@ export async function handBeforeModel(page: Page, side: number): Promise<{ origi
   const target: Vec3 = [centre[0] + right[0] * side, centre[1] + 0.15, centre[2] + right[2] * side];
   return { origin, target, centre };
 }
+
+/** Checks that the emulated profile is what it claims (blend mode, hands without joints, transient pointers). */
+export async function expectProfile(page: Page, device: string): Promise<QAXrState> {
+  let xr = await xrState(page);
+  if (device.startsWith('hololens2')) {
+    expect(xr.blendMode).toBe('additive');
+    // Hands are listed from the session's first frames on.
+    await page.waitForFunction(
+      () => window.draw2vector!.state().xr.presenting && window.draw2vector!.state().xr.sources.length === 2,
+    );
+    xr = await xrState(page);
+    for (const s of xr.sources) {
+      expect(s.hasJoints).toBe(false);
+      expect(s.kind).toBe('hand-select');
+    }
+  } else if (device === 'visionpro') {
+    expect(xr.mode).toBe('immersive-vr');
+    expect(xr.sources).toHaveLength(0); // transient pointers exist only while pinched
+  }
+  return xr;
+}
+
+/** Draws one stroke with `hand`: aims from `origin` at `target`, presses, moves the hand by `move` in `steps`. */
+export async function drawStroke(
+  page: Page,
+  hand: Hand,
+  origin: Vec3,
+  target: Vec3,
+  move: Vec3,
+  steps: number,
+  pressValue = 1,
+): Promise<void> {
+  await aim(page, hand, origin, target);
+  await frames(page, 30); // the jitter filter settles on the still hand
+  await press(page, hand, pressValue, 2);
+  for (let i = 1; i <= steps; i++) {
+    const f = i / steps;
+    const o: Vec3 = [origin[0] + move[0] * f, origin[1] + move[1] * f, origin[2] + move[2] * f];
+    const t: Vec3 = [target[0] + move[0] * f, target[1] + move[1] * f, target[2] + move[2] * f];
+    await aim(page, hand, o, t);
+    await frames(page, 1);
+  }
+  await press(page, hand, 0, 3);
+}
+
+/** Distance from `p` to the line through `a` and `b`. */
+export function distanceToLine(p: number[], a: number[], b: number[]): number {
+  const d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+  const v = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+  const t = (v[0] * d[0] + v[1] * d[1] + v[2] * d[2]) / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  return distance(p, [a[0] + d[0] * t, a[1] + d[1] * t, a[2] + d[2] * t]);
+}
+
+export function distance(a: number[], b: number[]): number {
+  return Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+}
+
+/** "Ø 19 mm" / "Ø 1.2 cm" / "Ø 0.5 m" → millimetres. */
+export function parseBrushLabel(label: string): number {
+  const m = /([\d.]+)\s*(mm|cm|m)\b/.exec(label);
+  if (!m) throw new Error(`no size in "${label}"`);
+  return Number(m[1]) * (m[2] === 'mm' ? 1 : m[2] === 'cm' ? 10 : 1000);
+}

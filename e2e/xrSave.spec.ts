@@ -7,6 +7,10 @@ import { enterXr, openXrApp, pressPanelItem } from './xrHelpers';
  * Saving from inside an immersive session (emulated HoloLens 2): the panel's Save keeps the session file in
  * IndexedDB (a headset has no Downloads folder at hand); ending the session saves again and offers Export all.
  */
+
+// It draws its stroke on the desktop first: the desktop layout's size, not the XR project's small canvas.
+test.use({ viewport: { width: 900, height: 640 } });
+
 test('Save on the XR panel keeps the drawing in IndexedDB; leaving XR saves and offers the export', async ({
   page,
 }) => {
