@@ -48,8 +48,9 @@ export default defineConfig({
     {
       name: 'xr',
       testMatch: xrSpecs,
-      // The emulated headset renders both eyes into the page's canvas, every frame, in software GL: at 640 × 400 an
-      // XR frame of the light rock takes 73 ms instead of 123 ms at 900 × 640 (of the default rock 170 vs 225 ms).
+      // The emulated headset renders both eyes into the page's canvas, every frame, in software GL: with 4× MSAA an
+      // XR frame of the light rock took 73 ms at 640 × 400 instead of 123 ms at 900 × 640 (the default rock 170 vs
+      // 225 ms). Without MSAA (the app's choice under software GL) it takes 49 ms at 640 × 400.
       use: { baseURL: deployed ?? `http://127.0.0.1:${xrPort}`, viewport: { width: 640, height: 400 } },
     },
   ],

@@ -34,3 +34,23 @@ test('the default model renders, with status, red cursor and no console errors',
   await page.screenshot({ path: 'test-results/default-model.png' });
   expect(errors).toEqual([]);
 });
+
+test('under a software renderer the view draws without MSAA (twice the frame rate); ?antialias=on|off overrides', async ({
+  page,
+}) => {
+  const contextAntialias = () =>
+    page
+      .getByTestId('viewport')
+      .evaluate((c) => (c as HTMLCanvasElement).getContext('webgl2')!.getContextAttributes()!.antialias);
+  const state = await openApp(page, '?model=rock-slab-lite');
+  expect(state.renderer.rendererName).not.toBe('');
+  expect(state.renderer.software).toBe(/swiftshader|llvmpipe|softpipe/i.test(state.renderer.rendererName));
+  expect(state.renderer.antialias).toBe(!state.renderer.software);
+  expect(await contextAntialias()).toBe(state.renderer.antialias);
+  for (const asked of ['on', 'off'] as const) {
+    const s = await openApp(page, `?model=rock-slab-lite&antialias=${asked}`);
+    expect(s.renderer.antialias).toBe(asked === 'on');
+    expect(await contextAntialias()).toBe(asked === 'on');
+    expect(await page.evaluate(() => window.draw2vector!.coverage())).toBeGreaterThan(0.05);
+  }
+});

@@ -8,6 +8,7 @@ import { installQAHandle } from './qa/qaHandle';
 import { CursorView } from './scene/CursorView';
 import { createBrowserServices } from './scene/loading/browserServices';
 import { SurfaceHit } from './scene/picking/SurfacePicker';
+import { chooseAntialias } from './scene/softwareRenderer';
 import { modelImages } from './scene/surface/meshLooks';
 import { Viewer } from './scene/Viewer';
 import { Autosave, type AutosaveState } from './storage/Autosave';
@@ -41,7 +42,7 @@ async function start(): Promise<void> {
     await (await import('./xr/emulation')).installEmulator(params.get('device') ?? 'hololens2');
   if (xrParam.includes('diag')) (await import('./xr/diag')).showDiagnostics(document.body);
   const shell = new AppShell(document.getElementById('app')!);
-  const viewer = new Viewer(shell.canvas);
+  const viewer = new Viewer(shell.canvas, chooseAntialias(location.search));
   const services = createBrowserServices(viewer.renderer);
   const models = new ModelController(viewer, shell, services);
   const cursor = new CursorView();

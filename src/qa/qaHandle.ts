@@ -215,7 +215,16 @@ export interface QAState {
     replaying: number;
   } | null;
   /** What three's renderer holds on the GPU (`renderer.info`): geometries, textures, shader programs (read-only). */
-  renderer: { geometries: number; textures: number; programs: number };
+  renderer: {
+    geometries: number;
+    textures: number;
+    programs: number;
+    /** MSAA of the view: off under a software renderer unless `?antialias=on`. */
+    antialias: boolean;
+    /** The WebGL renderer's name, and whether it is a software one (SwiftShader, llvmpipe…). */
+    rendererName: string;
+    software: boolean;
+  };
   /** CPU cost of the per-frame paint submit while drawing (stamp upload + GPU command encoding). */
   paintFrames: { frames: number; medianMs: number; p95Ms: number; maxMs: number; meanDrawCalls: number };
   cursor: { visible: boolean; color: string; point: [number, number, number] | null };
@@ -563,6 +572,9 @@ export function installQAHandle(deps: {
           geometries: viewer.renderer.info.memory.geometries,
           textures: viewer.renderer.info.memory.textures,
           programs: viewer.renderer.info.programs?.length ?? 0,
+          antialias: viewer.drawing.antialias,
+          rendererName: viewer.drawing.rendererName,
+          software: viewer.drawing.software,
         },
         paintFrames: drawing.frameStats.summary(),
         cursor: {

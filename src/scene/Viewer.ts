@@ -20,6 +20,7 @@ import { boundsCenter, boundsDiagonal } from '../core/model/inspectMesh';
 import { disposeModelTree } from './loading/disposeModel';
 import type { LoadedModel } from './loading/loadModel';
 import { FRAME_WAIT_MAX_MS } from './scheduling';
+import type { AntialiasChoice } from './softwareRenderer';
 
 const _ndc = new Vector2();
 const _v = new Vector3();
@@ -65,8 +66,12 @@ export class Viewer {
   /** True until the user navigates: a resize then re-frames instead of cropping the model. */
   private isFramed = false;
 
-  constructor(readonly canvas: HTMLCanvasElement) {
-    this.renderer = new WebGLRenderer({ canvas, antialias: true, powerPreference: 'high-performance' });
+  /** `drawing.antialias`: MSAA for the view ({@link chooseAntialias} turns it off under software WebGL). */
+  constructor(
+    readonly canvas: HTMLCanvasElement,
+    readonly drawing: AntialiasChoice = { antialias: true, rendererName: '', software: false, reason: 'default' },
+  ) {
+    this.renderer = new WebGLRenderer({ canvas, antialias: drawing.antialias, powerPreference: 'high-performance' });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.outputColorSpace = SRGBColorSpace;
     this.renderer.toneMapping = ACESFilmicToneMapping;
