@@ -572,9 +572,9 @@ export function installQAHandle(deps: {
           geometries: viewer.renderer.info.memory.geometries,
           textures: viewer.renderer.info.memory.textures,
           programs: viewer.renderer.info.programs?.length ?? 0,
-          antialias: viewer.drawing.antialias,
-          rendererName: viewer.drawing.rendererName,
-          software: viewer.drawing.software,
+          antialias: viewer.rendering.antialias,
+          rendererName: viewer.rendering.rendererName,
+          software: viewer.rendering.software,
         },
         paintFrames: drawing.frameStats.summary(),
         cursor: {

@@ -66,12 +66,12 @@ export class Viewer {
   /** True until the user navigates: a resize then re-frames instead of cropping the model. */
   private isFramed = false;
 
-  /** `drawing.antialias`: MSAA for the view ({@link chooseAntialias} turns it off under software WebGL). */
+  /** `rendering.antialias`: MSAA for the view (`chooseAntialias` turns it off under software WebGL). */
   constructor(
     readonly canvas: HTMLCanvasElement,
-    readonly drawing: AntialiasChoice = { antialias: true, rendererName: '', software: false, reason: 'default' },
+    readonly rendering: AntialiasChoice = { antialias: true, rendererName: '', software: false },
   ) {
-    this.renderer = new WebGLRenderer({ canvas, antialias: drawing.antialias, powerPreference: 'high-performance' });
+    this.renderer = new WebGLRenderer({ canvas, antialias: rendering.antialias, powerPreference: 'high-performance' });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.outputColorSpace = SRGBColorSpace;
     this.renderer.toneMapping = ACESFilmicToneMapping;

@@ -1,6 +1,7 @@
 /**
- * How long main-thread work is split so that input and rendering keep going: every sliced job (model upload,
- * paint replay, curve batching, autosave decoding) yields through one of these two.
+ * Where long main-thread work is split so that input and rendering keep going: the model upload, glTF buffer views
+ * and the autosave's decoding yield through {@link yieldToMain}; the paint replay waits for a frame (the viewer's,
+ * `Viewer.nextFrame`; {@link yieldToFrame} without a viewer).
  */
 
 /**

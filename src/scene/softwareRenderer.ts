@@ -12,7 +12,6 @@ export interface AntialiasChoice {
   /** The WebGL renderer's name as the probe read it ('' when none could be read). */
   rendererName: string;
   software: boolean;
-  reason: 'url' | 'software renderer' | 'default';
 }
 
 /** Decides MSAA for the view before its context exists (a canvas's context attributes are fixed at creation). */
@@ -20,9 +19,8 @@ export function chooseAntialias(search: string): AntialiasChoice {
   const asked = new URLSearchParams(search).get('antialias');
   const rendererName = probeRendererName();
   const software = SOFTWARE_RENDERERS.test(rendererName);
-  if (asked === 'on' || asked === 'off') return { antialias: asked === 'on', rendererName, software, reason: 'url' };
-  if (software) return { antialias: false, rendererName, software, reason: 'software renderer' };
-  return { antialias: true, rendererName, software, reason: 'default' };
+  const antialias = asked === 'on' || asked === 'off' ? asked === 'on' : !software;
+  return { antialias, rendererName, software };
 }
 
 /** The unmasked renderer string of a throwaway WebGL context, released at once. */
