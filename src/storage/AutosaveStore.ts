@@ -167,7 +167,10 @@ export class AutosaveStore {
 
   /**
    * Writes one change: the records the diff added or updated, deletes the removed ones, and the drawing's
-   * row — one transaction, started synchronously (so that writes land in the order of the changes).
+   * row — one transaction, started synchronously (so that writes land in the order of the changes). A big change
+   * (Vectorize all: 5,000 curves) is put in batches of at most {@link STAGE_MAX_RECORDS} records or
+   * {@link STAGE_MAX_BYTES}, each placed when the previous batch's last put succeeds: each batch's cloning is a task
+   * of its own (all of them in one task took ~0.4 s), and the change stays one atomic transaction.
    */
   writeDiff(drawing: StoredDrawing, diff: DocumentDiff): Promise<void> {
     const tx = this.db.transaction(['drawings', 'records'], 'readwrite', { durability: 'strict' });
@@ -177,7 +180,15 @@ export class AutosaveStore {
     const puts = [...Object.values(diff.added), ...Object.values(diff.updated).map(([, to]) => to)].map((record) => ({
       id: record.id,
       json: encodeStoredRecord(record),
+      bytes: arrayBytes(record),
     }));
+    const abort = () => {
+      try {
+        tx.abort();
+      } catch {
+        // Already finished or aborted: tx.done reports it.
+      }
+    };
     // Into the generation the stored row names (read in this transaction: no whole write can switch it meanwhile).
     // A put that throws here (a DataCloneError) must fail the write: caught, the transaction aborts and tx.done
     // rejects; uncaught, the transaction would commit without the records and report them saved.
@@ -186,17 +197,32 @@ export class AutosaveStore {
       .then((current) => {
         const layout = current ? { storageFormat: current.storageFormat, generation: current.generation } : {};
         const key = recordsKeyOf({ key: drawing.key, ...layout });
-        for (const { id, json } of puts) void records.put({ drawing: key, id, json });
-        for (const id of Object.keys(diff.removed)) void records.delete([key, id]);
-        void drawings.put({ ...drawing, ...layout });
+        const putFrom = (from: number): void => {
+          let next = from;
+          let bytes = 0;
+          let last: Promise<unknown> | null = null;
+          while (
+            next < puts.length &&
+            next - from < STAGE_MAX_RECORDS &&
+            (bytes === 0 || bytes + puts[next].bytes <= STAGE_MAX_BYTES)
+          ) {
+            const { id, json, bytes: size } = puts[next++];
+            bytes += size;
+            last = records.put({ drawing: key, id, json });
+            // A failed request aborts the transaction: tx.done reports it, not each request.
+            last.catch(ignore);
+          }
+          // The transaction stays active in its requests' callbacks: the next batch goes in from there.
+          if (next < puts.length && last) {
+            last.then(() => putFrom(next)).catch(abort);
+            return;
+          }
+          for (const id of Object.keys(diff.removed)) records.delete([key, id]).catch(ignore);
+          drawings.put({ ...drawing, ...layout }).catch(ignore);
+        };
+        putFrom(0);
       })
-      .catch(() => {
-        try {
-          tx.abort();
-        } catch {
-          // Already finished or aborted: tx.done reports it.
-        }
-      });
+      .catch(abort);
     return tx.done;
   }
 
@@ -350,6 +376,8 @@ function otherGenerations(key: string, keep: string | null): IDBKeyRange[] {
 }
 
 /** The bytes of a record's typed arrays (what its clone copies). */
+function ignore(): void {}
+
 function arrayBytes(record: DocRecord): number {
   if (record.typeName === 'stroke') return record.samples.byteLength;
   if (record.typeName === 'curve')

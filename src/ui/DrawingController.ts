@@ -19,6 +19,7 @@ import type { PointerSample } from '../input/pointer';
 import { CurveViews } from '../scene/curves/CurveViews';
 import { OrientationDiscs } from '../scene/curves/OrientationDiscs';
 import type { LoadedModel } from '../scene/loading/loadModel';
+import { gpuCaughtUp } from '../scene/painting/gpuFence';
 import { PaintEngine } from '../scene/painting/PaintEngine';
 import { PaintSync } from '../scene/painting/PaintSync';
 import type { SurfaceHit } from '../scene/picking/SurfacePicker';
@@ -279,8 +280,12 @@ export class DrawingController {
     this.brush.radius = diagonal * DEFAULT_RADIUS_FRACTION;
     this.eraserBrush.radius = diagonal * DEFAULT_RADIUS_FRACTION * 2;
     const paint = new PaintEngine(this.viewer.renderer, model.meshes, model.root);
-    // Replay slices are paced by the viewer's frames, which are the session's in XR (window frames stop there).
-    const sync = new PaintSync(doc, paint, { yieldBetweenSlices: () => this.viewer.nextFrame() });
+    // Replay slices are paced by the viewer's frames, which are the session's in XR (window frames stop there), and
+    // by the GPU: the next slice is submitted once the GPU has drawn the last one.
+    const gl = this.viewer.renderer.getContext() as WebGL2RenderingContext;
+    const sync = new PaintSync(doc, paint, {
+      yieldBetweenSlices: () => gpuCaughtUp(gl, () => this.viewer.nextFrame()),
+    });
     // A large replay (an opened session, a restore) runs in slices: the bar counts it, the layers show as they fill.
     sync.onReplayProgress = (done, total) => {
       this.viewer.requestRender();

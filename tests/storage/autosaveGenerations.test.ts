@@ -6,6 +6,7 @@
 import 'fake-indexeddb/auto';
 import { afterEach, describe, expect, it, vi } from 'vitest';
 import type { DrawingDocument } from '../../src/core/document/DrawingDocument';
+import type { DocumentDiff } from '../../src/core/document/diff';
 import type { LayerId } from '../../src/core/document/ids';
 import { encodeRecord, SCHEMA_VERSION, serializeDocument } from '../../src/core/document/serialize';
 import { createRandom } from '../../src/core/math/random';
@@ -413,6 +414,77 @@ describe('autosave whole writes in generations', () => {
     expect((await allRecordRows()).filter((r) => r.drawing.startsWith(KEY) && !r.drawing.includes(':broken:'))).toEqual(
       [],
     );
+    store.close();
+  });
+});
+
+describe('a big change written as one diff', () => {
+  /** `doc` after `count` more curves, and the diff that added them (Vectorize all's commit, in small). */
+  function bigChange(doc: DrawingDocument, count: number, seed: number): DocumentDiff {
+    const random = createRandom(seed);
+    let diff: DocumentDiff | null = null;
+    const unsubscribe = doc.subscribe((d) => {
+      diff = d;
+    });
+    doc.apply(Array.from({ length: count }, () => ({ type: 'addCurve' as const, curve: curveInput(L1, {}, random) })));
+    unsubscribe();
+    return diff!;
+  }
+
+  it('puts its records in batches, each in a task of its own, and lands whole', async () => {
+    const store = await AutosaveStore.open();
+    const doc = drawingOf(3, 7);
+    await store.writeSnapshot(rowOf(doc, 1), doc.getSnapshot());
+    const diff = bigChange(doc, STAGE_MAX_RECORDS * 2 + 5, 8);
+    // A task counter: the tick each put is placed in.
+    let tick = 0;
+    let ticking = true;
+    const loop = () => {
+      tick++;
+      if (ticking) setImmediate(loop);
+    };
+    setImmediate(loop);
+    const putTicks: number[] = [];
+    const put = IDBObjectStore.prototype.put;
+    const spy = vi.spyOn(IDBObjectStore.prototype, 'put').mockImplementation(function (this: IDBObjectStore, ...args) {
+      if (this.name === 'records') putTicks.push(tick);
+      return put.apply(this, args as Parameters<typeof put>);
+    });
+    try {
+      await store.writeDiff(rowOf(doc, 2), diff);
+    } finally {
+      spy.mockRestore();
+      ticking = false;
+    }
+    expect(putTicks).toHaveLength(STAGE_MAX_RECORDS * 2 + 5);
+    const perTick = new Map<number, number>();
+    for (const t of putTicks) perTick.set(t, (perTick.get(t) ?? 0) + 1);
+    expect(perTick.size).toBe(3);
+    expect(Math.max(...perTick.values())).toBeLessThanOrEqual(STAGE_MAX_RECORDS);
+    expect(await storedText(store)).toBe(serializeDocument(doc));
+    store.close();
+  });
+
+  it('stays one transaction: a put that fails in a later batch leaves the drawing as it was', async () => {
+    const store = await AutosaveStore.open();
+    const doc = drawingOf(3, 9);
+    await store.writeSnapshot(rowOf(doc, 1), doc.getSnapshot());
+    const before = serializeDocument(doc);
+    const diff = bigChange(doc, STAGE_MAX_RECORDS + 20, 10);
+    let puts = 0;
+    const put = IDBObjectStore.prototype.put;
+    const spy = vi.spyOn(IDBObjectStore.prototype, 'put').mockImplementation(function (this: IDBObjectStore, ...args) {
+      if (this.name === 'records' && ++puts === STAGE_MAX_RECORDS + 10)
+        throw new DOMException('could not be cloned', 'DataCloneError');
+      return put.apply(this, args as Parameters<typeof put>);
+    });
+    try {
+      await expect(store.writeDiff(rowOf(doc, 2), diff)).rejects.toThrow();
+    } finally {
+      spy.mockRestore();
+    }
+    expect(puts).toBe(STAGE_MAX_RECORDS + 10);
+    expect(await storedText(store)).toBe(before);
     store.close();
   });
 });

@@ -12,7 +12,7 @@ import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
 import { basisTranscoderUrl } from '../../workers/basisTranscoderEvalFree';
 import type { SurfaceJobMesh, SurfaceJobResult } from '../../workers/surfaceJob';
 import { WorkerClient } from '../../workers/WorkerClient';
-import { BufferViewsInTasksPlugin } from './bufferViewsInTasks';
+import { type DownloadReply, type DownloadRequest, fromDownloadReply } from './downloadModel';
 import type { ModelLoaderServices } from './loadModel';
 import type { ParsedMeshFile } from './parseMeshFile';
 import { QuietTexturesPlugin } from './quietTextures';
@@ -53,11 +53,19 @@ export function createBrowserServices(renderer: WebGLRenderer): ModelLoaderServi
     true,
   );
   return {
+    async download(url, pageHref, onProgress, signal) {
+      // A worker of its own per download: aborting the load terminates it, which closes the connection.
+      const worker = new WorkerClient<DownloadRequest, DownloadReply>(
+        'Download worker',
+        () => new Worker(new URL('../../workers/download.worker.ts', import.meta.url), { type: 'module' }),
+        true,
+      );
+      return fromDownloadReply(url, await worker.run({ url, pageHref }, [], onProgress, signal));
+    },
     createGLTFLoader(manager: LoadingManager) {
       return gltfLoader(manager)
         .setMeshoptDecoder(MeshoptDecoder)
-        .register((parser) => new QuietTexturesPlugin(parser))
-        .register((parser) => new BufferViewsInTasksPlugin(parser));
+        .register((parser) => new QuietTexturesPlugin(parser));
     },
     parseMeshFile: (format, bytes, signal) => parse.run({ format, bytes }, [bytes], undefined, signal),
     prepareSurfaces(meshes, onProgress, signal) {

@@ -19,7 +19,7 @@ import {
 import type { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { MTLLoader } from 'three/addons/loaders/MTLLoader.js';
 import { MeshBVH } from 'three-mesh-bvh';
-import { fetchFailureReason, quoteUrl, refusedModelUrl } from '../../core/files/modelUrl';
+import { quoteUrl, refusedModelUrl } from '../../core/files/modelUrl';
 import { quoteResource, type ResourceScope, refusedResource } from '../../core/files/resourceUri';
 import { chooseOffset, type ModelFrame, plainFrame, type Vec3 } from '../../core/georef/modelFrame';
 import { ModelFileProblem, RefusedResourceProblem } from '../../core/model/gltfPreflight';
@@ -30,12 +30,15 @@ import type { GeneratedMesh, RockSlabOptions } from '../../core/model/rockSlab';
 import { abortError, isAbortError, throwIfAborted } from '../../workers/abort';
 import type { SurfaceJobMesh, SurfaceJobResult, SurfaceUVAtlas } from '../../workers/surfaceJob';
 import { yieldToMain } from '../scheduling';
+import { BufferViewsInTasksPlugin } from './bufferViewsInTasks';
 import { rockSlabContentHash, sha256Hex } from './contentHash';
 import { disposeModelTree } from './disposeModel';
+import { downloadModel } from './downloadModel';
 import { isZeroOffset } from './fileCoordinates';
 import { readGltfGeoreference } from './gltfGeoreference';
 import { DropImagesPlugin, preflightGltf } from './gltfPreflight';
 import { geometryFromPayload } from './meshPayload';
+import { errorText, formatBytes, ModelLoadError } from './modelLoadError';
 import { diagnoseObj, type ParsedMeshFile } from './parseMeshFile';
 import { keepPreparedMesh } from './preparedMeshes';
 import { removeUndecodableTextures } from './quietTextures';
@@ -80,17 +83,6 @@ export interface LoadedModel {
   warnings: string[];
 }
 
-/** A load that failed. `message` names the file and the problem, ready for the UI. */
-export class ModelLoadError extends Error {
-  constructor(
-    readonly sourceLabel: string,
-    problem: string,
-  ) {
-    super(`${sourceLabel}: ${problem}`);
-    this.name = 'ModelLoadError';
-  }
-}
-
 export type LoadStage = 'download' | 'parse' | 'surface';
 export type LoadProgress = (stage: LoadStage, fraction: number) => void;
 
@@ -110,14 +102,24 @@ export interface ModelLoaderServices {
   generateRockSlab(options: RockSlabOptions, signal?: AbortSignal): Promise<GeneratedMesh>;
   fetch?: typeof fetch;
   /**
+   * Downloads a model's main file as {@link downloadModel} does (the app: in a worker, so that no chunk of a big
+   * download is copied on the main thread). Absent, the download runs here, with `fetch`.
+   */
+  download?(
+    url: string,
+    pageHref: string,
+    onProgress: (fraction: number) => void,
+    signal?: AbortSignal,
+  ): Promise<ArrayBuffer>;
+  /**
    * True when the GLTFLoader plugins these services register read or skip every texture themselves (the
    * CLI's): loadModel then leaves a glTF's images to them instead of checking and dropping them.
    */
   readsTexturesItself?: boolean;
 }
 
-/** The loaders' limits (see core/model/parseLimits.ts), kept importable from here. */
-export { MAX_FILE_BYTES, MAX_TRIANGLES };
+/** The loaders' limits (see core/model/parseLimits.ts) and their error, kept importable from here. */
+export { formatBytes, MAX_FILE_BYTES, MAX_TRIANGLES, ModelLoadError };
 
 /**
  * Reads, parses and checks a model. When `signal` aborts, the load stops at once where it waits (the
@@ -164,7 +166,7 @@ async function readSource(
   onProgress: LoadProgress,
   signal: AbortSignal | undefined,
 ): Promise<ResolvedInput> {
-  if (source.kind === 'url') return fetchSource(source.url, services.fetch ?? fetch, onProgress, signal);
+  if (source.kind === 'url') return fetchSource(source.url, services, onProgress, signal);
   const companions = new Map<string, Blob>();
   let main: { name: string; bytes: ArrayBuffer };
   if (source.kind === 'bytes') {
@@ -222,7 +224,7 @@ function pickMainFile(files: File[]): File {
 
 async function fetchSource(
   url: string,
-  fetchImpl: typeof fetch,
+  services: ModelLoaderServices,
   onProgress: LoadProgress,
   signal: AbortSignal | undefined,
 ): Promise<ResolvedInput> {
@@ -230,33 +232,12 @@ async function fetchSource(
   const refused = refusedModelUrl(url, page);
   if (refused) throw new ModelLoadError(quoteUrl(url), refused);
   onProgress('download', 0);
-  let response: Response;
-  try {
-    response = await fetchImpl(url, { signal });
-  } catch (error) {
-    if (signal?.aborted || isAbortError(error)) throw abortError(signal);
-    throw new ModelLoadError(url, fetchFailureReason(url, page, errorText(error)));
-  }
-  if (!response.ok) {
-    void response.body?.cancel();
-    throw new ModelLoadError(
-      url,
-      `the server answered HTTP ${response.status}${response.statusText ? ` ${response.statusText}` : ''}`,
-    );
-  }
-  if ((response.headers.get('content-type') ?? '').startsWith('text/html')) {
-    throw new ModelLoadError(url, 'the server returned a web page (HTML), not a model: check the address');
-  }
-  const total = Number(response.headers.get('content-length')) || 0;
-  if (total > MAX_FILE_BYTES) {
-    throw new ModelLoadError(
-      url,
-      `the file is ${formatBytes(total)}, more than the ${formatBytes(MAX_FILE_BYTES)} a browser tab can load`,
-    );
-  }
-  const bytes = await readBody(url, response, total, onProgress, signal);
+  const progress = (fraction: number) => onProgress('download', fraction);
+  const bytes = services.download
+    ? await services.download(url, page, progress, signal)
+    : await downloadModel(url, { fetchImpl: services.fetch ?? fetch, pageHref: page, onProgress: progress, signal });
   onProgress('download', 1);
-  const base = new URL(url, globalThis.location?.href ?? 'http://localhost/');
+  const base = new URL(url, page);
   const name = decodeURIComponent(base.pathname.split('/').pop() || url);
   const scope: ResourceScope = { kind: 'url', modelUrl: base.href };
   return {
@@ -269,56 +250,6 @@ async function fetchSource(
     resolveResource: (uri) => (/^(data|blob):/i.test(uri) || !refusedResource(uri, scope) ? uri : null),
     dispose() {},
   };
-}
-
-/**
- * Streams the body for the progress bar. With a Content-Length, chunks go straight into one
- * buffer of that size (a second full copy of a big model costs the main thread ~100 ms).
- */
-/** The longest stretch of one task that reads the body (chunks keep arriving while it runs). */
-const READ_SLICE_MS = 25;
-
-async function readBody(
-  url: string,
-  response: Response,
-  total: number,
-  onProgress: LoadProgress,
-  signal: AbortSignal | undefined,
-): Promise<ArrayBuffer> {
-  if (!response.body) return response.arrayBuffer();
-  const reader = response.body.getReader();
-  let bytes = new Uint8Array(total > 0 ? total : 1 << 20);
-  let received = 0;
-  let sliceStart = performance.now();
-  try {
-    for (;;) {
-      // Chunks already buffered resolve read() at once, in microtasks of one task: end the task now and then.
-      if (performance.now() - sliceStart > READ_SLICE_MS) {
-        await yieldToMain();
-        sliceStart = performance.now();
-      }
-      const { done, value } = await reader.read();
-      if (done) break;
-      if (received + value.length > MAX_FILE_BYTES)
-        throw new ModelLoadError(url, `the download exceeds ${formatBytes(MAX_FILE_BYTES)}`);
-      if (received + value.length > bytes.length) {
-        // No or wrong Content-Length (compressed transfer): grow geometrically.
-        const grown = new Uint8Array(Math.max(bytes.length * 2, received + value.length));
-        grown.set(bytes.subarray(0, received));
-        bytes = grown;
-      }
-      bytes.set(value, received);
-      received += value.length;
-      if (total > 0) onProgress('download', Math.min(1, received / total));
-    }
-  } catch (error) {
-    // Aborting the fetch's signal errors the body stream: the connection is closed, the bytes are dropped.
-    if (signal?.aborted || isAbortError(error)) throw abortError(signal);
-    void reader.cancel().catch(() => {});
-    if (error instanceof ModelLoadError) throw error;
-    throw new ModelLoadError(url, `the download broke off after ${formatBytes(received)} (${errorText(error)})`);
-  }
-  return received === bytes.length ? bytes.buffer : bytes.buffer.slice(0, received);
 }
 
 async function loadBytes(
@@ -436,9 +367,10 @@ async function parseGltf(
   const abortRequests = () => manager.abort();
   signal?.addEventListener('abort', abortRequests, { once: true });
   try {
-    // A .gltf's JSON is parsed once, by the preflight; a GLB goes whole, for its BIN chunk.
-    const data = checked.container.binary ? input.bytes : (checked.container.json as unknown as ArrayBuffer);
-    const gltf = await loader.parseAsync(data, input.resourcePath);
+    // The JSON is parsed once, by the preflight; a GLB's views are copied straight out of the file's bytes.
+    const bin = checked.container.bin;
+    loader.register((parser) => new BufferViewsInTasksPlugin(parser, bin));
+    const gltf = await loader.parseAsync(checked.container.json as unknown as ArrayBuffer, input.resourcePath);
     const root = gltf.scene ?? gltf.scenes[0];
     if (!root) throw new Error('the file has no scene');
     const group = new Group();
@@ -1004,17 +936,4 @@ function baseName(uri: string): string {
   } catch {
     return last.toLowerCase(); // a bad % escape: no companion has that name
   }
-}
-
-function errorText(error: unknown): string {
-  if (error instanceof Error) return error.message;
-  if (error && typeof error === 'object' && 'message' in error) return String((error as { message: unknown }).message);
-  return String(error);
-}
-
-export function formatBytes(n: number): string {
-  if (n >= 1024 ** 3) return `${(n / 1024 ** 3).toFixed(2)} GiB`;
-  if (n >= 1024 ** 2) return `${(n / 1024 ** 2).toFixed(1)} MiB`;
-  if (n >= 1024) return `${(n / 1024).toFixed(1)} KiB`;
-  return `${n} B`;
 }

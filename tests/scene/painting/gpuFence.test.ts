@@ -1,0 +1,84 @@
+import { describe, expect, it, vi } from 'vitest';
+import { gpuCaughtUp } from '../../../src/scene/painting/gpuFence';
+
+const SIGNALED = 0x9119;
+const UNSIGNALED = 0x9118;
+
+/** The WebGL2 calls gpuCaughtUp makes, recorded: the fence signals after `pollsUntilSignaled` polls. */
+function fakeGl(pollsUntilSignaled: number, options: { noFence?: boolean; lostAfterPolls?: number } = {}) {
+  const calls: string[] = [];
+  let polls = 0;
+  const fence = { fence: true };
+  const gl = {
+    SYNC_GPU_COMMANDS_COMPLETE: 0x9117,
+    SYNC_STATUS: 0x9114,
+    SIGNALED,
+    fenceSync: vi.fn(() => {
+      calls.push('fence');
+      return options.noFence ? null : fence;
+    }),
+    flush: vi.fn(() => calls.push('flush')),
+    getSyncParameter: vi.fn((sync: unknown) => {
+      expect(sync).toBe(fence);
+      polls++;
+      calls.push('poll');
+      return polls >= pollsUntilSignaled ? SIGNALED : UNSIGNALED;
+    }),
+    deleteSync: vi.fn((sync: unknown) => {
+      expect(sync).toBe(fence);
+      calls.push('delete');
+    }),
+    isContextLost: vi.fn(() => options.lostAfterPolls !== undefined && polls >= options.lostAfterPolls),
+  };
+  const nextFrame = vi.fn(async () => {
+    calls.push('frame');
+  });
+  return { gl: gl as unknown as WebGL2RenderingContext, calls, nextFrame };
+}
+
+describe('gpuCaughtUp', () => {
+  it('flushes a fence and waits, a frame at a time, until the GPU has signalled it', async () => {
+    const { gl, calls, nextFrame } = fakeGl(3);
+    await gpuCaughtUp(gl, nextFrame);
+    expect(calls).toEqual(['fence', 'flush', 'frame', 'poll', 'frame', 'poll', 'frame', 'poll', 'delete']);
+    expect(nextFrame).toHaveBeenCalledTimes(3);
+  });
+
+  it('always lets one frame pass, even when the GPU is idle', async () => {
+    const { gl, calls } = fakeGl(1);
+    const nextFrame = vi.fn(async () => {
+      calls.push('frame');
+    });
+    await gpuCaughtUp(gl, nextFrame);
+    expect(calls).toEqual(['fence', 'flush', 'frame', 'poll', 'delete']);
+  });
+
+  it('stops waiting when the context is lost (its fence will never signal)', async () => {
+    const { gl, calls, nextFrame } = fakeGl(Number.POSITIVE_INFINITY, { lostAfterPolls: 2 });
+    await gpuCaughtUp(gl, nextFrame);
+    expect(calls.filter((c) => c === 'poll')).toHaveLength(2);
+    expect(calls.at(-1)).toBe('delete');
+  });
+
+  it('waits one frame when no fence can be made', async () => {
+    const { gl, calls, nextFrame } = fakeGl(1, { noFence: true });
+    await gpuCaughtUp(gl, nextFrame);
+    expect(calls).toEqual(['fence', 'frame']);
+  });
+
+  it('gives up on a fence that never signals after its longest wait, and deletes it', async () => {
+    vi.useFakeTimers({ toFake: ['performance'] });
+    try {
+      const { gl, calls } = fakeGl(Number.POSITIVE_INFINITY);
+      const nextFrame = vi.fn(async () => {
+        calls.push('frame');
+        vi.advanceTimersByTime(1000);
+      });
+      await gpuCaughtUp(gl, nextFrame);
+      expect(nextFrame).toHaveBeenCalledTimes(10);
+      expect(calls.at(-1)).toBe('delete');
+    } finally {
+      vi.useRealTimers();
+    }
+  });
+});
