@@ -14,6 +14,7 @@ import type { CurveRecord } from '../core/document/records';
 import type { FollowSettings } from '../core/follow/followSettings';
 import type { FollowOutcome } from '../core/follow/followStroke';
 import type { ModelFrame } from '../core/georef/modelFrame';
+import type { History } from '../core/history/History';
 import {
   type CurveOrientation,
   curveOrientation,
@@ -25,6 +26,7 @@ import { fitPlane } from '../core/orientation/planeFit';
 import type { SurfaceQuery } from '../core/surface/SurfaceQuery';
 import { KEY_STRIDE, type VectorCurve } from '../core/vectorize/types';
 import type { OrientationDisc } from '../scene/curves/OrientationDiscs';
+import { yieldToMain } from '../scene/scheduling';
 import type { CurveStyle, VectorTool } from '../tools/VectorTool';
 import type { BitmapPolicy, SelectedCurveState, VectorPanelState } from './VectorPanel';
 
@@ -37,7 +39,12 @@ export interface CurveSession {
   /** Bounding-box diagonal, model units. */
   diagonal: number;
   model: { units: 'm' | null; frame: ModelFrame };
+  /** The drawing's undo history: a commit applied in slices is one step of it. */
+  history?: History;
 }
+
+/** Operations of one commit applied per task (see CurveActions.commit). */
+export const COMMIT_SLICE_OPS = 400;
 
 /** A closed curve's enclosed area: 0 with `error` when it cannot be measured. */
 export interface AreaMeasure {
@@ -211,13 +218,38 @@ export class CurveActions {
       if (this.bitmapPolicy === 'hide' && done.length)
         ops.push({ type: 'setStrokesVisible', ids: done, visible: false });
       if (this.bitmapPolicy === 'remove' && done.length) ops.push({ type: 'removeStrokes', ids: done });
-      if (ops.length) s.doc.apply(ops);
+      if (ops.length && !(await this.commit(s, ops))) return [];
       if (follow && created.length > 0) this.reportFollow(followCount, created.length, reasons);
       return created;
     } finally {
       if (showsProgress) this.showProgress(null);
       this.vectorizing = false;
       this.changed();
+    }
+  }
+
+  /**
+   * Applies a run's operations as one undo step. Many (Vectorize all: 5,000 curves) go a slice per task inside one
+   * history gesture: in one task, their records, autosave rows and curve views took ~0.4 s. False when the drawing
+   * was replaced meanwhile (what was applied stays in its own history, as one step).
+   */
+  private async commit(s: CurveSession, ops: DocOp[]): Promise<boolean> {
+    if (ops.length <= COMMIT_SLICE_OPS || !s.history) {
+      s.doc.apply(ops);
+      return true;
+    }
+    const gesture = s.history.beginGesture('vectorize');
+    try {
+      for (let from = 0; from < ops.length; from += COMMIT_SLICE_OPS) {
+        if (from > 0) {
+          await yieldToMain();
+          if (this.session() !== s) return false;
+        }
+        s.doc.apply(ops.slice(from, from + COMMIT_SLICE_OPS));
+      }
+      return true;
+    } finally {
+      s.history.endGesture(gesture);
     }
   }
 

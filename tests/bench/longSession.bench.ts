@@ -347,11 +347,18 @@ async function runSteps(
 
   // 3. Reload: the drawing comes back from IndexedDB.
   await sampleLoad();
+  // The page's CDP session (and its profile) outlives the reload: same renderer, same target.
+  const stopRestoreProfile = options.profile ? await startCpuProfile(page) : null;
   await page.reload({ timeout: STEP_TIMEOUT_MS });
   await waitReady(page);
   await waitForMessage(page, /^Restored /, STEP_TIMEOUT_MS);
   await page.evaluate(() => window.draw2vector!.whenPainted());
   const restoredAt = await now(page);
+  if (stopRestoreProfile) {
+    const lines = summarizeProfile(await stopRestoreProfile(), buildDir).lines.map((l) => `restore: ${l}`);
+    for (const line of lines) log(line);
+    profileLines.push(...lines);
+  }
   const restoredState = await state(page);
   if (restoredState.strokes.length !== sessionStrokes)
     throw new Error(`restored ${restoredState.strokes.length} of ${sessionStrokes} strokes`);

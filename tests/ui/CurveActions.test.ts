@@ -1,15 +1,22 @@
 import { describe, expect, it } from 'vitest';
 import { enclosedArea } from '../../src/core/curves/measure';
 import { DrawingDocument } from '../../src/core/document/DrawingDocument';
-import type { CurveId } from '../../src/core/document/ids';
+import type { CurveId, StrokeId } from '../../src/core/document/ids';
 import { createIdFactory } from '../../src/core/document/ids';
 import type { CurveRecord } from '../../src/core/document/records';
 import { SAMPLE_STRIDE } from '../../src/core/document/samples';
 import { plainFrame } from '../../src/core/georef/modelFrame';
+import { History } from '../../src/core/history/History';
 import { PlaneSurface } from '../../src/core/surface/analyticSurfaces';
 import type { SurfaceQuery } from '../../src/core/surface/SurfaceQuery';
 import { KEY_STRIDE, type VectorCurve } from '../../src/core/vectorize/types';
-import { type AreaMeasure, CurveActions, type CurveSession, settleInTurn } from '../../src/ui/CurveActions';
+import {
+  type AreaMeasure,
+  COMMIT_SLICE_OPS,
+  CurveActions,
+  type CurveSession,
+  settleInTurn,
+} from '../../src/ui/CurveActions';
 
 const square = new Float64Array([0, 0, 0, 0.2, 0, 0, 0.2, 0.2, 0, 0, 0.2, 0, 0, 0, 0]);
 const bowTie = new Float64Array([0, 0, 0, 3, 2, 0, 3, 0, 0, 0, 1, 0]);
@@ -284,7 +291,8 @@ describe('CurveActions.vectorize with progress', () => {
         },
       });
     }
-    const session = { ...fakeSession(flat(), () => null), doc } as unknown as CurveSession;
+    const history = new History(doc);
+    const session = { ...fakeSession(flat(), () => null), doc, history } as unknown as CurveSession;
     const actions = new CurveActions(
       () => session,
       () => ({ color: [0, 1, 0], width: 2 }),
@@ -308,7 +316,7 @@ describe('CurveActions.vectorize with progress', () => {
         curve: new Float64Array([x, 0, 0, x + 0.5, 0, 0]),
         closed: false,
       }) as unknown as VectorCurve;
-    return { doc, actions, notes, progress, pending, curve, cancel: () => cancel?.() };
+    return { doc, history, actions, notes, progress, pending, curve, cancel: () => cancel?.() };
   }
 
   it('reports strokes done of all, and lands every curve in one step', async () => {
@@ -347,6 +355,30 @@ describe('CurveActions.vectorize with progress', () => {
     expect(t.doc.getCurves()).toHaveLength(0);
     expect(t.progress.at(-1)).toBeNull();
     expect(t.notes.at(-1)).toMatch(/^info: Vectorize cancelled: \d of 6 strokes were done, none was changed\.$/);
+  });
+
+  it('lands a big run a slice per task, as one undo step', async () => {
+    const count = COMMIT_SLICE_OPS * 2 + 10;
+    const t = setup(count);
+    t.actions.vectorizeStroke = async (id) => ({ curve: t.curve(Number(t.doc.getStroke(id as StrokeId)!.samples[0])) });
+    const steps = t.history.undoCount;
+    // Which turn of the event loop each change of the drawing came in.
+    let turn = 0;
+    const ticker = setInterval(() => turn++, 0);
+    const turns: number[] = [];
+    const unsubscribe = t.doc.subscribe(() => turns.push(turn));
+    try {
+      expect(await t.actions.vectorize()).toHaveLength(count);
+    } finally {
+      clearInterval(ticker);
+      unsubscribe();
+    }
+    expect(t.doc.getCurves()).toHaveLength(count);
+    expect(turns).toHaveLength(3);
+    expect(new Set(turns).size).toBe(3);
+    expect(t.history.undoCount).toBe(steps + 1);
+    expect(t.history.undo()).toBe(true);
+    expect(t.doc.getCurves()).toHaveLength(0);
   });
 
   it('one stroke shows no progress bar', async () => {

@@ -469,6 +469,14 @@ export class PaintEngine {
     }
   }
 
+  /**
+   * Whether a sliced replay may stamp now: false while the stamp program still links in the background (asking
+   * starts it), so that the first slice does not wait for the shader compiler. Strokes drawn live do not ask.
+   */
+  prepareReplay(): boolean {
+    return this.stampPass.prepare();
+  }
+
   /** Recomposites the meshes painted since the last call. Call once per frame, before rendering. */
   flush(): void {
     if (this.dirty.length === 0) return;

@@ -221,22 +221,26 @@ export class PaintSync {
         // The change that queued the replay (a load, whose autosave may write in the same task) returns first.
         await this.yieldBetweenSlices();
         if (this.disposed) return;
+        // Not before the stamp program has linked in the background: a slice would wait for the compiler.
+        if (!this.engine.prepareReplay()) continue;
         const started = performance.now();
-        do {
-          const [layerId, replay] = this.replays.entries().next().value as [LayerId, LayerReplay];
-          if (replay.next < replay.strokes.length) {
-            this.paintStroke(replay.strokes[replay.next++]);
-            this.sliced.strokes++;
-          }
-          if (replay.next >= replay.strokes.length) {
-            this.replays.delete(layerId);
-            this.finishReplay(layerId, replay);
-            this.sliced.layers++;
-          }
-        } while (this.replays.size > 0 && performance.now() - started < this.sliceMs);
+        // Layers the last slice finished painting are kept as checkpoints now, once the GPU has drawn that slice:
+        // a checkpoint's copy (and its program's first use) waits for every command queued before it.
+        for (const [layerId, replay] of this.replays) {
+          if (replay.next < replay.strokes.length) break;
+          this.replays.delete(layerId);
+          this.finishReplay(layerId, replay);
+          this.sliced.layers++;
+        }
+        while (this.replays.size > 0) {
+          const replay = this.replays.values().next().value as LayerReplay;
+          this.paintStroke(replay.strokes[replay.next++]);
+          this.sliced.strokes++;
+          if (replay.next >= replay.strokes.length || performance.now() - started >= this.sliceMs) break;
+        }
         this.sliced.ms += performance.now() - started;
-        if (this.replays.size > 0)
-          this.onReplayProgress?.(this.sliced.strokes, this.sliced.strokes + this.replayPending);
+        const pending = this.replayPending;
+        if (pending > 0) this.onReplayProgress?.(this.sliced.strokes, this.sliced.strokes + pending);
       }
       this.lastReplayCount = this.sliced.strokes;
       this.lastRebuild = { ...this.sliced };

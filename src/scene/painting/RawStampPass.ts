@@ -12,7 +12,7 @@ import {
 } from 'three';
 import { ERASE, PREMULTIPLIED_OVER } from './blending';
 import type { NearbyTriangles } from './NearbyTriangles';
-import { bindTarget, linkProgram, onContextRestored } from './rawGl';
+import { bindTarget, finishLink, linkDone, onContextRestored, startLink } from './rawGl';
 
 /** Stamps per draw call: the shader's MAX_STAMPS. */
 export const STAMPS_PER_DRAW = 16;
@@ -76,6 +76,8 @@ const CAPTURE_FRAGMENT =
 export class RawStampPass {
   private readonly gl: WebGL2RenderingContext;
   private program: WebGLProgram | null = null;
+  /** A program started by {@link prepare} whose link may still run in the background. */
+  private linking: WebGLProgram | null = null;
   private stampsLocation: WebGLUniformLocation | null = null;
   private countLocation: WebGLUniformLocation | null = null;
   private centerLocation: WebGLUniformLocation | null = null;
@@ -196,8 +198,9 @@ export class RawStampPass {
 
   dispose(): void {
     for (const s of [...this.buffers.keys()]) this.release(s);
-    if (this.program && !this.gl.isContextLost()) this.gl.deleteProgram(this.program);
+    if (!this.gl.isContextLost()) for (const p of [this.program, this.linking]) if (p) this.gl.deleteProgram(p);
     this.program = null;
+    this.linking = null;
     this.unsubscribe();
     this.paintSettings.dispose();
     this.eraseSettings.dispose();
@@ -208,13 +211,28 @@ export class RawStampPass {
   private forget(): void {
     this.multiDraw = this.gl.getExtension('WEBGL_multi_draw');
     this.program = null;
+    this.linking = null;
     this.programSurface = null;
     this.buffers.clear();
   }
 
+  /**
+   * Starts linking the program in the background and says whether it is ready: a replay asks once per frame
+   * before its first slice, so that no slice waits for the shader compiler (0.1–0.9 s under software GL).
+   */
+  prepare(): boolean {
+    if (this.program || this.gl.isContextLost()) return true;
+    this.linking ??= startLink(this.gl, this.vertexShader, this.fragmentShader, ATTRIBUTES);
+    if (!linkDone(this.gl, this.linking)) return false;
+    this.link();
+    return true;
+  }
+
   private link(): WebGLProgram {
     const gl = this.gl;
-    const program = linkProgram(gl, this.vertexShader, this.fragmentShader, ATTRIBUTES, 'paint stamp pass');
+    const started = this.linking ?? startLink(gl, this.vertexShader, this.fragmentShader, ATTRIBUTES);
+    this.linking = null;
+    const program = finishLink(gl, started, 'paint stamp pass');
     this.stampsLocation = gl.getUniformLocation(program, 'stamps');
     this.countLocation = gl.getUniformLocation(program, 'stampCount');
     this.centerLocation = gl.getUniformLocation(program, 'localCenter');

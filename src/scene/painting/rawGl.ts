@@ -14,26 +14,47 @@ export function linkProgram(
   attributes: readonly string[],
   label: string,
 ): WebGLProgram {
+  return finishLink(gl, startLink(gl, vertexSource, fragmentSource, attributes), label);
+}
+
+/**
+ * The first half of {@link linkProgram}: compiles and links without asking how it went, so that the browser may
+ * do it in the background (KHR_parallel_shader_compile; see {@link linkDone}). Any status query waits for it.
+ */
+export function startLink(
+  gl: WebGL2RenderingContext,
+  vertexSource: string,
+  fragmentSource: string,
+  attributes: readonly string[],
+): WebGLProgram {
   const program = gl.createProgram()!;
-  const shaders = [
-    compile(gl, gl.VERTEX_SHADER, vertexSource, label),
-    compile(gl, gl.FRAGMENT_SHADER, fragmentSource, label),
-  ];
+  const shaders = [compile(gl, gl.VERTEX_SHADER, vertexSource), compile(gl, gl.FRAGMENT_SHADER, fragmentSource)];
   for (const s of shaders) gl.attachShader(program, s);
   for (let i = 0; i < attributes.length; i++) gl.bindAttribLocation(program, i, attributes[i]);
   gl.linkProgram(program);
+  // Detached shaders are deleted once the link is done; their logs are read through the program's.
   for (const s of shaders) gl.deleteShader(s);
-  if (!gl.getProgramParameter(program, gl.LINK_STATUS) && !gl.isContextLost())
-    throw new Error(`${label}: ${gl.getProgramInfoLog(program)}`);
   return program;
 }
 
-function compile(gl: WebGL2RenderingContext, type: number, source: string, label: string): WebGLShader {
+/** Whether a program from {@link startLink} can be used without waiting for its link (true without the extension). */
+export function linkDone(gl: WebGL2RenderingContext, program: WebGLProgram): boolean {
+  const parallel = gl.getExtension('KHR_parallel_shader_compile') as { COMPLETION_STATUS_KHR: number } | null;
+  return !parallel || gl.isContextLost() || gl.getProgramParameter(program, parallel.COMPLETION_STATUS_KHR) === true;
+}
+
+/** The second half of {@link linkProgram}: throws with the compiler's log when the program did not link. */
+export function finishLink(gl: WebGL2RenderingContext, program: WebGLProgram, label: string): WebGLProgram {
+  if (gl.getProgramParameter(program, gl.LINK_STATUS) || gl.isContextLost()) return program;
+  // A shader that did not compile says why in its own log (the program's says only that it failed).
+  const logs = (gl.getAttachedShaders(program) ?? []).map((s) => gl.getShaderInfoLog(s)).filter(Boolean);
+  throw new Error(`${label}: ${[...logs, gl.getProgramInfoLog(program)].filter(Boolean).join(' ')}`);
+}
+
+function compile(gl: WebGL2RenderingContext, type: number, source: string): WebGLShader {
   const shader = gl.createShader(type)!;
   gl.shaderSource(shader, source);
   gl.compileShader(shader);
-  if (!gl.getShaderParameter(shader, gl.COMPILE_STATUS) && !gl.isContextLost())
-    throw new Error(`${label}: ${gl.getShaderInfoLog(shader)}`);
   return shader;
 }
 

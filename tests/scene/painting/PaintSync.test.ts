@@ -28,6 +28,9 @@ class RecordingEngine {
   }
   setLayers() {}
   flush() {}
+  prepareReplay() {
+    return true;
+  }
   private readonly snapshots = new WeakMap<LayerSnapshot, number[]>();
   snapshotLayer(layerId: string): LayerSnapshot {
     const snapshot: LayerSnapshot = { targets: new Map() };

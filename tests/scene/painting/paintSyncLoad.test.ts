@@ -27,6 +27,9 @@ class RecordingEngine {
   }
   setLayers() {}
   flush() {}
+  prepareReplay() {
+    return true;
+  }
   snapshotLayer(layerId: string): LayerSnapshot {
     const snapshot: LayerSnapshot = { targets: new Map() };
     this.snapshots.set(snapshot, [...(this.layers.get(layerId) ?? [])]);
@@ -249,6 +252,48 @@ describe('PaintSync replaying a large load in slices', () => {
     expect(s.history.undo()).toBe(true);
     expect(s.sync.lastReplayCount).toBe(0);
     expect(s.engine.layers.get(layer)).toEqual(s.expected(layer));
+  });
+
+  it("waits for the stamp program to link, and takes each layer's checkpoint first in the slice after its last stroke", async () => {
+    const events: string[] = [];
+    let linking = 3;
+    const s = setup({
+      slicedFrom: 2 * CHECKPOINT_EVERY,
+      sliceMs: Number.POSITIVE_INFINITY,
+      yieldBetweenSlices: async () => {
+        events.push('yield');
+      },
+    });
+    const engine = s.engine as RecordingEngine & Record<string, unknown>;
+    const stamp = engine.stamp.bind(engine);
+    const snapshot = engine.snapshotLayer.bind(engine);
+    engine.prepareReplay = () => linking-- <= 0;
+    engine.stamp = (layerId: string, stamps: Float32Array, count: number) => {
+      if (events.at(-1) !== 'stamp') events.push('stamp');
+      stamp(layerId, stamps, count);
+    };
+    engine.snapshotLayer = (layerId: string) => {
+      events.push('checkpoint');
+      return snapshot(layerId);
+    };
+    const loaded = withSecondLayer(drawing(3 * CHECKPOINT_EVERY, 0, 'g'), 2 * CHECKPOINT_EVERY, 700);
+    s.doc.load(loaded);
+    await s.sync.whenReplayed();
+    // Three polls while the program links, then a layer's strokes in one slice (no time limit here) and its
+    // checkpoint at the start of the next slice, before any stamp of the next layer.
+    expect(events).toEqual([
+      'yield',
+      'yield',
+      'yield',
+      'yield',
+      'stamp',
+      'yield',
+      'checkpoint',
+      'stamp',
+      'yield',
+      'checkpoint',
+    ]);
+    for (const layer of s.doc.getLayers()) expect(s.engine.layers.get(layer.id)).toEqual(s.expected(layer.id));
   });
 
   it('keeps small loads immediate', () => {
