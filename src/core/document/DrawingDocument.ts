@@ -124,8 +124,11 @@ export type DocOp =
   | { readonly type: 'updateCurve'; readonly id: CurveId; readonly changes: CurveChanges }
   | { readonly type: 'removeCurves'; readonly ids: readonly CurveId[] };
 
-/** Who made a change: `user` for {@link DrawingDocument.apply}, the others for {@link DrawingDocument.applyDiff}. */
-export type DiffSource = 'user' | 'undo' | 'redo' | 'load';
+/**
+ * Who made a change: `user` for {@link DrawingDocument.apply}, the others for {@link DrawingDocument.applyDiff};
+ * `remote`: another participant's change, brought in by the collaboration mirror (`core/collab`).
+ */
+export type DiffSource = 'user' | 'undo' | 'redo' | 'load' | 'remote';
 export type DocumentListener = (diff: DocumentDiff, source: DiffSource) => void;
 
 export interface DrawingDocumentOptions {

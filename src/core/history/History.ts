@@ -5,12 +5,16 @@
  * leaves no trace. Undo and redo apply reversed/recorded diffs through `applyDiff`, so views rebuild from
  * the document as after any change. Selection is not in the document, so selecting never clears redo.
  *
+ * Undo is per person in a shared drawing: remote changes (source `remote`) are not recorded, and a step whose
+ * records someone else changed since is rebased ({@link rebaseDiff}): only the records still as the step left them
+ * are reverted, so the other person's later change wins; a step with nothing left is dropped.
+ *
  * Memory is bounded: steps hold the records they replaced or removed by reference, and the oldest steps
  * are dropped once the steps' estimated size exceeds `maxBytes` or their count `maxSteps`.
  */
 import type { DiffSource, DrawingDocument } from '../document/DrawingDocument';
 import { type DocumentDiff, emptyDiff, isEmptyDiff, reverseDiff, squashDiffInto } from '../document/diff';
-import type { DocRecord } from '../document/records';
+import { type DocRecord, type LayerRecord, recordsEqual } from '../document/records';
 
 export interface HistoryOptions {
   /** Upper bound on the estimated bytes held by undo + redo steps. @default 256 MiB */
@@ -109,28 +113,48 @@ export class History {
     if (this.gesture?.token !== token) return;
     const { diff } = this.gesture;
     this.gesture = null;
-    if (!isEmptyDiff(diff)) this.replay(reverseDiff(diff), 'undo');
+    const rollback = isEmptyDiff(diff) ? diff : rebaseDiff(this.doc, reverseDiff(diff));
+    if (!isEmptyDiff(rollback)) this.replay(rollback, 'undo');
     this.notify();
   }
 
-  /** Undoes the last step; refused (false) during a gesture or with nothing to undo. */
+  /**
+   * Undoes the last step; refused (false) during a gesture or with nothing to undo. Steps that remote changes
+   * left nothing to undo of are dropped on the way.
+   */
   undo(): boolean {
-    if (!this.canUndo) return false;
-    const step = this.undoStack.pop() as Step;
-    this.replay(reverseDiff(step.diff), 'undo');
-    this.redoStack.push(step);
-    this.notify();
-    return true;
+    return this.canUndo && this.travel(this.undoStack, this.redoStack, 'undo');
   }
 
   /** Redoes the last undone step; refused (false) during a gesture or with nothing to redo. */
   redo(): boolean {
-    if (!this.canRedo) return false;
-    const step = this.redoStack.pop() as Step;
-    this.replay(step.diff, 'redo');
-    this.undoStack.push(step);
+    return this.canRedo && this.travel(this.redoStack, this.undoStack, 'redo');
+  }
+
+  /** Pops steps from `from` until one applies (rebased), and pushes what it applied onto `to`. */
+  private travel(from: Step[], to: Step[], source: 'undo' | 'redo'): boolean {
+    while (from.length > 0) {
+      const step = from.pop() as Step;
+      const wanted = source === 'undo' ? reverseDiff(step.diff) : step.diff;
+      const applied = rebaseDiff(this.doc, wanted);
+      if (isEmptyDiff(applied)) {
+        this.bytes -= step.bytes;
+        continue;
+      }
+      this.replay(applied, source);
+      if (applied !== wanted) {
+        // The other direction must undo what was applied, not what the step first held.
+        this.bytes -= step.bytes;
+        step.diff = source === 'undo' ? reverseDiff(applied) : applied;
+        step.bytes = diffBytes(step.diff);
+        this.bytes += step.bytes;
+      }
+      to.push(step);
+      this.notify();
+      return true;
+    }
     this.notify();
-    return true;
+    return false;
   }
 
   /** Forgets every step (a new document was loaded). */
@@ -216,4 +240,72 @@ export function diffBytes(diff: DocumentDiff): number {
     add(to);
   }
   return bytes;
+}
+
+/**
+ * `diff` (a step's reverse, or a step to redo) reduced to what still applies after other people's changes: an
+ * added record only if its id is free, a removed or updated one only if it is still as the step left it (equal
+ * fields). Then what consistency needs, so that the result always applies: a layer stays while a record not
+ * removed here is on it (someone drew on it since) or when it would be the last; a stroke or curve whose layer
+ * would be missing is left out; layer orders are renumbered 0..n−1 by (order, id), the only change made to
+ * other people's records. Returns `diff` itself when it applies as it is (always, without remote changes).
+ */
+export function rebaseDiff(doc: DrawingDocument, diff: DocumentDiff): DocumentDiff {
+  const out = emptyDiff();
+  let changed = false;
+  for (const [id, record] of Object.entries(diff.removed)) {
+    const current = doc.getRecord(id as DocRecord['id']);
+    if (current && recordsEqual(current, record)) out.removed[id] = current;
+    else changed = true;
+  }
+  for (const [id, [from, to]] of Object.entries(diff.updated)) {
+    const current = doc.getRecord(id as DocRecord['id']);
+    if (current && recordsEqual(current, from)) out.updated[id] = [current, to];
+    else changed = true;
+  }
+  for (const [id, record] of Object.entries(diff.added)) {
+    if (!doc.has(id as DocRecord['id'])) out.added[id] = record;
+    else changed = true;
+  }
+  // The layers after `out`, by id, and the stroke and curve layers they would carry.
+  const after = (record: DocRecord): DocRecord | undefined =>
+    record.id in out.removed ? undefined : (out.updated[record.id]?.[1] ?? record);
+  const layers = new Map<string, LayerRecord>();
+  for (const layer of doc.getLayers()) {
+    const next = after(layer);
+    if (next) layers.set(layer.id, next as LayerRecord);
+  }
+  for (const record of Object.values(out.added)) if (record.typeName === 'layer') layers.set(record.id, record);
+  const removedLayers = Object.values(out.removed).filter((r) => r.typeName === 'layer');
+  if (removedLayers.length > 0) {
+    const inUse = new Set<string>();
+    for (const record of [...doc.getStrokes(), ...doc.getCurves()]) {
+      const next = after(record);
+      if (next && next.typeName !== 'layer') inUse.add(next.layerId);
+    }
+    for (const layer of removedLayers) {
+      if (!inUse.has(layer.id) && layers.size > 0) continue;
+      delete out.removed[layer.id];
+      layers.set(layer.id, layer);
+      changed = true;
+    }
+  }
+  for (const part of [out.added, out.updated] as const) {
+    for (const [id, entry] of Object.entries(part)) {
+      const record = (Array.isArray(entry) ? entry[1] : entry) as DocRecord;
+      if (record.typeName !== 'layer' && !layers.has(record.layerId)) {
+        delete part[id];
+        changed = true;
+      }
+    }
+  }
+  const stack = [...layers.values()].sort((a, b) => a.order - b.order || (a.id < b.id ? -1 : a.id > b.id ? 1 : 0));
+  stack.forEach((layer, order) => {
+    if (layer.order === order) return;
+    changed = true;
+    const renumbered = Object.freeze({ ...layer, order });
+    if (layer.id in out.added) out.added[layer.id] = renumbered;
+    else out.updated[layer.id] = [doc.getLayer(layer.id) as LayerRecord, renumbered];
+  });
+  return changed ? out : diff;
 }
