@@ -72,16 +72,28 @@ test.describe('overlapping loads: the last request wins', () => {
     // The page asks its own origin (its CSP and CORS rules stay as they are); the browser streams from the server.
     await page.route('**/held/held.glb', (route) => route.continue({ url: heldUrl }));
     const before = await qaState(page);
+    // The download runs in a worker of its own (no chunk of it on the main thread), which the abort terminates.
+    const downloads: { closed: boolean }[] = [];
+    page.on('worker', (worker) => {
+      if (!/download\.worker/.test(worker.url())) return;
+      const entry = { closed: false };
+      downloads.push(entry);
+      worker.on('close', () => {
+        entry.closed = true;
+      });
+    });
     await page.getByTestId('url-input').fill('/held/held.glb');
     await page.getByTestId('url-load').click();
     await halfSent;
     await expect(page.getByTestId('progress')).toBeVisible();
+    expect(downloads).toEqual([{ closed: false }]);
 
     const { positions, index } = cubeArrays();
     await page.getByTestId('file-input').setInputFiles(glbFile('second.glb', buildGlb([{ positions, index }])));
     const second = await waitForLoad(page, before.loadCount);
     expect(second.model!.name).toBe('second.glb');
     await closedEarly; // the held download's connection was closed by the browser: aborted, not merely ignored
+    await expect.poll(() => downloads).toEqual([{ closed: true }]);
     expect(second.loadsDropped).toBe(before.loadsDropped + 1);
 
     // Draw on the second model, then let the server try to deliver the rest of the first.
