@@ -129,6 +129,8 @@ export class PaintEngine {
   private readonly uvMesh: Mesh;
   /** The full-screen passes (display, copy, blend). */
   private readonly quad: Mesh;
+  /** The copy material's background compile (see prepareReplay): null before it started. */
+  private copyCompiled: boolean | null = null;
   private readonly scratch = new Map<number, WebGLRenderTarget>();
   private readonly patchedMaterials: Material[] = [];
   private layerOrder: { id: string; visible: boolean }[] = [];
@@ -474,7 +476,24 @@ export class PaintEngine {
    * starts it), so that the first slice does not wait for the shader compiler. Strokes drawn live do not ask.
    */
   prepareReplay(): boolean {
-    return this.stampPass.prepare();
+    let ready = this.stampPass.prepare();
+    // The display program for the layers shown (more than the texture units: one, after a blend pass).
+    let shown = 0;
+    for (const l of this.layerOrder) if (l.visible) shown++;
+    if (shown > 0) ready = this.displayPass.prepare(shown > MAX_DISPLAY_LAYERS ? 1 : shown) && ready;
+    // The checkpoints' copy (a three material): compiled in the background, so that its first use does not wait.
+    if (this.copyCompiled === null) {
+      this.copyCompiled = false;
+      const done = () => {
+        this.copyCompiled = true;
+      };
+      // Compiled for a render target like the layers' (a program's key includes the target's colour space).
+      const previous = this.renderer.getRenderTarget();
+      this.renderer.setRenderTarget(this.surfaces[0]?.display ?? null);
+      this.renderer.compileAsync(passMesh(this.quad.geometry, this.copyMaterial), this.camera).then(done, done);
+      this.renderer.setRenderTarget(previous);
+    }
+    return ready && this.copyCompiled;
   }
 
   /** Recomposites the meshes painted since the last call. Call once per frame, before rendering. */

@@ -1,5 +1,5 @@
 import type { Material, Texture, WebGLRenderer } from 'three';
-import { linkProgram, onContextRestored } from './rawGl';
+import { finishLink, linkDone, onContextRestored, startLink } from './rawGl';
 
 interface DisplayProgram {
   program: WebGLProgram;
@@ -20,6 +20,8 @@ interface DisplayProgram {
 export class RawDisplayPass {
   private readonly gl: WebGL2RenderingContext;
   private programs: (DisplayProgram | undefined)[] = [];
+  /** Programs started by {@link prepare} whose link may still run in the background, by layer count. */
+  private linking: (WebGLProgram | undefined)[] = [];
   private vao: WebGLVertexArrayObject | null = null;
   private buffer: WebGLBuffer | null = null;
   private readonly unsubscribe: () => void;
@@ -36,6 +38,7 @@ export class RawDisplayPass {
     this.unsubscribe = onContextRestored(renderer, () => {
       // Every handle died with the context.
       this.programs = [];
+      this.linking = [];
       this.vao = null;
       this.buffer = null;
     });
@@ -70,6 +73,7 @@ export class RawDisplayPass {
     const gl = this.gl;
     if (gl.isContextLost()) return;
     for (const p of this.programs) if (p) gl.deleteProgram(p.program);
+    for (const p of this.linking) if (p) gl.deleteProgram(p);
     gl.deleteVertexArray(this.vao);
     gl.deleteBuffer(this.buffer);
   }
@@ -100,17 +104,28 @@ export class RawDisplayPass {
     state.bindTexture(this.gl.TEXTURE_2D, handle);
   }
 
+  /**
+   * Starts linking the program for `layers` layers in the background and says whether it is ready (see
+   * RawStampPass.prepare): a replay asks before its first slice, so that no frame waits for the compiler.
+   */
+  prepare(layers: number): boolean {
+    if (this.programs[layers] || this.gl.isContextLost()) return true;
+    this.linking[layers] ??= this.startLink(layers);
+    if (!linkDone(this.gl, this.linking[layers])) return false;
+    this.program(layers);
+    return true;
+  }
+
+  private startLink(layers: number): WebGLProgram {
+    return startLink(this.gl, this.vertexShader, this.fragmentShader(layers), ['position', 'uv']);
+  }
+
   private program(layers: number): DisplayProgram {
     let p = this.programs[layers];
     if (p) return p;
     const gl = this.gl;
-    const program = linkProgram(
-      gl,
-      this.vertexShader,
-      this.fragmentShader(layers),
-      ['position', 'uv'],
-      'paint display pass',
-    );
+    const program = finishLink(gl, this.linking[layers] ?? this.startLink(layers), 'paint display pass');
+    this.linking[layers] = undefined;
     // Sampler units are fixed per program: the island mask on 0, layer i on i + 1.
     const previous = gl.getParameter(gl.CURRENT_PROGRAM) as WebGLProgram | null;
     gl.useProgram(program);

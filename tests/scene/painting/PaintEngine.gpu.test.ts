@@ -81,6 +81,18 @@ function paintTests(getPage: () => Page): void {
   /** Points on the x axis and across it. */
   const along = (xs: number[], y = 0): [number, number][] => xs.map((x) => [x, y]);
 
+  it('links and compiles what a replay draws with in the background, then paints and composites with it', async () => {
+    // First on a fresh page: nothing has drawn yet, so every program starts here.
+    await page.evaluate(() => (window as Win).paintHarness!.prepareReplay());
+    // Once ready, it stays ready: nothing is linked again.
+    expect(await page.evaluate(() => (window as Win).paintHarness!.prepareReplay())).toBe(0);
+    await stamp([{ a: [-0.2, 0, 0], b: [0.2, 0, 0], radius: 0.05 }]);
+    expect(Math.min(...(await alphas(along([-0.1, 0, 0.1]))))).toBeGreaterThan(200);
+    const shown = await page.evaluate(() => (window as Win).paintHarness!.displayTexel(0, 0));
+    expect(shown[3]).toBeGreaterThan(200);
+    await clear();
+  });
+
   it('paints a capsule at the UV of its model points, within the brush radius only', async () => {
     await clear();
     await stamp([{ a: [-0.3, 0, 0], b: [0.3, 0, 0], radius: 0.1, color: [0, 1, 0] }]);

@@ -31,6 +31,11 @@ export interface PaintHarness {
    * model points after that second render.
    */
   batchThenRender(stamps: HarnessStamp[], points: [number, number][]): [number, number, number, number][];
+  /**
+   * Polls PaintEngine.prepareReplay every 10 ms until it is ready (the background links and compile a replay waits
+   * for); resolves with the number of polls that said "not yet".
+   */
+  prepareReplay(): Promise<number>;
   /** Layer alpha (0..255) at model points on the plane. */
   alphas(points: [number, number][]): number[];
   /** Layer RGBA at a model point. */
@@ -94,6 +99,14 @@ function writeStamps(stamps: HarnessStamp[]): number {
 }
 
 const harness: PaintHarness = {
+  async prepareReplay() {
+    let waits = 0;
+    while (!engine.prepareReplay()) {
+      waits++;
+      await new Promise((resolve) => setTimeout(resolve, 10));
+    }
+    return waits;
+  },
   stamp(stamps) {
     engine.stamp(LAYER, out, writeStamps(stamps));
     engine.flush();
