@@ -33,6 +33,7 @@ import uvSpaceVert from '../../../shaders/uvSpace.vert.glsl?raw';
 import { isEraseStamp, STAMP_FLOATS, STAMP_RADIUS, stampOpacity } from '../../core/paint/strokeStamps';
 import { preparedSurfaceArea, preparedUVGroups } from '../loading/preparedMeshes';
 import { PREMULTIPLIED_OVER } from './blending';
+import { GpuFence } from './gpuFence';
 import { NearbyTriangles } from './NearbyTriangles';
 import { RawDisplayPass } from './RawDisplayPass';
 import { RawStampPass, STAMP_DATA_FLOATS, STAMPS_PER_DRAW } from './RawStampPass';
@@ -129,8 +130,8 @@ export class PaintEngine {
   private readonly uvMesh: Mesh;
   /** The full-screen passes (display, copy, blend). */
   private readonly quad: Mesh;
-  /** The copy material's background compile (see prepareReplay): null before it started. */
-  private copyCompiled: boolean | null = null;
+  /** The copy material's background compile (see prepareReplay): passed once compiled; null before it started. */
+  private copyCompiled: GpuFence | null = null;
   private readonly scratch = new Map<number, WebGLRenderTarget>();
   private readonly patchedMaterials: Material[] = [];
   private layerOrder: { id: string; visible: boolean }[] = [];
@@ -248,6 +249,8 @@ export class PaintEngine {
       this.patchMaterial(mesh, surface.display.texture);
     });
     this.unsubscribeRestore = onContextRestored(renderer, () => {
+      // three compiles its programs again: the copy's is prepared again before the next replay.
+      this.copyCompiled = null;
       for (const s of this.surfaces) {
         this.renderIslandMask(s);
         this.markAllDirty(s);
@@ -481,19 +484,17 @@ export class PaintEngine {
     let shown = 0;
     for (const l of this.layerOrder) if (l.visible) shown++;
     if (shown > 0) ready = this.displayPass.prepare(shown > MAX_DISPLAY_LAYERS ? 1 : shown) && ready;
-    // The checkpoints' copy (a three material): compiled in the background, so that its first use does not wait.
+    // The checkpoints' copy (a three material): compiled now, in the background, so that its first use does not wait;
+    // ready once a fence issued after it has passed (that works with or without KHR_parallel_shader_compile).
     if (this.copyCompiled === null) {
-      this.copyCompiled = false;
-      const done = () => {
-        this.copyCompiled = true;
-      };
       // Compiled for a render target like the layers' (a program's key includes the target's colour space).
       const previous = this.renderer.getRenderTarget();
       this.renderer.setRenderTarget(this.surfaces[0]?.display ?? null);
-      this.renderer.compileAsync(passMesh(this.quad.geometry, this.copyMaterial), this.camera).then(done, done);
+      this.renderer.compile(passMesh(this.quad.geometry, this.copyMaterial), this.camera);
       this.renderer.setRenderTarget(previous);
+      this.copyCompiled = new GpuFence(this.renderer.getContext() as WebGL2RenderingContext);
     }
-    return ready && this.copyCompiled;
+    return this.copyCompiled.signaled && ready;
   }
 
   /** Recomposites the meshes painted since the last call. Call once per frame, before rendering. */

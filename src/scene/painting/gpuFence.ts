@@ -27,3 +27,32 @@ export async function gpuCaughtUp(gl: WebGL2RenderingContext, nextFrame: () => P
     gl.deleteSync(sync);
   }
 }
+
+/**
+ * A fence checked without blocking: signalled once the GPU has run every command issued before it. Without
+ * KHR_parallel_shader_compile (SwiftShader, some drivers) this is how to know that a program issued earlier has
+ * linked: a link is one of those commands, so its status can then be read without waiting for the compiler.
+ */
+export class GpuFence {
+  private sync: WebGLSync | null;
+
+  constructor(private readonly gl: WebGL2RenderingContext) {
+    this.sync = gl.isContextLost() ? null : gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
+    // Without a flush the fence may sit in the command buffer and never reach the GPU.
+    gl.flush();
+  }
+
+  /** Whether the GPU has passed the fence (true once it has, and when the context is lost: nothing will run). */
+  get signaled(): boolean {
+    const { gl, sync } = this;
+    if (!sync) return true;
+    if (!gl.isContextLost() && gl.getSyncParameter(sync, gl.SYNC_STATUS) !== gl.SIGNALED) return false;
+    this.dispose();
+    return true;
+  }
+
+  dispose(): void {
+    if (this.sync && !this.gl.isContextLost()) this.gl.deleteSync(this.sync);
+    this.sync = null;
+  }
+}

@@ -1,4 +1,5 @@
 import type { Vector4, WebGLRenderer, WebGLRenderTarget } from 'three';
+import { GpuFence } from './gpuFence';
 
 /**
  * Small helpers shared by the paint engine's raw WebGL passes (RawStampPass, RawDisplayPass):
@@ -37,11 +38,24 @@ export function startLink(
   return program;
 }
 
-/** Whether a program from {@link startLink} can be used without waiting for its link (true without the extension). */
+/**
+ * Whether a program from {@link startLink} can be used without waiting for its link: its completion status where
+ * KHR_parallel_shader_compile exists, else a fence issued right after the link (see GpuFence).
+ */
 export function linkDone(gl: WebGL2RenderingContext, program: WebGLProgram): boolean {
+  if (gl.isContextLost()) return true;
   const parallel = gl.getExtension('KHR_parallel_shader_compile') as { COMPLETION_STATUS_KHR: number } | null;
-  return !parallel || gl.isContextLost() || gl.getProgramParameter(program, parallel.COMPLETION_STATUS_KHR) === true;
+  if (parallel) return gl.getProgramParameter(program, parallel.COMPLETION_STATUS_KHR) === true;
+  let fence = linkFences.get(program);
+  if (!fence) {
+    fence = new GpuFence(gl);
+    linkFences.set(program, fence);
+  }
+  return fence.signaled;
 }
+
+/** The fence after each link that {@link linkDone} watches without the extension (made at its first ask). */
+const linkFences = new WeakMap<WebGLProgram, GpuFence>();
 
 /** The second half of {@link linkProgram}: throws with the compiler's log when the program did not link. */
 export function finishLink(gl: WebGL2RenderingContext, program: WebGLProgram, label: string): WebGLProgram {

@@ -1,5 +1,5 @@
 import { describe, expect, it, vi } from 'vitest';
-import { gpuCaughtUp } from '../../../src/scene/painting/gpuFence';
+import { GpuFence, gpuCaughtUp } from '../../../src/scene/painting/gpuFence';
 
 const SIGNALED = 0x9119;
 const UNSIGNALED = 0x9118;
@@ -80,5 +80,27 @@ describe('gpuCaughtUp', () => {
     } finally {
       vi.useRealTimers();
     }
+  });
+});
+
+describe('GpuFence', () => {
+  it('is issued and flushed at once, reads its status without blocking, and is deleted once passed', () => {
+    const { gl, calls } = fakeGl(3);
+    const fence = new GpuFence(gl);
+    expect(calls).toEqual(['fence', 'flush']);
+    expect(fence.signaled).toBe(false);
+    expect(fence.signaled).toBe(false);
+    expect(fence.signaled).toBe(true);
+    // Passed for good: no more queries, deleted once.
+    expect(fence.signaled).toBe(true);
+    expect(calls).toEqual(['fence', 'flush', 'poll', 'poll', 'poll', 'delete']);
+  });
+
+  it('counts as passed when the context is lost, or when no fence could be made', () => {
+    const lost = fakeGl(Number.POSITIVE_INFINITY, { lostAfterPolls: 1 });
+    const fence = new GpuFence(lost.gl);
+    expect(fence.signaled).toBe(false);
+    expect(fence.signaled).toBe(true);
+    expect(new GpuFence(fakeGl(1, { noFence: true }).gl).signaled).toBe(true);
   });
 });
