@@ -704,7 +704,7 @@ export function installQAHandle(deps: {
     paintedTexels(meshIndex, layerId) {
       const session = drawing.session;
       if (!session) return null;
-      session.paint.flush();
+      session.paint.flush(true);
       const layer = session.paint.readLayer(meshIndex, layerId ?? session.doc.activeLayerId);
       if (!layer) return null;
       let count = 0;

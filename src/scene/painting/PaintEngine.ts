@@ -480,10 +480,7 @@ export class PaintEngine {
    */
   prepareReplay(): boolean {
     let ready = this.stampPass.prepare();
-    // The display program for the layers shown (more than the texture units: one, after a blend pass).
-    let shown = 0;
-    for (const l of this.layerOrder) if (l.visible) shown++;
-    if (shown > 0) ready = this.displayPass.prepare(shown > MAX_DISPLAY_LAYERS ? 1 : shown) && ready;
+    for (const surface of this.surfaces) ready = this.displayPass.prepare(this.displayedLayerCount(surface)) && ready;
     // The checkpoints' copy (a three material): compiled now, in the background, so that its first use does not wait;
     // ready once a fence issued after it has passed (that works with or without KHR_parallel_shader_compile).
     if (this.copyCompiled === null) {
@@ -497,13 +494,30 @@ export class PaintEngine {
     return this.copyCompiled.signaled && ready;
   }
 
-  /** Recomposites the meshes painted since the last call. Call once per frame, before rendering. */
-  flush(): void {
+  /**
+   * Recomposites the meshes painted since the last call. Call once per frame, before rendering. Until the display
+   * program for the layers shown has linked (in the background, after a change of the layer count: an opened
+   * session's three layers), a frame keeps showing the paint as it was and a later one composites it, so that no
+   * frame waits for the shader compiler (0.1–1 s under software GL); `now` composites at once (read-backs).
+   */
+  flush(now = false): void {
     if (this.dirty.length === 0) return;
+    if (!now) {
+      let ready = true;
+      for (const surface of this.dirty) ready = this.displayPass.prepare(this.displayedLayerCount(surface)) && ready;
+      if (!ready) return;
+    }
     // display() saves three's state before its raw pass (after a >8-layer blend, three drew meanwhile).
     for (let k = 0; k < this.dirty.length; k++) this.display(this.dirty[k]);
     this.dirty.length = 0;
     if (!this.inBatch) this.restoreRawState();
+  }
+
+  /** How many layer textures the display pass composites on a mesh: its visible layers, or one after a blend pass. */
+  private displayedLayerCount(s: MeshSurface): number {
+    let shown = 0;
+    for (const l of this.layerOrder) if (l.visible && s.layers.has(l.id)) shown++;
+    return shown > MAX_DISPLAY_LAYERS ? 1 : shown;
   }
 
   /** Composites and dilates the painted UV rectangle (plus the dilation reach) of one mesh. */
@@ -555,7 +569,7 @@ export class PaintEngine {
     if (!s) return null;
     const target = layerId === null ? s.display : s.layers.get(layerId);
     if (!target) return null;
-    this.flush();
+    this.flush(true);
     const x = Math.min(s.size - 1, Math.max(0, Math.floor(u * s.size)));
     const y = Math.min(s.size - 1, Math.max(0, Math.floor(v * s.size)));
     const out = new Uint8Array(4);
@@ -581,7 +595,7 @@ export class PaintEngine {
   readDisplay(meshIndex: number): { size: number; pixels: Uint8Array } | null {
     const s = this.byMesh[meshIndex];
     if (!s) return null;
-    this.flush();
+    this.flush(true);
     const pixels = new Uint8Array(s.size * s.size * 4);
     this.renderer.readRenderTargetPixels(s.display, 0, 0, s.size, s.size, pixels);
     return { size: s.size, pixels };
