@@ -128,7 +128,9 @@ export class FreehandTool {
           this.stampedUpTo = to;
         }
       }
-      paint.flush();
+      // A composite waiting for its program to link needs another frame (rendering is on demand), asked for once
+      // this frame has rendered: a request made while it renders is cleared when it ends.
+      if (!paint.flush()) queueMicrotask(this.requestRender);
     } finally {
       paint.endBatch();
     }

@@ -499,18 +499,20 @@ export class PaintEngine {
    * program for the layers shown has linked (in the background, after a change of the layer count: an opened
    * session's three layers), a frame keeps showing the paint as it was and a later one composites it, so that no
    * frame waits for the shader compiler (0.1–1 s under software GL); `now` composites at once (read-backs).
+   * Returns false when paint is left to composite: the caller must render another frame (rendering is on demand).
    */
-  flush(now = false): void {
-    if (this.dirty.length === 0) return;
+  flush(now = false): boolean {
+    if (this.dirty.length === 0) return true;
     if (!now) {
       let ready = true;
       for (const surface of this.dirty) ready = this.displayPass.prepare(this.displayedLayerCount(surface)) && ready;
-      if (!ready) return;
+      if (!ready) return false;
     }
     // display() saves three's state before its raw pass (after a >8-layer blend, three drew meanwhile).
     for (let k = 0; k < this.dirty.length; k++) this.display(this.dirty[k]);
     this.dirty.length = 0;
     if (!this.inBatch) this.restoreRawState();
+    return true;
   }
 
   /** How many layer textures the display pass composites on a mesh: its visible layers, or one after a blend pass. */
