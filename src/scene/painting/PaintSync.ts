@@ -221,7 +221,7 @@ export class PaintSync {
         // The change that queued the replay (a load, whose autosave may write in the same task) returns first.
         await this.yieldBetweenSlices();
         if (this.disposed) return;
-        // Not before the stamp program has linked in the background: a slice would wait for the compiler.
+        // Not before the programs a slice draws with are ready (PaintEngine.prepareReplay): it would wait for them.
         if (!this.engine.prepareReplay()) continue;
         const started = performance.now();
         // Layers the last slice finished painting are kept as checkpoints now, once the GPU has drawn that slice:
