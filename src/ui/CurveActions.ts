@@ -239,6 +239,7 @@ export class CurveActions {
       return true;
     }
     const gesture = s.history.beginGesture('vectorize');
+    this.committingSlices = true;
     try {
       for (let from = 0; from < ops.length; from += COMMIT_SLICE_OPS) {
         if (from > 0) {
@@ -249,9 +250,20 @@ export class CurveActions {
       }
       return true;
     } finally {
+      this.committingSlices = false;
       s.history.endGesture(gesture);
     }
   }
+
+  /**
+   * True while a commit lands in slices: the drawing tools refuse new gestures meanwhile (a stroke or a drag would
+   * end its history gesture, or fold into its undo step).
+   */
+  get committing(): boolean {
+    return this.committingSlices;
+  }
+
+  private committingSlices = false;
 
   /** Says how Follow went: the panel keeps it, a message says it when a stroke found no feature. */
   private reportFollow(followed: number, total: number, reasons: string[]): void {

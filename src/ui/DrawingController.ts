@@ -395,6 +395,8 @@ export class DrawingController {
   claim(sample: PointerSample): boolean {
     const s = this.session;
     if (!s || this.readOnly) return false;
+    // Vectorize all's curves land in slices, as one undo step: no gesture starts in between (~0.4 s at most).
+    if (this.curveActions.committing) return false;
     if (this.toolMode === 'vector') return s.vector.claim(sample);
     // Paint waits for a sliced replay: a stroke painted live onto a half-replayed layer would restart its replay.
     if (s.sync.replaying) {

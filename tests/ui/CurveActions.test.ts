@@ -366,7 +366,11 @@ describe('CurveActions.vectorize with progress', () => {
     let turn = 0;
     const ticker = setInterval(() => turn++, 0);
     const turns: number[] = [];
-    const unsubscribe = t.doc.subscribe(() => turns.push(turn));
+    const committing: boolean[] = [];
+    const unsubscribe = t.doc.subscribe(() => {
+      turns.push(turn);
+      committing.push(t.actions.committing);
+    });
     try {
       expect(await t.actions.vectorize()).toHaveLength(count);
     } finally {
@@ -376,6 +380,9 @@ describe('CurveActions.vectorize with progress', () => {
     expect(t.doc.getCurves()).toHaveLength(count);
     expect(turns).toHaveLength(3);
     expect(new Set(turns).size).toBe(3);
+    // The drawing tools refuse new gestures while the slices land, and take them again after.
+    expect(committing).toEqual([true, true, true]);
+    expect(t.actions.committing).toBe(false);
     expect(t.history.undoCount).toBe(steps + 1);
     expect(t.history.undo()).toBe(true);
     expect(t.doc.getCurves()).toHaveLength(0);

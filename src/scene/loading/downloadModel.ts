@@ -45,7 +45,9 @@ export async function downloadJob(
     return { bytes };
   } catch (error) {
     if (error instanceof ModelLoadError) return { problem: error.problem };
-    throw error;
+    // Anything else but an abort is still this download's problem, named with the address like the others.
+    if (isAbortError(error)) throw error;
+    return { problem: `could not be downloaded (${errorText(error)})` };
   }
 }
 

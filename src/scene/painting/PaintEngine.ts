@@ -491,7 +491,9 @@ export class PaintEngine {
       this.renderer.setRenderTarget(previous);
       this.copyCompiled = new GpuFence(this.renderer.getContext() as WebGL2RenderingContext);
     }
-    return this.copyCompiled.signaled && ready;
+    // With KHR_parallel_shader_compile a link may finish after the fence: three's program then says when it is ready.
+    const copy = this.renderer.properties.get(this.copyMaterial) as { currentProgram?: { isReady(): boolean } };
+    return this.copyCompiled.signaled && (copy.currentProgram?.isReady() ?? true) && ready;
   }
 
   /**
@@ -638,6 +640,7 @@ export class PaintEngine {
     this.stampPass.dispose();
     this.blendMaterial.dispose();
     this.copyMaterial.dispose();
+    this.copyCompiled?.dispose();
     this.displayPass.dispose();
     this.quad.geometry.dispose();
   }

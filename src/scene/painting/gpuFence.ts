@@ -35,6 +35,7 @@ export async function gpuCaughtUp(gl: WebGL2RenderingContext, nextFrame: () => P
  */
 export class GpuFence {
   private sync: WebGLSync | null;
+  private readonly issuedAt = performance.now();
 
   constructor(private readonly gl: WebGL2RenderingContext) {
     this.sync = gl.isContextLost() ? null : gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
@@ -42,11 +43,18 @@ export class GpuFence {
     gl.flush();
   }
 
-  /** Whether the GPU has passed the fence (true once it has, and when the context is lost: nothing will run). */
+  /**
+   * Whether the GPU has passed the fence: true once it has, when the context is lost (nothing will run), and after
+   * {@link GPU_WAIT_MAX_MS} (a driver that never signals must not hold a replay back for ever).
+   */
   get signaled(): boolean {
     const { gl, sync } = this;
     if (!sync) return true;
-    if (!gl.isContextLost() && gl.getSyncParameter(sync, gl.SYNC_STATUS) !== gl.SIGNALED) return false;
+    const waiting =
+      !gl.isContextLost() &&
+      gl.getSyncParameter(sync, gl.SYNC_STATUS) !== gl.SIGNALED &&
+      performance.now() - this.issuedAt < GPU_WAIT_MAX_MS;
+    if (waiting) return false;
     this.dispose();
     return true;
   }

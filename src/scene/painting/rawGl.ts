@@ -33,7 +33,7 @@ export function startLink(
   for (const s of shaders) gl.attachShader(program, s);
   for (let i = 0; i < attributes.length; i++) gl.bindAttribLocation(program, i, attributes[i]);
   gl.linkProgram(program);
-  // Detached shaders are deleted once the link is done; their logs are read through the program's.
+  // Flagged for deletion: they go with the program. Still attached, so finishLink can read their logs.
   for (const s of shaders) gl.deleteShader(s);
   return program;
 }

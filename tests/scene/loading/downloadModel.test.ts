@@ -87,7 +87,21 @@ describe('downloadJob (the download worker)', () => {
     expect('problem' in reply && reply.problem).toMatch(/CORS.*Failed to fetch.*over https: only/);
   });
 
-  it('rejects with errors that are not a load problem (an abort) as they are', async () => {
+  it('reports any other failure of the download as its problem', async () => {
+    const broken = (async () => ({
+      ok: true,
+      status: 200,
+      headers: new Headers(),
+      body: null,
+      arrayBuffer: async () => {
+        throw new TypeError('body stream already read');
+      },
+    })) as unknown as typeof fetch;
+    const reply = await downloadJob({ url: 'http://files.test/a.glb', pageHref: PAGE }, () => {}, broken);
+    expect(reply).toEqual({ problem: 'could not be downloaded (body stream already read)' });
+  });
+
+  it('rejects with an abort as it is', async () => {
     const aborting = (async () => {
       throw new DOMException('stopped', 'AbortError');
     }) as typeof fetch;

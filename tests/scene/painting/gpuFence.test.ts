@@ -1,5 +1,5 @@
 import { describe, expect, it, vi } from 'vitest';
-import { GpuFence, gpuCaughtUp } from '../../../src/scene/painting/gpuFence';
+import { GPU_WAIT_MAX_MS, GpuFence, gpuCaughtUp } from '../../../src/scene/painting/gpuFence';
 
 const SIGNALED = 0x9119;
 const UNSIGNALED = 0x9118;
@@ -102,5 +102,18 @@ describe('GpuFence', () => {
     expect(fence.signaled).toBe(false);
     expect(fence.signaled).toBe(true);
     expect(new GpuFence(fakeGl(1, { noFence: true }).gl).signaled).toBe(true);
+  });
+
+  it('counts as passed after its longest wait, so that a driver that never signals holds nothing back', () => {
+    vi.useFakeTimers({ toFake: ['performance'] });
+    try {
+      const { gl } = fakeGl(Number.POSITIVE_INFINITY);
+      const fence = new GpuFence(gl);
+      expect(fence.signaled).toBe(false);
+      vi.advanceTimersByTime(GPU_WAIT_MAX_MS + 1);
+      expect(fence.signaled).toBe(true);
+    } finally {
+      vi.useRealTimers();
+    }
   });
 });
