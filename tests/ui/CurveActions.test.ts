@@ -1,4 +1,4 @@
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
 import { enclosedArea } from '../../src/core/curves/measure';
 import { DrawingDocument } from '../../src/core/document/DrawingDocument';
 import type { CurveId, StrokeId } from '../../src/core/document/ids';
@@ -10,6 +10,7 @@ import { History } from '../../src/core/history/History';
 import { PlaneSurface } from '../../src/core/surface/analyticSurfaces';
 import type { SurfaceQuery } from '../../src/core/surface/SurfaceQuery';
 import { KEY_STRIDE, type VectorCurve } from '../../src/core/vectorize/types';
+import { yieldToMain } from '../../src/scene/scheduling';
 import {
   type AreaMeasure,
   COMMIT_SLICE_OPS,
@@ -69,6 +70,12 @@ function fakeWorker() {
 }
 
 const settle = () => new Promise((resolve) => setTimeout(resolve, 0));
+
+// The commit's yields, counted (still real yields: each resolves in a task of its own).
+vi.mock('../../src/scene/scheduling', async (original) => {
+  const actual = await original<typeof import('../../src/scene/scheduling')>();
+  return { ...actual, yieldToMain: vi.fn(actual.yieldToMain) };
+});
 
 describe('CurveActions.measure', () => {
   it('without a worker, measures on the main thread once per record, but not during a drag', () => {
@@ -362,24 +369,23 @@ describe('CurveActions.vectorize with progress', () => {
     const t = setup(count);
     t.actions.vectorizeStroke = async (id) => ({ curve: t.curve(Number(t.doc.getStroke(id as StrokeId)!.samples[0])) });
     const steps = t.history.undoCount;
-    // Which turn of the event loop each change of the drawing came in.
-    let turn = 0;
-    const ticker = setInterval(() => turn++, 0);
-    const turns: number[] = [];
+    // How many times the commit had ended its task when each change of the drawing came in.
+    const yields = vi.mocked(yieldToMain);
+    yields.mockClear();
+    const yieldsAt: number[] = [];
     const committing: boolean[] = [];
     const unsubscribe = t.doc.subscribe(() => {
-      turns.push(turn);
+      yieldsAt.push(yields.mock.calls.length);
       committing.push(t.actions.committing);
     });
     try {
       expect(await t.actions.vectorize()).toHaveLength(count);
     } finally {
-      clearInterval(ticker);
       unsubscribe();
     }
     expect(t.doc.getCurves()).toHaveLength(count);
-    expect(turns).toHaveLength(3);
-    expect(new Set(turns).size).toBe(3);
+    // Three slices, each after the commit yielded once more.
+    expect(yieldsAt).toEqual([0, 1, 2]);
     // The drawing tools refuse new gestures while the slices land, and take them again after.
     expect(committing).toEqual([true, true, true]);
     expect(t.actions.committing).toBe(false);
