@@ -16,6 +16,7 @@ import { AutosaveStore } from './storage/AutosaveStore';
 import { openStudyStorage } from './storage/StudyStore';
 import type { AnalysisPanel } from './ui/AnalysisPanel';
 import { AppShell } from './ui/AppShell';
+import { CollabController } from './ui/CollabController';
 import { DrawingController } from './ui/DrawingController';
 import type { ExportController } from './ui/ExportController';
 import { routeFiles } from './ui/fileRouting';
@@ -194,6 +195,8 @@ async function start(): Promise<void> {
     study.setModel(model);
     cursor.hide();
     void persistence.modelOpened(model);
+    // Last: a room on another model ends here (its own model loads, and a room's awaited file, go on joining).
+    collab.modelChanged(model);
   };
 
   let library: LibraryEntry[] = [BUILT_IN_ENTRY];
@@ -238,6 +241,15 @@ async function start(): Promise<void> {
       });
     });
   shell.onOpenDrawing = (files) => void persistence.openDrawings(files);
+  // Live collaboration: Share, room links and codes; a room is joined once the first model is open.
+  const collab = new CollabController({
+    drawing,
+    models,
+    persistence,
+    shell,
+    library: () => library,
+    pageUrl: () => location.href,
+  });
   const georeferenceDialog = new GeoreferenceDialog(document.body);
   georeferenceDialog.current = () => models.model?.frame ?? null;
   georeferenceDialog.onApply = (g) => persistence.setUserGeoreference(g);
@@ -322,6 +334,7 @@ async function start(): Promise<void> {
     xr: () => xr,
     study: () => study.qaState(),
     analysis: () => analysis?.qaState() ?? null,
+    collab: () => collab.qaState(),
   });
 
   const manifest = await loadLibrary(`${import.meta.env.BASE_URL}library.json`);
@@ -351,6 +364,7 @@ async function start(): Promise<void> {
   }
   await persistence.attached;
   ready = true;
+  await collab.joinFromPage();
 }
 
 /** The autosave indicator's text, whether it shows a problem, and its tooltip (the whole story). */

@@ -2,12 +2,14 @@ import { type CompressedTexture, type Mesh, Ray, type Texture, Vector3 } from 't
 import type { CurveId, StrokeId } from '../core/document/ids';
 import type { CurveRecord } from '../core/document/records';
 import { S, SAMPLE_STRIDE } from '../core/document/samples';
+import { serializeDocument } from '../core/document/serialize';
 import type { ModelFrame } from '../core/georef/modelFrame';
 import { boundsSize } from '../core/model/inspectMesh';
 import { createSurfacePoint } from '../core/surface/SurfaceQuery';
 import type { VectorizeSettings } from '../core/vectorize/options';
 import { KEY_STRIDE } from '../core/vectorize/types';
 import type { CursorView } from '../scene/CursorView';
+import { sha256HexSync } from '../scene/loading/contentHash';
 import type { LoadedModel } from '../scene/loading/loadModel';
 import { SurfaceHit } from '../scene/picking/SurfacePicker';
 import { BvhSurfaceQuery } from '../scene/surface/BvhSurfaceQuery';
@@ -15,6 +17,7 @@ import type { Viewer } from '../scene/Viewer';
 import type { AutosaveState } from '../storage/Autosave';
 import type { AnalysisQaState } from '../ui/AnalysisPanel';
 import type { AppShell, ShellMessage } from '../ui/AppShell';
+import type { CollabQaState } from '../ui/CollabController';
 import type { DrawingController } from '../ui/DrawingController';
 import type { ModelController } from '../ui/ModelController';
 import type { QAStudyState } from '../ui/StudyController';
@@ -293,6 +296,12 @@ export interface QAState {
    * `questionnaireOpen`. Null before study mode exists.
    */
   study: QAStudyState | null;
+  /**
+   * Live collaboration: `status` (none, connecting, joining, synced, offline, refused), `roomId`, `role` (edit or
+   * view), `synced`, `joined` (the document is mirrored), `lastError` (a refusal, a refused record), `unsyncedChanges`
+   * (local changes the server has not confirmed) and `rejectedRecords`.
+   */
+  collab: CollabQaState;
 }
 
 /**
@@ -312,6 +321,11 @@ export interface Draw2VectorHandle {
   coverage(): number;
   /** Resolves once the paint shows the whole document (a large open or restore replays it in slices). */
   whenPainted(): Promise<void>;
+  /**
+   * SHA-256 of the document's records as serialized (not its per-participant active layer): equal in every
+   * participant of a room that holds the same document. Null without a model.
+   */
+  documentHash(): string | null;
   /** Undoes / redoes one step, as Ctrl+Z / Ctrl+Shift+Z do; false when refused or nothing to do. */
   undo(): boolean;
   redo(): boolean;
@@ -429,6 +443,17 @@ const NO_ANALYSIS: AnalysisQaState = {
   outlinedStrokeId: null,
 };
 
+const NO_COLLAB: CollabQaState = {
+  status: 'none',
+  roomId: null,
+  role: null,
+  synced: false,
+  joined: false,
+  lastError: null,
+  unsyncedChanges: 0,
+  rejectedRecords: 0,
+};
+
 /** The XR state before the XR module has loaded (the browser offers no immersive mode, or not yet checked). */
 const NO_XR: QAXrState = {
   presenting: false,
@@ -481,6 +506,7 @@ export function installQAHandle(deps: {
   analysis?: () => AnalysisQaState | null;
   tuning: () => TuningQaState;
   study?: () => QAStudyState;
+  collab?: () => CollabQaState;
 }): Draw2VectorHandle {
   const { viewer, shell, models, cursor, drawing, vectorizer } = deps;
   // surfaceDistance: one query per model, built on first use (the BVHs exist already); weakly held, so a model
@@ -611,6 +637,7 @@ export function installQAHandle(deps: {
         analysis: deps.analysis?.() ?? NO_ANALYSIS,
         tuning: deps.tuning(),
         study: deps.study?.() ?? null,
+        collab: deps.collab?.() ?? NO_COLLAB,
       };
     },
     modelToWorld(p) {
@@ -649,6 +676,11 @@ export function installQAHandle(deps: {
       const py = Math.floor((rect.bottom - y) * ratio);
       const p = readCanvas(px, py, 1, 1);
       return [p[0], p[1], p[2], p[3]];
+    },
+    documentHash() {
+      const doc = drawing.session?.doc;
+      if (!doc) return null;
+      return sha256HexSync(new TextEncoder().encode(serializeDocument({ records: doc.getSnapshot().records })));
     },
     whenPainted() {
       return drawing.session?.sync.whenReplayed() ?? Promise.resolve();

@@ -17,12 +17,20 @@
  *   answers its document updates with "not applied" and never applies nor relays them;
  * - a message over `maxMessageBytes` closes its socket (1009, by ws); more than `messagesPerSecond` (beyond a burst
  *   of `messageBurst`) closes it with {@link CLOSE_RATE_LIMITED};
- * - a Yjs update that does not decode is refused before it reaches the room, and its socket closed with
+ * - a message that is not a Hocuspocus message (no document name and type), or whose Yjs update does not decode, is
+ *   refused before Hocuspocus reads it (which would print its error and stack to stderr), and its socket closed with
  *   {@link CLOSE_MALFORMED}: the room keeps its state, other rooms and connections are untouched.
+ *
+ * Scale-out: instances given the same Redis (`redis`), data directory and secret share their rooms. Hocuspocus's
+ * Redis extension relays every update and awareness change of a room to the other instances holding it, so
+ * participants connected to different instances see each other live; each instance stores its own state file of a
+ * room, and loading merges them (see RoomStore).
  */
 import { createServer, type IncomingMessage, type ServerResponse } from 'node:http';
 import type { AddressInfo } from 'node:net';
+import { hostname } from 'node:os';
 import type { Duplex } from 'node:stream';
+import { Redis, type RedisInstance } from '@hocuspocus/extension-redis';
 import { type Extension, Hocuspocus } from '@hocuspocus/server';
 import * as decoding from 'lib0/decoding';
 import { type WebSocket, WebSocketServer } from 'ws';
@@ -42,6 +50,10 @@ export const CLOSE_MALFORMED = 4400;
 /** The room endpoints' request bodies are tiny; anything bigger is refused. */
 const MAX_REQUEST_BYTES = 16 * 1024;
 const STOP_TIMEOUT_MS = 10_000;
+const REDIS_CONNECT_TIMEOUT_MS = 10_000;
+
+/** The server could not connect to the Redis of `redis` (refused, unknown host, wrong password, no answer). */
+export class RedisConnectionError extends Error {}
 
 export interface CollabServerOptions {
   /** 0: any free port (see `port` on the result). @default 1234 */
@@ -68,6 +80,18 @@ export interface CollabServerOptions {
   readonly now?: () => number;
   /** Where the server reports refused connections and storage errors. @default nothing */
   readonly log?: (line: string) => void;
+  /** Share rooms with the other instances on this Redis (which must also share `dataDir` and the secret). */
+  readonly redis?: RedisOptions;
+}
+
+export interface RedisOptions {
+  /** redis://[user:password@]host[:port][/db], or rediss:// for TLS. */
+  readonly url: string;
+  /**
+   * This instance's name among those sharing the data directory, in its state files' names: stable across restarts,
+   * different for every instance (letters, digits, _ and -). @default `<host name>-<port>`
+   */
+  readonly instance?: string;
 }
 
 export interface CollabServer {
@@ -93,8 +117,13 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
   const messageBurst = options.messageBurst ?? 2 * messagesPerSecond;
   const codeTtlMs = options.codeTtlMs ?? DEFAULT_CODE_TTL_MS;
   const debounce = options.storeDebounceMs ?? 2000;
+  const named = options.redis?.instance;
+  if (named !== undefined && !RoomStore.isInstanceName(named))
+    throw new RangeError(`an instance name has 1 to 64 letters, digits, _ or - (got ${JSON.stringify(named)})`);
   const store = await RoomStore.open({ dataDir: options.dataDir, secret: options.secret, now });
   let stopping: Promise<void> | undefined;
+  // Known once listening (the port may be 0 until then); no room is stored before.
+  let instance: string | undefined;
 
   const rooms: Extension = {
     async onAuthenticate({ documentName, token, connectionConfig }): Promise<ConnectionContext> {
@@ -113,7 +142,7 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
     },
     async onStoreDocument({ documentName, document }) {
       try {
-        await store.storeState(documentName, Y.encodeStateAsUpdate(document));
+        await store.storeState(documentName, Y.encodeStateAsUpdate(document), instance);
       } catch (error) {
         // Not rethrown: Hocuspocus runs this hook from a timer, where a rejection would stop the process. The
         // previous state stays on disk, and every client keeps the whole document, which it sends again on its next
@@ -121,20 +150,13 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
         log(`could not store room ${documentName}: ${error instanceof Error ? error.message : String(error)}`);
       }
     },
-    async beforeHandleMessage({ update, connection }) {
-      const problem = malformedUpdate(update);
-      if (problem === undefined) return;
-      log(`closed a connection that sent a malformed update: ${problem}`);
-      connection.webSocket.close(CLOSE_MALFORMED, 'malformed update');
-      // Rejecting keeps the message from being applied (Hocuspocus logs it and drops the connection's document).
-      throw refusal('malformed update');
-    },
   };
+  const relay = options.redis && (await connectRedis(options.redis.url, log));
   const hocuspocus = new Hocuspocus({
     quiet: true,
     debounce,
     maxDebounce: 5 * debounce,
-    extensions: [rooms],
+    extensions: relay ? [relay, rooms] : [rooms],
   });
 
   const sockets = new WebSocketServer({
@@ -231,44 +253,44 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
     }
     sockets.handleUpgrade(request, socket, head, (ws) => {
       ws.on('error', (error) => log(`connection error: ${error.message}`));
-      limitMessageRate(ws, messagesPerSecond, messageBurst, now, log);
+      guardMessages(ws, messagesPerSecond, messageBurst, now, log);
       hocuspocus.handleConnection(ws, request);
     });
   });
 
-  await new Promise<void>((resolve, reject) => {
-    const failed = (error: Error) => reject(error);
-    http.once('error', failed);
-    http.listen(options.port ?? 1234, host, () => {
-      http.off('error', failed);
-      resolve();
+  try {
+    await new Promise<void>((resolve, reject) => {
+      const failed = (error: Error) => reject(error);
+      http.once('error', failed);
+      http.listen(options.port ?? 1234, host, () => {
+        http.off('error', failed);
+        resolve();
+      });
     });
-  });
+  } catch (error) {
+    await relay?.onDestroy();
+    throw error;
+  }
   http.on('error', (error) => log(`server error: ${error.message}`));
   const { port } = http.address() as AddressInfo;
+  // The host name and port tell instances on different machines, or on one machine, apart, and stay across restarts.
+  if (options.redis)
+    instance = options.redis.instance ?? `${hostname()}-${port}`.replace(/[^A-Za-z0-9_-]/g, '-').slice(-64);
   const hostInUrl = host.includes(':') ? `[${host}]` : host;
 
   async function stop(): Promise<void> {
     const closed = new Promise<void>((resolve) => http.close(() => resolve()));
-    // Hocuspocus stores a room when its last connection closes: closing them all writes every changed room.
-    hocuspocus.closeConnections();
+    // The sockets close first, and Hocuspocus's connections with them. An update a client sent before it saw the
+    // closing handshake still arrives before the close and is applied, then stored. (Hocuspocus's closeConnections()
+    // detached every connection at once: such an update was dropped, and the room stored without it.)
+    await Promise.all([...sockets.clients].map(closeSocket));
+    // A room's last connection closing runs its pending store at once, and the room unloads only once that store
+    // has finished: no room left means every room is on disk.
     const deadline = Date.now() + STOP_TIMEOUT_MS;
     while ((hocuspocus.getDocumentsCount() > 0 || hocuspocus.loadingDocuments.size > 0) && Date.now() < deadline)
       await new Promise((resolve) => setTimeout(resolve, 10));
     if (hocuspocus.getDocumentsCount() > 0) log('stopped before every room was stored');
-    const sockets_ = [...sockets.clients];
-    await Promise.all(
-      sockets_.map(
-        (ws) =>
-          new Promise<void>((resolve) => {
-            if (ws.readyState === ws.CLOSED) return resolve();
-            ws.once('close', () => resolve());
-            ws.close(1001, 'server stopping');
-            // A client that does not answer the closing handshake is cut off.
-            setTimeout(() => ws.terminate(), 1000).unref();
-          }),
-      ),
-    );
+    await hocuspocus.hooks('onDestroy', { instance: hocuspocus });
     sockets.close();
     http.closeAllConnections();
     await closed;
@@ -286,6 +308,85 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
 }
 
 /**
+ * Hocuspocus's Redis extension without its storage lock, which skips a room's store while another instance holds the
+ * lock: the skipped instance's last changes could then be missing on disk. Each instance writes only its own state
+ * file (see RoomStore), so there is nothing to lock.
+ */
+class RedisRelay extends Redis {
+  override async onStoreDocument(): Promise<void> {}
+  override async afterStoreDocument(): Promise<void> {}
+}
+
+/** The relay on the Redis at `url`, once both its connections are ready; rejects with a one-line reason otherwise. */
+async function connectRedis(url: string, log: (line: string) => void): Promise<RedisRelay> {
+  let parsed: URL;
+  try {
+    parsed = new URL(url);
+  } catch {
+    throw new RangeError(`not a Redis URL: ${JSON.stringify(url)}`);
+  }
+  if (parsed.protocol !== 'redis:' && parsed.protocol !== 'rediss:')
+    throw new RangeError(`a Redis URL starts with redis:// or rediss:// (got ${JSON.stringify(url)})`);
+  const db = parsed.pathname.length > 1 ? Number(parsed.pathname.slice(1)) : 0;
+  if (!Number.isInteger(db) || db < 0) throw new RangeError(`not a Redis database number: ${parsed.pathname}`);
+  const relay = new RedisRelay({
+    host: parsed.hostname.replace(/^\[(.*)\]$/, '$1'),
+    port: parsed.port === '' ? 6379 : Number(parsed.port),
+    // A room's own key space, should the Redis serve other applications too.
+    prefix: 'draw2vector',
+    options: {
+      db,
+      ...(parsed.username ? { username: decodeURIComponent(parsed.username) } : {}),
+      ...(parsed.password ? { password: decodeURIComponent(parsed.password) } : {}),
+      ...(parsed.protocol === 'rediss:' ? { tls: {} } : {}),
+    },
+  });
+  const where = `${parsed.protocol}//${parsed.host}`;
+  try {
+    await Promise.all([ready(relay.pub, where), ready(relay.sub, where)]);
+  } catch (error) {
+    await relay.onDestroy();
+    throw error;
+  }
+  // ioredis reconnects by itself; a relay lost meanwhile is repaired by the next change (a full sync step 1).
+  for (const client of [relay.pub, relay.sub]) client.on('error', (error: Error) => log(`Redis: ${error.message}`));
+  return relay;
+}
+
+function ready(client: RedisInstance, where: string): Promise<void> {
+  if (client.status === 'ready') return Promise.resolve();
+  return new Promise<void>((resolve, reject) => {
+    const timer = setTimeout(
+      () => settle(new RedisConnectionError(`cannot reach Redis at ${where}: no answer`)),
+      REDIS_CONNECT_TIMEOUT_MS,
+    );
+    const onReady = () => settle();
+    const onError = (error: Error) =>
+      settle(new RedisConnectionError(`cannot reach Redis at ${where}: ${error.message}`));
+    function settle(error?: Error): void {
+      clearTimeout(timer);
+      client.off('ready', onReady);
+      client.off('error', onError);
+      if (error) reject(error);
+      else resolve();
+    }
+    client.once('ready', onReady);
+    client.once('error', onError);
+  });
+}
+
+/** Closes `ws` with the closing handshake, which lets the client's messages already on their way arrive first. */
+function closeSocket(ws: WebSocket): Promise<void> {
+  return new Promise<void>((resolve) => {
+    if (ws.readyState === ws.CLOSED) return resolve();
+    ws.once('close', () => resolve());
+    ws.close(1001, 'server stopping');
+    // A client that does not answer the closing handshake is cut off.
+    setTimeout(() => ws.terminate(), 1000).unref();
+  });
+}
+
+/**
  * What Hocuspocus turns into a "permission denied" answer with `reason`, which the provider reports. Not an Error:
  * Hocuspocus would log the message of every refusal to stderr; the server's `log` reports them instead.
  */
@@ -294,11 +395,12 @@ function refusal(reason: string): { reason: string } {
 }
 
 /**
- * Why a Hocuspocus message carrying a Yjs update (sync step 2 or update) does not decode, or undefined (also for
- * every other kind of message, which Hocuspocus checks itself). Decoding reads every struct and the delete set;
- * Yjs applies the structs before it reads the delete set, so an update cut short there would be half applied.
+ * Why `message` is not a Hocuspocus message (a document name and a type), or carries a Yjs update (sync step 2 or
+ * update) that does not decode; undefined if it is fine (Hocuspocus checks the rest of other kinds itself).
+ * Decoding reads every struct and the delete set: Yjs applies the structs before it reads the delete set, so an
+ * update cut short there would be half applied.
  */
-function malformedUpdate(message: Uint8Array): string | undefined {
+function malformedMessage(message: Uint8Array): string | undefined {
   try {
     const decoder = decoding.createDecoder(message);
     decoding.readVarString(decoder);
@@ -316,12 +418,13 @@ function malformedUpdate(message: Uint8Array): string | undefined {
 }
 
 /**
- * Closes `ws` with {@link CLOSE_RATE_LIMITED} when it sends faster than `rate` messages per second beyond a burst of
- * `burst`, and drops everything it sends after that. Hocuspocus has no hook before it decodes a message (or queues it
- * while the connection authenticates), so the limit sits on the socket's own "message" events. Hocuspocus re-emits
- * the messages it queued: those were counted already.
+ * Stands between `ws` and Hocuspocus, which has no hook before it decodes a message (or queues it while the
+ * connection authenticates), and logs a stack trace for one that does not decode. Closes the socket with
+ * {@link CLOSE_RATE_LIMITED} when it sends faster than `rate` messages per second beyond a burst of `burst`, or with
+ * {@link CLOSE_MALFORMED} when a message is malformed, and drops everything it sends after that. Hocuspocus re-emits
+ * the messages it queued: those were counted and checked already.
  */
-function limitMessageRate(
+function guardMessages(
   ws: WebSocket,
   rate: number,
   burst: number,
@@ -330,25 +433,38 @@ function limitMessageRate(
 ): void {
   let tokens = burst;
   let last = now();
-  let flooded = false;
-  const counted = new WeakSet<object>();
+  let refused = false;
+  const passed = new WeakSet<object>();
   const emit = ws.emit;
+  const refuse = (code: number, reason: string, line: string): false => {
+    refused = true;
+    log(line);
+    ws.close(code, reason);
+    return false;
+  };
   ws.emit = function (this: WebSocket, event: string | symbol, ...args: unknown[]): boolean {
     if (event === 'message') {
-      if (flooded) return false;
-      const data = args[0] as object;
-      if (!counted.has(data)) {
+      if (refused) return false;
+      const data = args[0] as Buffer;
+      if (!passed.has(data)) {
         const time = now();
         tokens = Math.min(burst, tokens + ((time - last) / 1000) * rate);
         last = time;
-        if (tokens < 1) {
-          flooded = true;
-          log(`closed a connection that sent more than ${rate} messages per second`);
-          ws.close(CLOSE_RATE_LIMITED, `more than ${rate} messages per second`);
-          return false;
-        }
+        if (tokens < 1)
+          return refuse(
+            CLOSE_RATE_LIMITED,
+            `more than ${rate} messages per second`,
+            `closed a connection that sent more than ${rate} messages per second`,
+          );
         tokens -= 1;
-        counted.add(data);
+        const problem = malformedMessage(data);
+        if (problem !== undefined)
+          return refuse(
+            CLOSE_MALFORMED,
+            'malformed message',
+            `closed a connection that sent a malformed message: ${problem}`,
+          );
+        passed.add(data);
       }
     }
     return emit.call(this, event, ...args);

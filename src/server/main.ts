@@ -3,21 +3,26 @@
  * Built for Node 20 by `npm run build:server` (vite.server.config.ts) to dist-server/collab.mjs.
  *
  *   npm run collab -- [--port 1234] [--host 127.0.0.1] [--data .collab-data] [--cors-origin https://app.example]
+ *                     [--redis redis://127.0.0.1:6379 [--instance <name>]]
  *
  * The token secret can come from the environment (DRAW2VECTOR_COLLAB_SECRET, ≥ 16 characters), which several
  * instances behind one address must share; otherwise it is generated once and kept in the data directory.
+ * Several instances share rooms through one Redis (--redis), and one data directory (a shared volume).
  */
 import { networkInterfaces } from 'node:os';
 import { resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { parseArgs } from 'node:util';
-import { startCollabServer } from './collabServer';
+import { RedisConnectionError, startCollabServer } from './collabServer';
 
 const USAGE = `Usage: npm run collab -- [options]
   --port <n>           port of HTTP and WebSocket (default 1234; 0 = any free port)
   --host <address>     address to listen on (default 127.0.0.1; 0.0.0.0 for the LAN)
   --data <dir>         where rooms are kept (default .collab-data in the project)
   --cors-origin <url>  an origin allowed to create rooms from a browser (repeatable; default any)
+  --redis <url>        share rooms with the other instances on this Redis (redis://host:6379); they must
+                       share the data directory and the secret too
+  --instance <name>    this instance's name among them, stable across restarts (default <host name>-<port>)
   --help               this text`;
 
 /** A mistake of the user's: reported in one line, without a stack trace. */
@@ -30,6 +35,8 @@ async function main(): Promise<void> {
       host: { type: 'string' },
       data: { type: 'string' },
       'cors-origin': { type: 'string', multiple: true },
+      redis: { type: 'string' },
+      instance: { type: 'string' },
       help: { type: 'boolean' },
     },
     strict: true,
@@ -50,6 +57,8 @@ async function main(): Promise<void> {
   const secret = process.env.DRAW2VECTOR_COLLAB_SECRET;
   if (secret !== undefined && secret.length < 16)
     throw new UsageError('DRAW2VECTOR_COLLAB_SECRET must have at least 16 characters');
+  if (values.instance !== undefined && values.redis === undefined)
+    throw new UsageError('--instance names one of several instances: it goes with --redis');
 
   const server = await startCollabServer({
     port,
@@ -57,6 +66,7 @@ async function main(): Promise<void> {
     dataDir,
     secret,
     corsOrigins: values['cors-origin'] ?? '*',
+    ...(values.redis === undefined ? {} : { redis: { url: values.redis, instance: values.instance } }),
     log: (line) => process.stderr.write(`${new Date().toISOString()} ${line}\n`),
   }).catch((error: NodeJS.ErrnoException) => {
     if (error.syscall === 'listen') {
@@ -66,6 +76,8 @@ async function main(): Promise<void> {
       if (error.code === 'EADDRNOTAVAIL') throw new UsageError(`${host} is not an address of this machine`);
     }
     if (error.code === 'ENOTFOUND') throw new UsageError(`unknown host ${host}`);
+    // A bad --redis URL or --instance name, or a Redis that does not answer: collabServer says which in one line.
+    if (error instanceof RangeError || error instanceof RedisConnectionError) throw new UsageError(error.message);
     // A file system error on the data directory (permissions, a file in the way, a read-only disk).
     if (error.path !== undefined) throw new UsageError(`cannot use ${dataDir} as the data directory: ${error.message}`);
     throw error;
@@ -77,6 +89,11 @@ async function main(): Promise<void> {
       for (const address of addresses ?? [])
         if (address.family === 'IPv4' && !address.internal)
           lines.push(`  on the LAN: ws://${address.address}:${server.port}`);
+  }
+  if (values.redis !== undefined) {
+    const redis = new URL(values.redis);
+    if (redis.password) redis.password = '***';
+    lines.push(`Sharing rooms with the other instances through ${redis.href}`);
   }
   lines.push(`Rooms are kept in ${dataDir}`, 'Press Ctrl+C to stop (open rooms are saved first).');
   process.stdout.write(`${lines.join('\n')}\n`);

@@ -5,16 +5,23 @@
  *   secret               the HMAC key of the tokens (when the server is not given one), created once, mode 0600
  *   rooms/<id>.json      the room's metadata: creation time, the password's salted scrypt hash
  *   rooms/<id>.ydoc      the room's Yjs state, one binary update (`Y.encodeStateAsUpdate`)
+ *   rooms/<id>.<instance>.ydoc  the same, written by one of several instances sharing the room through Redis
  *   codes/<CODE>.json    a short room code: the room, the role it grants, when it expires
  *
  * Why one file per room and not a database: the only query is "the whole state of room X", read when the room
  * loads and replaced whole when Hocuspocus stores it, which a file does with no native module (sqlite3's prebuilt
  * binaries are downloaded from GitHub, better-sqlite3 12 needs Node 22). Every write goes to a temporary file that
  * is fsynced and then renamed over the old one, so a crash leaves the old state or the new one, never half of one.
+ *
+ * Several instances (scale-out through Redis) share one data directory, and each writes only its own state file of a
+ * room, which is a complete CRDT state of what that instance holds: its own clients' changes and those Redis relayed.
+ * Loading merges every file of the room. No two processes ever write one file, so no lock is needed and no store of
+ * one instance can overwrite another's changes, whichever stores last.
  */
 import { createHmac, randomBytes, randomInt, scrypt, timingSafeEqual } from 'node:crypto';
 import { mkdir, open, readdir, readFile, rename, rm } from 'node:fs/promises';
 import { dirname, join } from 'node:path';
+import * as Y from 'yjs';
 import type { RoomCredentials, RoomRole } from './credentials';
 
 /** Characters of a room code: no 0/O, 1/I/L, so that a code read aloud or typed on a headset's keyboard is not ambiguous. */
@@ -26,6 +33,8 @@ export const MAX_PASSWORD_LENGTH = 256;
 
 /** 16 random bytes (128 bits) as base64url. */
 const ROOM_ID = /^[A-Za-z0-9_-]{22}$/;
+/** The name of an instance in its state files' names: no dot, no path. */
+const INSTANCE_NAME = /^[A-Za-z0-9_-]{1,64}$/;
 const TOKEN_CONTEXT = 'draw2vector room token v1';
 // scrypt's recommended interactive cost: ~16 MiB and some tens of ms per check, which also slows guessing.
 const SCRYPT = { N: 16384, r: 8, p: 1, keyLength: 32 } as const;
@@ -214,24 +223,39 @@ export class RoomStore {
     return RoomStore.isRoomId(roomId) && (await this.meta(roomId)) !== undefined;
   }
 
-  /** The room's stored Yjs state, or undefined if nothing was stored yet. */
+  static isInstanceName(value: string): boolean {
+    return INSTANCE_NAME.test(value);
+  }
+
+  /** The room's stored Yjs state (every instance's file merged), or undefined if nothing was stored yet. */
   async loadState(roomId: string): Promise<Uint8Array | undefined> {
     if (!RoomStore.isRoomId(roomId)) throw new Error(`not a room id: ${JSON.stringify(roomId)}`);
-    try {
-      return new Uint8Array(await readFile(this.statePath(roomId)));
-    } catch (error) {
-      if ((error as NodeJS.ErrnoException).code === 'ENOENT') return undefined;
-      throw error;
+    const names = (await readdir(this.roomsDir)).filter(
+      (name) => name.startsWith(`${roomId}.`) && name.endsWith('.ydoc'),
+    );
+    const states: Uint8Array[] = [];
+    for (const name of names) {
+      try {
+        states.push(new Uint8Array(await readFile(join(this.roomsDir, name))));
+      } catch (error) {
+        // Swept away between the listing and the read: nothing to merge from it.
+        if ((error as NodeJS.ErrnoException).code !== 'ENOENT') throw error;
+      }
     }
+    if (states.length <= 1) return states[0];
+    return Y.mergeUpdates(states);
   }
 
-  async storeState(roomId: string, state: Uint8Array): Promise<void> {
+  /** Replaces the room's state file, or `instance`'s own state file of the room (see the module comment). */
+  async storeState(roomId: string, state: Uint8Array, instance?: string): Promise<void> {
     if (!RoomStore.isRoomId(roomId)) throw new Error(`not a room id: ${JSON.stringify(roomId)}`);
-    await writeFileAtomic(this.statePath(roomId), state);
+    if (instance !== undefined && !RoomStore.isInstanceName(instance))
+      throw new Error(`not an instance name: ${JSON.stringify(instance)}`);
+    await writeFileAtomic(this.statePath(roomId, instance), state);
   }
 
-  statePath(roomId: string): string {
-    return join(this.roomsDir, `${roomId}.ydoc`);
+  statePath(roomId: string, instance?: string): string {
+    return join(this.roomsDir, instance === undefined ? `${roomId}.ydoc` : `${roomId}.${instance}.ydoc`);
   }
 
   private metaPath(roomId: string): string {

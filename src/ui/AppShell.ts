@@ -63,6 +63,8 @@ export class AppShell {
   onDrawingCommand: (command: DrawingCommand) => void = () => {};
   /** Files chosen with Open drawing…. */
   onOpenDrawing: (files: File[]) => void = () => {};
+  /** Drawing ▸ Share live… (live collaboration). */
+  onShare: () => void = () => {};
   readonly includeHidden: HTMLInputElement;
   readonly dxfFreehand: HTMLInputElement;
   private readonly autosaveStatus: HTMLElement;
@@ -91,6 +93,7 @@ export class AppShell {
         <details class="file-menu" data-testid="file-menu">
           <summary title="Save, open and export the drawing">Drawing</summary>
           <div class="file-menu-body">
+            <button type="button" data-testid="share-open" title="Draw on this model with others, live: a room with links, a QR code and a short code">Share live…</button>
             <button type="button" data-testid="save-drawing" title="Download the whole drawing as a session file (.d2v.json)">Save drawing</button>
             <button type="button" data-testid="open-drawing" title="Open a session file, a bundle (.zip) or a strokes CSV">Open drawing…</button>
             <input type="file" data-testid="drawing-input" hidden accept=".json,.zip,.csv,application/json,application/zip,text/csv" />
@@ -134,6 +137,7 @@ export class AppShell {
       <main class="viewport">
         <canvas data-testid="viewport" tabindex="0" aria-label="3D view of the model"></canvas>
         <div class="mode-banner" data-testid="mode-banner" aria-live="polite"></div>
+        <span class="collab-status" data-testid="collab-status" aria-live="polite" hidden></span>
         <div class="drop-overlay" data-testid="drop-overlay" hidden>Drop a model file (with its MTL, textures or .bin) to open it, or a drawing (.d2v.json, .zip, strokes .csv)</div>
         <div class="progress" data-testid="progress" hidden role="progressbar" aria-valuemin="0" aria-valuemax="100">
           <div class="progress-bar"></div><span class="progress-label"></span>
@@ -180,6 +184,11 @@ export class AppShell {
     q<HTMLButtonElement>('frame-model').addEventListener('click', () => this.onFrameModel());
     q<HTMLButtonElement>('analysis-toggle').addEventListener('click', () => this.onToggleAnalysis());
     q<HTMLButtonElement>('help-toggle').addEventListener('click', () => this.onHelp());
+    q<HTMLButtonElement>('share-open').addEventListener('click', () => {
+      // The dialog opens where the menu was.
+      q<HTMLDetailsElement>('file-menu').open = false;
+      this.onShare();
+    });
     this.includeHidden = q('include-hidden');
     this.dxfFreehand = q('dxf-freehand');
     this.autosaveStatus = q('autosave-status');
@@ -284,6 +293,15 @@ export class AppShell {
     this.autosaveStatus.textContent = text;
     this.autosaveStatus.title = detail;
     this.autosaveStatus.dataset.problem = String(problem);
+  }
+
+  /** The room chip (live collaboration): its text, its state for styling, the whole story as tooltip; null hides it. */
+  setCollabStatus(text: string | null, state = '', detail = text ?? ''): void {
+    const chip = this.root.querySelector('[data-testid="collab-status"]') as HTMLElement;
+    chip.hidden = text === null;
+    chip.textContent = text ?? '';
+    chip.title = detail;
+    chip.dataset.state = state;
   }
 
   /**

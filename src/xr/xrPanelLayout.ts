@@ -1,3 +1,4 @@
+import type { ParticipantRow } from '../core/collab/presence';
 import { FOLLOW_MEASURES, type FollowMeasure } from '../core/follow/followSettings';
 import { formatScaleRatio } from '../core/xr/placement';
 import type { DrawingState } from '../ui/DrawingController';
@@ -240,4 +241,52 @@ export function xrItemStates(state: DrawingState, extras: XrPanelExtras, xrProje
     items.push([`layer-visible-${layer.id}`, { active: layer.visible }]);
   }
   return items;
+}
+
+/** Other participants the Room row names: a headset panel has room for a few; the page lists everyone. */
+export const XR_ROOM_SHOWN = 3;
+const ROOM_FOLLOW = 'room-follow-';
+
+/**
+ * The Room row, in a shared room: Share, then the first few other participants — their colour (a swatch that is
+ * never pressed) and a Follow toggle with their name —, and how many more there are. `rows` as participantRows
+ * orders them (the local participant first). Add it to the panel's rows while in a room; rebuild the rows when
+ * {@link xrRoomSignature} changes.
+ */
+export function xrRoomRow(rows: readonly ParticipantRow[]): PanelRow {
+  const others = rows.filter((r) => !r.isLocal);
+  const items: PanelRow['items'] = [{ id: 'room-share', label: 'Share', width: 1.1 }];
+  for (const r of others.slice(0, XR_ROOM_SHOWN)) {
+    items.push({ id: `room-colour-${r.clientId}`, label: '', kind: 'swatch', color: r.colour, width: 0.35 });
+    items.push({ id: `${ROOM_FOLLOW}${r.clientId}`, label: '', kind: 'toggle', width: 1.9 });
+  }
+  if (others.length > XR_ROOM_SHOWN) items.push({ id: 'room-more', label: '', kind: 'label', width: 0.8 });
+  return { label: 'Room', items };
+}
+
+/** The Room row's item states: names (drawn as text), who is in XR, who is followed, how many more. */
+export function xrRoomItemStates(rows: readonly ParticipantRow[]): [string, ItemState][] {
+  const others = rows.filter((r) => !r.isLocal);
+  const items: [string, ItemState][] = others.slice(0, XR_ROOM_SHOWN).flatMap((r): [string, ItemState][] => [
+    [`room-colour-${r.clientId}`, { disabled: true }],
+    [`${ROOM_FOLLOW}${r.clientId}`, { active: r.following, label: r.inXr ? `${r.name} · XR` : r.name }],
+  ]);
+  if (others.length > XR_ROOM_SHOWN) items.push(['room-more', { label: `+${others.length - XR_ROOM_SHOWN}` }]);
+  return items;
+}
+
+/** What changes the Room row's structure: who is shown (not their names or state, which are item states). */
+export function xrRoomSignature(rows: readonly ParticipantRow[]): string {
+  const others = rows.filter((r) => !r.isLocal);
+  return `${others
+    .slice(0, XR_ROOM_SHOWN)
+    .map((r) => r.clientId)
+    .join(',')}|${others.length > XR_ROOM_SHOWN}`;
+}
+
+/** The participant a Room row press follows (or stops following), or null when the item is no Follow toggle. */
+export function roomFollowTarget(itemId: string): number | null {
+  const digits = itemId.startsWith(ROOM_FOLLOW) ? itemId.slice(ROOM_FOLLOW.length) : '';
+  const id = /^\d{1,16}$/.test(digits) ? Number(digits) : Number.NaN;
+  return Number.isSafeInteger(id) ? id : null;
 }

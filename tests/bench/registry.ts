@@ -7,6 +7,7 @@ import * as autosaveBrowser from './autosaveBrowser.bench';
 import * as baselines from './baselines.bench';
 import type { BenchEntry, BenchOptions } from './bench';
 import * as browserLoad from './browserLoad.bench';
+import * as collab from './collab.bench';
 import * as curves from './curves.bench';
 import * as follow from './follow.bench';
 import * as longSession from './longSession.bench';
@@ -30,6 +31,7 @@ const modules: { entries(options: BenchOptions): BenchEntry[] }[] = [
   xrFrameBrowser,
   autosaveBrowser,
   longSession,
+  collab,
 ];
 
 export function allEntries(options: BenchOptions): BenchEntry[] {

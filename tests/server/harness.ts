@@ -98,6 +98,9 @@ export class Harness {
       syncStatuses,
       refusals,
       destroy: () => {
+        // Closing a socket still connecting (a client retrying a stopped server) makes ws report the abort as an
+        // error event after the provider has removed its listeners: without one, it would be an uncaught error.
+        socket.webSocket?.addEventListener('error', () => {});
         provider.destroy();
         socket.destroy();
       },

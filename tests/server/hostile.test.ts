@@ -1,6 +1,6 @@
 import { randomBytes } from 'node:crypto';
 import { readFile } from 'node:fs/promises';
-import { afterEach, beforeEach, describe, expect, it } from 'vitest';
+import { afterEach, beforeEach, describe, expect, it, vi } from 'vitest';
 import * as Y from 'yjs';
 import { CLOSE_MALFORMED, CLOSE_RATE_LIMITED, type CollabServer } from '../../src/server/collabServer';
 import {
@@ -82,6 +82,8 @@ async function expectStillServing({ server, target, owner, other, bystander }: S
 describe('collab server: hostile input', () => {
   it('closes a socket that sends a malformed update, without applying any of it', async () => {
     const state = await setup();
+    // Refused before Hocuspocus reads them, which would print each one's error (and stack) to stderr.
+    const printed = vi.spyOn(console, 'error');
     const garbage = await intruder(state.server, state.target);
     garbage.ws.send(updateMessage(state.target.roomId, randomBytes(64)));
     expect((await garbage.closed).code).toBe(CLOSE_MALFORMED);
@@ -97,7 +99,9 @@ describe('collab server: hostile input', () => {
     // Bytes that are not a Hocuspocus message at all, before any authentication.
     const noise = await harness.raw(state.server);
     noise.ws.send(new Uint8Array(32).fill(0xff));
-    expect((await noise.closed).code).toBeGreaterThanOrEqual(4000);
+    expect((await noise.closed).code).toBe(CLOSE_MALFORMED);
+    expect(printed).not.toHaveBeenCalled();
+    printed.mockRestore();
 
     await expectStillServing(state);
     expect(state.owner.doc.getMap('notes').has('injected')).toBe(false);

@@ -1,8 +1,8 @@
-import { mkdir, stat, writeFile } from 'node:fs/promises';
+import { mkdir, readFile, stat, writeFile } from 'node:fs/promises';
 import { join } from 'node:path';
 import { WebSocketStatus } from '@hocuspocus/provider';
 import { afterEach, beforeEach, describe, expect, it } from 'vitest';
-import { Harness, waitFor } from './harness';
+import { docOf, Harness, waitFor } from './harness';
 
 let harness: Harness;
 beforeEach(() => {
@@ -17,7 +17,8 @@ describe('collab server: restarts', () => {
     const room = await harness.createRoom(first);
     const a = await harness.join(first, room.roomId, room.editToken);
     a.doc.getMap('notes').set('before', 'the restart');
-    await waitFor(() => a.syncStatuses.includes(true), 'the server to apply A’s change');
+    // Not `syncStatuses.includes(true)`: the server also answers the handshake's sync step 2 with "applied".
+    await waitFor(() => !a.provider.hasUnsyncedChanges, 'the server to apply A’s change');
 
     await first.stop();
     await waitFor(() => a.socket.status === WebSocketStatus.Disconnected, 'A to see the server go');
@@ -32,6 +33,19 @@ describe('collab server: restarts', () => {
     expect(b.doc.getMap('notes').toJSON()).toEqual({ before: 'the restart', while: 'offline' });
     b.doc.getMap('notes').set('after', 'the restart');
     await waitFor(() => a.doc.getMap('notes').get('after') === 'the restart', 'A to receive B’s change');
+  });
+
+  it('stores an update that is still on its way to the server when stop() begins', async () => {
+    const dataDir = await harness.dataDir();
+    const server = await harness.start({ dataDir });
+    const room = await harness.createRoom(server);
+    const a = await harness.join(server, room.roomId, room.editToken);
+    // The provider sends the update at once; the server has not read it yet when it starts stopping.
+    a.doc.getMap('notes').set('last', 'word');
+    expect(a.provider.hasUnsyncedChanges).toBe(true);
+    await server.stop();
+    const stored = docOf(new Uint8Array(await readFile(harness.statePath(dataDir, room.roomId))));
+    expect(stored.getMap('notes').toJSON()).toEqual({ last: 'word' });
   });
 
   it('survives a failing disk: it reports the error and keeps serving the room from memory', async () => {

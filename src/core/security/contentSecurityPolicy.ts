@@ -7,6 +7,9 @@
  * - Workers come from our origin or, for three's Draco and KTX2 decoders, from blob: URLs they assemble.
  * - Models may be opened from any https: address (`?model=`) and from blob:/data: URLs (files from disk,
  *   embedded buffers); textures decode from blob: and data: URLs.
+ * - Live collaboration connects to a sync server the user chooses (a room link's `collab=`), like a model's
+ *   address: any ws: or wss: one, and its room endpoints over https: or, for `npm run collab` on this machine,
+ *   http://localhost:1234 and http://127.0.0.1:1234 (its default port; no wildcard ports).
  * - style-src 'self': the production build links its CSS as files and the app styles elements only through
  *   `element.style` (CSSOM), which CSP allows; it writes no `<style>` tags and no style attributes in HTML.
  *
@@ -22,7 +25,16 @@ export const APP_CSP_DIRECTIVES: CspDirectives = {
   'default-src': ["'self'"],
   'script-src': ["'self'", "'wasm-unsafe-eval'"],
   'worker-src': ["'self'", 'blob:'],
-  'connect-src': ["'self'", 'https:', 'blob:', 'data:'],
+  'connect-src': [
+    "'self'",
+    'https:',
+    'blob:',
+    'data:',
+    'ws:',
+    'wss:',
+    'http://localhost:1234',
+    'http://127.0.0.1:1234',
+  ],
   'img-src': ["'self'", 'blob:', 'data:'],
   'style-src': ["'self'"],
   'font-src': ["'self'"],

@@ -51,8 +51,17 @@ describe("the app's policy", () => {
     expect(APP_CSP_HEADER).not.toMatch(/'unsafe-eval'|'unsafe-inline'|'unsafe-hashes'|\*/);
   });
 
-  it('lets models and textures come from https:, blob: and data:', () => {
-    expect(header.get('connect-src')).toEqual(["'self'", 'https:', 'blob:', 'data:']);
+  it('lets models and textures come from https:, blob: and data:, and collaboration reach a ws:/wss: server', () => {
+    expect(header.get('connect-src')).toEqual([
+      "'self'",
+      'https:',
+      'blob:',
+      'data:',
+      'ws:',
+      'wss:',
+      'http://localhost:1234',
+      'http://127.0.0.1:1234',
+    ]);
     expect(header.get('img-src')).toEqual(["'self'", 'blob:', 'data:']);
   });
 
