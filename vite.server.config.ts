@@ -1,7 +1,7 @@
 import { defineConfig } from 'vite';
 
 /**
- * Builds the collaboration server (src/server/main.ts) for plain Node 20: `npm run build:server`, which
+ * Builds the collaboration server (src/server/collab.ts → main.ts) for plain Node 20: `npm run build:server`, which
  * `npm run collab` runs first. An SSR build like the CLI's (vite.cli.config.ts): packages stay external and
  * Node loads Hocuspocus, ws and yjs from node_modules at run time.
  * Output: dist-server/collab.mjs.
@@ -11,7 +11,7 @@ export default defineConfig({
   publicDir: false,
   logLevel: 'warn',
   build: {
-    ssr: 'src/server/main.ts',
+    ssr: 'src/server/collab.ts',
     outDir: 'dist-server',
     emptyOutDir: true,
     target: 'node20',

@@ -3,6 +3,9 @@
  * noted; everything else is plain construction.
  */
 import { Ray } from 'three';
+import { PresenceController } from './collab/presence/PresenceController';
+import type { ParticipantRow } from './core/collab/presence';
+import { boundsCenter, boundsDiagonal } from './core/model/inspectMesh';
 import { attachMouseAdapter } from './input/mouseAdapter';
 import { installQAHandle } from './qa/qaHandle';
 import { CursorView } from './scene/CursorView';
@@ -24,6 +27,7 @@ import { GeoreferenceDialog } from './ui/GeoreferenceDialog';
 import { HelpOverlay } from './ui/HelpOverlay';
 import { BUILT_IN_ENTRY, DEFAULT_MODEL_ID, type LibraryEntry, loadLibrary } from './ui/library';
 import { ModelController } from './ui/ModelController';
+import { ParticipantsPanel } from './ui/ParticipantsPanel';
 import { PersistenceController } from './ui/PersistenceController';
 import { StudyController } from './ui/StudyController';
 import { TuningController } from './ui/TuningController';
@@ -70,9 +74,29 @@ async function start(): Promise<void> {
     (sample) => !viewer.inXr && drawing.claim(sample),
     (sample) => drawing.handlePointer(sample),
   );
+  // The XR controller, once its chunk has loaded (declared here: presence reads its pointer from the first frame on).
+  let xr: XrSessionController | null = null;
+  // Presence in a room (issue 16): the others' cursors, heads, rays and live strokes; this participant's, published.
+  let presenceCursor: SurfaceHit | null = null;
+  const presence = new PresenceController({
+    scene: viewer.scene,
+    camera: viewer.camera,
+    controls: viewer.controls,
+    requestRender: () => viewer.requestRender(),
+    modelRoot: () => models.model?.root ?? null,
+    cursor: () => (viewer.inXr ? (xr?.presencePointer()?.hit ?? null) : presenceCursor),
+    xrPointer: () => (viewer.inXr ? (xr?.presencePointer() ?? null) : null),
+    liveStroke: () => drawing.session?.tool.liveSamples ?? null,
+    brush: () => drawing.brush,
+    inXr: () => viewer.inXr,
+  });
   viewer.beforeRender = () => {
-    // In XR the session controller runs the frame's drawing work itself (viewer.xrFrame), with its own cursors.
-    if (viewer.inXr) return;
+    // In XR the session controller runs the frame's drawing work itself (viewer.xrFrame), with its own cursors;
+    // presence runs in every frame, after the XR work (the pointers are this frame's).
+    if (!viewer.inXr) desktopFrame();
+    presence.frame(performance.now());
+  };
+  const desktopFrame = () => {
     drawing.frame();
     const head = drawing.strokeHead;
     // While a stroke is drawn the cursor sits on its head: no pick needed, except for vector mode's hover.
@@ -84,6 +108,7 @@ async function start(): Promise<void> {
     if (head) cursor.showAt(head);
     else if (isOnSurface) cursor.showAt(hit);
     else cursor.hide();
+    presenceCursor = head ?? (isOnSurface ? hit : null);
     // The Tapline's rubber band follows the cursor.
     if (drawing.toolMode === 'vector') drawing.vectorTool?.hover(isOnSurface ? hit : null);
   };
@@ -138,12 +163,16 @@ async function start(): Promise<void> {
     Object.assign(xrSettings, settings);
     saveXrSettings(xrSettings);
   };
-  let xr: XrSessionController | null = null;
   let xrLoading: Promise<XrSessionController> | null = null;
   const loadXr = () => {
     xrLoading ??= import('./xr/XrSessionController').then(({ XrSessionController }) => {
       xr = new XrSessionController(viewer, drawing, models, xrSettings);
       xr.study = study;
+      // The panel's Room row: Share, Follow (the model placed to be seen from there), Join by code on the page.
+      xr.onShare = () => collab.shareFromXr();
+      xr.onRoomFollow = (clientId) => presence.seeFromPlacement(clientId, viewer.placement);
+      xr.onJoinByCode = () => void xr?.exit().then(() => collab.openJoinByCode());
+      xr.setRoomRows(participantRows, collab.roomNote);
       // The panel's "Next model": the library in order (a headset has no file picker in the scene).
       xr.onNextModel = () => {
         const i = library.findIndex((e) => e.id === models.currentLibraryId);
@@ -193,6 +222,7 @@ async function start(): Promise<void> {
     // After the drawing: the vectorizer reads strokes from the new model's document.
     vectorizer.setModel(model);
     study.setModel(model);
+    presence.setModel(model.root, boundsCenter(model.bounds), boundsDiagonal(model.bounds));
     cursor.hide();
     void persistence.modelOpened(model);
     // Last: a room on another model ends here (its own model loads, and a room's awaited file, go on joining).
@@ -250,6 +280,26 @@ async function start(): Promise<void> {
     library: () => library,
     pageUrl: () => location.href,
   });
+  collab.onSession = (session) => {
+    const awareness = session?.awareness;
+    if (awareness && session) presence.join(awareness, session.role);
+    else presence.leave();
+  };
+  // The participant list: in the side panel while in a room, and the XR panel's Room row.
+  const participants = new ParticipantsPanel(shell.panelHost);
+  // First in the side panel: who is in the room and Follow stay in view above the long tool sections.
+  shell.panelHost.prepend(participants.element);
+  participants.element.hidden = true;
+  let participantRows: readonly ParticipantRow[] = [];
+  presence.onRows = (rows) => {
+    participantRows = rows;
+    participants.element.hidden = rows.length === 0;
+    participants.render(rows);
+    xr?.setRoomRows(rows, collab.roomNote);
+  };
+  participants.onFollow = (clientId) => presence.follow(clientId);
+  participants.onRename = (name) => presence.rename(name);
+  collab.onRoomNote = (note) => xr?.setRoomRows(participantRows, note);
   const georeferenceDialog = new GeoreferenceDialog(document.body);
   georeferenceDialog.current = () => models.model?.frame ?? null;
   georeferenceDialog.onApply = (g) => persistence.setUserGeoreference(g);
@@ -335,6 +385,7 @@ async function start(): Promise<void> {
     study: () => study.qaState(),
     analysis: () => analysis?.qaState() ?? null,
     collab: () => collab.qaState(),
+    presence: () => presence.qaState(),
   });
 
   const manifest = await loadLibrary(`${import.meta.env.BASE_URL}library.json`);

@@ -1,4 +1,5 @@
 import { type CompressedTexture, type Mesh, Ray, type Texture, Vector3 } from 'three';
+import type { PresenceQaParticipant } from '../collab/presence/RemotePresence';
 import type { CurveId, StrokeId } from '../core/document/ids';
 import type { CurveRecord } from '../core/document/records';
 import { S, SAMPLE_STRIDE } from '../core/document/samples';
@@ -302,6 +303,19 @@ export interface QAState {
    * (local changes the server has not confirmed) and `rejectedRecords`.
    */
   collab: CollabQaState;
+  /**
+   * Presence in the room: `inRoom`, `following` (the client id followed, or null), `shown` (participants drawn in the
+   * scene) and `participants` (the others: `clientId`, `name`, `colour`, `role`, `inXr`, `cursor` (model space) or
+   * null, `hasRay`, `hasHead`, `liveStroke` (`id`, `points` arrived) or null).
+   */
+  presence: PresenceQaState;
+}
+
+export interface PresenceQaState {
+  inRoom: boolean;
+  following: number | null;
+  shown: number;
+  participants: PresenceQaParticipant[];
 }
 
 /**
@@ -443,6 +457,9 @@ const NO_ANALYSIS: AnalysisQaState = {
   outlinedStrokeId: null,
 };
 
+/** Presence before the app wired it, and outside a room. */
+const NO_PRESENCE: PresenceQaState = { inRoom: false, following: null, shown: 0, participants: [] };
+
 const NO_COLLAB: CollabQaState = {
   status: 'none',
   roomId: null,
@@ -507,6 +524,7 @@ export function installQAHandle(deps: {
   tuning: () => TuningQaState;
   study?: () => QAStudyState;
   collab?: () => CollabQaState;
+  presence?: () => PresenceQaState;
 }): Draw2VectorHandle {
   const { viewer, shell, models, cursor, drawing, vectorizer } = deps;
   // surfaceDistance: one query per model, built on first use (the BVHs exist already); weakly held, so a model
@@ -638,6 +656,7 @@ export function installQAHandle(deps: {
         tuning: deps.tuning(),
         study: deps.study?.() ?? null,
         collab: deps.collab?.() ?? NO_COLLAB,
+        presence: deps.presence?.() ?? NO_PRESENCE,
       };
     },
     modelToWorld(p) {

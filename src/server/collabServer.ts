@@ -39,18 +39,46 @@ import { decodeCredentials, type RoomRole } from './credentials';
 import { DEFAULT_CODE_TTL_MS, MAX_PASSWORD_LENGTH, RoomStore } from './roomStore';
 
 /**
- * 8 MiB: far above what one stroke or curve edit sends (a few kB to a few hundred kB), and enough for a host's
- * first upload of a large drawing into an empty room, which the document mirror writes as one update.
+ * 64 MiB. One stroke or curve edit sends a few kB to a few hundred kB (a 200-sample stroke: 30 kB), but some messages
+ * carry a whole drawing: a host's first upload into an empty room (one update) and a client's sync answer after
+ * it reconnects with offline work (all it has that the server lacks, in one message). 64 MiB holds about 2,000
+ * strokes of 200 samples; larger rooms need `--max-message-mib`. The bound keeps one socket from making the server
+ * buffer more than that.
  */
-export const DEFAULT_MAX_MESSAGE_BYTES = 8 * 1024 * 1024;
+export const DEFAULT_MAX_MESSAGE_BYTES = 64 * 1024 * 1024;
 /** Updates, awareness (cursor, head, live stroke) and sync messages together, per connection. */
 export const DEFAULT_MESSAGES_PER_SECOND = 100;
 export const CLOSE_RATE_LIMITED = 4429;
 export const CLOSE_MALFORMED = 4400;
+/** Not authenticated in time, or too much sent before authenticating. */
+export const CLOSE_UNAUTHENTICATED = 4401;
+/** Bytes per second a connection may send, sustained (a drawing's whole upload may come at once: the burst). */
+const BYTES_PER_SECOND = 8 * 1024 * 1024;
+/**
+ * What a connection may send for a room before it is authenticated there (Hocuspocus queues it meanwhile, without a
+ * bound): the provider's first sync step and presence, a few kB. Clients clear their offline queue on connecting.
+ */
+const PRE_AUTH_BYTES = 1024 * 1024;
+/** Rooms one connection may use (a provider uses one; a few share a socket at most). */
+const ROOMS_PER_CONNECTION = 4;
+/** One participant's presence (cursor, head, ray, a live stroke of ≤ 256 points) is a few kB. */
+const MAX_AWARENESS_BYTES = 64 * 1024;
+/** A connection that has authenticated for no room by then is closed. @default */
+export const DEFAULT_AUTH_TIMEOUT_MS = 10_000;
+/**
+ * Message kinds a client may send: sync (0), awareness (1), auth (2), query awareness (3), sync reply (4) and close
+ * (7). Stateless messages (5, 6: broadcast to the whole room unchecked) and sync status (8, the server's) are refused.
+ */
+const CLIENT_MESSAGE_TYPES = new Set([0, 1, 2, 3, 4, 7]);
+/** Room-code lookups, room creations and failed authentications per address: a burst, then this many per minute. */
+const REQUESTS_PER_MINUTE = 30;
+const REQUEST_BURST = 30;
 /** The room endpoints' request bodies are tiny; anything bigger is refused. */
 const MAX_REQUEST_BYTES = 16 * 1024;
 const STOP_TIMEOUT_MS = 10_000;
 const REDIS_CONNECT_TIMEOUT_MS = 10_000;
+/** The transaction origin of changes the Redis extension applies (relayed from another instance). */
+const REDIS_ORIGIN = '__hocuspocus__redis__origin__';
 
 /** The server could not connect to the Redis of `redis` (refused, unknown host, wrong password, no answer). */
 export class RedisConnectionError extends Error {}
@@ -70,6 +98,8 @@ export interface CollabServerOptions {
   readonly messagesPerSecond?: number;
   /** Messages a connection may send at once above the rate (a token bucket's size). @default 2 × messagesPerSecond */
   readonly messageBurst?: number;
+  /** A connection authenticated for no room after this long is closed. @default {@link DEFAULT_AUTH_TIMEOUT_MS} */
+  readonly authTimeoutMs?: number;
   /** Origins allowed to call the room endpoints from a browser. @default '*' (any origin; never with credentials) */
   readonly corsOrigins?: '*' | readonly string[];
   /** How long a room code stays valid. @default 1 hour */
@@ -126,19 +156,29 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
   let instance: string | undefined;
 
   const rooms: Extension = {
-    async onAuthenticate({ documentName, token, connectionConfig }): Promise<ConnectionContext> {
+    async onAuthenticate({ documentName, token, connectionConfig, request }): Promise<ConnectionContext> {
       if (stopping) throw refusal('server stopping');
+      // Guessing tokens or passwords (each check of a password is an scrypt) is bounded per address.
+      if (!perAddress.take(addressOf(request))) throw refusal('too many attempts: try again in a minute');
       const authorization = await store.authorize(documentName, decodeCredentials(token));
       if (!authorization.ok) {
         log(`refused a connection to room ${JSON.stringify(documentName.slice(0, 40))}: ${authorization.reason}`);
         throw refusal(authorization.reason);
       }
+      perAddress.give(addressOf(request));
+      authenticated.get(request)?.add(documentName);
       connectionConfig.readOnly = authorization.role === 'view';
       return { role: authorization.role };
     },
     async onLoadDocument({ documentName, document }) {
       const state = await store.loadState(documentName);
       if (state) Y.applyUpdate(document, state);
+    },
+    async onChange(payload) {
+      // Hocuspocus stores only changes made through this instance's own connections. One relayed from another
+      // instance is stored here too: if that instance stops before its debounced store, it is on disk all the same.
+      if ((payload.transactionOrigin as unknown) === REDIS_ORIGIN)
+        hocuspocus.storeDocumentHooks(payload.document, payload);
     },
     async onStoreDocument({ documentName, document }) {
       try {
@@ -151,6 +191,9 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
       }
     },
   };
+  /** Per upgrade request: the rooms its connection has authenticated for (read by its message guard). */
+  const authenticated = new WeakMap<IncomingMessage, Set<string>>();
+  const perAddress = new AddressLimiter(REQUESTS_PER_MINUTE, REQUEST_BURST, now);
   const relay = options.redis && (await connectRedis(options.redis.url, log));
   const hocuspocus = new Hocuspocus({
     quiet: true,
@@ -180,6 +223,19 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
       return;
     }
     if (path === '/health' && request.method === 'GET') return sendJson(response, 200, { ok: true }, headers);
+    // Creating rooms and resolving codes (6 characters: guessable by brute force) are bounded per address.
+    if (path.startsWith('/rooms') && request.method !== 'GET' && request.method !== 'POST')
+      return sendJson(response, 405, { error: 'use GET or POST' }, headers);
+    if (path.startsWith('/rooms') && !perAddress.take(addressOf(request)))
+      return sendJson(
+        response,
+        429,
+        { error: 'too many requests: try again in a minute' },
+        {
+          ...headers,
+          'Retry-After': '60',
+        },
+      );
     if (path === '/rooms') {
       if (request.method !== 'POST') return sendJson(response, 405, { error: 'use POST' }, headers);
       const body = await readJsonBody(request);
@@ -238,6 +294,8 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
       if (request.method !== 'GET') return sendJson(response, 405, { error: 'use GET' }, headers);
       const resolved = await store.resolveCode(decodeURIComponent(code[1]));
       if (!resolved) return sendJson(response, 404, { error: 'unknown or expired room code' }, headers);
+      // Only failed lookups (guesses) count against the address.
+      perAddress.give(addressOf(request));
       const { roomId, role, token, hasPassword, expiresAt } = resolved;
       return sendJson(response, 200, { roomId, role, token, hasPassword, expiresAt }, headers);
     }
@@ -253,7 +311,17 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
     }
     sockets.handleUpgrade(request, socket, head, (ws) => {
       ws.on('error', (error) => log(`connection error: ${error.message}`));
-      guardMessages(ws, messagesPerSecond, messageBurst, now, log);
+      const rooms = new Set<string>();
+      authenticated.set(request, rooms);
+      guardMessages(ws, {
+        rate: messagesPerSecond,
+        burst: messageBurst,
+        byteBurst: (options.maxMessageBytes ?? DEFAULT_MAX_MESSAGE_BYTES) + BYTES_PER_SECOND,
+        authTimeoutMs: options.authTimeoutMs ?? DEFAULT_AUTH_TIMEOUT_MS,
+        authenticated: rooms,
+        now,
+        log,
+      });
       hocuspocus.handleConnection(ws, request);
     });
   });
@@ -313,8 +381,35 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
  * file (see RoomStore), so there is nothing to lock.
  */
 class RedisRelay extends Redis {
+  /** Where a failed publish is reported (set by connectRedis). */
+  log: (line: string) => void = () => {};
+
   override async onStoreDocument(): Promise<void> {}
   override async afterStoreDocument(): Promise<void> {}
+
+  // Hocuspocus runs these hooks without catching, and ioredis rejects queued commands once Redis has been away for
+  // ~10 s: uncaught, that rejection would stop the process and lose every room's unsaved changes. A missed publish
+  // costs only liveness: the other instances' clients catch up at their next sync.
+  override async onChange(data: Parameters<Redis['onChange']>[0]): Promise<void> {
+    try {
+      await super.onChange(data);
+    } catch (error) {
+      this.log(`Redis: could not relay a change of room ${data.documentName}: ${messageOf(error)}`);
+    }
+  }
+
+  override async onAwarenessUpdate(data: Parameters<Redis['onAwarenessUpdate']>[0]): Promise<number | undefined> {
+    try {
+      return await super.onAwarenessUpdate(data);
+    } catch (error) {
+      this.log(`Redis: could not relay presence in room ${data.documentName}: ${messageOf(error)}`);
+      return undefined;
+    }
+  }
+}
+
+function messageOf(error: unknown): string {
+  return error instanceof Error ? error.message : String(error);
 }
 
 /** The relay on the Redis at `url`, once both its connections are ready; rejects with a one-line reason otherwise. */
@@ -350,6 +445,7 @@ async function connectRedis(url: string, log: (line: string) => void): Promise<R
   }
   // ioredis reconnects by itself; a relay lost meanwhile is repaired by the next change (a full sync step 1).
   for (const client of [relay.pub, relay.sub]) client.on('error', (error: Error) => log(`Redis: ${error.message}`));
+  relay.log = log;
   return relay;
 }
 
@@ -394,61 +490,90 @@ function refusal(reason: string): { reason: string } {
   return { reason };
 }
 
+/** A client message's room and kind, or why it is refused. */
+type Inspected = { room: string; type: number; problem?: undefined } | { problem: string };
+
 /**
- * Why `message` is not a Hocuspocus message (a document name and a type), or carries a Yjs update (sync step 2 or
- * update) that does not decode; undefined if it is fine (Hocuspocus checks the rest of other kinds itself).
- * Decoding reads every struct and the delete set: Yjs applies the structs before it reads the delete set, so an
- * update cut short there would be half applied.
+ * Reads a client message's room and type, and refuses what a client may not send: a message that is not a
+ * Hocuspocus message, a kind outside {@link CLIENT_MESSAGE_TYPES}, an awareness update over
+ * {@link MAX_AWARENESS_BYTES}, or a Yjs update (sync step 2 or update) that does not decode. Decoding reads every
+ * struct and the delete set: Yjs applies the structs before it reads the delete set, so an update cut short there
+ * would be half applied.
  */
-function malformedMessage(message: Uint8Array): string | undefined {
+function inspectMessage(message: Uint8Array): Inspected {
   try {
     const decoder = decoding.createDecoder(message);
-    decoding.readVarString(decoder);
+    const room = decoding.readVarString(decoder);
     const type = decoding.readVarUint(decoder);
+    if (!CLIENT_MESSAGE_TYPES.has(type)) return { problem: `message type ${type} is not accepted from clients` };
+    if (type === 1 && message.length > MAX_AWARENESS_BYTES)
+      return { problem: `a presence update of ${message.length} bytes (at most ${MAX_AWARENESS_BYTES})` };
     // MessageType.Sync and MessageType.SyncReply.
-    if (type !== 0 && type !== 4) return undefined;
+    if (type !== 0 && type !== 4) return { room, type };
     const step = decoding.readVarUint(decoder);
     // y-protocols' messageYjsSyncStep2 and messageYjsUpdate.
-    if (step !== 1 && step !== 2) return undefined;
-    Y.decodeUpdate(decoding.readVarUint8Array(decoder));
-    return undefined;
+    if (step === 1 || step === 2) Y.decodeUpdate(decoding.readVarUint8Array(decoder));
+    return { room, type };
   } catch (error) {
-    return error instanceof Error ? error.message : String(error);
+    return { problem: error instanceof Error ? error.message : String(error) };
   }
 }
 
+interface GuardOptions {
+  /** Messages per second, sustained, and at once. */
+  rate: number;
+  burst: number;
+  /** Bytes at once (one message of the largest size and more); {@link BYTES_PER_SECOND} sustained. */
+  byteBurst: number;
+  authTimeoutMs: number;
+  /** The rooms this connection has authenticated for (filled by onAuthenticate). */
+  authenticated: ReadonlySet<string>;
+  now: () => number;
+  log: (line: string) => void;
+}
+
 /**
- * Stands between `ws` and Hocuspocus, which has no hook before it decodes a message (or queues it while the
- * connection authenticates), and logs a stack trace for one that does not decode. Closes the socket with
- * {@link CLOSE_RATE_LIMITED} when it sends faster than `rate` messages per second beyond a burst of `burst`, or with
- * {@link CLOSE_MALFORMED} when a message is malformed, and drops everything it sends after that. Hocuspocus re-emits
- * the messages it queued: those were counted and checked already.
+ * Stands between `ws` and Hocuspocus, which has no hook before it decodes a message (or queues it, unbounded, while
+ * the connection authenticates), and logs a stack trace for one that does not decode. Closes the socket, and drops
+ * everything it sends after that:
+ * - with {@link CLOSE_RATE_LIMITED} beyond `rate` messages or {@link BYTES_PER_SECOND} per second (token buckets);
+ * - with {@link CLOSE_MALFORMED} for a message {@link inspectMessage} refuses, or a fifth room on one connection;
+ * - with {@link CLOSE_UNAUTHENTICATED} after {@link PRE_AUTH_BYTES} sent for a room before authenticating there,
+ *   or when no room is authenticated `authTimeoutMs` after connecting.
+ * Hocuspocus re-emits the messages it queued: those were counted and checked already.
  */
-function guardMessages(
-  ws: WebSocket,
-  rate: number,
-  burst: number,
-  now: () => number,
-  log: (line: string) => void,
-): void {
+function guardMessages(ws: WebSocket, options: GuardOptions): void {
+  const { rate, burst, byteBurst, authenticated, now, log } = options;
   let tokens = burst;
+  let bytes = byteBurst;
   let last = now();
   let refused = false;
+  const rooms = new Set<string>();
+  const preAuthBytes = new Map<string, number>();
   const passed = new WeakSet<object>();
   const emit = ws.emit;
   const refuse = (code: number, reason: string, line: string): false => {
     refused = true;
+    clearTimeout(timer);
     log(line);
     ws.close(code, reason);
     return false;
   };
+  const timer = setTimeout(() => {
+    if (!refused && authenticated.size === 0)
+      refuse(CLOSE_UNAUTHENTICATED, 'not authenticated', 'closed a connection that did not authenticate in time');
+  }, options.authTimeoutMs);
+  timer.unref?.();
+  ws.once('close', () => clearTimeout(timer));
   ws.emit = function (this: WebSocket, event: string | symbol, ...args: unknown[]): boolean {
     if (event === 'message') {
       if (refused) return false;
       const data = args[0] as Buffer;
       if (!passed.has(data)) {
         const time = now();
-        tokens = Math.min(burst, tokens + ((time - last) / 1000) * rate);
+        const seconds = Math.max(0, time - last) / 1000;
+        tokens = Math.min(burst, tokens + seconds * rate);
+        bytes = Math.min(byteBurst, bytes + seconds * BYTES_PER_SECOND);
         last = time;
         if (tokens < 1)
           return refuse(
@@ -456,19 +581,80 @@ function guardMessages(
             `more than ${rate} messages per second`,
             `closed a connection that sent more than ${rate} messages per second`,
           );
+        if (bytes < data.length)
+          return refuse(
+            CLOSE_RATE_LIMITED,
+            `more than ${BYTES_PER_SECOND / 1024 ** 2} MiB per second`,
+            `closed a connection that sent more than ${BYTES_PER_SECOND / 1024 ** 2} MiB per second`,
+          );
         tokens -= 1;
-        const problem = malformedMessage(data);
-        if (problem !== undefined)
+        bytes -= data.length;
+        const inspected = inspectMessage(data);
+        if (inspected.problem !== undefined)
           return refuse(
             CLOSE_MALFORMED,
             'malformed message',
-            `closed a connection that sent a malformed message: ${problem}`,
+            `closed a connection that sent a malformed message: ${inspected.problem}`,
           );
+        rooms.add(inspected.room);
+        if (rooms.size > ROOMS_PER_CONNECTION)
+          return refuse(
+            CLOSE_MALFORMED,
+            'too many rooms on one connection',
+            `closed a connection that used more than ${ROOMS_PER_CONNECTION} rooms`,
+          );
+        if (inspected.type !== 2 && !authenticated.has(inspected.room)) {
+          const sent = (preAuthBytes.get(inspected.room) ?? 0) + data.length;
+          preAuthBytes.set(inspected.room, sent);
+          if (sent > PRE_AUTH_BYTES)
+            return refuse(
+              CLOSE_UNAUTHENTICATED,
+              'too much before authenticating',
+              `closed a connection that sent ${sent} bytes before authenticating`,
+            );
+        }
         passed.add(data);
       }
     }
     return emit.call(this, event, ...args);
   } as WebSocket['emit'];
+}
+
+/** Token buckets per client address (the socket's peer: behind a proxy, the proxy; see the README). */
+class AddressLimiter {
+  private readonly buckets = new Map<string, { tokens: number; at: number }>();
+
+  constructor(
+    private readonly perMinute: number,
+    private readonly burst: number,
+    private readonly now: () => number,
+  ) {}
+
+  /** Takes one request's token; false when the address has none left. */
+  take(address: string): boolean {
+    const time = this.now();
+    const bucket = this.buckets.get(address) ?? { tokens: this.burst, at: time };
+    // A clock that steps back (NTP) gives nothing and takes nothing.
+    bucket.tokens = Math.min(this.burst, bucket.tokens + (Math.max(0, time - bucket.at) / 60_000) * this.perMinute);
+    bucket.at = time;
+    this.buckets.set(address, bucket);
+    // Full buckets carry no information: dropped, so the map stays as small as the addresses now active.
+    if (this.buckets.size > 10_000)
+      for (const [key, b] of this.buckets) if (b.tokens >= this.burst) this.buckets.delete(key);
+    if (bucket.tokens < 1) return false;
+    bucket.tokens -= 1;
+    return true;
+  }
+
+  /** Gives a token back (a successful authentication does not count against the address). */
+  give(address: string): void {
+    const bucket = this.buckets.get(address);
+    if (bucket) bucket.tokens = Math.min(this.burst, bucket.tokens + 1);
+  }
+}
+
+function addressOf(request: IncomingMessage): string {
+  return request.socket.remoteAddress ?? 'unknown';
 }
 
 function corsHeaders(origins: '*' | readonly string[]): (request: IncomingMessage) => Record<string, string> {

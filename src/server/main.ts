@@ -3,7 +3,7 @@
  * Built for Node 20 by `npm run build:server` (vite.server.config.ts) to dist-server/collab.mjs.
  *
  *   npm run collab -- [--port 1234] [--host 127.0.0.1] [--data .collab-data] [--cors-origin https://app.example]
- *                     [--redis redis://127.0.0.1:6379 [--instance <name>]]
+ *                     [--redis redis://127.0.0.1:6379 [--instance <name>]] [--max-message-mib 64]
  *
  * The token secret can come from the environment (DRAW2VECTOR_COLLAB_SECRET, ≥ 16 characters), which several
  * instances behind one address must share; otherwise it is generated once and kept in the data directory.
@@ -23,6 +23,7 @@ const USAGE = `Usage: npm run collab -- [options]
   --redis <url>        share rooms with the other instances on this Redis (redis://host:6379); they must
                        share the data directory and the secret too
   --instance <name>    this instance's name among them, stable across restarts (default <host name>-<port>)
+  --max-message-mib <n> the largest message accepted (default 64: a drawing of about 2,000 strokes at once)
   --help               this text`;
 
 /** A mistake of the user's: reported in one line, without a stack trace. */
@@ -37,6 +38,7 @@ async function main(): Promise<void> {
       'cors-origin': { type: 'string', multiple: true },
       redis: { type: 'string' },
       instance: { type: 'string' },
+      'max-message-mib': { type: 'string' },
       help: { type: 'boolean' },
     },
     strict: true,
@@ -57,6 +59,11 @@ async function main(): Promise<void> {
   const secret = process.env.DRAW2VECTOR_COLLAB_SECRET;
   if (secret !== undefined && secret.length < 16)
     throw new UsageError('DRAW2VECTOR_COLLAB_SECRET must have at least 16 characters');
+  const maxMessageMib = values['max-message-mib'] === undefined ? 64 : Number(values['max-message-mib']);
+  if (!(maxMessageMib >= 1 && maxMessageMib <= 2048))
+    throw new UsageError(
+      `--max-message-mib must be a number from 1 to 2048 (got ${JSON.stringify(values['max-message-mib'])})`,
+    );
   if (values.instance !== undefined && values.redis === undefined)
     throw new UsageError('--instance names one of several instances: it goes with --redis');
 
@@ -66,6 +73,7 @@ async function main(): Promise<void> {
     dataDir,
     secret,
     corsOrigins: values['cors-origin'] ?? '*',
+    maxMessageBytes: Math.round(maxMessageMib * 1024 * 1024),
     ...(values.redis === undefined ? {} : { redis: { url: values.redis, instance: values.instance } }),
     log: (line) => process.stderr.write(`${new Date().toISOString()} ${line}\n`),
   }).catch((error: NodeJS.ErrnoException) => {
@@ -115,6 +123,13 @@ async function main(): Promise<void> {
   process.on('SIGINT', stop);
   process.on('SIGTERM', stop);
 }
+
+// A rejection nobody awaited (a library's background work) is reported, not allowed to stop the meeting's server.
+process.on('unhandledRejection', (reason) =>
+  process.stderr.write(
+    `${new Date().toISOString()} unhandled: ${reason instanceof Error ? reason.message : String(reason)}\n`,
+  ),
+);
 
 main().catch((error: unknown) => {
   const badArguments = (error as { code?: string }).code?.startsWith('ERR_PARSE_ARGS') === true;

@@ -33,7 +33,7 @@ import { downloadBlob } from './download';
 import type { LibraryEntry } from './library';
 import type { ModelController } from './ModelController';
 import type { PersistenceController } from './PersistenceController';
-import { ShareDialog } from './ShareDialog';
+import { formatCode, ShareDialog } from './ShareDialog';
 
 export interface CollabDeps {
   drawing: DrawingController;
@@ -85,8 +85,13 @@ export class CollabController {
   private server: string;
   private readonly dialog: ShareDialog;
   private joining = false;
+  /** The code of the room created here (a joiner has none: the host reads theirs aloud). */
+  private roomCode: string | null = null;
+  private note = '';
   /** Called when a session starts or ends (null), for presence: it reads the session's `awareness`. */
   onSession: (session: CollabSession | null) => void = () => {};
+  /** The XR panel's Room note changed: the room code, or how Share goes (a headset shows no dialog). */
+  onRoomNote: (note: string) => void = () => {};
 
   constructor(private readonly deps: CollabDeps) {
     const linked = parseRoomLink(new URL(deps.pageUrl()).search);
@@ -115,6 +120,26 @@ export class CollabController {
 
   get currentSession(): CollabSession | null {
     return this.session;
+  }
+
+  /** The XR panel's Room note: "Code K7M-4QX" once a room was created here, Share's progress or failure, or empty. */
+  get roomNote(): string {
+    return this.note;
+  }
+
+  /** The XR panel's Share: out of a room, creates one with the dialog's settings; in a room, shows its code. */
+  shareFromXr(): void {
+    if (this.session) {
+      this.setNote(this.roomCode ? `Code ${formatCode(this.roomCode)}` : 'Code: the host has it');
+      return;
+    }
+    const [server, password, codeRole] = this.dialog.createSettings();
+    void this.share(server || this.server || defaultServerUrl(this.deps.pageUrl()), password, codeRole);
+  }
+
+  /** The XR panel's Join by code, once the session has ended: the dialog's code field, focused. */
+  openJoinByCode(): void {
+    this.dialog.openJoinByCode(this.server || defaultServerUrl(this.deps.pageUrl()));
   }
 
   /** At start, once the first model is open: joins the room the page's link names, or says what is wrong with it. */
@@ -178,6 +203,7 @@ export class CollabController {
     const roomModel = this.roomModelOf(model);
     this.dialog.showError(null);
     this.dialog.setBusy('Creating the room…');
+    this.setNote('Creating the room…');
     try {
       const room = await createRoom(server.url, { password, codeRole });
       this.server = server.url;
@@ -193,6 +219,8 @@ export class CollabController {
       session.setRoomModel(roomModel);
       session.join(doc);
       this.showStatus();
+      this.roomCode = room.code;
+      this.setNote(`Code ${formatCode(room.code)}`);
       const linkModel = roomModel.kind === 'file' ? undefined : roomModel;
       const link = (role: RoomRole, token: string) =>
         formatRoomLink(this.deps.pageUrl(), {
@@ -216,6 +244,7 @@ export class CollabController {
     } catch (error) {
       this.dialog.showError(`The room could not be created: ${(error as Error).message}`);
       if (this.session?.status !== 'synced') this.endSession();
+      this.setNote('No room: see the page');
     } finally {
       this.dialog.setBusy(null);
     }
@@ -435,8 +464,16 @@ export class CollabController {
       this.deps.drawing.refresh();
     }
     this.dialog.setInRoom(false);
+    this.roomCode = null;
+    this.setNote('');
     this.showStatus();
     this.onSession(null);
+  }
+
+  private setNote(note: string): void {
+    if (note === this.note) return;
+    this.note = note;
+    this.onRoomNote(note);
   }
 
   private showStatus(): void {

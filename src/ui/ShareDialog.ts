@@ -114,9 +114,7 @@ export class ShareDialog {
     );
     host.append(this.element);
 
-    this.create.addEventListener('click', () =>
-      intents.create(this.server.value, this.password.value || undefined, this.codeEdits.checked ? 'edit' : 'view'),
-    );
+    this.create.addEventListener('click', () => intents.create(...this.createSettings()));
     joinButton.addEventListener('click', () => intents.joinByCode(this.server.value, this.joinCode.value));
     this.joinCode.addEventListener('keydown', (e) => {
       if (e.key === 'Enter') intents.joinByCode(this.server.value, this.joinCode.value);
@@ -142,6 +140,17 @@ export class ShareDialog {
 
   close(): void {
     this.element.hidden = true;
+  }
+
+  /** What Create sends: the server typed (empty before the dialog was opened), the password, whom the code lets in. */
+  createSettings(): [server: string, password: string | undefined, codeRole: 'edit' | 'view'] {
+    return [this.server.value, this.password.value || undefined, this.codeEdits.checked ? 'edit' : 'view'];
+  }
+
+  /** Opens the dialog at its code field (a headset's browser shows its system keyboard for it). */
+  openJoinByCode(defaultServer: string): void {
+    this.open(defaultServer);
+    this.joinCode.focus();
   }
 
   /** Work under way (creating, resolving a code): the buttons wait. */
@@ -219,7 +228,7 @@ export class ShareDialog {
 }
 
 /** "K7M4QX" as "K7M-4QX": easier to read aloud and to type. */
-function formatCode(code: string): string {
+export function formatCode(code: string): string {
   return code.length === 6 ? `${code.slice(0, 3)}-${code.slice(3)}` : code;
 }
 

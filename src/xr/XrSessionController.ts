@@ -1,4 +1,5 @@
-import { Box3, Euler, Matrix4, Quaternion, Vector3 } from 'three';
+import { Box3, Euler, Matrix4, Quaternion, type Ray, Vector3 } from 'three';
+import type { ParticipantRow } from '../core/collab/presence';
 import { rgbToHex } from '../core/document/color';
 import { boundsCenter, boundsSize } from '../core/model/inspectMesh';
 import { formatScaleRatio, initialPlacement } from '../core/xr/placement';
@@ -16,11 +17,15 @@ import { XrPointerRouter, type XrRouterTargets, type XrUiTarget } from './XrPoin
 import { XrPointerView } from './XrPointerViews';
 import {
   nextFollowMeasure,
+  roomFollowTarget,
   stepCorridor,
   XR_STEP,
   XR_SWATCHES,
   xrItemStates,
   xrPanelRows,
+  xrRoomPanelItemStates,
+  xrRoomPanelRow,
+  xrRoomPanelSignature,
   xrRowsSignature,
   xrStudyItemStates,
 } from './xrPanelLayout';
@@ -46,6 +51,16 @@ interface SourceRoute {
   ui: XrUiTarget | null;
   readonly hit: SurfaceHit;
 }
+
+/** What presence publishes of the pointing source: its world ray, how far it is drawn, its point on the surface. */
+export interface XrPresencePointer {
+  readonly ray: Ray;
+  readonly length: number;
+  readonly hit: SurfaceHit | null;
+}
+
+/** A ray that meets nothing is drawn this long, metres (as the pointer views draw it). */
+const FREE_RAY_LENGTH_M = 2.5;
 
 /** Haptic pulse on a panel press (controllers), strength 0..1 and milliseconds. */
 const PRESS_PULSE = { intensity: 0.6, durationMs: 25 };
@@ -95,6 +110,12 @@ export class XrSessionController implements XrQaProvider {
   onDrawingCommand: (command: 'save' | 'export-all' | 'start-over') => void = () => {};
   /** Study mode (set by the composition root): the study items of the panel's Drawing row show and drive it. */
   study: XrStudyHook | null = null;
+  /** The Room row's Share: creates a room as the page's Share does (its code shows on the row), or shows the code. */
+  onShare: () => void = () => {};
+  /** The Room row's Join by code: the code is typed on the page (an immersive session has no keyboard). */
+  onJoinByCode: () => void = () => {};
+  /** The Room row's Follow: the placement that shows the model from where that participant looks, or null. */
+  onRoomFollow: (clientId: number) => { position: Vector3; quaternion: Quaternion; scale: number } | null = () => null;
   /** Until when (performance.now() ms) a second Start over press confirms it. */
   private startOverArmedUntil = 0;
 
@@ -113,6 +134,14 @@ export class XrSessionController implements XrQaProvider {
   private readonly handleHit = createHandleHit();
   private viewport = { width: 1, height: 1, pixelRatio: 1 };
   private rowsSignature = '';
+  /** The room's participants (empty outside a room) and the Room row's note (the code, how Share went). */
+  private roomRows: readonly ParticipantRow[] = [];
+  private roomNote = '';
+  private readonly pointer: { ray: Ray | null; length: number; hit: SurfaceHit | null } = {
+    ray: null,
+    length: FREE_RAY_LENGTH_M,
+    hit: null,
+  };
   private lastState: DrawingState | null = null;
   private readonly unsubscribe: () => void;
 
@@ -231,6 +260,37 @@ export class XrSessionController implements XrQaProvider {
     this.drawing.frame(this.viewport);
     this.panel.update(timeMs);
     this.frameStats.record(performance.now() - t0, 0);
+  }
+
+  /**
+   * The pointer presence publishes this frame: the drawing source (its cursor on the stroke's head), else the first
+   * tracked source (its cursor where its ray meets the surface); null without one. One object, reused.
+   */
+  presencePointer(): XrPresencePointer | null {
+    const drawingSource = this.router.drawingSource;
+    let source = drawingSource;
+    // A loop, not find(): this runs every XR frame.
+    const states = this.tracker.states;
+    for (let i = 0; !source && i < states.length; i++)
+      if (states[i].tracked && !states[i].removed && this.routes.has(states[i])) source = states[i];
+    const route = source && this.routes.get(source);
+    if (!source || !route) return null;
+    const p = this.pointer;
+    p.ray = source.ray;
+    p.length = route.rayLength ?? FREE_RAY_LENGTH_M;
+    p.hit = drawingSource ? this.drawing.strokeHead : route.onSurface ? route.hit : null;
+    return p as XrPresencePointer;
+  }
+
+  /** The room's participants (empty: not in a room) and the Room row's note; the row is rebuilt only when needed. */
+  setRoomRows(rows: readonly ParticipantRow[], note: string): void {
+    this.roomRows = rows;
+    this.roomNote = note;
+    const state = this.lastState;
+    if (!state) return;
+    // Rows come on every cursor move of the others: the rest of the panel is left alone then.
+    if (this.signatureOf(state) !== this.rowsSignature) this.mirror(state);
+    else for (const [id, itemState] of xrRoomPanelItemStates(rows, note)) this.panel.setItemState(id, itemState);
   }
 
   // ---- placement ----
@@ -513,7 +573,15 @@ export class XrSessionController implements XrQaProvider {
       this.study?.xrPress(id);
       return;
     }
-    if (id.startsWith('tool-')) intents.setTool(id.slice(5) as 'freehand' | 'vector' | 'eraser');
+    const followed = roomFollowTarget(id);
+    if (followed !== null) {
+      const placement = this.onRoomFollow(followed);
+      if (placement) this.applyPlacement(placement);
+      return;
+    }
+    if (id === 'room-share') this.onShare();
+    else if (id === 'room-join') this.onJoinByCode();
+    else if (id.startsWith('tool-')) intents.setTool(id.slice(5) as 'freehand' | 'vector' | 'eraser');
     else if (id.startsWith('color-')) intents.setColor(XR_SWATCHES[Number(id.slice(6))] ?? XR_SWATCHES[0]);
     else if (id === 'brush-smaller' || id === 'brush-larger') {
       const [lo, hi] = d.radiusRange();
@@ -567,13 +635,14 @@ export class XrSessionController implements XrQaProvider {
     }
   }
 
-  /** Mirrors the drawing's state into the panel (rows rebuilt only when the layer list changes). */
+  /** Mirrors the drawing's state and the room into the panel (rows rebuilt only when the layers or the Room row change). */
   private mirror(state: DrawingState): void {
     this.lastState = state;
-    const signature = xrRowsSignature(state);
+    const signature = this.signatureOf(state);
     if (signature !== this.rowsSignature) {
       this.rowsSignature = signature;
-      this.panel.setRows(xrPanelRows(state));
+      // The Room row last: Share, who is in the room and Follow.
+      this.panel.setRows([...xrPanelRows(state), xrRoomPanelRow(this.roomRows, this.roomNote)]);
     }
     const scale = this.viewer.modelScale;
     for (const [id, itemState] of xrItemStates(
@@ -589,9 +658,15 @@ export class XrSessionController implements XrQaProvider {
       this.panel.setItemState(id, itemState);
     for (const [id, itemState] of xrStudyItemStates(this.study?.xrState() ?? null))
       this.panel.setItemState(id, itemState);
+    for (const [id, itemState] of xrRoomPanelItemStates(this.roomRows, this.roomNote))
+      this.panel.setItemState(id, itemState);
     const mode = state.panel.tool;
     const color = mode === 'freehand' ? '#ff6b6b' : mode === 'vector' ? '#5cf08a' : '#f4f4f4';
     this.panel.setBanner(state.banner, color);
+  }
+
+  private signatureOf(state: DrawingState): string {
+    return `${xrRowsSignature(state)}#${xrRoomPanelSignature(this.roomRows, this.roomNote)}`;
   }
 
   // ---- session end ----

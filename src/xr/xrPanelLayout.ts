@@ -290,3 +290,33 @@ export function roomFollowTarget(itemId: string): number | null {
   const id = /^\d{1,16}$/.test(digits) ? Number(digits) : Number.NaN;
   return Number.isSafeInteger(id) ? id : null;
 }
+
+/**
+ * The Room row as the panel shows it. In a room (`rows` from presence, never empty there): {@link xrRoomRow}, then
+ * `note` (the room code, once this participant created the room) when there is one. Out of a room: Share (creates a
+ * room as the page's Share does; its code shows in `note`, for the user to read aloud), and Join by code, which
+ * leaves XR for the page's code field (the headset's system keyboard types there; an immersive session has none).
+ */
+export function xrRoomPanelRow(rows: readonly ParticipantRow[], note: string): PanelRow {
+  const row =
+    rows.length > 0
+      ? xrRoomRow(rows)
+      : {
+          label: 'Room',
+          items: [
+            { id: 'room-share', label: 'Share', width: 1.1 },
+            { id: 'room-join', label: 'Join by code', width: 1.6 },
+          ],
+        };
+  if (note || rows.length === 0) row.items.push({ id: 'room-note', label: '', kind: 'label', width: 2.4 });
+  return row;
+}
+
+/** What changes the Room row's structure: in a room or not, who is shown, whether a note shows. */
+export function xrRoomPanelSignature(rows: readonly ParticipantRow[], note: string): string {
+  return rows.length > 0 ? `in:${xrRoomSignature(rows)}:${note !== ''}` : 'out';
+}
+
+export function xrRoomPanelItemStates(rows: readonly ParticipantRow[], note: string): [string, ItemState][] {
+  return [...xrRoomItemStates(rows), ['room-note', { label: note }]];
+}

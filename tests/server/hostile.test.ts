@@ -1,8 +1,14 @@
 import { randomBytes } from 'node:crypto';
 import { readFile } from 'node:fs/promises';
+import * as encoding from 'lib0/encoding';
 import { afterEach, beforeEach, describe, expect, it, vi } from 'vitest';
 import * as Y from 'yjs';
-import { CLOSE_MALFORMED, CLOSE_RATE_LIMITED, type CollabServer } from '../../src/server/collabServer';
+import {
+  CLOSE_MALFORMED,
+  CLOSE_RATE_LIMITED,
+  CLOSE_UNAUTHENTICATED,
+  type CollabServer,
+} from '../../src/server/collabServer';
 import {
   authAnswer,
   authMessage,
@@ -147,9 +153,61 @@ describe('collab server: hostile input', () => {
 
     // Before authenticating: Hocuspocus queues those messages, so the limit must hold there too.
     const unauthenticated = await harness.raw(state.server);
-    for (let i = 0; i < 5 * BURST; i++) unauthenticated.ws.send(authMessage(`room-${i}`, 'edit.x'));
+    for (let i = 0; i < 5 * BURST; i++) unauthenticated.ws.send(authMessage('room-x', 'edit.x'));
     expect((await unauthenticated.closed).code).toBe(CLOSE_RATE_LIMITED);
 
     await expectStillServing(state);
+  });
+
+  it('closes a socket that sends much before authenticating, never authenticates, or uses many rooms', async () => {
+    const state = await setup();
+    // Hocuspocus queues what comes before the authentication, without a bound: 1 MiB at most here.
+    const early = await harness.raw(state.server);
+    const filler = new Y.Doc();
+    filler.getMap('notes').set('filler', new Uint8Array(MAX_BYTES / 2));
+    const update = updateMessage(state.target.roomId, Y.encodeStateAsUpdate(filler));
+    for (let i = 0; i < 40 && early.ws.readyState === early.ws.OPEN; i++) early.ws.send(update);
+    expect((await early.closed).code).toBe(CLOSE_UNAUTHENTICATED);
+
+    const rooms = await harness.raw(state.server);
+    for (let i = 0; i < 6; i++) rooms.ws.send(authMessage(`room-${i}`, 'edit.x'));
+    expect((await rooms.closed).code).toBe(CLOSE_MALFORMED);
+    await expectStillServing(state);
+    expect(state.owner.doc.getMap('notes').has('filler')).toBe(false);
+  });
+
+  it('refuses stateless broadcasts and oversized presence, and closes a socket that never authenticates', async () => {
+    const dataDir = await harness.dataDir();
+    const server = await harness.start({ dataDir, authTimeoutMs: 200 });
+    const room = await harness.createRoom(server);
+    const silent = await harness.raw(server);
+    expect((await silent.closed).code).toBe(CLOSE_UNAUTHENTICATED);
+
+    const broadcast = await intruder(server, room);
+    const encoder = encoding.createEncoder();
+    encoding.writeVarString(encoder, room.roomId);
+    encoding.writeVarUint(encoder, 6); // BroadcastStateless: relayed to the whole room unchecked
+    encoding.writeVarString(encoder, 'x'.repeat(1000));
+    broadcast.ws.send(encoding.toUint8Array(encoder));
+    expect((await broadcast.closed).code).toBe(CLOSE_MALFORMED);
+
+    const presence = await intruder(server, room);
+    const big = encoding.createEncoder();
+    encoding.writeVarString(big, room.roomId);
+    encoding.writeVarUint(big, 1); // Awareness
+    encoding.writeVarUint8Array(big, new Uint8Array(100 * 1024));
+    presence.ws.send(encoding.toUint8Array(big));
+    expect((await presence.closed).code).toBe(CLOSE_MALFORMED);
+  });
+
+  it('answers 429 to an address that resolves room codes or creates rooms too fast', async () => {
+    const dataDir = await harness.dataDir();
+    const server = await harness.start({ dataDir, now: () => T0 });
+    const statuses: number[] = [];
+    for (let i = 0; i < 35; i++) statuses.push((await fetch(`${server.httpUrl}/rooms/code/ABCDEF`)).status);
+    expect(statuses.slice(0, 30).every((status) => status === 404)).toBe(true);
+    expect(statuses.slice(30)).toEqual([429, 429, 429, 429, 429]);
+    const create = await fetch(`${server.httpUrl}/rooms`, { method: 'POST', body: '{}' });
+    expect(create.status).toBe(429);
   });
 });
