@@ -17,6 +17,8 @@ const xrSpecs = /xr[A-Za-z]*\.spec\.ts$/;
 
 export default defineConfig({
   testDir: 'e2e',
+  // Builds the collaboration server once for the collab specs (e2e/collabServer.ts).
+  globalSetup: './e2e/globalSetup.ts',
   // Two cores and software WebGL: generous timeouts; locally one test at a time, in CI three spec files at once
   // (the suite outgrew 25 minutes run one by one; most of a test's time is waiting on frames, workers and loads,
   // so three fit on two cores).

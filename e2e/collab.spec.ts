@@ -2,7 +2,7 @@ import { HocuspocusProvider, HocuspocusProviderWebsocket } from '@hocuspocus/pro
 import { type Browser, type BrowserContext, expect, type Page, test } from '@playwright/test';
 import WebSocket from 'ws';
 import * as Y from 'yjs';
-import { buildServer, CollabServerProcess } from './collabServer';
+import { CollabServerProcess } from './collabServer';
 import { collectErrors, dragThrough, qaState } from './helpers';
 import { drawAcross, openDrawingMenu, storedSessions } from './persistence';
 
@@ -121,7 +121,6 @@ async function nodeClient(
 }
 
 test.beforeAll(async () => {
-  buildServer();
   await server.start();
 });
 

@@ -1,6 +1,6 @@
 import { expect, type Page, test } from '@playwright/test';
 import { CollabPages, shareRoom, waitJoined } from './collabPages';
-import { buildServer, CollabServerProcess } from './collabServer';
+import { CollabServerProcess } from './collabServer';
 import { qaState } from './helpers';
 
 /**
@@ -14,7 +14,6 @@ const server = new CollabServerProcess();
 let pages: CollabPages;
 
 test.beforeAll(async () => {
-  buildServer();
   await server.start();
 });
 

@@ -1,7 +1,7 @@
 import { existsSync } from 'node:fs';
 import { expect, test } from '@playwright/test';
 import { CollabPages, onServer, shareRoom, waitJoined } from './collabPages';
-import { buildServer, CollabServerProcess, REDIS_SERVER, RedisProcess } from './collabServer';
+import { CollabServerProcess, REDIS_SERVER, RedisProcess } from './collabServer';
 import { qaState } from './helpers';
 import { drawAcross } from './persistence';
 
@@ -33,7 +33,6 @@ test.afterAll(async () => {
 test(title, async ({ browser }) => {
   test.skip(!installed && !required, `${REDIS_SERVER} is not installed`);
   expect(installed, `${REDIS_SERVER} is required (D2V_REQUIRE_REDIS=1)`).toBe(true);
-  buildServer();
   const url = await redis.start();
   one = new CollabServerProcess({ args: ['--redis', url, '--instance', 'a'] });
   two = new CollabServerProcess({ dataDir: one.dataDir, args: ['--redis', url, '--instance', 'b'] });

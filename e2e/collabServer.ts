@@ -1,6 +1,6 @@
 /**
  * The collaboration server of the e2e specs, run as the README runs it: `npm run collab` is `npm run build:server`
- * then `node dist-server/collab.mjs`; the specs build it (under a second, so never a stale build), then start the
+ * then `node dist-server/collab.mjs`; the e2e run builds it once (e2e/globalSetup.ts: never a stale build), the specs start the
  * built file with `--port` and `--data <a temporary directory>` as a child process they can kill and restart on the
  * same data.
  */

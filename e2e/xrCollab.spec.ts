@@ -1,6 +1,6 @@
 import { expect, test } from '@playwright/test';
 import { CollabPages, waitJoined } from './collabPages';
-import { buildServer, CollabServerProcess } from './collabServer';
+import { CollabServerProcess } from './collabServer';
 import { qaState } from './helpers';
 import { openDrawingMenu } from './persistence';
 import { enterXr, expectProfile, frames, pressPanelItem, xrState } from './xrHelpers';
@@ -18,7 +18,6 @@ const server = new CollabServerProcess({ port: 1234 });
 let pages: CollabPages;
 
 test.beforeAll(async () => {
-  buildServer();
   await server.start();
 });
 

@@ -105,6 +105,22 @@ export class CollabSession {
       },
     });
     this.provider.attach();
+    // The socket keeps every message sent while it was closed and sends them all on connecting, before the
+    // authentication: stale presence (among it the provider's "everyone else left") and the offline updates, which
+    // the sync after the authentication sends again anyway. They are dropped: the server bounds what may come before
+    // the authentication, and would close a connection that queued a lot offline.
+    this.socket.on('connect', () => {
+      (this.socket as unknown as { messageQueue: unknown[] }).messageQueue = [];
+    });
+    // Closes the server means for good: retrying would be refused the same way, in a loop.
+    this.socket.on('close', ({ event }: { event: { code: number } }) => {
+      const problem = closeProblem(event.code);
+      if (!problem || this.status === 'closed') return;
+      this.lastError = problem;
+      this.setStatus('refused');
+      refused(new Error(problem));
+      this.stopProvider();
+    });
     this.stopWatchingNetwork = this.watchNetwork();
   }
 
@@ -179,6 +195,7 @@ export class CollabSession {
     if (this.mirror || this.status === 'closed' || this.status === 'refused') return;
     this.joinedDoc = doc;
     this.mirror = new DocumentMirror(doc, this.ydoc, {
+      readOnly: this.role === 'view',
       onRejected: (id, reason) => {
         this.rejectedRecords++;
         this.lastError = `A change from the room was refused (${id.slice(0, 60)}): ${reason.slice(0, 200)}`;
@@ -212,6 +229,14 @@ export class CollabSession {
     this.status = status;
     this.onStatus(this);
   }
+}
+
+/** Why the server closed the socket, when retrying cannot help (its close codes: src/server/collabServer.ts). */
+export function closeProblem(code: number): string | null {
+  if (code === 1009)
+    return 'the drawing is larger than this server accepts in one message: its host can raise --max-message-mib';
+  if (code === 4400) return 'the server refused a message from this app as malformed (are both the same version?)';
+  return null;
 }
 
 /** The server's refusal reasons (src/server/roomStore.ts), in the user's words. */

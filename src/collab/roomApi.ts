@@ -2,7 +2,7 @@
  * The collaboration server's room endpoints (see src/server/collabServer.ts), from the browser: create a room,
  * resolve a short code. Answers are checked field by field; a failure is an Error whose message the UI shows.
  */
-import { type RoomRole, roomApiOrigin } from '../core/collab/roomLink';
+import { type RoomRole, roomApiBase } from '../core/collab/roomLink';
 
 export interface CreatedRoom {
   readonly roomId: string;
@@ -59,11 +59,11 @@ export async function resolveRoomCode(server: string, code: string): Promise<Res
 }
 
 async function request(server: string, path: string, init: RequestInit): Promise<Record<string, unknown>> {
-  const origin = roomApiOrigin(server);
+  const base = roomApiBase(server);
   let response: Response;
   try {
     // No cookies, no referrer: the server needs neither, and a room's answers carry tokens.
-    response = await fetch(`${origin}${path}`, { ...init, credentials: 'omit', referrerPolicy: 'no-referrer' });
+    response = await fetch(`${base}${path}`, { ...init, credentials: 'omit', referrerPolicy: 'no-referrer' });
   } catch {
     throw new Error(`the collaboration server at ${server} does not answer (is it running? see npm run collab)`);
   }

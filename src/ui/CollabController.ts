@@ -362,30 +362,32 @@ export class CollabController {
       const doc = drawing.session?.doc;
       const model = this.deps.models.model;
       if (this.session !== session || !doc || !model) return;
-      const mine = session.roomHasDrawing ? this.drawnOnlyHere() : 0;
+      // A viewer takes the room's drawing even when the room is empty: their own is kept first as well.
+      const mine = session.roomHasDrawing || session.role === 'view' ? this.drawnOnlyHere() : 0;
       if (mine > 0) {
         const file = persistence.sessionFile();
         if (file) {
           const name = file.name.replace(SESSION_EXTENSION, `-mine${SESSION_EXTENSION}`);
-          await persistence.saveDrawing(false);
+          const download = () => downloadBlob(new Blob([file.text], { type: 'application/json' }), name);
+          const kept = persistence.keepsSessions && (await persistence.saveDrawing(false));
           if (this.session !== session) return;
+          const what = `Your own drawing on ${model.name} (${mine === 1 ? '1 stroke or curve' : `${mine} strokes and curves`} the room does not have)`;
+          // Not kept in the browser (no storage, or it failed): the file is the only copy, so it downloads now.
+          if (!kept) download();
           shell.showMessage(
-            'info',
-            `Your own drawing on ${model.name} (${mine === 1 ? '1 stroke or curve' : `${mine} strokes and curves`} the room does not have) is kept: saved in this browser before joining. Open it again after leaving the room (Drawing ▸ Open drawing…).`,
-            {
-              label: `Download ${name}`,
-              testId: 'collab-download-mine',
-              run: () => downloadBlob(new Blob([file.text], { type: 'application/json' }), name),
-            },
+            kept ? 'info' : 'warning',
+            kept
+              ? `${what} is kept: saved in this browser before joining. Open it again after leaving the room (Drawing ▸ Open drawing…).`
+              : `${what} could not be kept in this browser: it was downloaded as ${name} before joining.`,
+            { label: `Download ${name}`, testId: 'collab-download-mine', run: download },
           );
         }
       }
+      // Read-only before the room's drawing comes in: nothing drawn in between may reach the mirror.
+      if (session.role === 'view') drawing.readOnly = true;
       session.join(doc);
       if (!session.roomModel && session.role === 'edit') session.setRoomModel(this.roomModelOf(model));
-      if (session.role === 'view') {
-        drawing.readOnly = true;
-        drawing.refresh();
-      }
+      if (session.role === 'view') drawing.refresh();
       this.showStatus();
       shell.showMessage(
         'info',
@@ -427,7 +429,10 @@ export class CollabController {
     this.endSession();
     const session = new CollabSession(target);
     session.onStatus = () => {
-      if (this.session === session) this.showStatus();
+      if (this.session !== session) return;
+      this.showStatus();
+      // A refused session is over: presence stops with it (the session stays, to show why).
+      if (session.status === 'refused') this.onSession(null);
     };
     this.session = session;
     this.dialog.setInRoom(true);
@@ -437,8 +442,14 @@ export class CollabController {
   }
 
   private leave(message: string): void {
-    if (!this.session) return;
+    const session = this.session;
+    if (!session) return;
+    // Changes the server has not confirmed stay only here: said, so that nobody believes they are shared.
+    const unshared =
+      session.isJoined && session.role === 'edit' && (session.status !== 'synced' || session.unsyncedChanges > 0);
     this.endSession();
+    if (unshared)
+      message += ' Changes made since the connection was lost did not reach the room: they are in this drawing only.';
     this.forgetLinkInAddress();
     this.deps.shell.showMessage('info', message);
   }

@@ -325,6 +325,11 @@ export class PersistenceController {
    * Save drawing: keeps the session file in the browser (IndexedDB `sessions`; a headset has no Downloads folder
    * to look in) and downloads it (unless `download` is false).
    */
+  /** Whether saved drawings are kept in this browser (IndexedDB is available). */
+  get keepsSessions(): boolean {
+    return this.deps.store !== null;
+  }
+
   async saveDrawing(download = true): Promise<boolean> {
     const file = this.sessionFile();
     if (!file) return false;

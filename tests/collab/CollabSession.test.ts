@@ -111,7 +111,7 @@ describe('CollabSession', () => {
     expect(admitted.status).toBe('synced');
   });
 
-  it('a view-only participant follows the room, and what it writes never reaches the room', async () => {
+  it('a view-only participant follows the room; what it writes is undone and never reaches the room', async () => {
     const room = await createRoom(server.url);
     const hostDoc = new DrawingDocument();
     const host = connect(room.roomId, room.editToken, 'edit');
@@ -124,14 +124,15 @@ describe('CollabSession', () => {
     await viewer.whenSynced();
     viewer.join(viewerDoc);
     expect(viewerDoc.strokeCount).toBe(1);
-    // Forced through, below any UI: the server answers "not applied" and relays nothing.
+    // Forced through, below any UI: the mirror takes the room's drawing back and writes nothing (the server would
+    // refuse it too: tests/server).
+    const updates: Uint8Array[] = [];
+    viewer.ydoc.on('update', (update: Uint8Array) => updates.push(update));
     drawStroke(viewerDoc);
-    // A barrier: the server handles a connection's messages in order, so once the viewer's next message (its
-    // presence) reaches the host, the server has dealt with the update before it.
-    viewer.awareness!.setLocalStateField('probe', 1);
-    await until(() => host.awareness!.getStates().get(viewer.ydoc.clientID)?.probe === 1, 'the viewer’s presence');
+    await until(() => viewerDoc.strokeCount === 1, 'the viewer’s own stroke to be undone');
+    expect(updates).toEqual([]);
     drawStroke(hostDoc);
-    await until(() => viewerDoc.strokeCount === 3, 'the host’s second stroke to reach the viewer');
+    await until(() => viewerDoc.strokeCount === 2, 'the host’s second stroke to reach the viewer');
     const fresh = connect(room.roomId, room.editToken, 'edit');
     await fresh.whenSynced();
     expect(recordsMap(fresh.ydoc).size).toBe(recordsMap(host.ydoc).size);

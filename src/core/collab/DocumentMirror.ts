@@ -40,6 +40,12 @@ export interface DocumentMirrorOptions {
    * itself is never failed. @default rethrown from a microtask (reported as uncaught, nothing is swallowed)
    */
   onError?: (error: unknown) => void;
+  /**
+   * A view-only participant's mirror: it never writes into the shared document (the server would refuse it, and
+   * the refused change would stay in this client's Y.Doc only, a drawing nobody else has). Joining takes the room's
+   * drawing, an empty one included; a local change is undone by taking the room's state again.
+   */
+  readOnly?: boolean;
 }
 
 /** The layer a room falls back on when no valid layer is left in it: fixed, so that every client picks the same. */
@@ -67,6 +73,7 @@ export class DocumentMirror {
   private readonly unsubscribe: () => void;
   private readonly observer: (event: Y.YMapEvent<RecordValue>, transaction: Y.Transaction) => void;
   private joined = false;
+  private readonly readOnly: boolean;
   private disposed = false;
   /** Set while the mirror writes a remote change into the document, so that it does not send it back. */
   private applyingRemote = false;
@@ -77,6 +84,7 @@ export class DocumentMirror {
     options: DocumentMirrorOptions = {},
   ) {
     this.map = recordsMap(ydoc);
+    this.readOnly = options.readOnly ?? false;
     this.onRejected = options.onRejected ?? (() => {});
     this.onError =
       options.onError ??
@@ -102,7 +110,7 @@ export class DocumentMirror {
   join(): void {
     if (this.joined || this.disposed) return;
     this.joined = true;
-    if (this.map.size === 0) this.write(this.doc.getSnapshot().records, []);
+    if (this.map.size === 0 && !this.readOnly) this.write(this.doc.getSnapshot().records, []);
     else this.pull();
   }
 
@@ -117,6 +125,13 @@ export class DocumentMirror {
 
   private pushLocal(diff: DocumentDiff): void {
     if (!this.joined || this.disposed || this.applyingRemote) return;
+    if (this.readOnly) {
+      // Back to the room's drawing, in a microtask: the change that got here is still being reported.
+      queueMicrotask(() => {
+        if (!this.disposed) this.pull();
+      });
+      return;
+    }
     const put: DocRecord[] = [...Object.values(diff.added)];
     for (const [, to] of Object.values(diff.updated)) put.push(to);
     let layers = false;
@@ -181,7 +196,7 @@ export class DocumentMirror {
           this.applyingRemote = false;
         }
       }
-      if (fallback) this.write([FALLBACK_LAYER], []);
+      if (fallback && !this.readOnly) this.write([FALLBACK_LAYER], []);
     } catch (error) {
       this.onError(error);
     }

@@ -128,10 +128,14 @@ export function defaultServerUrl(pageUrl: string): string {
   return `${page.protocol === 'https:' ? 'wss' : 'ws'}://${page.hostname}:${DEFAULT_COLLAB_PORT}`;
 }
 
-/** The HTTP origin of the room endpoints beside a ws:/wss: server (the same host and port). */
-export function roomApiOrigin(server: string): string {
+/**
+ * The HTTP base of the room endpoints beside a ws:/wss: server: the same host, port and path (a server behind a
+ * proxy under /collab has its endpoints under /collab too), without a trailing slash.
+ */
+export function roomApiBase(server: string): string {
   const url = new URL(server);
-  return `${url.protocol === 'wss:' ? 'https:' : 'http:'}//${url.host}`;
+  const path = url.pathname.replace(/\/+$/, '');
+  return `${url.protocol === 'wss:' ? 'https:' : 'http:'}//${url.host}${path}`;
 }
 
 /** A typed room code as the server keeps it (spaces, dashes and case ignored), or undefined if it cannot be one. */

@@ -223,3 +223,43 @@ describe('DocumentMirror: local operations reach the other documents', () => {
     expect(sanitizedState(a)).toBe(shared(a));
   });
 });
+
+describe('DocumentMirror: a view-only participant', () => {
+  it('takes the room’s drawing, an empty room’s included, writes nothing, and undoes a local change', async () => {
+    // An empty room: the viewer's own strokes do not go into it, and the viewer sees the room (nothing drawn).
+    const [host] = room(['host']);
+    const viewer = makePeer('viewer', 9);
+    const rejected: unknown[] = [];
+    viewer.mirror.dispose();
+    const ownLayer = viewer.doc.getLayers()[0].id;
+    viewer.doc.apply({ type: 'addStroke', stroke: strokeInput(ownLayer) });
+    const written: Uint8Array[] = [];
+    const ydoc = new Y.Doc();
+    ydoc.on('update', (update: Uint8Array) => written.push(update));
+    const mirror = new DocumentMirror(viewer.doc, ydoc, {
+      readOnly: true,
+      onRejected: (id) => rejected.push(id),
+      onError: (error) => {
+        throw error;
+      },
+    });
+    mirror.join();
+    expect(viewer.doc.getStrokes()).toEqual([]);
+    expect(written).toEqual([]);
+
+    // The host draws: the viewer follows.
+    const base = host.doc.getLayers()[0].id;
+    host.doc.apply({ type: 'addStroke', stroke: strokeInput(base) });
+    Y.applyUpdate(ydoc, Y.encodeStateAsUpdate(host.ydoc), 'network');
+    expect(serializeDocument({ records: viewer.doc.getSnapshot().records })).toBe(shared(host));
+    const before = written.length;
+
+    // A change made here anyway (past the UI) is not shared, and the room's drawing comes back.
+    viewer.doc.apply({ type: 'removeStrokes', ids: viewer.doc.getStrokes().map((s) => s.id) });
+    await Promise.resolve();
+    expect(written.length).toBe(before);
+    expect(serializeDocument({ records: viewer.doc.getSnapshot().records })).toBe(shared(host));
+    expect(rejected).toEqual([]);
+    mirror.dispose();
+  });
+});

@@ -7,7 +7,7 @@ import {
   parseRoomModel,
   parseServerUrl,
   type RoomLink,
-  roomApiOrigin,
+  roomApiBase,
   sameRoomModel,
 } from '../../../src/core/collab/roomLink';
 
@@ -87,8 +87,10 @@ describe('servers and codes', () => {
     expect(parseServerUrl(' ws://192.168.1.20:1234/ ')).toEqual({ ok: true, url: 'ws://192.168.1.20:1234' });
     expect(parseServerUrl('wss://c.example.org/rooms?x=1')).toEqual({ ok: true, url: 'wss://c.example.org/rooms?x=1' });
     expect(parseServerUrl('not a url')).toMatchObject({ ok: false });
-    expect(roomApiOrigin('ws://127.0.0.1:1234')).toBe('http://127.0.0.1:1234');
-    expect(roomApiOrigin('wss://c.example.org/sync')).toBe('https://c.example.org');
+    expect(roomApiBase('ws://127.0.0.1:1234')).toBe('http://127.0.0.1:1234');
+    // Behind a proxy under a path, the endpoints are under it too.
+    expect(roomApiBase('wss://c.example.org/sync')).toBe('https://c.example.org/sync');
+    expect(roomApiBase('wss://c.example.org/collab/')).toBe('https://c.example.org/collab');
   });
 
   it('the default server is the page’s host on port 1234, wss: under https:', () => {
