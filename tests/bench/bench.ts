@@ -10,6 +10,8 @@ export interface BenchOptions {
   quick: boolean;
   /** `--profile`: benches that can say where time goes do one extra, unmeasured, profiled run. */
   profile: boolean;
+  /** `--trace`: the long-session bench records Chrome traces of its open and restore (what long tasks wait on). */
+  trace?: boolean;
   /** Prints progress below the table rows (stderr, so stdout stays the table). */
   log(message: string): void;
 }

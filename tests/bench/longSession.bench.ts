@@ -33,6 +33,7 @@ import {
   withPersistentAppPage,
   withServedApp,
 } from './browserHarness';
+import { startTrace, summarizeTrace } from './chromeTrace';
 import { summarizeProfile } from './cpuProfile';
 import { type LongSessionInput, longSessionInput } from './longSession';
 import { type Breakdown, breakDown } from './paintFrame.bench';
@@ -41,6 +42,9 @@ type Vec3 = [number, number, number];
 
 const MODEL_PATH = 'bench/rock-1m.glb';
 const SESSION_PATH = 'bench/rock-long-session.d2v.json';
+/** `--trace`: Chrome traces of the open and the restore (load them in chrome://tracing or Perfetto). */
+const OPEN_TRACE_FILE = 'bench-results/long-open.trace.json';
+const RESTORE_TRACE_FILE = 'bench-results/long-restore.trace.json';
 /** The HoloLens 2 budget this bench holds the tab to: 4 GB of RAM shared with the system and the shell. */
 export const HOLOLENS2_TAB_BUDGET_BYTES = 1024 ** 3;
 /** The drag (model space) across the rock's front face, as in paintFrame.bench.ts; the profiled one runs lower. */
@@ -315,12 +319,17 @@ async function runSteps(
   // 2. Open the session file.
   await sampleLoad();
   const stopOpenProfile = options.profile ? await startCpuProfile(page) : null;
+  const stopOpenTrace = options.trace ? await startTrace(cdp, OPEN_TRACE_FILE) : null;
   const openStart = await now(page);
   await page.setInputFiles('[data-testid=drawing-input]', sessionPath);
   await waitForMessage(page, /^Opened /, STEP_TIMEOUT_MS);
   // The paint replays in slices after the message: the open ends when the drawing is painted.
   await page.evaluate(() => window.draw2vector!.whenPainted());
   const openEnd = await now(page);
+  if (stopOpenTrace) {
+    await stopOpenTrace();
+    for (const line of await summarizeTrace(OPEN_TRACE_FILE, 100)) log(`open trace: ${line}`);
+  }
   if (stopOpenProfile) {
     const lines = summarizeProfile(await stopOpenProfile(), buildDir).lines.map((l) => `open: ${l}`);
     for (const line of lines) log(line);
@@ -349,11 +358,16 @@ async function runSteps(
   await sampleLoad();
   // The page's CDP session (and its profile) outlives the reload: same renderer, same target.
   const stopRestoreProfile = options.profile ? await startCpuProfile(page) : null;
+  const stopRestoreTrace = options.trace ? await startTrace(cdp, RESTORE_TRACE_FILE) : null;
   await page.reload({ timeout: STEP_TIMEOUT_MS });
   await waitReady(page);
   await waitForMessage(page, /^Restored /, STEP_TIMEOUT_MS);
   await page.evaluate(() => window.draw2vector!.whenPainted());
   const restoredAt = await now(page);
+  if (stopRestoreTrace) {
+    await stopRestoreTrace();
+    for (const line of await summarizeTrace(RESTORE_TRACE_FILE, 100)) log(`restore trace: ${line}`);
+  }
   if (stopRestoreProfile) {
     const lines = summarizeProfile(await stopRestoreProfile(), buildDir).lines.map((l) => `restore: ${l}`);
     for (const line of lines) log(line);

@@ -7,6 +7,7 @@
 //   npm run bench -- --only=browser  entries whose name contains "browser" (case-insensitive)
 //   npm run bench -- --only=long     a group: the long-session entries (longSession.bench.ts)
 //   npm run bench -- --profile       also one CPU-profiled browser load: where main-thread time goes
+//   npm run bench -- --trace         Chrome traces of the long session's open and restore (native waits named)
 //   npm run bench -- --out=path.json another output file
 //
 // It re-runs itself with a larger heap and --expose-gc (4M-triangle meshes, GC between samples).
@@ -31,12 +32,13 @@ if (!process.env.DRAW2VECTOR_BENCH_CHILD) {
 const flag = (name) => args.includes(`--${name}`);
 const value = (name) => args.find((a) => a.startsWith(`--${name}=`))?.slice(name.length + 3);
 if (flag('help')) {
-  console.log('Usage: npm run bench -- [--quick] [--only=<text>] [--profile] [--out=<file.json>]');
+  console.log('Usage: npm run bench -- [--quick] [--only=<text>] [--profile] [--trace] [--out=<file.json>]');
   process.exit(0);
 }
 const options = {
   quick: flag('quick'),
   profile: flag('profile'),
+  trace: flag('trace'),
   log: (message) => process.stderr.write(`  · ${message}\n`),
 };
 const only = value('only')?.toLowerCase();

@@ -154,6 +154,13 @@ export class PaintEngine {
   private readonly unsubscribeRestore: () => void;
   drawCalls = 0;
   /**
+   * Set while a sliced replay runs (PaintSync): the GPU then has a slice of stamps queued almost all the time, and a
+   * frame that finished a display program's link (a status query, uniform locations: round trips behind the queue)
+   * would wait for the whole slice — 0.6 s under software GL. Frames then only start links; the replay finishes them
+   * in prepareReplay, at the start of a slice, when the GPU has caught up.
+   */
+  deferLinkFinish = false;
+  /**
    * Called after the WebGL context came back from a loss. Every paint target is empty then (the
    * island masks are redrawn here): the owner repaints the layers from the document.
    */
@@ -507,7 +514,9 @@ export class PaintEngine {
     if (this.dirty.length === 0) return true;
     if (!now) {
       let ready = true;
-      for (const surface of this.dirty) ready = this.displayPass.prepare(this.displayedLayerCount(surface)) && ready;
+      const finish = !this.deferLinkFinish;
+      for (const surface of this.dirty)
+        ready = this.displayPass.prepare(this.displayedLayerCount(surface), finish) && ready;
       if (!ready) return false;
     }
     // display() saves three's state before its raw pass (after a >8-layer blend, three drew meanwhile).

@@ -216,6 +216,7 @@ export class PaintSync {
 
   /** Paints the queued layer replays a slice per task, until none is left. */
   private async runReplays(): Promise<void> {
+    this.engine.deferLinkFinish = true;
     try {
       while (this.replays.size > 0) {
         // The change that queued the replay (a load, whose autosave may write in the same task) returns first.
@@ -245,6 +246,7 @@ export class PaintSync {
       this.lastReplayCount = this.sliced.strokes;
       this.lastRebuild = { ...this.sliced };
     } finally {
+      this.engine.deferLinkFinish = false;
       this.sliced = { strokes: 0, layers: 0, ms: 0 };
       this.replayLoop = null;
       if (!this.disposed) this.onReplayProgress?.(0, 0);

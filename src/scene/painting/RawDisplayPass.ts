@@ -107,11 +107,13 @@ export class RawDisplayPass {
   /**
    * Starts linking the program for `layers` layers in the background and says whether it is ready (see
    * RawStampPass.prepare): a replay asks before its first slice, so that no frame waits for the compiler.
+   * `finish` false only starts the link: finishing it asks the GPU process for the link status and the uniform
+   * locations, a round trip behind every command queued before it (see PaintEngine.deferLinkFinish).
    */
-  prepare(layers: number): boolean {
+  prepare(layers: number, finish = true): boolean {
     if (this.programs[layers] || this.gl.isContextLost()) return true;
     this.linking[layers] ??= this.startLink(layers);
-    if (!linkDone(this.gl, this.linking[layers])) return false;
+    if (!finish || !linkDone(this.gl, this.linking[layers])) return false;
     this.program(layers);
     return true;
   }

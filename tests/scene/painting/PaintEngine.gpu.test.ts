@@ -93,6 +93,14 @@ function paintTests(getPage: () => Page): void {
     await clear();
   });
 
+  it('during a sliced replay a frame only starts a new display program; the replay finishes it when the GPU caught up', async () => {
+    await clear();
+    const run = await page.evaluate(() => (window as Win).paintHarness!.deferredLink());
+    // Not even once its link is done: finishing it (status, uniform locations) waits for all queued stamps.
+    expect(run).toEqual({ linkStarted: true, flushes: [false, false, true], shownAlpha: expect.any(Number) });
+    expect(run.shownAlpha).toBeGreaterThan(200);
+  });
+
   it('paints a capsule at the UV of its model points, within the brush radius only', async () => {
     await clear();
     await stamp([{ a: [-0.3, 0, 0], b: [0.3, 0, 0], radius: 0.1, color: [0, 1, 0] }]);

@@ -15,6 +15,7 @@ import { CHECKPOINT_EVERY, PaintSync, type PaintSyncOptions } from '../../../src
 /** A CPU stand-in for the GPU engine: per layer, the end x of every stamp it was given (negated for erase stamps). */
 class RecordingEngine {
   readonly layers = new Map<string, number[]>();
+  deferLinkFinish = false;
   private readonly snapshots = new WeakMap<LayerSnapshot, number[]>();
   stamp(layerId: string, stamps: Float32Array, count: number) {
     const list = this.layers.get(layerId) ?? [];
@@ -294,6 +295,24 @@ describe('PaintSync replaying a large load in slices', () => {
       'checkpoint',
     ]);
     for (const layer of s.doc.getLayers()) expect(s.engine.layers.get(layer.id)).toEqual(s.expected(layer.id));
+  });
+
+  it('tells the engine to leave links to the slices while a sliced replay runs, and only then', async () => {
+    const s = setup({ slicedFrom: 2 * CHECKPOINT_EVERY, sliceMs: 0, yieldBetweenSlices: async () => {} });
+    const seen = new Set<boolean>();
+    const stamp = s.engine.stamp.bind(s.engine);
+    s.engine.stamp = (layerId: string, stamps: Float32Array, count: number) => {
+      seen.add(s.engine.deferLinkFinish);
+      stamp(layerId, stamps, count);
+    };
+    s.doc.load(drawing(3 * CHECKPOINT_EVERY, 0, 'd'));
+    await s.sync.whenReplayed();
+    expect([...seen]).toEqual([true]);
+    expect(s.engine.deferLinkFinish).toBe(false);
+    seen.clear();
+    s.add(42);
+    s.doc.load(drawing(3, 0, 'e'));
+    expect([...seen]).toEqual([false]);
   });
 
   it('keeps small loads immediate', () => {

@@ -8,6 +8,7 @@ import { MeshBVH } from 'three-mesh-bvh';
 import { S, SAMPLE_STRIDE } from '../../../../src/core/document/samples';
 import { STAMP_FLOATS, writeStrokeStamps } from '../../../../src/core/paint/strokeStamps';
 import { PaintEngine } from '../../../../src/scene/painting/PaintEngine';
+import { linkDone } from '../../../../src/scene/painting/rawGl';
 
 type Vec3 = [number, number, number];
 
@@ -36,6 +37,12 @@ export interface PaintHarness {
    * for); resolves with the number of polls that said "not yet".
    */
   prepareReplay(): Promise<number>;
+  /**
+   * With PaintEngine.deferLinkFinish set (a sliced replay runs), paints a second layer (a new display program) and
+   * flushes once at the start, once after the program's link is done, and once after prepareReplay; then shows the
+   * composite's alpha on that stroke. `linkStarted`: whether the first flush started a link (it must).
+   */
+  deferredLink(): Promise<{ linkStarted: boolean; flushes: boolean[]; shownAlpha: number }>;
   /** Layer alpha (0..255) at model points on the plane. */
   alphas(points: [number, number][]): number[];
   /** Layer RGBA at a model point. */
@@ -106,6 +113,30 @@ const harness: PaintHarness = {
       await new Promise((resolve) => setTimeout(resolve, 10));
     }
     return waits;
+  },
+  async deferredLink() {
+    const second = 'layer-b';
+    const gl = renderer.getContext() as WebGL2RenderingContext;
+    const pass = (engine as unknown as { displayPass: { linking: (WebGLProgram | undefined)[] } }).displayPass;
+    engine.deferLinkFinish = true;
+    engine.setLayers([
+      { id: LAYER, visible: true },
+      { id: second, visible: true },
+    ]);
+    engine.stamp(second, out, writeStamps([{ a: [-0.2, 0.2, 0], b: [0.2, 0.2, 0], radius: 0.05 }]));
+    const flushes = [engine.flush()];
+    const program = pass.linking[2];
+    for (let t = 0; program && !linkDone(gl, program) && t < 1000; t++)
+      await new Promise((resolve) => setTimeout(resolve, 10));
+    flushes.push(engine.flush());
+    await harness.prepareReplay();
+    flushes.push(engine.flush());
+    const shownAlpha = harness.displayTexel(0, 0.2)[3];
+    engine.deferLinkFinish = false;
+    engine.clearLayer(second);
+    engine.setLayers([{ id: LAYER, visible: true }]);
+    engine.flush();
+    return { linkStarted: program !== undefined, flushes, shownAlpha };
   },
   stamp(stamps) {
     engine.stamp(LAYER, out, writeStamps(stamps));
