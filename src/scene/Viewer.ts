@@ -17,6 +17,7 @@ import {
 } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { boundsCenter, boundsDiagonal } from '../core/model/inspectMesh';
+import { GpuIdleProbe } from './gpuFence';
 import { disposeModelTree } from './loading/disposeModel';
 import type { LoadedModel } from './loading/loadModel';
 import { FRAME_WAIT_MAX_MS } from './scheduling';
@@ -236,16 +237,11 @@ export class Viewer {
    * are linked, with automatic desktop frames held meanwhile: with KHR_parallel_shader_compile the GPU
    * process compiles them while the main thread runs, where the first frame would block on them
    * (0.1–0.3 s under software WebGL). Frames rendered on request ({@link renderNow}) and XR frames
-   * do not wait: they compile what they still need, as before. Resolves when the programs are ready; at
-   * once without KHR_parallel_shader_compile (the first frame then waits for what is left of the compile).
+   * do not wait: they compile what they still need, as before. Resolves when the programs are ready (without
+   * KHR_parallel_shader_compile: once the GPU has caught up and their status was read; see below).
    */
   async compileBeforeShowing(root: Object3D): Promise<void> {
-    // Without the extension its status cannot be asked without blocking (three would also warn on every
-    // call): the programs are only started, so the GPU process compiles them while the main thread goes on.
-    if (!this.renderer.extensions.has('KHR_parallel_shader_compile')) {
-      this.renderer.compile(root, this.camera, this.scene);
-      return;
-    }
+    if (!this.renderer.extensions.has('KHR_parallel_shader_compile')) return this.compileThenFinishWhenIdle(root);
     this.compiling++;
     try {
       // Bounded: a lost context never reports its programs linked, and frames must not wait forever.
@@ -256,6 +252,35 @@ export class Viewer {
       await Promise.race([this.renderer.compileAsync(root, this.camera, this.scene), timeout]);
       clearTimeout(timer);
     } finally {
+      this.compiling--;
+      this.requestRender();
+    }
+  }
+
+  /**
+   * Without KHR_parallel_shader_compile a program's status cannot be asked without blocking: the programs are
+   * started, and three's first-use queries (link status, logs, uniforms: round trips behind every queued command)
+   * run once the GPU has caught up with the model's upload and the paint's island masks, frames held meanwhile:
+   * in the first frame they waited 0.3 s for that queue under software WebGL.
+   */
+  private async compileThenFinishWhenIdle(root: Object3D): Promise<void> {
+    this.renderer.compile(root, this.camera, this.scene);
+    const gl = this.renderer.getContext() as WebGL2RenderingContext;
+    const idle = new GpuIdleProbe(gl, () => this.rendered);
+    const started = performance.now();
+    this.compiling++;
+    try {
+      while (!idle.idle()) {
+        if (performance.now() - started > COMPILE_WAIT_MAX_MS) return;
+        await this.nextFrame();
+      }
+      for (const program of this.renderer.info.programs ?? []) {
+        const firstUse = program as unknown as { getUniforms(): unknown; getAttributes(): unknown };
+        firstUse.getUniforms();
+        firstUse.getAttributes();
+      }
+    } finally {
+      idle.dispose();
       this.compiling--;
       this.requestRender();
     }

@@ -18,8 +18,8 @@ import { formatScaleRatio } from '../core/xr/placement';
 import type { PointerSample } from '../input/pointer';
 import { CurveViews } from '../scene/curves/CurveViews';
 import { OrientationDiscs } from '../scene/curves/OrientationDiscs';
+import { GpuIdleProbe, gpuCaughtUp } from '../scene/gpuFence';
 import type { LoadedModel } from '../scene/loading/loadModel';
-import { gpuCaughtUp } from '../scene/painting/gpuFence';
 import { PaintEngine } from '../scene/painting/PaintEngine';
 import { PaintSync } from '../scene/painting/PaintSync';
 import type { SurfaceHit } from '../scene/picking/SurfacePicker';
@@ -283,8 +283,14 @@ export class DrawingController {
     // Replay slices are paced by the viewer's frames, which are the session's in XR (window frames stop there), and
     // by the GPU: the next slice is submitted once the GPU has drawn the last one.
     const gl = this.viewer.renderer.getContext() as WebGL2RenderingContext;
+    const idle = new GpuIdleProbe(
+      gl,
+      () => this.viewer.frameCount,
+      () => this.viewer.inXr,
+    );
     const sync = new PaintSync(doc, paint, {
       yieldBetweenSlices: () => gpuCaughtUp(gl, () => this.viewer.nextFrame()),
+      gpuIdle: () => idle.idle(),
     });
     // A large replay (an opened session, a restore) runs in slices: the bar counts it, the layers show as they fill.
     sync.onReplayProgress = (done, total) => {

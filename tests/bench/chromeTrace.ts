@@ -7,7 +7,8 @@
 import { createReadStream, createWriteStream } from 'node:fs';
 import { mkdir } from 'node:fs/promises';
 import { dirname } from 'node:path';
-import type { CDPSession } from '@playwright/test';
+import type { CDPSession, Page } from '@playwright/test';
+import { frameResolver } from './cpuProfile';
 
 /** Task-level, JavaScript-entry, GPU-client and GPU-service events: enough to name a wait, small enough to parse. */
 const CATEGORIES = [
@@ -148,4 +149,76 @@ function topBySelf(events: TraceEvent[], root: TraceEvent | null): string[] {
     .sort((a, b) => b[1] - a[1])
     .slice(0, 8)
     .map(([name, us]) => `${name} ${(us / 1000).toFixed(0)}`);
+}
+
+/** WebGL calls that may wait for the GPU process (a round trip, a full command buffer), timed by the probe. */
+export const SLOW_GL_CALLS = [
+  'getProgramParameter',
+  'getShaderParameter',
+  'getUniformLocation',
+  'getAttribLocation',
+  'getActiveUniform',
+  'getActiveAttrib',
+  'getUniformBlockIndex',
+  'getError',
+  'checkFramebufferStatus',
+  'readPixels',
+  'getSyncParameter',
+  'clientWaitSync',
+  'fenceSync',
+  'finish',
+  'flush',
+  'texImage2D',
+  'texSubImage2D',
+  'texStorage2D',
+  'bufferData',
+  'bufferSubData',
+  'uniform4fv',
+  'drawArrays',
+  'drawElements',
+  'linkProgram',
+  'compileShader',
+  'useProgram',
+];
+
+/**
+ * An init script (self-contained: Playwright sends its source) that times the page's WebGL calls listed in
+ * `calls` and keeps the stack of each one over 30 ms in `window.__d2vSlowGl`: which of our calls wait, and why.
+ */
+export function installSlowGlProbe(calls: string[]): void {
+  const slow: { name: string; ms: number; at: number; stack: string }[] = [];
+  (window as unknown as { __d2vSlowGl: typeof slow }).__d2vSlowGl = slow;
+  const proto = WebGL2RenderingContext.prototype as unknown as Record<string, (...args: unknown[]) => unknown>;
+  for (const name of calls) {
+    const original = proto[name];
+    if (typeof original !== 'function') continue;
+    proto[name] = function (this: unknown, ...args: unknown[]) {
+      const t0 = performance.now();
+      const result = original.apply(this, args);
+      const ms = performance.now() - t0;
+      if (ms > 30 && slow.length < 500) slow.push({ name, ms, at: t0, stack: new Error().stack ?? '' });
+      return result;
+    };
+  }
+}
+
+/** The probe's slow calls since the page loaded, longest first, each with its app frames (source-mapped). */
+export async function slowGlCalls(page: Page, buildDir: string): Promise<string[]> {
+  const slow = await page.evaluate(
+    () =>
+      (window as unknown as { __d2vSlowGl?: { name: string; ms: number; at: number; stack: string }[] }).__d2vSlowGl,
+  );
+  if (!slow) return ['no WebGL probe in this page'];
+  const resolve = frameResolver(buildDir);
+  const lines = [`${slow.length} WebGL calls over 30 ms`];
+  for (const call of [...slow].sort((a, b) => b.ms - a.ms).slice(0, 15)) {
+    const frames: string[] = [];
+    for (const m of call.stack.matchAll(/at (?:(\S+) )?\(?(https?:\/\/[^)\s]+):(\d+):(\d+)\)?/g)) {
+      const named = resolve({ functionName: m[1] ?? '', url: m[2], lineNumber: +m[3] - 1, columnNumber: +m[4] - 1 });
+      frames.push(named.fn);
+      if (frames.length >= 6) break;
+    }
+    lines.push(`${call.name} ${call.ms.toFixed(0)} ms at ${(call.at / 1000).toFixed(1)} s: ${frames.join(' ← ')}`);
+  }
+  return lines;
 }

@@ -113,7 +113,7 @@ export function summarizeProfile(profile: CpuProfile, buildDir: string): Profile
 }
 
 /** Names a profile frame: minified build frames through the source map, `app` when it is our src/. */
-function frameResolver(buildDir: string) {
+export function frameResolver(buildDir: string) {
   const maps = new Map<string, SourceMap | null>();
   const mapFor = (url: string) => {
     if (!maps.has(url)) {

@@ -33,7 +33,7 @@ import {
   withPersistentAppPage,
   withServedApp,
 } from './browserHarness';
-import { startTrace, summarizeTrace } from './chromeTrace';
+import { installSlowGlProbe, SLOW_GL_CALLS, slowGlCalls, startTrace, summarizeTrace } from './chromeTrace';
 import { summarizeProfile } from './cpuProfile';
 import { type LongSessionInput, longSessionInput } from './longSession';
 import { type Breakdown, breakDown } from './paintFrame.bench';
@@ -296,6 +296,7 @@ async function runSteps(
     loadAverage.push(round2(loadavg()[0]));
   };
   await page.addInitScript(installLongTaskProbe);
+  if (options.trace) await page.addInitScript(installSlowGlProbe, SLOW_GL_CALLS);
   // The probe must see the page from its start: reload once under it (the drawing is still empty).
   await page.reload({ timeout: STEP_TIMEOUT_MS });
   await waitReady(page);
@@ -329,6 +330,7 @@ async function runSteps(
   if (stopOpenTrace) {
     await stopOpenTrace();
     for (const line of await summarizeTrace(OPEN_TRACE_FILE, 100)) log(`open trace: ${line}`);
+    for (const line of await slowGlCalls(page, buildDir)) log(`open WebGL: ${line}`);
   }
   if (stopOpenProfile) {
     const lines = summarizeProfile(await stopOpenProfile(), buildDir).lines.map((l) => `open: ${l}`);
@@ -367,6 +369,7 @@ async function runSteps(
   if (stopRestoreTrace) {
     await stopRestoreTrace();
     for (const line of await summarizeTrace(RESTORE_TRACE_FILE, 100)) log(`restore trace: ${line}`);
+    for (const line of await slowGlCalls(page, buildDir)) log(`restore WebGL: ${line}`);
   }
   if (stopRestoreProfile) {
     const lines = summarizeProfile(await stopRestoreProfile(), buildDir).lines.map((l) => `restore: ${l}`);

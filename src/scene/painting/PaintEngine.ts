@@ -31,9 +31,9 @@ import islandMaskFrag from '../../../shaders/islandMask.frag.glsl?raw';
 import stampFrag from '../../../shaders/paintStamp.frag.glsl?raw';
 import uvSpaceVert from '../../../shaders/uvSpace.vert.glsl?raw';
 import { isEraseStamp, STAMP_FLOATS, STAMP_RADIUS, stampOpacity } from '../../core/paint/strokeStamps';
+import { GpuFence } from '../gpuFence';
 import { preparedSurfaceArea, preparedUVGroups } from '../loading/preparedMeshes';
 import { PREMULTIPLIED_OVER } from './blending';
-import { GpuFence } from './gpuFence';
 import { NearbyTriangles } from './NearbyTriangles';
 import { RawDisplayPass } from './RawDisplayPass';
 import { RawStampPass, STAMP_DATA_FLOATS, STAMPS_PER_DRAW } from './RawStampPass';
@@ -52,6 +52,13 @@ export const DEFAULT_TEXEL_BUDGET = 2048 * 2048;
 /** A copy of one layer's paint on every mesh; opaque outside the engine. */
 export interface LayerSnapshot {
   targets: Map<object, WebGLRenderTarget>;
+}
+
+/** The part of three's WebGLProgram read here: `getUniforms`/`getAttributes` do its first-use queries. */
+interface ThreeProgramUse {
+  isReady(): boolean;
+  getUniforms(): unknown;
+  getAttributes(): unknown;
 }
 
 interface MeshSurface {
@@ -132,6 +139,8 @@ export class PaintEngine {
   private readonly quad: Mesh;
   /** The copy material's background compile (see prepareReplay): passed once compiled; null before it started. */
   private copyCompiled: GpuFence | null = null;
+  /** Whether the copy material's program has had its first use (status and uniforms read; see prepareReplay). */
+  private copyFinished = false;
   private readonly scratch = new Map<number, WebGLRenderTarget>();
   private readonly patchedMaterials: Material[] = [];
   private layerOrder: { id: string; visible: boolean }[] = [];
@@ -258,6 +267,7 @@ export class PaintEngine {
     this.unsubscribeRestore = onContextRestored(renderer, () => {
       // three compiles its programs again: the copy's is prepared again before the next replay.
       this.copyCompiled = null;
+      this.copyFinished = false;
       for (const s of this.surfaces) {
         this.renderIslandMask(s);
         this.markAllDirty(s);
@@ -482,14 +492,23 @@ export class PaintEngine {
   }
 
   /**
-   * Whether a sliced replay may stamp now: false while the stamp program still links in the background (asking
-   * starts it), so that the first slice does not wait for the shader compiler. Strokes drawn live do not ask.
+   * Whether a sliced replay may stamp now: false while a program it draws with still links in the background (asking
+   * starts it), so that no slice waits for the shader compiler. A linked program is finished (its status and uniform
+   * locations read: round trips behind every queued command) only when `gpuIdle` says nothing is queued, else the
+   * query would wait for the last frame's render or slice. Strokes drawn live do not ask.
    */
-  prepareReplay(): boolean {
-    let ready = this.stampPass.prepare();
-    for (const surface of this.surfaces) ready = this.displayPass.prepare(this.displayedLayerCount(surface)) && ready;
+  prepareReplay(gpuIdle: () => boolean = () => true): boolean {
+    if (this.preparedFor(false)) return true;
+    return gpuIdle() && this.preparedFor(true);
+  }
+
+  /** Starts what prepareReplay needs; with `finish`, finishes what has linked. Whether all of it is ready. */
+  private preparedFor(finish: boolean): boolean {
+    let ready = this.stampPass.prepare(finish);
+    for (const surface of this.surfaces)
+      ready = this.displayPass.prepare(this.displayedLayerCount(surface), finish) && ready;
     // The checkpoints' copy (a three material): compiled now, in the background, so that its first use does not wait;
-    // ready once a fence issued after it has passed (that works with or without KHR_parallel_shader_compile).
+    // linked once a fence issued after it has passed (that works with or without KHR_parallel_shader_compile).
     if (this.copyCompiled === null) {
       // Compiled for a render target like the layers' (a program's key includes the target's colour space).
       const previous = this.renderer.getRenderTarget();
@@ -498,9 +517,16 @@ export class PaintEngine {
       this.renderer.setRenderTarget(previous);
       this.copyCompiled = new GpuFence(this.renderer.getContext() as WebGL2RenderingContext);
     }
+    if (this.copyFinished) return ready;
     // With KHR_parallel_shader_compile a link may finish after the fence: three's program then says when it is ready.
-    const copy = this.renderer.properties.get(this.copyMaterial) as { currentProgram?: { isReady(): boolean } };
-    return this.copyCompiled.signaled && (copy.currentProgram?.isReady() ?? true) && ready;
+    const copy = this.renderer.properties.get(this.copyMaterial) as { currentProgram?: ThreeProgramUse };
+    const linked = this.copyCompiled.signaled && (copy.currentProgram?.isReady() ?? true);
+    if (!linked || !finish) return false;
+    // Three reads a program's status and uniforms at its first use: here, while the GPU is idle, not at a checkpoint.
+    copy.currentProgram?.getUniforms();
+    copy.currentProgram?.getAttributes();
+    this.copyFinished = true;
+    return ready;
   }
 
   /**
@@ -517,7 +543,9 @@ export class PaintEngine {
       const finish = !this.deferLinkFinish;
       for (const surface of this.dirty)
         ready = this.displayPass.prepare(this.displayedLayerCount(surface), finish) && ready;
-      if (!ready) return false;
+      // Held for a replay, the composite waits for its next slice, which asks for a frame: frames rendered meanwhile
+      // would keep the GPU busy and the replay from finishing the link (see prepareReplay).
+      if (!ready) return this.deferLinkFinish;
     }
     // display() saves three's state before its raw pass (after a >8-layer blend, three drew meanwhile).
     for (let k = 0; k < this.dirty.length; k++) this.display(this.dirty[k]);

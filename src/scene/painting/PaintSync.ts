@@ -32,6 +32,11 @@ export interface PaintSyncOptions {
   slicedFrom?: number;
   /** See {@link REPLAY_SLICE_MS}; each slice paints at least one stroke. */
   sliceMs?: number;
+  /**
+   * Whether the GPU has caught up with everything submitted (a GpuIdleProbe): the replay finishes its programs'
+   * links only then (see PaintEngine.prepareReplay). @default always
+   */
+  gpuIdle?: () => boolean;
   /** Ends the current task between slices (default: after the next frame, so that the layers show as they fill). */
   yieldBetweenSlices?: () => Promise<void>;
 }
@@ -88,6 +93,7 @@ export class PaintSync {
   private disposed = false;
   private readonly slicedFrom: number;
   private readonly sliceMs: number;
+  private readonly gpuIdle: () => boolean;
   private readonly yieldBetweenSlices: () => Promise<void>;
 
   constructor(
@@ -98,6 +104,7 @@ export class PaintSync {
     this.slicedFrom = options.slicedFrom ?? SLICED_REPLAY_MIN_STROKES;
     this.sliceMs = options.sliceMs ?? REPLAY_SLICE_MS;
     this.yieldBetweenSlices = options.yieldBetweenSlices ?? yieldToFrame;
+    this.gpuIdle = options.gpuIdle ?? (() => true);
     this.unsubscribe = doc.subscribe((diff) => this.onChange(diff));
     this.syncLayers();
     this.repaintLayers(doc.getLayers().map((l) => l.id));
@@ -223,7 +230,7 @@ export class PaintSync {
         await this.yieldBetweenSlices();
         if (this.disposed) return;
         // Not before the programs a slice draws with are ready (PaintEngine.prepareReplay): it would wait for them.
-        if (!this.engine.prepareReplay()) continue;
+        if (!this.engine.prepareReplay(this.gpuIdle)) continue;
         const started = performance.now();
         // Layers the last slice finished painting are kept as checkpoints now, once the GPU has drawn that slice:
         // a checkpoint's copy (and its program's first use) waits for every command queued before it.

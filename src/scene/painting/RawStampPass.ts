@@ -219,11 +219,12 @@ export class RawStampPass {
   /**
    * Starts linking the program in the background and says whether it is ready: a replay asks once per frame
    * before its first slice, so that no slice waits for the shader compiler (0.1–0.9 s under software GL).
+   * `finish` false only starts the link (see RawDisplayPass.prepare).
    */
-  prepare(): boolean {
+  prepare(finish = true): boolean {
     if (this.program || this.gl.isContextLost()) return true;
     this.linking ??= startLink(this.gl, this.vertexShader, this.fragmentShader, ATTRIBUTES);
-    if (!linkDone(this.gl, this.linking)) return false;
+    if (!finish || !linkDone(this.gl, this.linking)) return false;
     this.link();
     return true;
   }

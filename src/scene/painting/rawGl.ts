@@ -1,5 +1,5 @@
 import type { Vector4, WebGLRenderer, WebGLRenderTarget } from 'three';
-import { GpuFence } from './gpuFence';
+import { GpuFence } from '../gpuFence';
 
 /**
  * Small helpers shared by the paint engine's raw WebGL passes (RawStampPass, RawDisplayPass):

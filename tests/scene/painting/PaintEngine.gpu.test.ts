@@ -97,8 +97,22 @@ function paintTests(getPage: () => Page): void {
     await clear();
     const run = await page.evaluate(() => (window as Win).paintHarness!.deferredLink());
     // Not even once its link is done: finishing it (status, uniform locations) waits for all queued stamps.
-    expect(run).toEqual({ linkStarted: true, flushes: [false, false, true], shownAlpha: expect.any(Number) });
+    // Held for the replay, a frame asks for no other frame (flush true): frames would keep the GPU busy.
+    expect(run).toEqual({
+      linkStarted: true,
+      flushes: [true, true, true],
+      finished: [false, false, true],
+      shownAlpha: expect.any(Number),
+    });
     expect(run.shownAlpha).toBeGreaterThan(200);
+  });
+
+  it('says the GPU is idle once a fence after the last frame passed with no frame since, and re-arms after a frame', async () => {
+    const quiet = await page.evaluate(() => (window as Win).paintHarness!.idleProbe(false));
+    expect(quiet.asks).toBeGreaterThan(1);
+    const rendered = await page.evaluate(() => (window as Win).paintHarness!.idleProbe(true));
+    expect(rendered.rearmedAfterRender).toBe(true);
+    expect(rendered.asks).toBeGreaterThan(2);
   });
 
   it('paints a capsule at the UV of its model points, within the brush radius only', async () => {

@@ -28,7 +28,7 @@ class RecordingEngine {
   }
   setLayers() {}
   flush() {}
-  prepareReplay() {
+  prepareReplay(_gpuIdle?: () => boolean) {
     return true;
   }
   snapshotLayer(layerId: string): LayerSnapshot {
@@ -297,8 +297,12 @@ describe('PaintSync replaying a large load in slices', () => {
     for (const layer of s.doc.getLayers()) expect(s.engine.layers.get(layer.id)).toEqual(s.expected(layer.id));
   });
 
-  it('tells the engine to leave links to the slices while a sliced replay runs, and only then', async () => {
-    const s = setup({ slicedFrom: 2 * CHECKPOINT_EVERY, sliceMs: 0, yieldBetweenSlices: async () => {} });
+  it('tells the engine to leave links to the slices (finished when the GPU is idle) while a sliced replay runs, and only then', async () => {
+    const gpuIdle = () => true;
+    const s = setup({ slicedFrom: 2 * CHECKPOINT_EVERY, sliceMs: 0, yieldBetweenSlices: async () => {}, gpuIdle });
+    const asked = new Set<unknown>();
+    const engine = s.engine as RecordingEngine & Record<string, unknown>;
+    engine.prepareReplay = (idle: unknown) => asked.add(idle).size > 0;
     const seen = new Set<boolean>();
     const stamp = s.engine.stamp.bind(s.engine);
     s.engine.stamp = (layerId: string, stamps: Float32Array, count: number) => {
@@ -309,6 +313,8 @@ describe('PaintSync replaying a large load in slices', () => {
     await s.sync.whenReplayed();
     expect([...seen]).toEqual([true]);
     expect(s.engine.deferLinkFinish).toBe(false);
+    // The engine finishes links when the probe says the GPU is idle: it is handed the probe.
+    expect([...asked]).toEqual([gpuIdle]);
     seen.clear();
     s.add(42);
     s.doc.load(drawing(3, 0, 'e'));

@@ -7,6 +7,7 @@ import { Group, Mesh, MeshBasicMaterial, OrthographicCamera, PlaneGeometry, Scen
 import { MeshBVH } from 'three-mesh-bvh';
 import { S, SAMPLE_STRIDE } from '../../../../src/core/document/samples';
 import { STAMP_FLOATS, writeStrokeStamps } from '../../../../src/core/paint/strokeStamps';
+import { GpuIdleProbe } from '../../../../src/scene/gpuFence';
 import { PaintEngine } from '../../../../src/scene/painting/PaintEngine';
 import { linkDone } from '../../../../src/scene/painting/rawGl';
 
@@ -39,10 +40,16 @@ export interface PaintHarness {
   prepareReplay(): Promise<number>;
   /**
    * With PaintEngine.deferLinkFinish set (a sliced replay runs), paints a second layer (a new display program) and
-   * flushes once at the start, once after the program's link is done, and once after prepareReplay; then shows the
-   * composite's alpha on that stroke. `linkStarted`: whether the first flush started a link (it must).
+   * flushes once at the start, once after the program's link is done, and once after prepareReplay: after each,
+   * whether that program is finished. Then the composite's alpha on the stroke. `linkStarted`: whether the first
+   * flush started a link (it must).
    */
-  deferredLink(): Promise<{ linkStarted: boolean; flushes: boolean[]; shownAlpha: number }>;
+  deferredLink(): Promise<{ linkStarted: boolean; flushes: boolean[]; finished: boolean[]; shownAlpha: number }>;
+  /**
+   * A GpuIdleProbe over a frame counter the harness moves: its answers polled until idle (at most 1,000 asks), with a
+   * "frame" counted after the first ask when `renderAfterFirstAsk`.
+   */
+  idleProbe(renderAfterFirstAsk: boolean): Promise<{ asks: number; rearmedAfterRender: boolean }>;
   /** Layer alpha (0..255) at model points on the plane. */
   alphas(points: [number, number][]): number[];
   /** Layer RGBA at a model point. */
@@ -117,26 +124,49 @@ const harness: PaintHarness = {
   async deferredLink() {
     const second = 'layer-b';
     const gl = renderer.getContext() as WebGL2RenderingContext;
-    const pass = (engine as unknown as { displayPass: { linking: (WebGLProgram | undefined)[] } }).displayPass;
+    const pass = (engine as unknown as { displayPass: { linking: (WebGLProgram | undefined)[]; programs: unknown[] } })
+      .displayPass;
+    const finished: boolean[] = [];
+    const flush = () => {
+      const done = engine.flush();
+      finished.push(pass.programs[2] !== undefined);
+      return done;
+    };
     engine.deferLinkFinish = true;
     engine.setLayers([
       { id: LAYER, visible: true },
       { id: second, visible: true },
     ]);
     engine.stamp(second, out, writeStamps([{ a: [-0.2, 0.2, 0], b: [0.2, 0.2, 0], radius: 0.05 }]));
-    const flushes = [engine.flush()];
+    const flushes = [flush()];
     const program = pass.linking[2];
     for (let t = 0; program && !linkDone(gl, program) && t < 1000; t++)
       await new Promise((resolve) => setTimeout(resolve, 10));
-    flushes.push(engine.flush());
+    flushes.push(flush());
     await harness.prepareReplay();
-    flushes.push(engine.flush());
+    flushes.push(flush());
     const shownAlpha = harness.displayTexel(0, 0.2)[3];
     engine.deferLinkFinish = false;
     engine.clearLayer(second);
     engine.setLayers([{ id: LAYER, visible: true }]);
     engine.flush();
-    return { linkStarted: program !== undefined, flushes, shownAlpha };
+    return { linkStarted: program !== undefined, flushes, finished, shownAlpha };
+  },
+  async idleProbe(renderAfterFirstAsk) {
+    let frames = 0;
+    const probe = new GpuIdleProbe(renderer.getContext() as WebGL2RenderingContext, () => frames);
+    let asks = 1;
+    let idle = probe.idle();
+    if (renderAfterFirstAsk) frames++;
+    let rearmedAfterRender = false;
+    while (!idle && asks < 1000) {
+      await new Promise((resolve) => setTimeout(resolve, 10));
+      idle = probe.idle();
+      asks++;
+      if (renderAfterFirstAsk && asks === 2) rearmedAfterRender = !idle;
+    }
+    probe.dispose();
+    return { asks: idle ? asks : -1, rearmedAfterRender };
   },
   stamp(stamps) {
     engine.stamp(LAYER, out, writeStamps(stamps));

@@ -64,3 +64,48 @@ export class GpuFence {
     this.sync = null;
   }
 }
+
+/**
+ * Says when a query that waits for the GPU (a link's status, a program's uniform locations: a round trip behind every
+ * command queued before it) can run at once: when a fence issued after the last frame's render has passed and no
+ * frame has rendered since (in XR, where every frame renders, one frame may have). Each "not yet" re-arms it. Under
+ * software GL a 1M-triangle frame keeps the GPU busy for 0.3–0.6 s: a query right after it blocks that long.
+ */
+export class GpuIdleProbe {
+  private fence: GpuFence | null = null;
+  private framesAtFence = -1;
+  private askedSince = -1;
+
+  constructor(
+    private readonly gl: WebGL2RenderingContext,
+    /** Frames rendered so far. */
+    private readonly frames: () => number,
+    /** Whether every frame renders (an XR session): waiting for a frame without a render would never end. */
+    private readonly continuous: () => boolean = () => false,
+  ) {}
+
+  /** Whether the GPU has caught up with everything submitted; past {@link GPU_WAIT_MAX_MS} of asking, true. */
+  idle(): boolean {
+    const now = performance.now();
+    if (this.askedSince < 0) this.askedSince = now;
+    const since = this.frames() - this.framesAtFence;
+    const quiet = this.fence !== null && since <= (this.continuous() ? 1 : 0);
+    if ((quiet && this.fence!.signaled) || now - this.askedSince > GPU_WAIT_MAX_MS) {
+      this.fence?.dispose();
+      this.fence = null;
+      this.askedSince = -1;
+      return true;
+    }
+    if (!quiet) {
+      this.fence?.dispose();
+      this.fence = new GpuFence(this.gl);
+      this.framesAtFence = this.frames();
+    }
+    return false;
+  }
+
+  dispose(): void {
+    this.fence?.dispose();
+    this.fence = null;
+  }
+}

@@ -1,5 +1,5 @@
 import { describe, expect, it, vi } from 'vitest';
-import { GPU_WAIT_MAX_MS, GpuFence, gpuCaughtUp } from '../../../src/scene/painting/gpuFence';
+import { GPU_WAIT_MAX_MS, GpuFence, gpuCaughtUp } from '../../src/scene/gpuFence';
 
 const SIGNALED = 0x9119;
 const UNSIGNALED = 0x9118;
