@@ -160,6 +160,8 @@ export const SLOW_GL_CALLS = [
   'getActiveUniform',
   'getActiveAttrib',
   'getUniformBlockIndex',
+  'getProgramInfoLog',
+  'getShaderInfoLog',
   'getError',
   'checkFramebufferStatus',
   'readPixels',
