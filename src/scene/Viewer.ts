@@ -264,7 +264,8 @@ export class Viewer {
    * in the first frame they waited 0.3 s for that queue under software WebGL.
    */
   private async compileThenFinishWhenIdle(root: Object3D): Promise<void> {
-    this.renderer.compile(root, this.camera, this.scene);
+    // The whole scene, not only the model: what the first frame shows beside it (cursor, curves, presence) too.
+    this.renderer.compile(root.parent ? this.scene : root, this.camera, this.scene);
     const gl = this.renderer.getContext() as WebGL2RenderingContext;
     const idle = new GpuIdleProbe(gl, () => this.rendered);
     const started = performance.now();

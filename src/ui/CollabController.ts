@@ -85,6 +85,8 @@ export class CollabController {
   private server: string;
   private readonly dialog: ShareDialog;
   private joining = false;
+  /** Whether the user has seen the page's Share dialog (and so its server address) in this page. */
+  private dialogSeen = false;
   /** The code of the room created here (a joiner has none: the host reads theirs aloud). */
   private roomCode: string | null = null;
   private note = '';
@@ -134,7 +136,14 @@ export class CollabController {
       return;
     }
     const [server, password, codeRole] = this.dialog.createSettings();
-    void this.share(server || this.server || defaultServerUrl(this.deps.pageUrl()), password, codeRole);
+    const chosen = server || this.server || defaultServerUrl(this.deps.pageUrl());
+    // The headset shows no server field: a server other than the page's own must have been seen in the page's
+    // dialog first, or a crafted link (?collab=) would have the host's drawing uploaded wherever it names.
+    if (!this.dialogSeen && chosen !== defaultServerUrl(this.deps.pageUrl())) {
+      this.setNote('Share from the page first (its server is not this one)');
+      return;
+    }
+    void this.share(chosen, password, codeRole);
   }
 
   /** The XR panel's Join by code, once the session has ended: the dialog's code field, focused. */
@@ -189,6 +198,7 @@ export class CollabController {
   }
 
   private openDialog(): void {
+    this.dialogSeen = true;
     this.dialog.open(this.server || defaultServerUrl(this.deps.pageUrl()));
   }
 
