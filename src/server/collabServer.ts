@@ -491,7 +491,9 @@ function refusal(reason: string): { reason: string } {
 }
 
 /** A client message's room and kind, or why it is refused. */
-type Inspected = { room: string; type: number; problem?: undefined } | { problem: string };
+type Inspected =
+  | { room: string; type: number; problem?: undefined; awarenessClients: readonly number[] }
+  | { problem: string };
 
 /**
  * Reads a client message's room and type, and refuses what a client may not send: a message that is not a
@@ -508,15 +510,29 @@ function inspectMessage(message: Uint8Array): Inspected {
     if (!CLIENT_MESSAGE_TYPES.has(type)) return { problem: `message type ${type} is not accepted from clients` };
     if (type === 1 && message.length > MAX_AWARENESS_BYTES)
       return { problem: `a presence update of ${message.length} bytes (at most ${MAX_AWARENESS_BYTES})` };
+    if (type === 1) return { room, type, awarenessClients: awarenessClientIds(decoding.readVarUint8Array(decoder)) };
     // MessageType.Sync and MessageType.SyncReply.
-    if (type !== 0 && type !== 4) return { room, type };
+    if (type !== 0 && type !== 4) return { room, type, awarenessClients: [] };
     const step = decoding.readVarUint(decoder);
     // y-protocols' messageYjsSyncStep2 and messageYjsUpdate.
     if (step === 1 || step === 2) Y.decodeUpdate(decoding.readVarUint8Array(decoder));
-    return { room, type };
+    return { room, type, awarenessClients: [] };
   } catch (error) {
     return { problem: error instanceof Error ? error.message : String(error) };
   }
+}
+
+/** The client ids an awareness update (y-protocols) carries states for; throws when it does not decode. */
+function awarenessClientIds(update: Uint8Array): number[] {
+  const decoder = decoding.createDecoder(update);
+  const count = decoding.readVarUint(decoder);
+  const ids: number[] = [];
+  for (let i = 0; i < count; i++) {
+    ids.push(decoding.readVarUint(decoder));
+    decoding.readVarUint(decoder); // clock
+    decoding.readVarString(decoder); // the state, JSON
+  }
+  return ids;
 }
 
 interface GuardOptions {
@@ -550,6 +566,9 @@ function guardMessages(ws: WebSocket, options: GuardOptions): void {
   let refused = false;
   const rooms = new Set<string>();
   const preAuthBytes = new Map<string, number>();
+  /** Per room: the Yjs client id of this connection's presence (the first it sent). */
+  const ownClient = new Map<string, number>();
+  let droppedForeign = false;
   const passed = new WeakSet<object>();
   const emit = ws.emit;
   const refuse = (code: number, reason: string, line: string): false => {
@@ -603,6 +622,18 @@ function guardMessages(ws: WebSocket, options: GuardOptions): void {
             'too many rooms on one connection',
             `closed a connection that used more than ${ROOMS_PER_CONNECTION} rooms`,
           );
+        // Presence only for the connection's own client: a state under another id would overwrite, remove or
+        // multiply other participants (y-protocols takes any id). Dropped, not closed: a client relays others'
+        // timed-out removals, which are not its to send either.
+        if (inspected.type === 1) {
+          const own = ownClient.get(inspected.room) ?? inspected.awarenessClients[0];
+          if (own !== undefined) ownClient.set(inspected.room, own);
+          if (inspected.awarenessClients.some((id) => id !== own)) {
+            if (!droppedForeign) log('dropped presence a connection sent for another client');
+            droppedForeign = true;
+            return false;
+          }
+        }
         if (inspected.type !== 2 && !authenticated.has(inspected.room)) {
           const sent = (preAuthBytes.get(inspected.room) ?? 0) + data.length;
           preAuthBytes.set(inspected.room, sent);

@@ -210,4 +210,33 @@ describe('collab server: hostile input', () => {
     const create = await fetch(`${server.httpUrl}/rooms`, { method: 'POST', body: '{}' });
     expect(create.status).toBe(429);
   });
+
+  it('relays a connection’s presence for its own client only: states under other ids are dropped', async () => {
+    const state = await setup();
+    const raw = await intruder(state.server, state.target);
+    let clock = 0;
+    const presence = (clientId: number, json: string) => {
+      const inner = encoding.createEncoder();
+      encoding.writeVarUint(inner, 1);
+      encoding.writeVarUint(inner, clientId);
+      encoding.writeVarUint(inner, ++clock);
+      encoding.writeVarString(inner, json);
+      const message = encoding.createEncoder();
+      encoding.writeVarString(message, state.target.roomId);
+      encoding.writeVarUint(message, 1); // Awareness
+      encoding.writeVarUint8Array(message, encoding.toUint8Array(inner));
+      return encoding.toUint8Array(message);
+    };
+    const ownerId = state.owner.provider.awareness!.clientID;
+    // Its own state first, then one forged for the owner and one for a made-up participant.
+    raw.ws.send(presence(111, '{"user":{"name":"me"}}'));
+    raw.ws.send(presence(ownerId, '{"user":{"name":"forged"}}'));
+    raw.ws.send(presence(222, '{"user":{"name":"ghost"}}'));
+    raw.ws.send(presence(111, '{"user":{"name":"me again"}}'));
+    const states = () => state.owner.provider.awareness!.getStates();
+    await waitFor(() => states().get(111)?.user?.name === 'me again', 'the connection’s own presence');
+    expect(states().has(222)).toBe(false);
+    expect(states().get(ownerId)?.user?.name).not.toBe('forged');
+    expect(raw.ws.readyState).toBe(raw.ws.OPEN);
+  });
 });
