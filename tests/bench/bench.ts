@@ -12,6 +12,8 @@ export interface BenchOptions {
   profile: boolean;
   /** `--trace`: the long-session bench records Chrome traces of its open and restore (what long tasks wait on). */
   trace?: boolean;
+  /** `--gl-probe`: times slow WebGL calls (no trace, so the run is as unobserved as can be) and names them per long task. */
+  glProbe?: boolean;
   /** Prints progress below the table rows (stderr, so stdout stays the table). */
   log(message: string): void;
 }

@@ -198,22 +198,49 @@ export function installSlowGlProbe(calls: string[]): void {
       const t0 = performance.now();
       const result = original.apply(this, args);
       const ms = performance.now() - t0;
-      if (ms > 30 && slow.length < 500) slow.push({ name, ms, at: t0, stack: new Error().stack ?? '' });
+      if (ms > 30) {
+        // A ring of the latest calls: a long run's load must not crowd out its open and restore.
+        if (slow.length >= 2000) slow.shift();
+        slow.push({ name, ms, at: t0, stack: new Error().stack ?? '' });
+      }
       return result;
     };
   }
 }
 
+interface SlowCall {
+  name: string;
+  ms: number;
+  at: number;
+  stack: string;
+}
+
+async function probedCalls(page: Page): Promise<SlowCall[] | undefined> {
+  return page.evaluate(() => (window as unknown as { __d2vSlowGl?: SlowCall[] }).__d2vSlowGl);
+}
+
 /** The probe's slow calls since the page loaded, longest first, each with its app frames (source-mapped). */
 export async function slowGlCalls(page: Page, buildDir: string): Promise<string[]> {
-  const slow = await page.evaluate(
-    () =>
-      (window as unknown as { __d2vSlowGl?: { name: string; ms: number; at: number; stack: string }[] }).__d2vSlowGl,
-  );
+  const slow = await probedCalls(page);
   if (!slow) return ['no WebGL probe in this page'];
+  return [`${slow.length} WebGL calls over 30 ms`, ...describeCalls(slow, buildDir, 15)];
+}
+
+/** The probe's slow calls that started in [t0, t1] (page clock), longest first. */
+export async function slowGlCallsWithin(page: Page, buildDir: string, t0: number, t1: number): Promise<string[]> {
+  const slow = await probedCalls(page);
+  if (!slow) return ['no WebGL probe in this page'];
+  return describeCalls(
+    slow.filter((c) => c.at >= t0 && c.at < t1),
+    buildDir,
+    8,
+  );
+}
+
+function describeCalls(slow: SlowCall[], buildDir: string, max: number): string[] {
   const resolve = frameResolver(buildDir);
-  const lines = [`${slow.length} WebGL calls over 30 ms`];
-  for (const call of [...slow].sort((a, b) => b.ms - a.ms).slice(0, 15)) {
+  const lines: string[] = [];
+  for (const call of [...slow].sort((a, b) => b.ms - a.ms).slice(0, max)) {
     const frames: string[] = [];
     for (const m of call.stack.matchAll(/at (?:(\S+) )?\(?(https?:\/\/[^)\s]+):(\d+):(\d+)\)?/g)) {
       const named = resolve({ functionName: m[1] ?? '', url: m[2], lineNumber: +m[3] - 1, columnNumber: +m[4] - 1 });

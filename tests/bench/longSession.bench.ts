@@ -33,7 +33,14 @@ import {
   withPersistentAppPage,
   withServedApp,
 } from './browserHarness';
-import { installSlowGlProbe, SLOW_GL_CALLS, slowGlCalls, startTrace, summarizeTrace } from './chromeTrace';
+import {
+  installSlowGlProbe,
+  SLOW_GL_CALLS,
+  slowGlCalls,
+  slowGlCallsWithin,
+  startTrace,
+  summarizeTrace,
+} from './chromeTrace';
 import { summarizeProfile } from './cpuProfile';
 import { type LongSessionInput, longSessionInput } from './longSession';
 import { type Breakdown, breakDown } from './paintFrame.bench';
@@ -296,7 +303,7 @@ async function runSteps(
     loadAverage.push(round2(loadavg()[0]));
   };
   await page.addInitScript(installLongTaskProbe);
-  if (options.trace) await page.addInitScript(installSlowGlProbe, SLOW_GL_CALLS);
+  if (options.trace || options.glProbe) await page.addInitScript(installSlowGlProbe, SLOW_GL_CALLS);
   // The probe must see the page from its start: reload once under it (the drawing is still empty).
   await page.reload({ timeout: STEP_TIMEOUT_MS });
   await waitReady(page);
@@ -341,6 +348,8 @@ async function runSteps(
   const sessionStrokes = opened.strokes.length;
   if (sessionStrokes < 4000) throw new Error(`the session opened with ${sessionStrokes} strokes`);
   const open = { ...(await stepOf(page, openStart, openEnd)), rebuild: opened.paint?.lastRebuild ?? null };
+  if (options.glProbe)
+    for (const line of await longTasksNamed(page, buildDir, openStart, openEnd)) log(`open: ${line}`);
   log(
     `open: ${Math.round(open.ms)} ms, longest task ${Math.round(open.longestTaskMs)} ms, replay ${JSON.stringify(open.rebuild)}`,
   );
@@ -386,6 +395,8 @@ async function runSteps(
     sinceModelMs: restoredAt - modelShownAt,
     rebuildMs: restoredState.paint?.lastRebuild?.ms ?? null,
   };
+  if (options.glProbe)
+    for (const line of await longTasksNamed(page, buildDir, modelShownAt, restoredAt)) log(`restore: ${line}`);
   log(
     `restore: ${Math.round(restore.sinceModelMs)} ms after the model showed, longest task ${Math.round(restore.longestTaskMs)} ms`,
   );
@@ -503,6 +514,24 @@ async function stepOf(page: Page, t0: number, t1: number): Promise<Step> {
     longTaskMs: tasks.reduce((s, t) => s + t.duration, 0),
     longTasks: tasks.length,
   };
+}
+
+/** The long tasks (≥ 100 ms) of [t0, t1], each at its offset from t0 and with the probe's slow WebGL calls inside it. */
+async function longTasksNamed(page: Page, buildDir: string, t0: number, t1: number): Promise<string[]> {
+  const tasks = await page.evaluate(
+    ([a, b]) =>
+      (window as unknown as ProbeWindow).__d2vProbe.tasks.filter(
+        (t) => t.duration >= 100 && t.start + t.duration > a && t.start < b,
+      ),
+    [t0, t1],
+  );
+  const lines = [`${tasks.length} long tasks ≥ 100 ms`];
+  for (const task of tasks.sort((a, b) => b.duration - a.duration)) {
+    const calls = await slowGlCallsWithin(page, buildDir, task.start, task.start + task.duration);
+    lines.push(`task at +${Math.round(task.start - t0)} ms: ${Math.round(task.duration)} ms; WebGL over 30 ms in it:`);
+    lines.push(...(calls.length > 0 ? calls.map((c) => `  ${c}`) : ['  none (JavaScript, GC or a commit)']));
+  }
+  return lines;
 }
 
 /** Undo or redo through the app's own action; its time is the synchronous task (paint replay, views, autosave start). */

@@ -8,6 +8,7 @@
 //   npm run bench -- --only=long     a group: the long-session entries (longSession.bench.ts)
 //   npm run bench -- --profile       also one CPU-profiled browser load: where main-thread time goes
 //   npm run bench -- --trace         Chrome traces of the long session's open and restore (native waits named)
+//   npm run bench -- --gl-probe      no trace: each long task of the open and restore with the slow WebGL calls in it
 //   npm run bench -- --out=path.json another output file
 //
 // It re-runs itself with a larger heap and --expose-gc (4M-triangle meshes, GC between samples).
@@ -32,13 +33,16 @@ if (!process.env.DRAW2VECTOR_BENCH_CHILD) {
 const flag = (name) => args.includes(`--${name}`);
 const value = (name) => args.find((a) => a.startsWith(`--${name}=`))?.slice(name.length + 3);
 if (flag('help')) {
-  console.log('Usage: npm run bench -- [--quick] [--only=<text>] [--profile] [--trace] [--out=<file.json>]');
+  console.log(
+    'Usage: npm run bench -- [--quick] [--only=<text>] [--profile] [--trace] [--gl-probe] [--out=<file.json>]',
+  );
   process.exit(0);
 }
 const options = {
   quick: flag('quick'),
   profile: flag('profile'),
   trace: flag('trace'),
+  glProbe: flag('gl-probe'),
   log: (message) => process.stderr.write(`  · ${message}\n`),
 };
 const only = value('only')?.toLowerCase();
