@@ -20,6 +20,7 @@ import { boundsCenter, boundsDiagonal } from '../core/model/inspectMesh';
 import { GpuIdleProbe } from './gpuFence';
 import { disposeModelTree } from './loading/disposeModel';
 import type { LoadedModel } from './loading/loadModel';
+import { finishFirstUse, type ThreeProgram } from './programFirstUse';
 import { FRAME_WAIT_MAX_MS } from './scheduling';
 import type { AntialiasChoice } from './softwareRenderer';
 
@@ -275,11 +276,7 @@ export class Viewer {
         if (performance.now() - started > COMPILE_WAIT_MAX_MS) return;
         await this.nextFrame();
       }
-      for (const program of this.renderer.info.programs ?? []) {
-        const firstUse = program as unknown as { getUniforms(): unknown; getAttributes(): unknown };
-        firstUse.getUniforms();
-        firstUse.getAttributes();
-      }
+      for (const program of this.renderer.info.programs ?? []) finishFirstUse(program as unknown as ThreeProgram);
     } finally {
       idle.dispose();
       this.compiling--;

@@ -10,22 +10,8 @@ export const GPU_WAIT_MAX_MS = 10_000;
  * then stalls inside a GL call for as long as the backlog takes: 2–7 s in one task for the 5,000-stroke session on
  * SwiftShader. Waiting for the fence between slices keeps at most one slice of work queued.
  */
-export async function gpuCaughtUp(gl: WebGL2RenderingContext, nextFrame: () => Promise<void>): Promise<void> {
-  const sync = gl.isContextLost() ? null : gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
-  if (!sync) return nextFrame();
-  // Without a flush the fence may sit in the command buffer and never reach the GPU.
-  gl.flush();
-  const started = performance.now();
-  try {
-    do await nextFrame();
-    while (
-      !gl.isContextLost() &&
-      gl.getSyncParameter(sync, gl.SYNC_STATUS) !== gl.SIGNALED &&
-      performance.now() - started < GPU_WAIT_MAX_MS
-    );
-  } finally {
-    gl.deleteSync(sync);
-  }
+export function gpuCaughtUp(gl: WebGL2RenderingContext, nextFrame: () => Promise<void>): Promise<void> {
+  return new GpuFence(gl).passed(nextFrame);
 }
 
 /**
@@ -40,7 +26,7 @@ export class GpuFence {
   constructor(private readonly gl: WebGL2RenderingContext) {
     this.sync = gl.isContextLost() ? null : gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
     // Without a flush the fence may sit in the command buffer and never reach the GPU.
-    gl.flush();
+    if (this.sync) gl.flush();
   }
 
   /**
@@ -57,6 +43,16 @@ export class GpuFence {
     if (waiting) return false;
     this.dispose();
     return true;
+  }
+
+  /** Resolves once the fence has passed ({@link signaled}), checked once per frame: at least one frame is awaited. */
+  async passed(nextFrame: () => Promise<void>): Promise<void> {
+    try {
+      do await nextFrame();
+      while (!this.signaled);
+    } finally {
+      this.dispose();
+    }
   }
 
   dispose(): void {

@@ -66,6 +66,8 @@ export interface ModelSession {
   history: History;
   paint: PaintEngine;
   sync: PaintSync;
+  /** Whether the GPU has caught up (the replay's pacing); owns a fence, released with the session. */
+  gpuIdle: GpuIdleProbe;
   /** The freehand brush. */
   tool: FreehandTool;
   eraser: FreehandTool;
@@ -347,6 +349,7 @@ export class DrawingController {
       history,
       paint,
       sync,
+      gpuIdle: idle,
       tool,
       eraser,
       vector,
@@ -697,6 +700,7 @@ export class DrawingController {
     this.session.curves.dispose();
     this.session.discs.dispose();
     this.session.sync.dispose();
+    this.session.gpuIdle.dispose();
     this.session.paint.dispose();
     this.session = null;
   }

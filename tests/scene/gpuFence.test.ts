@@ -57,7 +57,9 @@ describe('gpuCaughtUp', () => {
     const { gl, calls, nextFrame } = fakeGl(Number.POSITIVE_INFINITY, { lostAfterPolls: 2 });
     await gpuCaughtUp(gl, nextFrame);
     expect(calls.filter((c) => c === 'poll')).toHaveLength(2);
-    expect(calls.at(-1)).toBe('delete');
+    // The wait ends at the frame after the loss; nothing more is asked of a lost context (WebGL would ignore it).
+    expect(calls.slice(-2)).toEqual(['poll', 'frame']);
+    expect(calls).not.toContain('delete');
   });
 
   it('waits one frame when no fence can be made', async () => {

@@ -33,6 +33,7 @@ import uvSpaceVert from '../../../shaders/uvSpace.vert.glsl?raw';
 import { isEraseStamp, STAMP_FLOATS, STAMP_RADIUS, stampOpacity } from '../../core/paint/strokeStamps';
 import { GpuFence } from '../gpuFence';
 import { preparedSurfaceArea, preparedUVGroups } from '../loading/preparedMeshes';
+import { finishFirstUse, type ThreeProgram } from '../programFirstUse';
 import { PREMULTIPLIED_OVER } from './blending';
 import { NearbyTriangles } from './NearbyTriangles';
 import { RawDisplayPass } from './RawDisplayPass';
@@ -52,13 +53,6 @@ export const DEFAULT_TEXEL_BUDGET = 2048 * 2048;
 /** A copy of one layer's paint on every mesh; opaque outside the engine. */
 export interface LayerSnapshot {
   targets: Map<object, WebGLRenderTarget>;
-}
-
-/** The part of three's WebGLProgram read here: `getUniforms`/`getAttributes` do its first-use queries. */
-interface ThreeProgramUse {
-  isReady(): boolean;
-  getUniforms(): unknown;
-  getAttributes(): unknown;
 }
 
 interface MeshSurface {
@@ -519,12 +513,11 @@ export class PaintEngine {
     }
     if (this.copyFinished) return ready;
     // With KHR_parallel_shader_compile a link may finish after the fence: three's program then says when it is ready.
-    const copy = this.renderer.properties.get(this.copyMaterial) as { currentProgram?: ThreeProgramUse };
+    const copy = this.renderer.properties.get(this.copyMaterial) as { currentProgram?: ThreeProgram };
     const linked = this.copyCompiled.signaled && (copy.currentProgram?.isReady() ?? true);
     if (!linked || !finish) return false;
     // Three reads a program's status and uniforms at its first use: here, while the GPU is idle, not at a checkpoint.
-    copy.currentProgram?.getUniforms();
-    copy.currentProgram?.getAttributes();
+    finishFirstUse(copy.currentProgram);
     this.copyFinished = true;
     return ready;
   }
