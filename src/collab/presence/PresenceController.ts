@@ -66,8 +66,13 @@ interface Joined {
  */
 export class PresenceController {
   readonly view: PresenceView;
-  /** The participant list changed (a join, a leave, a name, a role, XR, Follow); also called on cursor moves. */
+  /**
+   * The participant list changed (a join, a leave, a name, a role, XR, Follow). Not called for cursor, head or stroke
+   * updates, which arrive up to 15 times a second per participant: the panel and the XR panel redraw only on change.
+   */
   onRows: (rows: ParticipantRow[]) => void = () => {};
+  /** What the last emitted rows said, to emit only changes. */
+  private rowsKey = '';
   private joined: Joined | null = null;
   private name = '';
   /** Whether the local row last said "in XR". */
@@ -131,6 +136,7 @@ export class PresenceController {
     j.remote.dispose();
     j.publisher.dispose();
     this.view.update(new Map(), gone);
+    this.rowsKey = '';
     this.onRows([]);
   }
 
@@ -231,6 +237,18 @@ export class PresenceController {
     const clientId = j.awareness.clientID;
     this.listedInXr = this.deps.inXr();
     const user = { name: this.name, colour: participantColour(clientId), role: j.role, inXr: this.listedInXr };
-    this.onRows(participantRows({ clientId, user }, j.remote.participants, j.follow.following));
+    const rows = participantRows({ clientId, user }, j.remote.participants, j.follow.following);
+    const key = rowsKey(rows);
+    if (key === this.rowsKey) return;
+    this.rowsKey = key;
+    this.onRows(rows);
   }
+}
+
+/** Every field a row shows, in order: equal keys draw equal lists. */
+function rowsKey(rows: readonly ParticipantRow[]): string {
+  let key = '';
+  for (const r of rows)
+    key += `${r.clientId}\u0000${r.name}\u0000${r.colour}\u0000${r.role}\u0000${r.inXr}\u0000${r.isLocal}\u0000${r.following}\u0001`;
+  return key;
 }

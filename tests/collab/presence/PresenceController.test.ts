@@ -149,4 +149,42 @@ describe('PresenceController: two participants in a room', () => {
     expect(a.scene.children).not.toContain(a.presence.view.object);
     expect(time.pending()).toBe(0);
   });
+
+  it('emits the list only when a row changes, not on every cursor update', () => {
+    peers = linkedPeers(51, 62);
+    const [pa, pb] = peers;
+    const time = testClock();
+    const a = participant(time, 1);
+    const b = participant(time, 1);
+    const frame = () => {
+      const now = time.advance(FRAME_MS);
+      a.presence.frame(now);
+      b.presence.frame(now);
+    };
+    a.presence.join(pa.awareness, 'edit');
+    b.presence.join(pb.awareness, 'edit');
+    for (let i = 0; i < 5; i++) frame();
+    const before = b.rows.length;
+    expect(b.rows[before - 1].map((r) => r.clientId)).toEqual([62, 51]);
+    // A's cursor moves every frame: B sees it move, and its list is not emitted again.
+    for (let i = 0; i < 40; i++) {
+      a.local.cursor = { pointModel: new Vector3(10 + i * 0.01, 20, 30), normalModel: new Vector3(0, 1, 0) };
+      frame();
+    }
+    // The publisher sends at most 15 updates a second: the last move goes out within 1/15 s.
+    time.advance(100);
+    frame();
+    expect(b.presence.qaState().participants[0].cursor![0]).toBeCloseTo(10.39, 6);
+    expect(b.rows.length).toBe(before);
+    // A rename is a change: one emission, with the new name.
+    a.presence.rename('Bea');
+    time.advance(100);
+    frame();
+    expect(b.rows.length).toBe(before + 1);
+    expect(b.rows[before][1].name).toBe('Bea');
+    a.presence.leave();
+    b.presence.leave();
+    a.presence.dispose();
+    b.presence.dispose();
+  });
 });
