@@ -166,7 +166,7 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
         throw refusal(authorization.reason);
       }
       perAddress.give(addressOf(request));
-      authenticated.get(request)?.add(documentName);
+      authenticated.get(request)?.set(documentName, authorization.role);
       connectionConfig.readOnly = authorization.role === 'view';
       return { role: authorization.role };
     },
@@ -191,8 +191,8 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
       }
     },
   };
-  /** Per upgrade request: the rooms its connection has authenticated for (read by its message guard). */
-  const authenticated = new WeakMap<IncomingMessage, Set<string>>();
+  /** Per upgrade request: the rooms its connection has authenticated for, and as what (read by its message guard). */
+  const authenticated = new WeakMap<IncomingMessage, Map<string, RoomRole>>();
   const perAddress = new AddressLimiter(REQUESTS_PER_MINUTE, REQUEST_BURST, now);
   const relay = options.redis && (await connectRedis(options.redis.url, log));
   const hocuspocus = new Hocuspocus({
@@ -311,7 +311,7 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
     }
     sockets.handleUpgrade(request, socket, head, (ws) => {
       ws.on('error', (error) => log(`connection error: ${error.message}`));
-      const rooms = new Set<string>();
+      const rooms = new Map<string, RoomRole>();
       authenticated.set(request, rooms);
       guardMessages(ws, {
         rate: messagesPerSecond,
@@ -492,7 +492,7 @@ function refusal(reason: string): { reason: string } {
 
 /** A client message's room and kind, or why it is refused. */
 type Inspected =
-  | { room: string; type: number; problem?: undefined; awarenessClients: readonly number[] }
+  | { room: string; type: number; problem?: undefined; awareness: readonly AwarenessEntry[] }
   | { problem: string };
 
 /**
@@ -510,29 +510,49 @@ function inspectMessage(message: Uint8Array): Inspected {
     if (!CLIENT_MESSAGE_TYPES.has(type)) return { problem: `message type ${type} is not accepted from clients` };
     if (type === 1 && message.length > MAX_AWARENESS_BYTES)
       return { problem: `a presence update of ${message.length} bytes (at most ${MAX_AWARENESS_BYTES})` };
-    if (type === 1) return { room, type, awarenessClients: awarenessClientIds(decoding.readVarUint8Array(decoder)) };
+    if (type === 1) return { room, type, awareness: awarenessEntries(decoding.readVarUint8Array(decoder)) };
     // MessageType.Sync and MessageType.SyncReply.
-    if (type !== 0 && type !== 4) return { room, type, awarenessClients: [] };
+    if (type !== 0 && type !== 4) return { room, type, awareness: [] };
     const step = decoding.readVarUint(decoder);
     // y-protocols' messageYjsSyncStep2 and messageYjsUpdate.
     if (step === 1 || step === 2) Y.decodeUpdate(decoding.readVarUint8Array(decoder));
-    return { room, type, awarenessClients: [] };
+    return { room, type, awareness: [] };
   } catch (error) {
     return { problem: error instanceof Error ? error.message : String(error) };
   }
 }
 
-/** The client ids an awareness update (y-protocols) carries states for; throws when it does not decode. */
-function awarenessClientIds(update: Uint8Array): number[] {
+/** One client's state in an awareness update: its Yjs client id and the state as JSON ("null" removes it). */
+interface AwarenessEntry {
+  client: number;
+  json: string;
+}
+
+/** The states an awareness update (y-protocols) carries; throws when it does not decode. */
+function awarenessEntries(update: Uint8Array): AwarenessEntry[] {
   const decoder = decoding.createDecoder(update);
   const count = decoding.readVarUint(decoder);
-  const ids: number[] = [];
+  const entries: AwarenessEntry[] = [];
   for (let i = 0; i < count; i++) {
-    ids.push(decoding.readVarUint(decoder));
+    const client = decoding.readVarUint(decoder);
     decoding.readVarUint(decoder); // clock
-    decoding.readVarString(decoder); // the state, JSON
+    entries.push({ client, json: decoding.readVarString(decoder) });
   }
-  return ids;
+  return entries;
+}
+
+/**
+ * Whether a presence state claims more than the connection was granted: a view-only participant shown as an editor
+ * (`user.role: "edit"`). A state that is not JSON claims nothing the clients would show (they drop it).
+ */
+function claimsEdit(json: string): boolean {
+  if (!json.includes('"edit"')) return false;
+  try {
+    const state = JSON.parse(json) as { user?: { role?: unknown } } | null;
+    return state?.user?.role === 'edit';
+  } catch {
+    return false;
+  }
 }
 
 interface GuardOptions {
@@ -542,8 +562,8 @@ interface GuardOptions {
   /** Bytes at once (one message of the largest size and more); {@link BYTES_PER_SECOND} sustained. */
   byteBurst: number;
   authTimeoutMs: number;
-  /** The rooms this connection has authenticated for (filled by onAuthenticate). */
-  authenticated: ReadonlySet<string>;
+  /** The rooms this connection has authenticated for, and its role there (filled by onAuthenticate). */
+  authenticated: ReadonlyMap<string, RoomRole>;
   now: () => number;
   log: (line: string) => void;
 }
@@ -569,7 +589,10 @@ function guardMessages(ws: WebSocket, options: GuardOptions): void {
   /** Per room: the Yjs client id of this connection's presence (the first it sent). */
   const ownClient = new Map<string, number>();
   let droppedForeign = false;
+  let droppedClaim = false;
   const passed = new WeakSet<object>();
+  /** Presence messages whose role claim is still to be checked (sent before their room was authenticated). */
+  const presence = new WeakMap<object, { room: string; awareness: readonly AwarenessEntry[] }>();
   const emit = ws.emit;
   const refuse = (code: number, reason: string, line: string): false => {
     refused = true;
@@ -626,13 +649,15 @@ function guardMessages(ws: WebSocket, options: GuardOptions): void {
         // multiply other participants (y-protocols takes any id). Dropped, not closed: a client relays others'
         // timed-out removals, which are not its to send either.
         if (inspected.type === 1) {
-          const own = ownClient.get(inspected.room) ?? inspected.awarenessClients[0];
+          const own = ownClient.get(inspected.room) ?? inspected.awareness[0]?.client;
           if (own !== undefined) ownClient.set(inspected.room, own);
-          if (inspected.awarenessClients.some((id) => id !== own)) {
+          if (inspected.awareness.some((entry) => entry.client !== own)) {
             if (!droppedForeign) log('dropped presence a connection sent for another client');
             droppedForeign = true;
             return false;
           }
+          // Its role is known once the room is authenticated: checked below, now or when Hocuspocus re-emits it.
+          presence.set(data, { room: inspected.room, awareness: inspected.awareness });
         }
         if (inspected.type !== 2 && !authenticated.has(inspected.room)) {
           const sent = (preAuthBytes.get(inspected.room) ?? 0) + data.length;
@@ -645,6 +670,17 @@ function guardMessages(ws: WebSocket, options: GuardOptions): void {
             );
         }
         passed.add(data);
+      }
+      const claimed = presence.get(data);
+      const role = claimed && authenticated.get(claimed.room);
+      if (claimed && role) {
+        presence.delete(data);
+        // A view-only connection's presence saying "edit" would show it as an editor to everyone: dropped.
+        if (role === 'view' && claimed.awareness.some((entry) => claimsEdit(entry.json))) {
+          if (!droppedClaim) log('dropped presence that claimed a role the connection was not granted');
+          droppedClaim = true;
+          return false;
+        }
       }
     }
     return emit.call(this, event, ...args);

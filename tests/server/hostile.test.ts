@@ -85,6 +85,23 @@ async function expectStillServing({ server, target, owner, other, bystander }: S
   newcomer.destroy();
 }
 
+/** An encoder of one-state awareness messages for `room`, with a clock of its own. */
+function presenceIn(room: string): (clientId: number, json: string) => Uint8Array {
+  let clock = 0;
+  return (clientId, json) => {
+    const inner = encoding.createEncoder();
+    encoding.writeVarUint(inner, 1);
+    encoding.writeVarUint(inner, clientId);
+    encoding.writeVarUint(inner, ++clock);
+    encoding.writeVarString(inner, json);
+    const message = encoding.createEncoder();
+    encoding.writeVarString(message, room);
+    encoding.writeVarUint(message, 1); // Awareness
+    encoding.writeVarUint8Array(message, encoding.toUint8Array(inner));
+    return encoding.toUint8Array(message);
+  };
+}
+
 describe('collab server: hostile input', () => {
   it('closes a socket that sends a malformed update, without applying any of it', async () => {
     const state = await setup();
@@ -214,19 +231,7 @@ describe('collab server: hostile input', () => {
   it('relays a connection’s presence for its own client only: states under other ids are dropped', async () => {
     const state = await setup();
     const raw = await intruder(state.server, state.target);
-    let clock = 0;
-    const presence = (clientId: number, json: string) => {
-      const inner = encoding.createEncoder();
-      encoding.writeVarUint(inner, 1);
-      encoding.writeVarUint(inner, clientId);
-      encoding.writeVarUint(inner, ++clock);
-      encoding.writeVarString(inner, json);
-      const message = encoding.createEncoder();
-      encoding.writeVarString(message, state.target.roomId);
-      encoding.writeVarUint(message, 1); // Awareness
-      encoding.writeVarUint8Array(message, encoding.toUint8Array(inner));
-      return encoding.toUint8Array(message);
-    };
+    const presence = presenceIn(state.target.roomId);
     const ownerId = state.owner.provider.awareness!.clientID;
     // Its own state first, then one forged for the owner and one for a made-up participant.
     raw.ws.send(presence(111, '{"user":{"name":"me"}}'));
@@ -237,6 +242,32 @@ describe('collab server: hostile input', () => {
     await waitFor(() => states().get(111)?.user?.name === 'me again', 'the connection’s own presence');
     expect(states().has(222)).toBe(false);
     expect(states().get(ownerId)?.user?.name).not.toBe('forged');
+    expect(raw.ws.readyState).toBe(raw.ws.OPEN);
+  });
+
+  it('drops presence in which a view-only connection claims to edit, sent before or after it authenticates', async () => {
+    const state = await setup();
+    const raw = await harness.raw(state.server);
+    const presence = presenceIn(state.target.roomId);
+    const seen: string[] = [];
+    state.owner.provider.awareness!.on('change', () => {
+      const name = state.owner.provider.awareness!.getStates().get(333)?.user?.name;
+      if (name && seen.at(-1) !== name) seen.push(name);
+    });
+    // Before the authentication (Hocuspocus queues it, then re-emits it), then after it.
+    raw.ws.send(presence(333, '{"user":{"name":"early","role":"edit"}}'));
+    raw.ws.send(authMessage(state.target.roomId, state.target.viewToken));
+    await waitFor(() => authAnswer(raw) !== undefined, 'the server’s answer to the authentication');
+    expect(authAnswer(raw)).toBe('authenticated');
+    raw.ws.send(presence(333, '{"user":{"name":"late","role":"edit"}}'));
+    const states = () => state.owner.provider.awareness!.getStates();
+    // What it was granted is relayed: the owner sees the viewer, as a viewer, and never as an editor.
+    raw.ws.send(presence(333, '{"user":{"name":"honest","role":"view"}}'));
+    await waitFor(() => states().get(333)?.user?.name === 'honest', 'the viewer’s honest presence');
+    raw.ws.send(presence(333, '{"user":{"name":"again","role":"edit"}}'));
+    raw.ws.send(presence(333, '{"user":{"name":"last","role":"view"}}'));
+    await waitFor(() => states().get(333)?.user?.name === 'last', 'the viewer’s last presence');
+    expect(seen).toEqual(['honest', 'last']);
     expect(raw.ws.readyState).toBe(raw.ws.OPEN);
   });
 });
