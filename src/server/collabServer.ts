@@ -380,12 +380,41 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
  * lock: the skipped instance's last changes could then be missing on disk. Each instance writes only its own state
  * file (see RoomStore), so there is nothing to lock.
  */
+/** How long stopping waits for Redis to answer QUIT before it drops the connections. */
+const REDIS_QUIT_MS = 2000;
+
 class RedisRelay extends Redis {
   /** Where a failed publish is reported (set by connectRedis). */
   log: (line: string) => void = () => {};
 
   override async onStoreDocument(): Promise<void> {}
   override async afterStoreDocument(): Promise<void> {}
+
+  /**
+   * The extension's own onDestroy sends QUIT through Redlock, which waits for a Redis that is down (~10 s of retries,
+   * then a rejection that would make stop() fail): a relay not connected is dropped at once, and a QUIT that does not
+   * answer within {@link REDIS_QUIT_MS} too.
+   */
+  override async onDestroy(): Promise<void> {
+    if (this.pub.status === 'ready' && this.sub.status === 'ready') {
+      let timer: NodeJS.Timeout | undefined;
+      const quit = super.onDestroy().then(
+        () => true,
+        (error: unknown) => {
+          this.log(`Redis: could not quit: ${messageOf(error)}`);
+          return false;
+        },
+      );
+      const late = new Promise<false>((resolve) => {
+        timer = setTimeout(() => resolve(false), REDIS_QUIT_MS);
+      });
+      const quitted = await Promise.race([quit, late]);
+      clearTimeout(timer);
+      if (quitted) return;
+    }
+    this.pub.disconnect(false);
+    this.sub.disconnect(false);
+  }
 
   // Hocuspocus runs these hooks without catching, and ioredis rejects queued commands once Redis has been away for
   // ~10 s: uncaught, that rejection would stop the process and lose every room's unsaved changes. A missed publish

@@ -22,7 +22,7 @@ beforeEach(() => {
 });
 afterEach(async () => {
   await harness.close();
-  if (redis && redis.exitCode === null) {
+  if (redis && redis.exitCode === null && redis.signalCode === null) {
     const exited = new Promise((resolve) => redis?.once('exit', resolve));
     redis.kill();
     await exited;
@@ -124,5 +124,24 @@ describe.skipIf(!installed && !required)(title, () => {
     expect(shared(guest)).toBe(shared(host));
     expect(host.rejected).toEqual([]);
     expect(guest.rejected).toEqual([]);
+  });
+
+  it('stops, with every room stored, while Redis is down', async () => {
+    const url = await startRedis();
+    const dataDir = await harness.dataDir();
+    const lines: string[] = [];
+    const one = await harness.start({ dataDir, redis: { url, instance: 'one' }, log: (line) => lines.push(line) });
+    const room = await harness.createRoom(one);
+    const a = await harness.join(one, room.roomId, room.editToken);
+    const exited = new Promise((resolve) => redis?.once('exit', resolve));
+    redis?.kill('SIGKILL');
+    await exited;
+    a.doc.getMap('notes').set('while', 'redis is down');
+    await waitFor(() => a.syncStatuses.at(-1) === true, 'the server to apply the change');
+    // The relay's connections are reconnecting: stopping must not wait for them.
+    await one.stop();
+    const alone = await harness.start({ dataDir });
+    const c = await harness.join(alone, room.roomId, room.editToken);
+    expect(c.doc.getMap('notes').get('while')).toBe('redis is down');
   });
 });
