@@ -1,7 +1,7 @@
 import { BufferAttribute, BufferGeometry } from 'three';
 import { MeshBVH, type SerializedBVH } from 'three-mesh-bvh';
 import { type Bounds3, inspectTriangleMesh, type MeshInspection, unionBounds } from '../core/model/inspectMesh';
-import { type UVGroups, uvGroupsOf } from '../scene/painting/NearbyTriangles';
+import { type UVGroups, uvGroupsOf } from '../core/surface/uvGroups';
 import { generateUVAtlas } from './uvAtlas';
 
 /**

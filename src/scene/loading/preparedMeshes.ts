@@ -1,7 +1,7 @@
 import type { BufferGeometry } from 'three';
 import type { SerializedBVH } from 'three-mesh-bvh';
+import type { UVGroups } from '../../core/surface/uvGroups';
 import type { SurfaceJobResult } from '../../workers/surfaceJob';
-import type { UVGroups } from '../painting/NearbyTriangles';
 
 /**
  * What the surface worker prepared for a geometry while its model loaded, kept here for the main-thread

@@ -19,7 +19,8 @@ import { describe, expect, it } from 'vitest';
 import { loadModelFile } from '../../../src/cli/loadModelFile';
 import { createRandom, type Random } from '../../../src/core/math/random';
 import { generateRockSlab } from '../../../src/core/model/rockSlab';
-import { BvhHit, ClosestPointQuery, PackedBvh, packedNodesOf, RayQuery } from '../../../src/scene/surface/packedBvh';
+import { packedNodesOf } from '../../../src/core/surface/bvhNodes';
+import { BvhHit, ClosestPointQuery, PackedBvh, RayQuery } from '../../../src/scene/surface/packedBvh';
 import { requireSharedModel } from '../../helpers/sharedModels';
 
 const MARS = 'mars-landform-terrain/mars_terrain_lod3_merged.glb';
