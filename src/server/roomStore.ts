@@ -16,10 +16,12 @@
  * Several instances (scale-out through Redis) share one data directory, and each writes only its own state file of a
  * room, which is a complete CRDT state of what that instance holds: its own clients' changes and those Redis relayed.
  * Loading merges every file of the room. No two processes ever write one file, so no lock is needed and no store of
- * one instance can overwrite another's changes, whichever stores last.
+ * one instance can overwrite another's changes, whichever stores last. A file that no instance has written for
+{@link STALE_STATE_MS} (its instance is gone: renamed, scaled in) is removed once a store of another instance holds
+all of it, so the directory does not keep every instance that ever ran.
  */
 import { createHmac, randomBytes, randomInt, scrypt, timingSafeEqual } from 'node:crypto';
-import { mkdir, open, readdir, readFile, rename, rm } from 'node:fs/promises';
+import { mkdir, open, readdir, readFile, rename, rm, stat } from 'node:fs/promises';
 import { dirname, join } from 'node:path';
 import * as Y from 'yjs';
 import type { RoomCredentials, RoomRole } from './credentials';
@@ -36,6 +38,11 @@ const ROOM_ID = /^[A-Za-z0-9_-]{22}$/;
 /** The name of an instance in its state files' names: no dot, no path. */
 const INSTANCE_NAME = /^[A-Za-z0-9_-]{1,64}$/;
 const TOKEN_CONTEXT = 'draw2vector room token v1';
+/**
+ * A state file not written for this long belongs to an instance that is gone: a live instance rewrites its file at
+ * every store of the room (a few seconds after each change). Such a file is removed once a store holds all of it.
+ */
+export const STALE_STATE_MS = 24 * 60 * 60 * 1000;
 // scrypt's recommended interactive cost: ~16 MiB and some tens of ms per check, which also slows guessing.
 const SCRYPT = { N: 16384, r: 8, p: 1, keyLength: 32 } as const;
 
@@ -45,6 +52,8 @@ export interface RoomStoreOptions {
   readonly secret?: string | Uint8Array;
   /** Milliseconds since the epoch; injectable so that code expiry can be tested without waiting. */
   readonly now?: () => number;
+  /** How often a room's stores look for stale state files of other instances. @default one hour */
+  readonly staleCheckIntervalMs?: number;
 }
 
 export interface CreateRoomOptions {
@@ -107,11 +116,14 @@ export class RoomStore {
   private readonly roomsDir: string;
   private readonly codesDir: string;
   private readonly now: () => number;
+  /** Per room, when its stale state files were last looked for. */
+  private readonly staleChecked = new Map<string, number>();
 
   private constructor(
     private readonly secret: Buffer,
     dataDir: string,
     now: () => number,
+    private readonly staleCheckIntervalMs: number,
   ) {
     this.roomsDir = join(dataDir, 'rooms');
     this.codesDir = join(dataDir, 'codes');
@@ -128,7 +140,12 @@ export class RoomStore {
         ? await readOrCreateSecret(join(dataDir, 'secret'))
         : Buffer.from(typeof options.secret === 'string' ? Buffer.from(options.secret, 'utf8') : options.secret);
     if (secret.length < 16) throw new Error('the server secret must be at least 16 bytes long');
-    const store = new RoomStore(secret, dataDir, options.now ?? Date.now);
+    const store = new RoomStore(
+      secret,
+      dataDir,
+      options.now ?? Date.now,
+      options.staleCheckIntervalMs ?? 60 * 60 * 1000,
+    );
     await store.sweep();
     return store;
   }
@@ -252,6 +269,53 @@ export class RoomStore {
     if (instance !== undefined && !RoomStore.isInstanceName(instance))
       throw new Error(`not an instance name: ${JSON.stringify(instance)}`);
     await writeFileAtomic(this.statePath(roomId, instance), state);
+    if (instance !== undefined) await this.removeStaleStates(roomId, instance, state);
+  }
+
+  /**
+   * Removes the room's other state files that are stale ({@link STALE_STATE_MS}) and wholly held by `state`, the one
+   * `instance` has just stored: merging them into it would change nothing (no update, no deletion it lacks). Looked
+   * for at most once per `staleCheckIntervalMs` per room (a listing of the directory), and each file's age is checked
+   * again just before it goes.
+   */
+  private async removeStaleStates(roomId: string, instance: string, state: Uint8Array): Promise<void> {
+    const checked = this.staleChecked.get(roomId);
+    if (checked !== undefined && this.now() - checked < this.staleCheckIntervalMs) return;
+    this.staleChecked.set(roomId, this.now());
+    const own = this.statePath(roomId, instance);
+    const stale: string[] = [];
+    for (const name of await readdir(this.roomsDir)) {
+      const path = join(this.roomsDir, name);
+      if (path === own || !name.startsWith(`${roomId}.`) || !name.endsWith('.ydoc')) continue;
+      if (await this.isStale(path)) stale.push(path);
+    }
+    if (stale.length === 0) return;
+    const held = new Y.Doc({ gc: false });
+    Y.applyUpdate(held, state);
+    const before = Y.snapshot(held);
+    for (const path of stale) {
+      let other: Uint8Array;
+      try {
+        other = new Uint8Array(await readFile(path));
+      } catch {
+        continue;
+      }
+      const probe = new Y.Doc({ gc: false });
+      Y.applyUpdate(probe, state);
+      Y.applyUpdate(probe, other);
+      const heldAll = Y.equalSnapshots(before, Y.snapshot(probe));
+      probe.destroy();
+      if (heldAll && (await this.isStale(path))) await rm(path, { force: true });
+    }
+    held.destroy();
+  }
+
+  private async isStale(path: string): Promise<boolean> {
+    try {
+      return this.now() - (await stat(path)).mtimeMs > STALE_STATE_MS;
+    } catch {
+      return false;
+    }
   }
 
   statePath(roomId: string, instance?: string): string {
