@@ -1,13 +1,15 @@
 import { expect, type Page, test } from '@playwright/test';
-import { CollabPages, shareRoom, waitJoined } from './collabPages';
+import { COLLAB_BASE_URL, CollabPages, shareRoom, waitJoined } from './collabPages';
 import { CollabServerProcess } from './collabServer';
 import { qaState } from './helpers';
+import { openDrawingMenu } from './persistence';
 
 /**
  * Presence with the real server (dist-server/collab.mjs) and two browser contexts on the default rock: A shares, B
  * joins by the edit link; B sees A's cursor, A's stroke while it is drawn (before it is committed), both names in
  * the participant list, and Follow puts B's view where A looks.
  */
+test.use({ baseURL: COLLAB_BASE_URL });
 test.describe.configure({ mode: 'serial' });
 
 const server = new CollabServerProcess();
@@ -110,4 +112,41 @@ test('B sees A: the list, a rename, the cursor, the stroke in progress then comm
   expect((await qaState(b)).presence.following).toBeNull();
 
   expect(pages.unexpectedErrors()).toEqual([]);
+});
+
+test('a model opened while the room is being created: nothing is shared, and the dialog says so', async ({
+  browser,
+}) => {
+  const pages2 = new CollabPages(browser);
+  try {
+    const page = await pages2.open(`/?model=rock-slab-lite&collab=${encodeURIComponent(server.url)}`);
+    // The room's creation is held at the server's answer while another model opens.
+    let release: () => void = () => {};
+    const held = new Promise<void>((resolve) => {
+      release = resolve;
+    });
+    let asked = false;
+    await page.route('**/rooms', async (route) => {
+      asked = true;
+      await held;
+      await route.continue();
+    });
+    await openDrawingMenu(page);
+    await page.getByTestId('share-open').click();
+    await page.getByTestId('share-server').fill(server.url);
+    await page.getByTestId('share-create').click();
+    await expect.poll(() => asked).toBe(true);
+    const loads = (await qaState(page)).loadCount;
+    await page.getByTestId('library-select').selectOption('rock-slab');
+    await page.waitForFunction((n) => window.draw2vector!.state().loadCount > n, loads);
+    release();
+    await expect(page.getByTestId('share-error')).toContainText('Another model was opened');
+    await expect(page.getByTestId('share-result')).toBeHidden();
+    const collab = (await qaState(page)).collab;
+    expect(collab.status).toBe('none');
+    expect(collab.joined).toBe(false);
+    expect(pages2.unexpectedErrors()).toEqual([]);
+  } finally {
+    await pages2.close();
+  }
 });

@@ -84,7 +84,8 @@ export class CollabController {
   /** The last server the user chose, for Share and Join by code. */
   private server: string;
   private readonly dialog: ShareDialog;
-  private joining = false;
+  /** The session whose join is being finished (a newer session's join is not held up by an older one's). */
+  private joining: CollabSession | null = null;
   /** Whether the user has seen the page's Share dialog (and so its server address) in this page. */
   private dialogSeen = false;
   /** The code of the room created here (a joiner has none: the host reads theirs aloud). */
@@ -226,6 +227,14 @@ export class CollabController {
       });
       await session.whenSynced();
       if (this.session !== session) return;
+      // Another model opened meanwhile: the room would hold the old model's drawing, under the new one's eyes.
+      if (models.model !== model || drawing.session?.doc !== doc) {
+        this.endSession();
+        this.setNote('No room: the model changed');
+        return this.dialog.showError(
+          `Another model was opened while the room was being created: nothing was shared. Share again to share ${models.model?.name ?? 'the open model'}.`,
+        );
+      }
       session.setRoomModel(roomModel);
       session.join(doc);
       this.showStatus();
@@ -365,8 +374,8 @@ export class CollabController {
   /** Once the room's model is open and its autosave restored: keeps what only this drawing has, then joins. */
   private async finishJoin(session: CollabSession): Promise<void> {
     const { drawing, persistence, shell } = this.deps;
-    if (this.joining) return;
-    this.joining = true;
+    if (this.joining === session) return;
+    this.joining = session;
     try {
       await persistence.attached;
       const doc = drawing.session?.doc;
@@ -406,7 +415,7 @@ export class CollabController {
           : 'You joined the room: everything drawn here is shared live.',
       );
     } finally {
-      this.joining = false;
+      if (this.joining === session) this.joining = null;
     }
   }
 
