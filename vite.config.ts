@@ -46,5 +46,7 @@ export default defineConfig(({ mode }) => ({
     include: ['tests/**/*.test.ts'],
     setupFiles: ['tests/setup/nodeGlobals.ts'],
     testTimeout: 60_000,
+    // Vitest leaves a core free by default (one worker on CI's two): CI has nothing else to run meanwhile.
+    ...(process.env.CI ? { maxWorkers: '100%' } : {}),
   },
 }));

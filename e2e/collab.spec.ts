@@ -2,6 +2,7 @@ import { HocuspocusProvider, HocuspocusProviderWebsocket } from '@hocuspocus/pro
 import { type Browser, type BrowserContext, expect, type Page, test } from '@playwright/test';
 import WebSocket from 'ws';
 import * as Y from 'yjs';
+import { COLLAB_BASE_URL } from './collabPages';
 import { CollabServerProcess } from './collabServer';
 import { collectErrors, dragThrough, qaState } from './helpers';
 import { drawAcross, openDrawingMenu, storedSessions } from './persistence';
@@ -11,6 +12,7 @@ import { drawAcross, openDrawingMenu, storedSessions } from './persistence';
  * contexts on the default rock. One room for the whole file, in order: A shares, B joins by the edit link; then
  * strokes, concurrent and offline edits, a view-only link, a wrong token, and the server killed and restarted.
  */
+test.use({ baseURL: COLLAB_BASE_URL });
 test.describe.configure({ mode: 'serial' });
 
 const server = new CollabServerProcess();

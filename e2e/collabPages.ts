@@ -3,6 +3,13 @@ import { collectErrors } from './helpers';
 import { openDrawingMenu } from './persistence';
 
 /**
+ * Where the desktop collaboration specs open the app: the dev server (`E2E_PORT`), which sends no CSP. Their servers
+ * listen on free ports, several at once, and the production build's policy lets a page reach room endpoints over
+ * plain http only on the default port (1234) on loopback; xrCollab.spec.ts tests the build on that port.
+ */
+export const COLLAB_BASE_URL = process.env.E2E_BASE_URL ?? `http://127.0.0.1:${process.env.E2E_PORT ?? 5173}`;
+
+/**
  * The pages of the collaboration specs: each participant a browser context of its own (its own storage, its own
  * awareness client), on the default rock.
  */

@@ -1,6 +1,6 @@
 import { existsSync } from 'node:fs';
 import { expect, test } from '@playwright/test';
-import { CollabPages, onServer, shareRoom, waitJoined } from './collabPages';
+import { COLLAB_BASE_URL, CollabPages, onServer, shareRoom, waitJoined } from './collabPages';
 import { CollabServerProcess, REDIS_SERVER, RedisProcess } from './collabServer';
 import { qaState } from './helpers';
 import { drawAcross } from './persistence';
@@ -10,6 +10,7 @@ import { drawAcross } from './persistence';
  * redis-server started here; A's page on instance a, B's on instance b, in one room. Skipped, with the reason in its
  * title, where redis-server is not installed, unless D2V_REQUIRE_REDIS=1 (CI), which fails instead.
  */
+test.use({ baseURL: COLLAB_BASE_URL });
 const installed = existsSync(REDIS_SERVER);
 const required = process.env.D2V_REQUIRE_REDIS === '1';
 const title = installed
