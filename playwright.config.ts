@@ -3,7 +3,7 @@ import { defineConfig } from '@playwright/test';
 
 // Debian's Chromium where it exists (CI, our machines); Playwright's own browser elsewhere.
 const executablePath = process.env.CHROMIUM_PATH ?? (existsSync('/usr/bin/chromium') ? '/usr/bin/chromium' : undefined);
-// By default every spec runs against the production build, served once by `vite preview` (QA tests deployed URLs;
+// By default every spec runs against the production build, built once and served by `vite preview` (QA tests deployed URLs;
 // and a third less time per test than the dev server, which sends hundreds of modules to every fresh profile).
 // The desktop collaboration specs use the dev server (e2e/collabPages.ts says why); E2E_DEV=1 runs every desktop
 // spec there (source maps, quicker edits). E2E_BASE_URL=https://… tests a deployed build (no local server).

@@ -375,13 +375,14 @@ export async function startCollabServer(options: CollabServerOptions): Promise<C
   };
 }
 
+/** How long stopping waits for Redis to answer QUIT before it drops the connections. */
+const REDIS_QUIT_MS = 2000;
+
 /**
  * Hocuspocus's Redis extension without its storage lock, which skips a room's store while another instance holds the
  * lock: the skipped instance's last changes could then be missing on disk. Each instance writes only its own state
  * file (see RoomStore), so there is nothing to lock.
  */
-/** How long stopping waits for Redis to answer QUIT before it drops the connections. */
-const REDIS_QUIT_MS = 2000;
 
 class RedisRelay extends Redis {
   /** Where a failed publish is reported (set by connectRedis). */
@@ -575,7 +576,7 @@ function awarenessEntries(update: Uint8Array): AwarenessEntry[] {
  * (`user.role: "edit"`). A state that is not JSON claims nothing the clients would show (they drop it).
  */
 function claimsEdit(json: string): boolean {
-  if (!json.includes('"edit"')) return false;
+  // Parsed every time, no text pre-check: JSON may spell "edit" with escapes (\u0065dit) that every client decodes.
   try {
     const state = JSON.parse(json) as { user?: { role?: unknown } } | null;
     return state?.user?.role === 'edit';
@@ -605,7 +606,8 @@ interface GuardOptions {
  * - with {@link CLOSE_MALFORMED} for a message {@link inspectMessage} refuses, or a fifth room on one connection;
  * - with {@link CLOSE_UNAUTHENTICATED} after {@link PRE_AUTH_BYTES} sent for a room before authenticating there,
  *   or when no room is authenticated `authTimeoutMs` after connecting.
- * Hocuspocus re-emits the messages it queued: those were counted and checked already.
+ * Hocuspocus re-emits the messages it queued: those were counted and checked already, except for the role a presence
+ * state claims, which is checked once its room is authenticated (on re-emission for one sent before).
  */
 function guardMessages(ws: WebSocket, options: GuardOptions): void {
   const { rate, burst, byteBurst, authenticated, now, log } = options;

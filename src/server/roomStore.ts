@@ -274,40 +274,50 @@ export class RoomStore {
 
   /**
    * Removes the room's other state files that are stale ({@link STALE_STATE_MS}) and wholly held by `state`, the one
-   * `instance` has just stored: merging them into it would change nothing (no update, no deletion it lacks). Looked
-   * for at most once per `staleCheckIntervalMs` per room (a listing of the directory), and each file's age is checked
-   * again just before it goes.
+   * `instance` has just stored: merging them into it would change nothing (no update, no deletion it lacks, nothing
+   * pending on a change it lacks). Looked for at most once per `staleCheckIntervalMs` per room (a listing of the
+   * directory). A file is first claimed by renaming it to a name loading still merges, then read and checked: a file
+   * its instance rewrote meanwhile is either the one renamed (checked, and kept unless held) or a new one (untouched).
+   * A failure leaves the files as they are: the store itself has succeeded, and the next look tries again.
    */
   private async removeStaleStates(roomId: string, instance: string, state: Uint8Array): Promise<void> {
+    const now = this.now();
     const checked = this.staleChecked.get(roomId);
-    if (checked !== undefined && this.now() - checked < this.staleCheckIntervalMs) return;
-    this.staleChecked.set(roomId, this.now());
-    const own = this.statePath(roomId, instance);
-    const stale: string[] = [];
-    for (const name of await readdir(this.roomsDir)) {
-      const path = join(this.roomsDir, name);
-      if (path === own || !name.startsWith(`${roomId}.`) || !name.endsWith('.ydoc')) continue;
-      if (await this.isStale(path)) stale.push(path);
-    }
-    if (stale.length === 0) return;
-    const held = new Y.Doc({ gc: false });
-    Y.applyUpdate(held, state);
-    const before = Y.snapshot(held);
-    for (const path of stale) {
-      let other: Uint8Array;
-      try {
-        other = new Uint8Array(await readFile(path));
-      } catch {
-        continue;
+    if (checked !== undefined && now - checked < this.staleCheckIntervalMs) return;
+    this.staleChecked.set(roomId, now);
+    if (this.staleChecked.size > 10_000)
+      for (const [room, at] of this.staleChecked)
+        if (now - at >= this.staleCheckIntervalMs) this.staleChecked.delete(room);
+    try {
+      const own = this.statePath(roomId, instance);
+      const stale: string[] = [];
+      for (const name of await readdir(this.roomsDir)) {
+        const path = join(this.roomsDir, name);
+        if (path === own || !name.startsWith(`${roomId}.`) || !name.endsWith('.ydoc')) continue;
+        if (await this.isStale(path)) stale.push(path);
       }
-      const probe = new Y.Doc({ gc: false });
-      Y.applyUpdate(probe, state);
-      Y.applyUpdate(probe, other);
-      const heldAll = Y.equalSnapshots(before, Y.snapshot(probe));
-      probe.destroy();
-      if (heldAll && (await this.isStale(path))) await rm(path, { force: true });
+      if (stale.length === 0) return;
+      const held = new Y.Doc({ gc: false });
+      Y.applyUpdate(held, state);
+      const before = Y.snapshot(held);
+      held.destroy();
+      for (const path of stale) {
+        if (!(await this.isStale(path))) continue;
+        const claimed = join(this.roomsDir, `${roomId}.reap-${randomBytes(6).toString('base64url')}.ydoc`);
+        await rename(path, claimed);
+        const probe = new Y.Doc({ gc: false });
+        Y.applyUpdate(probe, state);
+        Y.applyUpdate(probe, new Uint8Array(await readFile(claimed)));
+        const heldAll =
+          probe.store.pendingStructs === null &&
+          probe.store.pendingDs === null &&
+          Y.equalSnapshots(before, Y.snapshot(probe));
+        probe.destroy();
+        if (heldAll) await rm(claimed, { force: true });
+      }
+    } catch {
+      // A file gone meanwhile, one that does not decode, a directory error: nothing is removed then.
     }
-    held.destroy();
   }
 
   private async isStale(path: string): Promise<boolean> {

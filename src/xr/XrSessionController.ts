@@ -288,7 +288,7 @@ export class XrSessionController implements XrQaProvider {
     this.roomNote = note;
     const state = this.lastState;
     if (!state) return;
-    // Rows come on every cursor move of the others: the rest of the panel is left alone then.
+    // Rows come on every change of the list (a join, a name, Follow): the rest of the panel is left alone then.
     if (this.signatureOf(state) !== this.rowsSignature) this.mirror(state);
     else for (const [id, itemState] of xrRoomPanelItemStates(rows, note)) this.panel.setItemState(id, itemState);
   }

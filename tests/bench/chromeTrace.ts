@@ -223,7 +223,8 @@ async function probedCalls(page: Page): Promise<SlowCall[] | undefined> {
 export async function slowGlCalls(page: Page, buildDir: string): Promise<string[]> {
   const slow = await probedCalls(page);
   if (!slow) return ['no WebGL probe in this page'];
-  return [`${slow.length} WebGL calls over 30 ms`, ...describeCalls(slow, buildDir, 15)];
+  const kept = slow.length < 2000 ? '' : ' (the latest 2,000 kept)';
+  return [`${slow.length} WebGL calls over 30 ms${kept}`, ...describeCalls(slow, buildDir, 15)];
 }
 
 /** The probe's slow calls that started in [t0, t1] (page clock), longest first. */

@@ -265,6 +265,8 @@ describe('collab server: hostile input', () => {
     raw.ws.send(presence(333, '{"user":{"name":"honest","role":"view"}}'));
     await waitFor(() => states().get(333)?.user?.name === 'honest', 'the viewer’s honest presence');
     raw.ws.send(presence(333, '{"user":{"name":"again","role":"edit"}}'));
+    // The same claim spelt with a JSON escape, which every client decodes to "edit".
+    raw.ws.send(presence(333, '{"user":{"name":"escaped","role":"\\u0065dit"}}'));
     raw.ws.send(presence(333, '{"user":{"name":"last","role":"view"}}'));
     await waitFor(() => states().get(333)?.user?.name === 'last', 'the viewer’s last presence');
     expect(seen).toEqual(['honest', 'last']);

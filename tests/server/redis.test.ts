@@ -137,7 +137,7 @@ describe.skipIf(!installed && !required)(title, () => {
     redis?.kill('SIGKILL');
     await exited;
     a.doc.getMap('notes').set('while', 'redis is down');
-    await waitFor(() => a.syncStatuses.at(-1) === true, 'the server to apply the change');
+    await waitFor(() => !a.provider.hasUnsyncedChanges, 'the server to confirm the change');
     // The relay's connections are reconnecting: stopping must not wait for them.
     await one.stop();
     const alone = await harness.start({ dataDir });

@@ -72,7 +72,11 @@ describe('RoomStore: state files of several instances', () => {
     alive.getMap('notes').set('from-alive', 2);
     await rooms.storeState(roomId, stateOf(alive), 'alive');
 
-    expect(await files()).toEqual([`${roomId}.alive.ydoc`, `${roomId}.lone.ydoc`]);
+    // The lone file stays, claimed under a name loading still merges.
+    const left = await files();
+    expect(left).toHaveLength(2);
+    expect(left).toContain(`${roomId}.alive.ydoc`);
+    expect(left.some((n) => n.includes('gone'))).toBe(false);
     const loaded = new Y.Doc();
     Y.applyUpdate(loaded, (await rooms.loadState(roomId))!);
     expect(loaded.getMap('notes').toJSON()).toEqual({ 'from-gone': 1, 'from-alive': 2, 'only-in-lone': 1 });
@@ -104,9 +108,33 @@ describe('RoomStore: state files of several instances', () => {
     await age(rooms.statePath(roomId, 'gone'), STALE_STATE_MS + 60_000);
     await rooms.storeState(roomId, stateOf(alive), 'alive');
     const names = (await readdir(join(dir, 'rooms'))).filter((n) => n.endsWith('.ydoc')).sort();
-    expect(names).toEqual([`${roomId}.alive.ydoc`, `${roomId}.gone.ydoc`]);
+    expect(names).toHaveLength(2);
     const loaded = new Y.Doc();
     Y.applyUpdate(loaded, (await rooms.loadState(roomId))!);
     expect(loaded.getMap('notes').toJSON()).toEqual({});
+  });
+
+  it('keeps a stale file whose change waits on one the store lacks (pending in the merge, applied by a later load)', async () => {
+    const { store: rooms, dir } = await store();
+    const { roomId } = await rooms.createRoom();
+    const writer = new Y.Doc();
+    writer.getMap('notes').set('first', 1);
+    const first = Y.encodeStateAsUpdate(writer);
+    const afterFirst = Y.encodeStateVector(writer);
+    writer.getMap('notes').set('second', 2);
+    // Only the second change: it builds on the first, which neither the stale file nor the store holds.
+    const second = Y.encodeStateAsUpdate(writer, afterFirst);
+    await rooms.storeState(roomId, second, 'gone');
+    await age(rooms.statePath(roomId, 'gone'), STALE_STATE_MS + 60_000);
+    const alive = new Y.Doc();
+    alive.getMap('other').set('x', 1);
+    await rooms.storeState(roomId, Y.encodeStateAsUpdate(alive), 'alive');
+    const names = (await readdir(join(dir, 'rooms'))).filter((n) => n.endsWith('.ydoc'));
+    expect(names).toHaveLength(2);
+    // The first change turns up (another instance stores it): the room loads with both.
+    await rooms.storeState(roomId, first, 'late');
+    const loaded = new Y.Doc();
+    Y.applyUpdate(loaded, (await rooms.loadState(roomId))!);
+    expect(loaded.getMap('notes').toJSON()).toEqual({ first: 1, second: 2 });
   });
 });

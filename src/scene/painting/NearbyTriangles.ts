@@ -11,7 +11,7 @@ import {
 } from '../../core/surface/bvhNodes';
 import { groupDepthFor, type UVGroups, uvGroupsOf } from '../../core/surface/uvGroups';
 
-/** One root's node views (see packedBvh.ts for the layout), with its UV-bounds groups. */
+/** One root's node views (see core/surface/bvhNodes.ts for the layout), with its UV-bounds groups. */
 interface PackedRoot extends PackedNodes, UVGroups {}
 
 /**
