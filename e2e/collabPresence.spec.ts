@@ -150,3 +150,41 @@ test('a model opened while the room is being created: nothing is shared, and the
     await pages2.close();
   }
 });
+
+test('a model opened while the new room syncs: the same message, nothing shared', async ({ browser }) => {
+  const pages2 = new CollabPages(browser);
+  try {
+    const page = await pages2.open(`/?model=rock-slab-lite&collab=${encodeURIComponent(server.url)}`);
+    // The room exists; its first sync is held: the server's messages wait while another model opens.
+    let release: () => void = () => {};
+    const held = new Promise<void>((resolve) => {
+      release = resolve;
+    });
+    let connected = false;
+    await page.routeWebSocket(
+      (url) => url.protocol.startsWith('ws'),
+      (ws) => {
+        connected = true;
+        const upstream = ws.connectToServer();
+        upstream.onMessage((message) => void held.then(() => ws.send(message)));
+      },
+    );
+    await openDrawingMenu(page);
+    await page.getByTestId('share-open').click();
+    await page.getByTestId('share-server').fill(server.url);
+    await page.getByTestId('share-create').click();
+    await expect.poll(() => connected).toBe(true);
+    const loads = (await qaState(page)).loadCount;
+    await page.getByTestId('library-select').selectOption('rock-slab');
+    await page.waitForFunction((n) => window.draw2vector!.state().loadCount > n, loads);
+    await expect(page.getByTestId('share-error')).toContainText('Another model was opened');
+    release();
+    await expect(page.getByTestId('share-result')).toBeHidden();
+    const collab = (await qaState(page)).collab;
+    expect(collab.status).toBe('none');
+    expect(collab.joined).toBe(false);
+    expect(pages2.unexpectedErrors()).toEqual([]);
+  } finally {
+    await pages2.close();
+  }
+});

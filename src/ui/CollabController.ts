@@ -86,6 +86,8 @@ export class CollabController {
   private readonly dialog: ShareDialog;
   /** The session whose join is being finished (a newer session's join is not held up by an older one's). */
   private joining: CollabSession | null = null;
+  /** The session Share is creating, until it joins the open drawing: a model switch meanwhile abandons the share. */
+  private sharing: CollabSession | null = null;
   /** Whether the user has seen the page's Share dialog (and so its server address) in this page. */
   private dialogSeen = false;
   /** The code of the room created here (a joiner has none: the host reads theirs aloud). */
@@ -168,6 +170,10 @@ export class CollabController {
   /** Called after every model change (after the drawing and the autosave took the new model). */
   modelChanged(model: LoadedModel): void {
     if (this.opening || !this.session) return;
+    if (this.sharing === this.session) {
+      this.abandonShare();
+      return;
+    }
     const awaited = this.awaitedFile;
     if (awaited) {
       if (model.contentHash === awaited.sha256) {
@@ -215,9 +221,12 @@ export class CollabController {
     this.dialog.showError(null);
     this.dialog.setBusy('Creating the room…');
     this.setNote('Creating the room…');
+    let started: CollabSession | null = null;
     try {
       const room = await createRoom(server.url, { password, codeRole });
       this.server = server.url;
+      // Another model opened while the room was created: the room would hold the old model's drawing.
+      if (models.model !== model || drawing.session?.doc !== doc) return this.abandonShare();
       const session = this.startSession({
         server: server.url,
         roomId: room.roomId,
@@ -225,16 +234,12 @@ export class CollabController {
         token: room.editToken,
         password,
       });
+      started = session;
+      this.sharing = session;
       await session.whenSynced();
+      // Ended meanwhile: by Leave, or by a model switch (modelChanged abandoned the share and said so).
       if (this.session !== session) return;
-      // Another model opened meanwhile: the room would hold the old model's drawing, under the new one's eyes.
-      if (models.model !== model || drawing.session?.doc !== doc) {
-        this.endSession();
-        this.setNote('No room: the model changed');
-        return this.dialog.showError(
-          `Another model was opened while the room was being created: nothing was shared. Share again to share ${models.model?.name ?? 'the open model'}.`,
-        );
-      }
+      this.sharing = null;
       session.setRoomModel(roomModel);
       session.join(doc);
       this.showStatus();
@@ -265,8 +270,19 @@ export class CollabController {
       if (this.session?.status !== 'synced') this.endSession();
       this.setNote('No room: see the page');
     } finally {
+      if (this.sharing === started) this.sharing = null;
       this.dialog.setBusy(null);
     }
+  }
+
+  /** Ends a share whose model was replaced before the room held its drawing, with one message wherever it happened. */
+  private abandonShare(): void {
+    this.sharing = null;
+    this.endSession();
+    this.setNote('No room: the model changed');
+    this.dialog.showError(
+      `Another model was opened while the room was being created: nothing was shared. Share again to share ${this.deps.models.model?.name ?? 'the open model'}.`,
+    );
   }
 
   /** Join by code: the server resolves the code to the room and its link's token. */

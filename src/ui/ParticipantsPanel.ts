@@ -6,8 +6,8 @@ const COLOUR = /^#[0-9a-f]{6}$/;
 /**
  * Who is in the room: each participant's colour, name, role (edit or view), whether they are in XR, and a Follow
  * button (Stop following on the one followed); the local participant first, with a field to rename themselves.
- * Plain DOM with `data-testid`s; names go in as text (textContent), never as markup. Redrawn only when the rows
- * changed, not on every cursor move.
+ * Plain DOM with `data-testid`s; names go in as text (textContent), never as markup. The presence controller calls
+ * {@link render} only when a row changed, not on every cursor move.
  */
 export class ParticipantsPanel {
   readonly element: HTMLElement;
@@ -17,7 +17,6 @@ export class ParticipantsPanel {
   onRename: (name: string) => void = () => {};
   private readonly list: HTMLUListElement;
   private readonly count: HTMLElement;
-  private signature = '';
   /** Rows that came while the user typed their name: drawn when the field loses focus. */
   private pending: readonly ParticipantRow[] | null = null;
 
@@ -37,15 +36,12 @@ export class ParticipantsPanel {
   }
 
   render(rows: readonly ParticipantRow[]): void {
-    const signature = JSON.stringify(rows);
-    if (signature === this.signature) return;
     // Never rebuild the name field under the user's caret: the list waits until they are done.
     if (this.list.querySelector('input:focus')) {
       this.pending = rows;
       return;
     }
     this.pending = null;
-    this.signature = signature;
     this.count.textContent = `(${rows.length})`;
     this.list.replaceChildren(...rows.map((row) => this.row(row)));
   }
