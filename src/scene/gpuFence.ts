@@ -1,17 +1,34 @@
 /** Longest wait for one fence: past it the replay goes on (a driver that never signals must not stall it). */
 export const GPU_WAIT_MAX_MS = 10_000;
 
+/** How often {@link gpuCaughtUp} asks a fence between tasks (a timer: the thread is free meanwhile). */
+export const GPU_POLL_MS = 4;
+
+const pollTimer = (): Promise<void> => new Promise((resolve) => setTimeout(resolve, GPU_POLL_MS));
+
 /**
- * Resolves once the GPU has run every command submitted so far, checked once per frame (`nextFrame`) and never by
- * blocking: a WebGL2 fence, polled with `getSyncParameter`, whose status a browser updates between tasks.
+ * Resolves after the next frame (`nextFrame`, which renders what changed) once the GPU has run every command
+ * submitted up to and including that frame's render: a WebGL2 fence issued after it, asked with `getSyncParameter`
+ * (whose status a browser updates between tasks) every {@link GPU_POLL_MS} by a timer, never by blocking.
  *
  * Why: GL calls only queue commands, and a browser blocks the calling thread only when its command buffer is full.
  * A replay that submits faster than the GPU draws (software WebGL, a HoloLens under load) therefore runs ahead and
  * then stalls inside a GL call for as long as the backlog takes: 2–7 s in one task for the 5,000-stroke session on
- * SwiftShader. Waiting for the fence between slices keeps at most one slice of work queued.
+ * SwiftShader. The fence goes after the frame, not before it: the 1 M-triangle render takes that GPU 0.3–0.6 s, and a
+ * slice submitted behind it stalled that long (the app's phase timers showed replay slices of 0.46–0.54 s).
  */
-export function gpuCaughtUp(gl: WebGL2RenderingContext, nextFrame: () => Promise<void>): Promise<void> {
-  return new GpuFence(gl).passed(nextFrame);
+export async function gpuCaughtUp(
+  gl: WebGL2RenderingContext,
+  nextFrame: () => Promise<void>,
+  poll: () => Promise<void> = pollTimer,
+): Promise<void> {
+  await nextFrame();
+  const fence = new GpuFence(gl);
+  try {
+    while (!fence.signaled) await poll();
+  } finally {
+    fence.dispose();
+  }
 }
 
 /**
@@ -43,16 +60,6 @@ export class GpuFence {
     if (waiting) return false;
     this.dispose();
     return true;
-  }
-
-  /** Resolves once the fence has passed ({@link signaled}), checked once per frame: at least one frame is awaited. */
-  async passed(nextFrame: () => Promise<void>): Promise<void> {
-    try {
-      do await nextFrame();
-      while (!this.signaled);
-    } finally {
-      this.dispose();
-    }
   }
 
   dispose(): void {

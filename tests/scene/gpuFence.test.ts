@@ -1,5 +1,5 @@
 import { describe, expect, it, vi } from 'vitest';
-import { GPU_WAIT_MAX_MS, GpuFence, gpuCaughtUp } from '../../src/scene/gpuFence';
+import { GPU_POLL_MS, GPU_WAIT_MAX_MS, GpuFence, gpuCaughtUp } from '../../src/scene/gpuFence';
 
 const SIGNALED = 0x9119;
 const UNSIGNALED = 0x9118;
@@ -37,48 +37,74 @@ function fakeGl(pollsUntilSignaled: number, options: { noFence?: boolean; lostAf
 }
 
 describe('gpuCaughtUp', () => {
-  it('flushes a fence and waits, a frame at a time, until the GPU has signalled it', async () => {
+  /** A timer poll, recorded. */
+  const pollOf = (calls: string[]) =>
+    vi.fn(async () => {
+      calls.push('wait');
+    });
+
+  it('waits for a frame, then fences behind its render and asks between timer waits until the GPU signals it', async () => {
     const { gl, calls, nextFrame } = fakeGl(3);
-    await gpuCaughtUp(gl, nextFrame);
-    expect(calls).toEqual(['fence', 'flush', 'frame', 'poll', 'frame', 'poll', 'frame', 'poll', 'delete']);
-    expect(nextFrame).toHaveBeenCalledTimes(3);
+    const poll = pollOf(calls);
+    await gpuCaughtUp(gl, nextFrame, poll);
+    // The fence comes after the frame: a slice must not be queued behind that frame's render.
+    expect(calls).toEqual(['frame', 'fence', 'flush', 'poll', 'wait', 'poll', 'wait', 'poll', 'delete']);
+    expect(nextFrame).toHaveBeenCalledTimes(1);
+    expect(poll).toHaveBeenCalledTimes(2);
   });
 
-  it('always lets one frame pass, even when the GPU is idle', async () => {
-    const { gl, calls } = fakeGl(1);
-    const nextFrame = vi.fn(async () => {
-      calls.push('frame');
-    });
-    await gpuCaughtUp(gl, nextFrame);
-    expect(calls).toEqual(['fence', 'flush', 'frame', 'poll', 'delete']);
+  it('always lets one frame pass, and waits no timer when the GPU is already idle', async () => {
+    const { gl, calls, nextFrame } = fakeGl(1);
+    const poll = pollOf(calls);
+    await gpuCaughtUp(gl, nextFrame, poll);
+    expect(calls).toEqual(['frame', 'fence', 'flush', 'poll', 'delete']);
+    expect(poll).not.toHaveBeenCalled();
   });
 
   it('stops waiting when the context is lost (its fence will never signal)', async () => {
     const { gl, calls, nextFrame } = fakeGl(Number.POSITIVE_INFINITY, { lostAfterPolls: 2 });
-    await gpuCaughtUp(gl, nextFrame);
+    await gpuCaughtUp(gl, nextFrame, pollOf(calls));
     expect(calls.filter((c) => c === 'poll')).toHaveLength(2);
-    // The wait ends at the frame after the loss; nothing more is asked of a lost context (WebGL would ignore it).
-    expect(calls.slice(-2)).toEqual(['poll', 'frame']);
+    // Nothing more is asked of a lost context (WebGL would ignore it): no delete.
+    expect(calls.slice(-2)).toEqual(['poll', 'wait']);
     expect(calls).not.toContain('delete');
   });
 
   it('waits one frame when no fence can be made', async () => {
     const { gl, calls, nextFrame } = fakeGl(1, { noFence: true });
-    await gpuCaughtUp(gl, nextFrame);
-    expect(calls).toEqual(['fence', 'frame']);
+    await gpuCaughtUp(gl, nextFrame, pollOf(calls));
+    expect(calls).toEqual(['frame', 'fence']);
   });
 
   it('gives up on a fence that never signals after its longest wait, and deletes it', async () => {
     vi.useFakeTimers({ toFake: ['performance'] });
     try {
-      const { gl, calls } = fakeGl(Number.POSITIVE_INFINITY);
-      const nextFrame = vi.fn(async () => {
-        calls.push('frame');
+      const { gl, calls, nextFrame } = fakeGl(Number.POSITIVE_INFINITY);
+      const poll = vi.fn(async () => {
+        calls.push('wait');
         vi.advanceTimersByTime(1000);
       });
-      await gpuCaughtUp(gl, nextFrame);
-      expect(nextFrame).toHaveBeenCalledTimes(10);
+      await gpuCaughtUp(gl, nextFrame, poll);
+      expect(poll).toHaveBeenCalledTimes(GPU_WAIT_MAX_MS / 1000);
       expect(calls.at(-1)).toBe('delete');
+    } finally {
+      vi.useRealTimers();
+    }
+  });
+
+  it('polls by a real timer by default, so the thread is free while the GPU works', async () => {
+    vi.useFakeTimers({ toFake: ['setTimeout'] });
+    try {
+      const { gl, calls, nextFrame } = fakeGl(2);
+      let done = false;
+      const waiting = gpuCaughtUp(gl, nextFrame).then(() => {
+        done = true;
+      });
+      await vi.advanceTimersByTimeAsync(GPU_POLL_MS - 1);
+      expect(done).toBe(false);
+      await vi.advanceTimersByTimeAsync(1);
+      await waiting;
+      expect(calls).toEqual(['frame', 'fence', 'flush', 'poll', 'poll', 'delete']);
     } finally {
       vi.useRealTimers();
     }
