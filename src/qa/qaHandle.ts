@@ -6,6 +6,7 @@ import { S, SAMPLE_STRIDE } from '../core/document/samples';
 import { serializeDocument } from '../core/document/serialize';
 import type { ModelFrame } from '../core/georef/modelFrame';
 import { boundsSize } from '../core/model/inspectMesh';
+import { type PhaseTimesSnapshot, phaseTimes } from '../core/perf/phaseTimes';
 import { createSurfacePoint } from '../core/surface/SurfaceQuery';
 import type { VectorizeSettings } from '../core/vectorize/options';
 import { KEY_STRIDE } from '../core/vectorize/types';
@@ -347,6 +348,11 @@ export interface Draw2VectorHandle {
   setRenderingPaused(paused: boolean): void;
   /** `state().frameCount` without the snapshot: polled every animation frame on drawings of thousands of records. */
   frameCount(): number;
+  /**
+   * The app's always-on main-thread phase timers (render, paint-replay slice, document load…): per phase count,
+   * total and longest, and the recent phases of 16 ms or more on the page clock (to match a `longtask` entry).
+   */
+  phaseTimes(): PhaseTimesSnapshot;
   /** Every sample of a stroke, or null if it does not exist. */
   strokeSamples(id: string): QASample[] | null;
   /**
@@ -721,6 +727,9 @@ export function installQAHandle(deps: {
     },
     frameCount() {
       return viewer.frameCount;
+    },
+    phaseTimes() {
+      return phaseTimes.snapshot();
     },
     undo() {
       return drawing.undo();

@@ -17,6 +17,7 @@ import {
 } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { boundsCenter, boundsDiagonal } from '../core/model/inspectMesh';
+import { phaseTimes } from '../core/perf/phaseTimes';
 import { GpuIdleProbe } from './gpuFence';
 import { disposeModelTree } from './loading/disposeModel';
 import type { LoadedModel } from './loading/loadModel';
@@ -292,10 +293,12 @@ export class Viewer {
 
   /** Renders now, synchronously: pixels can be read back in the same task. */
   renderNow(): void {
+    const started = phaseTimes.start('render');
     this.beforeRender();
     this.renderer.render(this.scene, this.camera);
     this.rendered++;
     this.needsRender = false;
+    phaseTimes.end('render', started);
   }
 
   /** The world-space ray under a client (CSS pixel) position. */
@@ -393,6 +396,12 @@ export class Viewer {
   } | null = null;
 
   private tick(time: number, frame?: XRFrame): void {
+    const started = phaseTimes.start('frame');
+    this.runFrame(time, frame);
+    phaseTimes.end('frame', started);
+  }
+
+  private runFrame(time: number, frame?: XRFrame): void {
     if (this.frameWaiters.length > 0) this.releaseFrameWaiters();
     if (frame && this.renderer.xr.isPresenting) {
       // A headset needs every frame rendered; the XR work (input, paint, panel) runs first.

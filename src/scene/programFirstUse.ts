@@ -1,3 +1,5 @@
+import { phaseTimes } from '../core/perf/phaseTimes';
+
 /**
  * The part of three's WebGLProgram its first use reads: `getUniforms`/`getAttributes` query the link status, the
  * logs and the uniform and attribute locations once, each a round trip to the GPU process that waits behind every
@@ -15,6 +17,9 @@ export interface ThreeProgram {
  * waits 0.3–0.6 s.
  */
 export function finishFirstUse(program: ThreeProgram | null | undefined): void {
-  program?.getUniforms();
-  program?.getAttributes();
+  if (!program) return;
+  const started = phaseTimes.start('firstUse');
+  program.getUniforms();
+  program.getAttributes();
+  phaseTimes.end('firstUse', started);
 }

@@ -11,6 +11,7 @@ import {
   type WebGLRenderer,
   WebGLRenderTarget,
 } from 'three';
+import { phaseTimes } from '../core/perf/phaseTimes';
 import { yieldToMain } from './scheduling';
 
 /**
@@ -97,7 +98,9 @@ export async function uploadInSteps(
     for (const upload of parts) {
       await yieldToMain();
       if (!isCurrent()) return false;
+      const started = phaseTimes.start('modelUpload');
       upload();
+      phaseTimes.end('modelUpload', started);
     }
     await yieldToMain();
     return isCurrent();

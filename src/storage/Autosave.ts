@@ -14,6 +14,7 @@ import type { DiffSource, DrawingDocument } from '../core/document/DrawingDocume
 import type { DocumentDiff } from '../core/document/diff';
 import { DocumentError, type DocumentSnapshot } from '../core/document/records';
 import { SCHEMA_VERSION } from '../core/document/serialize';
+import { phaseTimes } from '../core/perf/phaseTimes';
 import type { BvhSignature, SessionModelRef, SessionSettings } from '../core/session/sessionFile';
 import { type AutosaveStore, STORAGE_FORMAT, type StoredDrawing } from './AutosaveStore';
 import { decodeStoredDrawing } from './decodeStoredDrawing';
@@ -186,7 +187,9 @@ export class Autosave {
             this.events.onFailure(
               `${target.model.name} was saved by another tab meanwhile; its copy replaces changes this tab could not save`,
             );
+          const loadedAt = phaseTimes.start('documentLoad');
           target.doc.load(restored);
+          phaseTimes.end('documentLoad', loadedAt);
           this.known.set(target.key, { updatedAt: saved.drawing.updatedAt, failedSince: null });
           this.needsSnapshot = transformed;
         } else {

@@ -28,6 +28,7 @@ import { type DBSchema, type IDBPDatabase, openDB } from 'idb';
 import type { DocumentDiff } from '../core/document/diff';
 import type { DocRecord, DocumentSnapshot } from '../core/document/records';
 import { encodeStoredRecord } from '../core/document/serialize';
+import { phaseTimes } from '../core/perf/phaseTimes';
 import type { BvhSignature, SessionModelRef, SessionSettings } from '../core/session/sessionFile';
 
 export const DB_NAME = 'draw2vector';
@@ -177,11 +178,13 @@ export class AutosaveStore {
     const drawings = tx.objectStore('drawings');
     const records = tx.objectStore('records');
     // Encoded before the transaction's first request returns: an encoding error throws here, not in a callback.
+    const encodeStarted = phaseTimes.start('autosaveEncode');
     const puts = [...Object.values(diff.added), ...Object.values(diff.updated).map(([, to]) => to)].map((record) => ({
       id: record.id,
       json: encodeStoredRecord(record),
       bytes: arrayBytes(record),
     }));
+    phaseTimes.end('autosaveEncode', encodeStarted);
     const abort = () => {
       try {
         tx.abort();
@@ -250,10 +253,12 @@ export class AutosaveStore {
         const records = tx.objectStore('records');
         let bytes = 0;
         const end = Math.min(all.length, next + STAGE_MAX_RECORDS);
+        const batchStarted = phaseTimes.start('autosaveEncode');
         while (next < end && (bytes === 0 || bytes + arrayBytes(all[next]) <= STAGE_MAX_BYTES)) {
           bytes += arrayBytes(all[next]);
           void records.put(row(recordsKey, all[next++]));
         }
+        phaseTimes.end('autosaveEncode', batchStarted);
         await tx.done;
         onProgress?.({ written: next, total: all.length });
       }

@@ -4,6 +4,7 @@
  */
 import { checkRecordFields, type DocRecord, type DocumentSnapshot, validateSnapshot } from '../core/document/records';
 import { decodeStoredRecords } from '../core/document/serialize';
+import { phaseTimes } from '../core/perf/phaseTimes';
 import { yieldToMain } from '../scene/scheduling';
 import type { StoredDrawing } from './AutosaveStore';
 
@@ -31,12 +32,14 @@ export async function decodeStoredDrawing(
     let bytes = 0;
     while (end < rows.length && (end === start || bytes + rowBytes(rows[end]) <= DECODE_SLICE_BYTES))
       bytes += rowBytes(rows[end++]);
+    const sliceStarted = phaseTimes.start('restoreDecode');
     const slice = decodeStoredRecords(rows.slice(start, end), drawing.schemaVersion, where, start);
     // The samples' checks are most of the validation: made here, a slice per task, not once over all of them.
     slice.forEach((record, i) => {
       checkRecordFields(record, `${where}: records[${start + i}]`);
       records.push(record);
     });
+    phaseTimes.end('restoreDecode', sliceStarted);
     start = end;
     if (start < rows.length) {
       await yieldToMain();

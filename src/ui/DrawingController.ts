@@ -13,6 +13,7 @@ import {
 } from '../core/follow/followSettings';
 import { History } from '../core/history/History';
 import { boundsCenter, boundsDiagonal } from '../core/model/inspectMesh';
+import { phaseTimes } from '../core/perf/phaseTimes';
 import type { CurveSmoothing } from '../core/vectorize/options';
 import { formatScaleRatio } from '../core/xr/placement';
 import type { PointerSample } from '../input/pointer';
@@ -361,12 +362,23 @@ export class DrawingController {
       diagonal,
       radiusRange: [diagonal * 0.0003, diagonal * 0.05],
     };
+    void this.preparePaintPrograms(this.session);
     // Released with the session: documents outlive sessions (a model opened again finds its drawing).
     this.unsubscribeDoc = doc.subscribe(() => {
       this.refresh();
       this.viewer.requestRender();
     });
     this.refresh();
+  }
+
+  /**
+   * Links the paint's programs in the background, a check per frame, once a session starts: else the first stroke
+   * links its stamp program in the frame it paints (0.4 s under software GL, seen by the app's phase timers as one
+   * `stampDraw`). A large replay asks the same before its first slice; whichever asks when the GPU is idle finishes it.
+   */
+  private async preparePaintPrograms(s: ModelSession): Promise<void> {
+    if (!s.paint.isPaintable) return;
+    while (this.session === s && !s.paint.prepareReplay(() => s.gpuIdle.idle())) await this.viewer.nextFrame();
   }
 
   /**
@@ -639,6 +651,12 @@ export class DrawingController {
   refresh(): void {
     const s = this.session;
     if (!s) return;
+    const started = phaseTimes.start('uiRefresh');
+    this.refreshPanels(s);
+    phaseTimes.end('uiRefresh', started);
+  }
+
+  private refreshPanels(s: ModelSession): void {
     const brush = this.activeBrush;
     const range = this.radiusRange();
     this.onBrushRadius(this.cursorRadius());

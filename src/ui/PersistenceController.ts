@@ -10,6 +10,7 @@ import { classifyFile, type FileRole, SNIFF_BYTES } from '../core/files/classify
 import { sanitizeFileStem } from '../core/files/fileNames';
 import type { SignedAxis, UpAxis } from '../core/georef/modelFrame';
 import { boundsDiagonal } from '../core/model/inspectMesh';
+import { phaseTimes } from '../core/perf/phaseTimes';
 import { reprojectSnapshot } from '../core/session/reproject';
 import {
   checkSessionSize,
@@ -539,7 +540,7 @@ export class PersistenceController {
     }
     if (session.settings.georeference) applyGeoreference(model, session.settings.georeference);
     // The autosave writes the loaded document whole.
-    s.doc.load(snapshot);
+    phaseTimes.time('documentLoad', () => s.doc.load(snapshot));
     if (session.settings.brushRadius) drawing.brush.radius = session.settings.brushRadius;
     drawing.refresh();
     const strokes = snapshot.records.filter((r) => r.typeName === 'stroke').length;

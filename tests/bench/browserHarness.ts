@@ -21,6 +21,8 @@ export const LAUNCH_ARGS = [
   '--enable-unsafe-swiftshader',
   '--disable-background-networking',
   '--no-first-run',
+  // performance.memory exact and current (else bucketed and cached): the app's phase timers note heap changes with it.
+  '--enable-precise-memory-info',
 ];
 
 /** The built app, before it is served: files can still be added next to the build. */
@@ -162,6 +164,8 @@ export async function withPersistentAppPage<T>(url: string, body: (page: Page) =
   });
   try {
     const page = context.pages()[0] ?? (await context.newPage());
+    // A bench step that stalls says why: the page's uncaught errors go to the bench's output as they happen.
+    page.on('pageerror', (error) => console.error(`  ! page error: ${error.message}`));
     await page.goto(url);
     await page.waitForFunction(() => window.draw2vector?.state().ready === true, null, { timeout: 180_000 });
     return await body(page);

@@ -23,6 +23,7 @@ import { mkdir, writeFile } from 'node:fs/promises';
 import { loadavg } from 'node:os';
 import { join } from 'node:path';
 import type { CDPSession, Page } from '@playwright/test';
+import { phasesWithin } from '../../src/core/perf/phaseTimes';
 import type { QAState } from '../../src/qa/qaHandle';
 import { type BenchEntry, type BenchOptions, once } from './bench';
 import {
@@ -101,9 +102,9 @@ interface Measured {
   empty: StrokeFrames;
   long: StrokeFrames;
   vectorized: StrokeFrames | null;
-  open: Step & { rebuild: NonNullable<QAState['paint']>['lastRebuild'] };
+  open: Step & { rebuild: NonNullable<QAState['paint']>['lastRebuild']; longestTask: TaskPhases | null };
   autosave: Step & { writeMs: number };
-  restore: Step & { sinceModelMs: number; rebuildMs: number | null };
+  restore: Step & { sinceModelMs: number; rebuildMs: number | null; longestTask: TaskPhases | null };
   undo: Step[];
   redo: Step[];
   vectorize: Step & { curves: number };
@@ -185,7 +186,12 @@ export function entries(options: BenchOptions): BenchEntry[] {
       (m) => [m.open.ms],
       (m) => ({ ...step(m.open), replay: m.open.rebuild }),
     ),
-    entry('open the session file, longest main-thread task', 'ms', (m) => [m.open.longestTaskMs]),
+    entry(
+      'open the session file, longest main-thread task',
+      'ms',
+      (m) => [m.open.longestTaskMs],
+      (m) => ({ appPhasesInside: m.open.longestTask }),
+    ),
     entry(
       'autosave of the opened drawing (whole, durable)',
       'ms',
@@ -198,7 +204,12 @@ export function entries(options: BenchOptions): BenchEntry[] {
       (m) => [m.restore.sinceModelMs],
       (m) => ({ ...step(m.restore), reloadToRestoredMs: Math.round(m.restore.ms), replayMs: m.restore.rebuildMs }),
     ),
-    entry('restore, longest main-thread task', 'ms', (m) => [m.restore.longestTaskMs]),
+    entry(
+      'restore, longest main-thread task',
+      'ms',
+      (m) => [m.restore.longestTaskMs],
+      (m) => ({ appPhasesInside: m.restore.longestTask }),
+    ),
     entry(
       'undo one stroke',
       'ms',
@@ -347,7 +358,13 @@ async function runSteps(
   const opened = await state(page);
   const sessionStrokes = opened.strokes.length;
   if (sessionStrokes < 4000) throw new Error(`the session opened with ${sessionStrokes} strokes`);
-  const open = { ...(await stepOf(page, openStart, openEnd)), rebuild: opened.paint?.lastRebuild ?? null };
+  const openPhases = await longTasksByPhase(page, openStart, openEnd);
+  for (const line of openPhases.lines) log(`open: ${line}`);
+  const open = {
+    ...(await stepOf(page, openStart, openEnd)),
+    rebuild: opened.paint?.lastRebuild ?? null,
+    longestTask: openPhases.longest,
+  };
   if (options.glProbe)
     for (const line of await longTasksNamed(page, buildDir, openStart, openEnd)) log(`open: ${line}`);
   log(
@@ -389,11 +406,14 @@ async function runSteps(
   if (restoredState.strokes.length !== sessionStrokes)
     throw new Error(`restored ${restoredState.strokes.length} of ${sessionStrokes} strokes`);
   const modelShownAt = await page.evaluate(() => (window as unknown as ProbeWindow).__d2vProbe.modelShownAt);
+  const restorePhases = await longTasksByPhase(page, modelShownAt, restoredAt);
+  for (const line of restorePhases.lines) log(`restore: ${line}`);
   const restore = {
     ...(await stepOf(page, modelShownAt, restoredAt)),
     ms: restoredAt,
     sinceModelMs: restoredAt - modelShownAt,
     rebuildMs: restoredState.paint?.lastRebuild?.ms ?? null,
+    longestTask: restorePhases.longest,
   };
   if (options.glProbe)
     for (const line of await longTasksNamed(page, buildDir, modelShownAt, restoredAt)) log(`restore: ${line}`);
@@ -534,16 +554,80 @@ async function longTasksNamed(page: Page, buildDir: string, t0: number, t1: numb
   return lines;
 }
 
+/** The longest task of a step, with the app's own phase timers that ran inside it (nothing external watches). */
+interface TaskPhases {
+  startMs: number;
+  ms: number;
+  /** Each timed phase inside, with the JS heap's change across it (negative: a collection ran inside it). */
+  phases: { name: string; ms: number; heapDeltaMiB?: number }[];
+  /** The task's time outside every timed phase of 16 ms or more (style, layout, IndexedDB, GC between phases…). */
+  uncoveredMs: number;
+}
+
+/**
+ * The long tasks (≥ 100 ms) of [t0, t1], each with the app's phase timers (`phaseTimes()`) that ran inside it: the
+ * attribution of an unobserved run, where a trace or a profile would change the pacing that makes the task long.
+ */
+async function longTasksByPhase(
+  page: Page,
+  t0: number,
+  t1: number,
+): Promise<{ lines: string[]; longest: TaskPhases | null }> {
+  const tasks = await page.evaluate(
+    ([a, b]) =>
+      (window as unknown as ProbeWindow).__d2vProbe.tasks.filter(
+        (t) => t.duration >= 100 && t.start + t.duration > a && t.start < b,
+      ),
+    [t0, t1],
+  );
+  const { recent, phases } = await page.evaluate(() => window.draw2vector!.phaseTimes());
+  const named = tasks
+    .sort((a, b) => b.duration - a.duration)
+    .map((task): TaskPhases => {
+      const { inside, uncoveredMs } = phasesWithin(recent, task.start, task.duration);
+      return {
+        startMs: round1(task.start - t0),
+        ms: round1(task.duration),
+        phases: inside.map((e) => ({
+          name: e.name,
+          ms: round1(e.ms),
+          ...(e.heapDelta !== undefined && { heapDeltaMiB: round1(e.heapDelta / 1024 ** 2) }),
+        })),
+        uncoveredMs: round1(uncoveredMs),
+      };
+    });
+  const lines = [`${tasks.length} long tasks ≥ 100 ms; app phases inside each (ms):`];
+  for (const t of named)
+    lines.push(
+      `  task at +${Math.round(t.startMs)} ms, ${Math.round(t.ms)} ms: ${t.phases.map(describePhase).join(', ') || 'no timed phase'}; outside the timed phases ${Math.round(t.uncoveredMs)}`,
+    );
+  const longestPhases = phases
+    .filter((p) => p.count > 0)
+    .sort((a, b) => b.longestMs - a.longestMs)
+    .slice(0, 6)
+    .map((p) => `${p.name} ${Math.round(p.longestMs)} (×${p.count})`);
+  lines.push(`  longest of each phase since the page loaded: ${longestPhases.join(', ')}`);
+  return { lines, longest: named[0] ?? null };
+}
+
+/** "replaySlice 540 (heap −310 MiB)": a phase's milliseconds, and its heap change where the page noted it. */
+function describePhase(p: TaskPhases['phases'][number]): string {
+  const heap =
+    p.heapDeltaMiB === undefined ? '' : ` (heap ${p.heapDeltaMiB > 0 ? '+' : ''}${Math.round(p.heapDeltaMiB)} MiB)`;
+  return `${p.name} ${Math.round(p.ms)}${heap}`;
+}
+
 /** Undo or redo through the app's own action; its time is the synchronous task (paint replay, views, autosave start). */
 async function timedAction(page: Page, action: 'undo' | 'redo', waitForFrame = true): Promise<Step> {
   const run = await page.evaluate((which) => {
     const t0 = performance.now();
     const done = which === 'undo' ? window.draw2vector!.undo() : window.draw2vector!.redo();
-    return { t0, t1: performance.now(), done };
+    // Read in the same task: the frame it asked for may render before another evaluate could read the count.
+    return { t0, t1: performance.now(), done, frames: window.draw2vector!.frameCount() };
   }, action);
   if (!run.done) throw new Error(`${action} was refused`);
   // The next rendered frame shows it (the GPU has replayed what the undo submitted).
-  if (waitForFrame) await nextFrame(page, await page.evaluate(() => window.draw2vector!.frameCount()));
+  if (waitForFrame) await nextFrame(page, run.frames);
   await waitSaved(page);
   return stepOf(page, run.t0, run.t1);
 }
@@ -606,7 +690,24 @@ async function nextFrame(page: Page, after: number): Promise<number> {
       }),
     [after, FRAME_TIMEOUT_MS],
   );
-  if (count <= after) throw new Error(`no frame after frame ${after} rendered within ${FRAME_TIMEOUT_MS / 1000} s`);
+  if (count <= after) {
+    // What the page was doing: whether the viewer ticked without rendering, a replay under way, the last messages.
+    const why = await page.evaluate(() => {
+      const qa = window.draw2vector!;
+      const s = qa.state();
+      const count = (name: string) => qa.phaseTimes().phases.find((p) => p.name === name)?.count;
+      return {
+        ticks: count('frame'),
+        renders: count('render'),
+        replaying: s.paint?.replaying,
+        lastRebuild: s.paint?.lastRebuild,
+        messages: s.messages.slice(-3).map((m) => `${m.level}: ${m.text}`),
+      };
+    });
+    throw new Error(
+      `no frame after frame ${after} rendered within ${FRAME_TIMEOUT_MS / 1000} s; the page: ${JSON.stringify(why)}`,
+    );
+  }
   return count;
 }
 

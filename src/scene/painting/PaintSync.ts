@@ -4,6 +4,7 @@ import type { LayerId, StrokeId } from '../../core/document/ids';
 import type { StrokeRecord } from '../../core/document/records';
 import { SAMPLE_STRIDE } from '../../core/document/samples';
 import { STAMP_FLOATS, writeStrokeStamps } from '../../core/paint/strokeStamps';
+import { phaseTimes } from '../../core/perf/phaseTimes';
 import { yieldToFrame } from '../scheduling';
 import type { LayerSnapshot, PaintEngine } from './PaintEngine';
 import { STAMPS_PER_DRAW } from './RawStampPass';
@@ -195,7 +196,15 @@ export class PaintSync {
    * its newest valid checkpoint, so that it replays the document as it is now).
    */
   private repaintLayers(layerIds: Iterable<LayerId>): void {
-    const started = performance.now();
+    const started = phaseTimes.start('replayPlan');
+    try {
+      this.planRepaint(layerIds, started);
+    } finally {
+      phaseTimes.end('replayPlan', started);
+    }
+  }
+
+  private planRepaint(layerIds: Iterable<LayerId>, started: number): void {
     const plans = new Map<LayerId, LayerReplay>();
     let toReplay = 0;
     for (const id of layerIds) {
@@ -231,7 +240,7 @@ export class PaintSync {
         if (this.disposed) return;
         // Not before the programs a slice draws with are ready (PaintEngine.prepareReplay): it would wait for them.
         if (!this.engine.prepareReplay(this.gpuIdle)) continue;
-        const started = performance.now();
+        const started = phaseTimes.start('replaySlice');
         // Layers the last slice finished painting are kept as checkpoints now, once the GPU has drawn that slice:
         // a checkpoint's copy (and its program's first use) waits for every command queued before it.
         for (const [layerId, replay] of this.replays) {
@@ -246,7 +255,7 @@ export class PaintSync {
           this.sliced.strokes++;
           if (replay.next >= replay.strokes.length || performance.now() - started >= this.sliceMs) break;
         }
-        this.sliced.ms += performance.now() - started;
+        this.sliced.ms += phaseTimes.end('replaySlice', started);
         const pending = this.replayPending;
         if (pending > 0) this.onReplayProgress?.(this.sliced.strokes, this.sliced.strokes + pending);
       }
@@ -278,12 +287,14 @@ export class PaintSync {
 
   /** Copies the layer's paint, which holds exactly `strokes` (the layer's strokes, in order), as a checkpoint. */
   private takeCheckpoint(layerId: LayerId, strokes: readonly StrokeRecord[]): void {
+    const started = phaseTimes.start('checkpoint');
     this.engine.flush();
     const list = this.checkpoints.get(layerId) ?? [];
     list.push({ strokeIds: strokes.map((s) => s.id), snapshot: this.engine.snapshotLayer(layerId) });
     while (list.length > CHECKPOINTS_PER_LAYER) this.engine.disposeSnapshot(list.shift()!.snapshot);
     this.checkpoints.set(layerId, list);
     this.sinceCheckpoint.set(layerId, 0);
+    phaseTimes.end('checkpoint', started);
   }
 
   private dropCheckpoints(layerId: LayerId): void {

@@ -10,6 +10,7 @@ import {
   type WebGLRenderer,
   type WebGLRenderTarget,
 } from 'three';
+import { phaseTimes } from '../../core/perf/phaseTimes';
 import { ERASE, PREMULTIPLIED_OVER } from './blending';
 import type { NearbyTriangles } from './NearbyTriangles';
 import { bindTarget, finishLink, linkDone, onContextRestored, startLink } from './rawGl';
@@ -144,6 +145,19 @@ export class RawStampPass {
    * afterwards (PaintEngine.restoreRawState), once for all the raw draws of a frame.
    */
   draw(surface: StampSurface, target: WebGLRenderTarget, data: Float32Array, count: number, erase: boolean): boolean {
+    const started = phaseTimes.start('stampDraw');
+    const drawn = this.submit(surface, target, data, count, erase);
+    phaseTimes.end('stampDraw', started);
+    return drawn;
+  }
+
+  private submit(
+    surface: StampSurface,
+    target: WebGLRenderTarget,
+    data: Float32Array,
+    count: number,
+    erase: boolean,
+  ): boolean {
     const gl = this.gl;
     const triangles = surface.triangles;
     if (gl.isContextLost() || triangles.count === 0) return false;
@@ -164,7 +178,11 @@ export class RawStampPass {
     gl.uniform1i(this.countLocation, count);
     gl.uniform4fv(this.stampsLocation, data, 0, count * STAMP_DATA_FLOATS);
     gl.bindVertexArray(buffers.vao);
-    if (buffers.version !== surface.indexVersion) this.update(surface, buffers);
+    if (buffers.version !== surface.indexVersion) {
+      const uploading = phaseTimes.start('stampUpload');
+      this.update(surface, buffers);
+      phaseTimes.end('stampUpload', uploading);
+    }
     if (buffers.indexBuffer) gl.drawElements(gl.TRIANGLES, triangles.count * 3, gl.UNSIGNED_INT, 0);
     else if (this.multiDraw)
       this.multiDraw.multiDrawElementsWEBGL(
