@@ -500,6 +500,7 @@ export class PaintEngine {
   /** Starts what prepareReplay needs; with `finish`, finishes what has linked. Whether all of it is ready. */
   private preparedFor(finish: boolean): boolean {
     let ready = this.stampPass.prepare(finish);
+    for (const surface of this.surfaces) ready = this.stampPass.prepareSurface(surface, finish) && ready;
     for (const surface of this.surfaces)
       ready = this.displayPass.prepare(this.displayedLayerCount(surface), finish) && ready;
     // The checkpoints' copy (a three material): compiled now, in the background, so that its first use does not wait;

@@ -11,6 +11,7 @@ import {
   type WebGLRenderTarget,
 } from 'three';
 import { phaseTimes } from '../../core/perf/phaseTimes';
+import { GpuFence } from '../gpuFence';
 import { ERASE, PREMULTIPLIED_OVER } from './blending';
 import type { NearbyTriangles } from './NearbyTriangles';
 import { bindTarget, finishLink, linkDone, onContextRestored, startLink } from './rawGl';
@@ -79,6 +80,8 @@ export class RawStampPass {
   private program: WebGLProgram | null = null;
   /** A program started by {@link prepare} whose link may still run in the background. */
   private linking: WebGLProgram | null = null;
+  /** Passed once the capture shader, compiled in the background by {@link prepareSurface}, has linked. */
+  private captureCompiled: GpuFence | null = null;
   private stampsLocation: WebGLUniformLocation | null = null;
   private countLocation: WebGLUniformLocation | null = null;
   private centerLocation: WebGLUniformLocation | null = null;
@@ -230,8 +233,42 @@ export class RawStampPass {
     this.multiDraw = this.gl.getExtension('WEBGL_multi_draw');
     this.program = null;
     this.linking = null;
+    this.captureCompiled = null;
     this.programSurface = null;
     this.buffers.clear();
+  }
+
+  /**
+   * Whether a first stroke on `surface` can draw without compiling anything: its vertex array captured. Compiles the
+   * capture shader in the background at the first ask (a fence says when it has linked); with `finish`, once it has,
+   * captures the surface now (call when the GPU is idle: the capture's queries are round trips behind every queued
+   * command). Else the first stroke compiled and queried in its frame: 0.4 s under software GL.
+   */
+  prepareSurface(surface: StampSurface, finish = true): boolean {
+    if (this.buffers.has(surface) || this.gl.isContextLost()) return true;
+    if (!this.captureCompiled) {
+      this.captureMesh.geometry = this.captureGeometry(surface);
+      this.renderer.compile(this.captureMesh, this.captureCamera);
+      releaseCaptureGeometry(this.captureMesh.geometry);
+      this.captureCompiled = new GpuFence(this.gl);
+    }
+    if (!finish || !this.captureCompiled.signaled) return false;
+    this.capture(surface);
+    return true;
+  }
+
+  /** The geometry an empty draw captures a surface's vertex array from: its attributes (and index), drawing nothing. */
+  private captureGeometry(surface: StampSurface): BufferGeometry {
+    const source = surface.geometry;
+    const geometry = new BufferGeometry();
+    for (const name of ATTRIBUTES) {
+      const attribute = source.getAttribute(name);
+      if (attribute) geometry.setAttribute(name, attribute);
+    }
+    // Drawing runs of the mesh's index: three uploads (or already has) that index buffer too.
+    if (!surface.triangles.collectIndices) geometry.setIndex(source.index);
+    geometry.setDrawRange(0, 0);
+    return geometry;
   }
 
   /**
@@ -305,14 +342,7 @@ export class RawStampPass {
     const gl = this.gl;
     const source = surface.geometry;
     const ownIndex = surface.triangles.collectIndices;
-    const geometry = new BufferGeometry();
-    for (const name of ATTRIBUTES) {
-      const attribute = source.getAttribute(name);
-      if (attribute) geometry.setAttribute(name, attribute);
-    }
-    // Drawing runs of the mesh's index: three uploads (or already has) that index buffer too.
-    if (!ownIndex) geometry.setIndex(source.index);
-    geometry.setDrawRange(0, 0);
+    const geometry = this.captureGeometry(surface);
     this.captureMesh.geometry = geometry;
     const u = this.captureMaterial.uniforms;
     u.localCenter.value = surface.localCenter;
@@ -366,11 +396,17 @@ export class RawStampPass {
       offsets: new Int32Array(64),
     };
     this.buffers.set(surface, buffers);
-    // Without its attributes and index, disposing the capture geometry frees only three's vertex
-    // array for it: the buffers it shared with the mesh stay.
-    for (const name of ATTRIBUTES) geometry.deleteAttribute(name);
-    geometry.setIndex(null);
-    geometry.dispose();
+    releaseCaptureGeometry(geometry);
     return buffers;
   }
+}
+
+/**
+ * Disposes a capture geometry without its attributes and index: that frees only three's vertex array for it, and the
+ * buffers it shared with the mesh stay.
+ */
+function releaseCaptureGeometry(geometry: BufferGeometry): void {
+  for (const name of ATTRIBUTES) geometry.deleteAttribute(name);
+  geometry.setIndex(null);
+  geometry.dispose();
 }

@@ -86,7 +86,10 @@ function paintTests(getPage: () => Page): void {
     await page.evaluate(() => (window as Win).paintHarness!.prepareReplay());
     // Once ready, it stays ready: nothing is linked again.
     expect(await page.evaluate(() => (window as Win).paintHarness!.prepareReplay())).toBe(0);
+    // The surface was captured in the background too: the first stamp compiles no program of three's.
+    const programs = await page.evaluate(() => (window as Win).paintHarness!.programCount());
     await stamp([{ a: [-0.2, 0, 0], b: [0.2, 0, 0], radius: 0.05 }]);
+    expect(await page.evaluate(() => (window as Win).paintHarness!.programCount())).toBe(programs);
     expect(Math.min(...(await alphas(along([-0.1, 0, 0.1]))))).toBeGreaterThan(200);
     const shown = await page.evaluate(() => (window as Win).paintHarness!.displayTexel(0, 0));
     expect(shown[3]).toBeGreaterThan(200);

@@ -60,6 +60,8 @@ export interface PaintHarness {
   /** Loses the WebGL context and gets it back (WEBGL_lose_context); resolves once restored. */
   loseAndRestoreContext(): Promise<void>;
   drawCalls(): number;
+  /** Three's shader programs in use (`renderer.info.programs`). */
+  programCount(): number;
   /** Whether the stamp pass draws runs of the mesh's index (else copied indices). */
   drawsRanges: boolean;
   errors: string[];
@@ -219,6 +221,9 @@ const harness: PaintHarness = {
       harness.stamp([{ a: [0, 0, 0], b: [0, 0, 0], radius: 0.1 }]);
       setTimeout(() => lose.restoreContext(), 50);
     });
+  },
+  programCount() {
+    return renderer.info.programs?.length ?? 0;
   },
   drawCalls() {
     return engine.drawCalls;
