@@ -178,6 +178,8 @@ test('a model opened while the new room syncs: the same message, nothing shared'
     await page.getByTestId('library-select').selectOption('rock-slab');
     await page.waitForFunction((n) => window.draw2vector!.state().loadCount > n, loads);
     await expect(page.getByTestId('share-error')).toContainText('Another model was opened');
+    // The dialog is not left "Creating the room…": the abandoned session's first sync ended with it.
+    await expect(page.getByTestId('share-busy')).toBeHidden();
     release();
     await expect(page.getByTestId('share-result')).toBeHidden();
     const collab = (await qaState(page)).collab;

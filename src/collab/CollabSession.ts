@@ -51,6 +51,8 @@ export class CollabSession {
   private mirror: DocumentMirror | null = null;
   private joinedDoc: DrawingDocument | null = null;
   private readonly firstSync: Promise<void>;
+  /** Rejects {@link whenSynced} (a no-op once it resolved). */
+  private readonly failFirstSync: (error: Error) => void;
   private readonly stopWatchingNetwork: () => void;
 
   constructor(options: CollabSessionOptions) {
@@ -70,6 +72,7 @@ export class CollabSession {
       synced = resolve;
       refused = reject;
     });
+    this.failFirstSync = refused;
     // Awaited by join flows only: a refusal is reported through the status too.
     this.firstSync.catch(() => {});
     this.provider = new HocuspocusProvider({
@@ -212,6 +215,8 @@ export class CollabSession {
   /** Leaves the room: the mirror stops (the document keeps what it shows), the provider disconnects. */
   destroy(): void {
     if (this.status === 'closed') return;
+    // A join or a share still waiting for the first sync must not wait for ever: it sees the session closed.
+    this.failFirstSync(new Error('The session was closed before the room synced.'));
     this.mirror?.dispose();
     this.mirror = null;
     this.stopProvider();

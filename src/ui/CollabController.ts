@@ -88,6 +88,8 @@ export class CollabController {
   private joining: CollabSession | null = null;
   /** The session Share is creating, until it joins the open drawing: a model switch meanwhile abandons the share. */
   private sharing: CollabSession | null = null;
+  /** A Share under way (from the room's creation on): a second one (the XR panel's, the dialog's) waits for it. */
+  private shareInFlight = false;
   /** Whether the user has seen the page's Share dialog (and so its server address) in this page. */
   private dialogSeen = false;
   /** The code of the room created here (a joiner has none: the host reads theirs aloud). */
@@ -134,6 +136,7 @@ export class CollabController {
 
   /** The XR panel's Share: out of a room, creates one with the dialog's settings; in a room, shows its code. */
   shareFromXr(): void {
+    if (this.shareInFlight) return;
     if (this.session) {
       this.setNote(this.roomCode ? `Code ${formatCode(this.roomCode)}` : 'Code: the host has it');
       return;
@@ -171,7 +174,7 @@ export class CollabController {
   modelChanged(model: LoadedModel): void {
     if (this.opening || !this.session) return;
     if (this.sharing === this.session) {
-      this.abandonShare();
+      this.abandonShare(this.sharing);
       return;
     }
     const awaited = this.awaitedFile;
@@ -217,16 +220,20 @@ export class CollabController {
     const model = models.model;
     const doc = drawing.session?.doc;
     if (!model || !doc) return this.dialog.showError('Open a model first: a room shares a model and its drawing.');
+    if (this.shareInFlight) return;
     const roomModel = this.roomModelOf(model);
     this.dialog.showError(null);
     this.dialog.setBusy('Creating the room…');
     this.setNote('Creating the room…');
+    this.shareInFlight = true;
     let started: CollabSession | null = null;
     try {
       const room = await createRoom(server.url, { password, codeRole });
       this.server = server.url;
       // Another model opened while the room was created: the room would hold the old model's drawing.
-      if (models.model !== model || drawing.session?.doc !== doc) return this.abandonShare();
+      if (models.model !== model || drawing.session?.doc !== doc) return this.abandonShare(null);
+      // A room joined meanwhile (a link, a code) stays: this share is dropped, not that session.
+      if (this.session) return this.dialog.showError('Another room was joined meanwhile: nothing was shared.');
       const session = this.startSession({
         server: server.url,
         roomId: room.roomId,
@@ -236,9 +243,9 @@ export class CollabController {
       });
       started = session;
       this.sharing = session;
+      // Rejects when the session ends first (Leave; a model switch, where modelChanged abandons the share and says so).
       await session.whenSynced();
-      // Ended meanwhile: by Leave, or by a model switch (modelChanged abandoned the share and said so).
-      if (this.session !== session) return;
+      if (!this.isCurrent(session)) return;
       this.sharing = null;
       session.setRoomModel(roomModel);
       session.join(doc);
@@ -266,19 +273,30 @@ export class CollabController {
         `Room created${room.hasPassword ? ' with a password' : ''}: send the edit or view-only link, or show the QR code or the room code.${roomModel.kind === 'file' ? ` The others open ${roomModel.name} themselves: the room checks it by its hash.` : ''}`,
       );
     } catch (error) {
+      // Ended meanwhile (Leave, a model switch, another join): that path has said what happened.
+      if (started && this.session !== started) return;
       this.dialog.showError(`The room could not be created: ${(error as Error).message}`);
-      if (this.session?.status !== 'synced') this.endSession();
+      if (started && started.status !== 'synced') this.endSession();
       this.setNote('No room: see the page');
     } finally {
       if (this.sharing === started) this.sharing = null;
+      this.shareInFlight = false;
       this.dialog.setBusy(null);
     }
   }
 
-  /** Ends a share whose model was replaced before the room held its drawing, with one message wherever it happened. */
-  private abandonShare(): void {
+  /** Whether `session` is still the current one (after an await: Leave, a model switch or a join may have ended it). */
+  private isCurrent(session: CollabSession): boolean {
+    return this.session === session;
+  }
+
+  /**
+   * Ends a share whose model was replaced before the room held its drawing (its session, when it had started), with
+   * one message wherever it happened.
+   */
+  private abandonShare(session: CollabSession | null): void {
     this.sharing = null;
-    this.endSession();
+    if (session && this.session === session) this.endSession();
     this.setNote('No room: the model changed');
     this.dialog.showError(
       `Another model was opened while the room was being created: nothing was shared. Share again to share ${this.deps.models.model?.name ?? 'the open model'}.`,

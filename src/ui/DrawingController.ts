@@ -37,6 +37,9 @@ import { DrawingPanel, formatBrush, type PanelIntents, type PanelState } from '.
 import { FollowSupport } from './FollowSupport';
 import { type FollowPanelState, VectorPanel, type VectorPanelIntents, type VectorPanelState } from './VectorPanel';
 
+/** How long the background preparation of the paint's programs keeps asking; past it the first stroke finishes it. */
+const PREPARE_PAINT_MAX_MS = 60_000;
+
 /** The tools of the palette. */
 export type ToolMode = 'freehand' | 'vector' | 'eraser';
 /** Pick tolerance for curves and handles, CSS pixels (desktop). */
@@ -309,6 +312,8 @@ export class DrawingController {
     paint.onContextRestored = () => {
       sync.repaintAll();
       this.viewer.requestRender();
+      // Programs and surface captures went with the context: prepared again in the background.
+      if (this.session?.paint === paint) void this.preparePaintPrograms(this.session);
     };
     const projector = new SurfaceProjector(model.meshes, model.root);
     const requestRender = () => this.viewer.requestRender();
@@ -372,13 +377,23 @@ export class DrawingController {
   }
 
   /**
-   * Links the paint's programs in the background, a check per frame, once a session starts: else the first stroke
-   * links its stamp program in the frame it paints (0.4 s under software GL, seen by the app's phase timers as one
-   * `stampDraw`). A large replay asks the same before its first slice; whichever asks when the GPU is idle finishes it.
+   * Links the paint's programs and captures its surfaces in the background once a session starts (and after a lost
+   * context came back): else the first stroke linked and captured in the frame it paints (0.4 s under software GL,
+   * seen by the app's phase timers as one `stampDraw`). A large replay asks the same before its first slice.
    */
   private async preparePaintPrograms(s: ModelSession): Promise<void> {
     if (!s.paint.isPaintable) return;
-    while (this.session === s && !s.paint.prepareReplay(() => s.gpuIdle.idle())) await this.viewer.nextFrame();
+    const gl = this.viewer.renderer.getContext() as WebGL2RenderingContext;
+    try {
+      // Asked in a timer task once a fence after the last frame's render has passed: the GPU is idle then, even while
+      // frames keep rendering (an orbit, others' cursors), where an idle probe asked after each frame would never be.
+      const until = performance.now() + PREPARE_PAINT_MAX_MS;
+      do await gpuCaughtUp(gl, () => this.viewer.nextFrame());
+      while (this.session === s && !s.paint.prepareReplay(() => true) && performance.now() < until);
+    } catch (error) {
+      if (this.session === s)
+        this.shell.showMessage('error', `Painting cannot start on this device: ${(error as Error).message}`);
+    }
   }
 
   /**

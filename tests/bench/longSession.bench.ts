@@ -596,7 +596,11 @@ async function longTasksByPhase(
         uncoveredMs: round1(uncoveredMs),
       };
     });
+  // The ring keeps the latest 4,096 phases of 16 ms or more: a task older than its oldest entry cannot be named.
+  const ringFrom = recent[0]?.start ?? Number.POSITIVE_INFINITY;
   const lines = [`${tasks.length} long tasks ≥ 100 ms; app phases inside each (ms):`];
+  if (named.some((t) => t.startMs + t0 < ringFrom))
+    lines.push('  (some tasks are older than the phase ring: their phases were dropped)');
   for (const t of named)
     lines.push(
       `  task at +${Math.round(t.startMs)} ms, ${Math.round(t.ms)} ms: ${t.phases.map(describePhase).join(', ') || 'no timed phase'}; outside the timed phases ${Math.round(t.uncoveredMs)}`,

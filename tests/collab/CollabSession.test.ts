@@ -7,7 +7,7 @@ import { mkdtemp, rm } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterEach, beforeEach, describe, expect, it } from 'vitest';
-import WebSocket from 'ws';
+import WebSocket, { WebSocketServer } from 'ws';
 import { CollabSession } from '../../src/collab/CollabSession';
 import { createRoom, resolveRoomCode } from '../../src/collab/roomApi';
 import { recordsMap } from '../../src/core/collab/yRecords';
@@ -99,6 +99,35 @@ describe('CollabSession', () => {
     await expect(session.whenSynced()).rejects.toThrow(/token is not valid/);
     expect(session.status).toBe('refused');
     expect(session.lastError).toMatch(/token is not valid/);
+  });
+
+  it('a session left before its first sync ends the wait for it (a Share or a join is not left hanging)', async () => {
+    // A server that accepts the connection and never answers: the session stays before its first sync.
+    const silent = new WebSocketServer({ port: 0, host: '127.0.0.1' });
+    try {
+      await new Promise<void>((resolve) => silent.once('listening', () => resolve()));
+      let connected = false;
+      // Its first message says the client's socket is open (closing one still connecting throws in Node's ws).
+      silent.on('connection', (socket) =>
+        socket.once('message', () => {
+          connected = true;
+        }),
+      );
+      const session = new CollabSession({
+        server: `ws://127.0.0.1:${(silent.address() as { port: number }).port}`,
+        roomId: 'held',
+        role: 'edit',
+        token: 'any',
+        WebSocketPolyfill: WebSocket,
+      });
+      const waiting = session.whenSynced();
+      await until(() => connected, 'the connection');
+      session.destroy();
+      await expect(waiting).rejects.toThrow(/closed before the room synced/);
+      expect(session.status).toBe('closed');
+    } finally {
+      await new Promise((resolve) => silent.close(resolve));
+    }
   });
 
   it('a room with a password refuses a participant without it or with a wrong one', async () => {

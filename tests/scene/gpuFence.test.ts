@@ -53,7 +53,7 @@ describe('gpuCaughtUp', () => {
     expect(poll).toHaveBeenCalledTimes(2);
   });
 
-  it('always lets one frame pass, and waits no timer when the GPU is already idle', async () => {
+  it('always lets one frame pass, and waits no timer when the fence has passed at the first ask', async () => {
     const { gl, calls, nextFrame } = fakeGl(1);
     const poll = pollOf(calls);
     await gpuCaughtUp(gl, nextFrame, poll);

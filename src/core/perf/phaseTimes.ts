@@ -13,9 +13,13 @@
  * less heap than it began with had a garbage collection inside it.
  */
 
-/** The phases timed, outermost first where they nest (a frame holds a render; a render may hold a first use). */
+/**
+ * The phases timed, outermost first where they nest (a frame holds a render; a render holds a live stroke's stamp
+ * draws). Work resumed after a frame (`Viewer.nextFrame` waiters: replay slices, preparation) runs in microtasks after
+ * the `frame` phase has ended: it has phases of its own.
+ */
 export const PHASE_NAMES = [
-  /** `Viewer.tick`, one animation frame's callback (XR work, waiters, render). */
+  /** `Viewer.tick`, one animation frame's callback (XR work, render). */
   'frame',
   /** `Viewer.renderNow`: three's render of the scene. */
   'render',
@@ -31,6 +35,8 @@ export const PHASE_NAMES = [
   'stampDraw',
   /** The nearby triangles' index upload inside a stamp draw. */
   'stampUpload',
+  /** Finishing the paint's programs and surface captures once the GPU is idle (PaintEngine.prepareReplay). */
+  'paintPrepare',
   /** `DrawingDocument.load` of an opened session file or a restored autosave, listeners included. */
   'documentLoad',
   /** The drawing panel's and layer list's refresh after a change. */

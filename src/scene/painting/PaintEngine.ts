@@ -31,6 +31,7 @@ import islandMaskFrag from '../../../shaders/islandMask.frag.glsl?raw';
 import stampFrag from '../../../shaders/paintStamp.frag.glsl?raw';
 import uvSpaceVert from '../../../shaders/uvSpace.vert.glsl?raw';
 import { isEraseStamp, STAMP_FLOATS, STAMP_RADIUS, stampOpacity } from '../../core/paint/strokeStamps';
+import { phaseTimes } from '../../core/perf/phaseTimes';
 import { GpuFence } from '../gpuFence';
 import { preparedSurfaceArea, preparedUVGroups } from '../loading/preparedMeshes';
 import { finishFirstUse, type ThreeProgram } from '../programFirstUse';
@@ -494,13 +495,17 @@ export class PaintEngine {
    */
   prepareReplay(gpuIdle: () => boolean = () => true): boolean {
     if (this.preparedFor(false)) return true;
-    return gpuIdle() && this.preparedFor(true);
+    if (!gpuIdle()) return false;
+    const started = phaseTimes.start('paintPrepare');
+    const ready = this.preparedFor(true);
+    phaseTimes.end('paintPrepare', started);
+    return ready;
   }
 
   /** Starts what prepareReplay needs; with `finish`, finishes what has linked. Whether all of it is ready. */
   private preparedFor(finish: boolean): boolean {
     let ready = this.stampPass.prepare(finish);
-    for (const surface of this.surfaces) ready = this.stampPass.prepareSurface(surface, finish) && ready;
+    ready = this.stampPass.prepareSurfaces(this.surfaces, finish) && ready;
     for (const surface of this.surfaces)
       ready = this.displayPass.prepare(this.displayedLayerCount(surface), finish) && ready;
     // The checkpoints' copy (a three material): compiled now, in the background, so that its first use does not wait;

@@ -8,10 +8,11 @@ import {
   RawShaderMaterial,
   type Vector3,
   type WebGLRenderer,
-  type WebGLRenderTarget,
+  WebGLRenderTarget,
 } from 'three';
 import { phaseTimes } from '../../core/perf/phaseTimes';
 import { GpuFence } from '../gpuFence';
+import type { ThreeProgram } from '../programFirstUse';
 import { ERASE, PREMULTIPLIED_OVER } from './blending';
 import type { NearbyTriangles } from './NearbyTriangles';
 import { bindTarget, finishLink, linkDone, onContextRestored, startLink } from './rawGl';
@@ -67,8 +68,8 @@ const CAPTURE_FRAGMENT =
  * renderer.render(), whose fixed CPU cost was most of the per-frame paint submit. Nothing is
  * uploaded per frame but the stamps (a buffer upload costs the main thread far more than a draw).
  *
- * Vertex data is not duplicated: the first time a mesh is stamped, one empty renderer.render()
- * of it (draw range 0) makes three.js upload its attributes and index and set up its vertex
+ * Vertex data is not duplicated: once per mesh (in the background, {@link RawStampPass.prepareSurfaces}, or at its
+ * first stamp), one empty renderer.render() of it (draw range 0) makes three.js upload its attributes and index and set up its vertex
  * array, whose buffers and layouts (quantized or interleaved alike) are read back into a vertex
  * array of our own. (Without WEBGL_multi_draw, or for an indirect BVH, the nearby triangles'
  * indices are copied into a dynamic index buffer of our own instead.) Cached state three.js keeps —
@@ -80,8 +81,10 @@ export class RawStampPass {
   private program: WebGLProgram | null = null;
   /** A program started by {@link prepare} whose link may still run in the background. */
   private linking: WebGLProgram | null = null;
-  /** Passed once the capture shader, compiled in the background by {@link prepareSurface}, has linked. */
+  /** Passed once the capture shader, compiled in the background by {@link prepareSurfaces}, has linked. */
   private captureCompiled: GpuFence | null = null;
+  /** What the capture's empty draw renders into (1×1): never the canvas's or an XR session's framebuffer. */
+  private captureTarget: WebGLRenderTarget | null = null;
   private stampsLocation: WebGLUniformLocation | null = null;
   private countLocation: WebGLUniformLocation | null = null;
   private centerLocation: WebGLUniformLocation | null = null;
@@ -222,6 +225,9 @@ export class RawStampPass {
     if (!this.gl.isContextLost()) for (const p of [this.program, this.linking]) if (p) this.gl.deleteProgram(p);
     this.program = null;
     this.linking = null;
+    this.captureCompiled?.dispose();
+    this.captureCompiled = null;
+    this.captureTarget?.dispose();
     this.unsubscribe();
     this.paintSettings.dispose();
     this.eraseSettings.dispose();
@@ -234,27 +240,55 @@ export class RawStampPass {
     this.program = null;
     this.linking = null;
     this.captureCompiled = null;
+    this.captureTarget?.dispose();
+    this.captureTarget = null;
     this.programSurface = null;
     this.buffers.clear();
   }
 
   /**
-   * Whether a first stroke on `surface` can draw without compiling anything: its vertex array captured. Compiles the
-   * capture shader in the background at the first ask (a fence says when it has linked); with `finish`, once it has,
-   * captures the surface now (call when the GPU is idle: the capture's queries are round trips behind every queued
-   * command). Else the first stroke compiled and queried in its frame: 0.4 s under software GL.
+   * Whether a first stroke on each of `surfaces` can draw without compiling anything: their vertex arrays captured.
+   * Compiles the capture shader in the background at the first ask (a fence, and three's own status where
+   * KHR_parallel_shader_compile exists, say when it has linked); with `finish`, once it has, captures one surface per
+   * call (each is a render and ~20 queries; call when the GPU is idle: they are round trips behind every queued
+   * command). Else a first stroke compiled and queried in its frame: 0.4 s under software GL.
    */
-  prepareSurface(surface: StampSurface, finish = true): boolean {
-    if (this.buffers.has(surface) || this.gl.isContextLost()) return true;
-    if (!this.captureCompiled) {
-      this.captureMesh.geometry = this.captureGeometry(surface);
-      this.renderer.compile(this.captureMesh, this.captureCamera);
-      releaseCaptureGeometry(this.captureMesh.geometry);
-      this.captureCompiled = new GpuFence(this.gl);
+  prepareSurfaces(surfaces: readonly StampSurface[], finish = true): boolean {
+    if (this.gl.isContextLost()) return true;
+    let ready = true;
+    let captured = false;
+    for (const surface of surfaces) {
+      if (this.buffers.has(surface)) continue;
+      if (!this.captureCompiled) {
+        // For the target the capture renders into (a program's state follows its target).
+        const previous = this.renderer.getRenderTarget();
+        this.renderer.setRenderTarget(this.captureTargetOf());
+        this.captureMesh.geometry = this.captureGeometry(surface);
+        this.renderer.compile(this.captureMesh, this.captureCamera);
+        releaseCaptureGeometry(this.captureMesh.geometry);
+        this.renderer.setRenderTarget(previous);
+        this.captureCompiled = new GpuFence(this.gl);
+      }
+      if (captured || !finish || !this.captureLinked()) {
+        ready = false;
+        continue;
+      }
+      this.capture(surface);
+      captured = true;
     }
-    if (!finish || !this.captureCompiled.signaled) return false;
-    this.capture(surface);
-    return true;
+    return ready;
+  }
+
+  private captureTargetOf(): WebGLRenderTarget {
+    this.captureTarget ??= new WebGLRenderTarget(1, 1, { depthBuffer: false });
+    return this.captureTarget;
+  }
+
+  private captureLinked(): boolean {
+    if (!this.captureCompiled?.signaled) return false;
+    const program = (this.renderer.properties.get(this.captureMaterial) as { currentProgram?: ThreeProgram })
+      .currentProgram;
+    return program?.isReady() ?? true;
   }
 
   /** The geometry an empty draw captures a surface's vertex array from: its attributes (and index), drawing nothing. */
@@ -351,9 +385,12 @@ export class RawStampPass {
     const renderer = this.renderer;
     const autoClear = renderer.autoClear;
     const xr = renderer.xr.enabled;
+    const previous = renderer.getRenderTarget();
     renderer.autoClear = false;
     renderer.xr.enabled = false;
+    renderer.setRenderTarget(this.captureTargetOf());
     renderer.render(this.captureMesh, this.captureCamera);
+    renderer.setRenderTarget(previous);
     renderer.autoClear = autoClear;
     renderer.xr.enabled = xr;
 
