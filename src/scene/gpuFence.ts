@@ -47,17 +47,20 @@ export class GpuFence {
   }
 
   /**
-   * Whether the GPU has passed the fence: true once it has, when the context is lost (nothing will run), and after
-   * {@link GPU_WAIT_MAX_MS} (a driver that never signals must not hold a replay back for ever).
+   * Whether the GPU has passed the fence: true once it has, when the context is lost (nothing will run) or was lost
+   * and restored since the fence was made (it belongs to no live context), and after {@link GPU_WAIT_MAX_MS} (a driver
+   * that never signals must not hold a replay back for ever).
    */
   get signaled(): boolean {
     const { gl, sync } = this;
     if (!sync) return true;
-    const waiting =
-      !gl.isContextLost() &&
-      gl.getSyncParameter(sync, gl.SYNC_STATUS) !== gl.SIGNALED &&
-      performance.now() - this.issuedAt < GPU_WAIT_MAX_MS;
-    if (waiting) return false;
+    const status = gl.isContextLost() ? null : gl.getSyncParameter(sync, gl.SYNC_STATUS);
+    if (status === null) {
+      // Lost, or from before a restore: there is nothing to wait for, nor to delete (deleting it would be an error).
+      this.sync = null;
+      return true;
+    }
+    if (status !== gl.SIGNALED && performance.now() - this.issuedAt < GPU_WAIT_MAX_MS) return false;
     this.dispose();
     return true;
   }

@@ -5,7 +5,10 @@ const SIGNALED = 0x9119;
 const UNSIGNALED = 0x9118;
 
 /** The WebGL2 calls gpuCaughtUp makes, recorded: the fence signals after `pollsUntilSignaled` polls. */
-function fakeGl(pollsUntilSignaled: number, options: { noFence?: boolean; lostAfterPolls?: number } = {}) {
+function fakeGl(
+  pollsUntilSignaled: number,
+  options: { noFence?: boolean; lostAfterPolls?: number; staleAfterPolls?: number } = {},
+) {
   const calls: string[] = [];
   let polls = 0;
   const fence = { fence: true };
@@ -22,6 +25,8 @@ function fakeGl(pollsUntilSignaled: number, options: { noFence?: boolean; lostAf
       expect(sync).toBe(fence);
       polls++;
       calls.push('poll');
+      // WebGL answers null for a sync object of a context that was lost and restored since.
+      if (options.staleAfterPolls !== undefined && polls > options.staleAfterPolls) return null;
       return polls >= pollsUntilSignaled ? SIGNALED : UNSIGNALED;
     }),
     deleteSync: vi.fn((sync: unknown) => {
@@ -122,6 +127,15 @@ describe('GpuFence', () => {
     // Passed for good: no more queries, deleted once.
     expect(fence.signaled).toBe(true);
     expect(calls).toEqual(['fence', 'flush', 'poll', 'poll', 'poll', 'delete']);
+  });
+
+  it('counts as passed once its context was lost and restored (WebGL answers null), and is not deleted then', () => {
+    const { gl, calls } = fakeGl(Number.POSITIVE_INFINITY, { staleAfterPolls: 1 });
+    const fence = new GpuFence(gl);
+    expect(fence.signaled).toBe(false);
+    expect(fence.signaled).toBe(true);
+    fence.dispose();
+    expect(calls).toEqual(['fence', 'flush', 'poll', 'poll']);
   });
 
   it('counts as passed when the context is lost, or when no fence could be made', () => {
