@@ -490,8 +490,8 @@ export class PaintEngine {
    * Whether a sliced replay may stamp now: false while a program it draws with still links in the background (asking
    * starts it), so that no slice waits for the shader compiler. A linked program is finished (its status and uniform
    * locations read: round trips behind every queued command) only when `gpuIdle` says nothing is queued, else the
-   * query would wait for the last frame's render or slice. Live strokes do not ask: the drawing controller asks once per
-   * frame from the session's start until it is ready, so that the first stroke does not link in its frame.
+   * query would wait for the last frame's render or slice. Live strokes do not ask: the drawing controller asks from the
+   * session's start, each time the GPU has caught up (`gpuCaughtUp`), so that the first stroke does not link in its frame.
    */
   prepareReplay(gpuIdle: () => boolean = () => true): boolean {
     if (this.preparedFor(false)) return true;
